@@ -1,0 +1,161 @@
+#include "DarcyExchange.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace msflow {
+
+namespace {
+// Centres closer than this only occur in pathological overlaps; the clamp keeps conductances finite.
+double conductanceLength(double d, double rA, double rB) { return std::max(d, 0.5 * (rA + rB)); }
+double pairWeight(double d, double rA, double rB) { return pi * rA * rB / conductanceLength(d, rA, rB); }
+
+bool sphereHasWall(const SphereLinks& L, Index a, Index w) {
+    for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k)
+        if (L.wall[k] == w) return true;
+    return false;
+}
+
+// y -> K y, the (positive semi-definite) operator of the explicit update p <- p - dt K p + held terms.
+void applyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& y, std::vector<double>& out) {
+    const Index n = Index(y.size());
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        double s = 0;
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) s += net.conductance[k] * (y[a] - y[L.other[k]]);
+        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) s += net.ghostConductance[g] * (y[a] - net.ghostSign[g] * y[net.ghostOther[g]]);
+        out[a] = net.rate[a] * s;
+    }
+}
+}  // namespace
+
+void linkWeights(const SphereLinks& L, const std::vector<double>& radius, std::vector<double>& weight) {
+    weight.resize(L.other.size());
+    const Index n = Index(radius.size());
+    for (Index a = 0; a < n; ++a)
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) weight[k] = pairWeight(L.distance[k], radius[a], radius[L.other[k]]);
+}
+
+void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                       const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
+                       double disorderFactor, DarcyNetwork& net) {
+    const Index n = Index(pos.size());
+    const double factor = params.sphereFactor;
+    // Geometric weights w = pi r_A r_B / d of the links and of the wall images; conductances are
+    // k/(rho_w g) x correction x w once the correction is known.
+    std::vector<double>& weight = net.weight;
+    linkWeights(L, radius, weight);
+    net.ghostStart.assign(n + 1, 0);
+    net.ghostOther.clear();
+    net.ghostConductance.clear();
+    net.ghostHeld.clear();
+    net.ghostSign.clear();
+    double volume = 0, moment = 0;
+    for (Index a = 0; a < n; ++a) {
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) moment += weight[k] * L.distance[k] * L.distance[k];
+        for (Index kw = L.wallStart[a]; kw < L.wallStart[a + 1]; ++kw) {
+            const Wall& w = walls[L.wall[kw]];
+            const Vec3& nOut = L.wallOutward[kw];
+            const Vec3& onPlane = L.wallFoot[kw];
+            auto addImage = [&](Index b) {
+                const double lb = (onPlane - pos[b]).dot(nOut);
+                const double d = (pos[a] - (pos[b] + 2 * lb * nOut)).norm();
+                if (d >= std::max(factor * radius[a] + radius[b], factor * radius[b] + radius[a])) return;
+                const double c = pairWeight(d, radius[a], radius[b]);
+                moment += c * d * d;
+                // A closed wall reflects the field evenly: the self-image carries no flux.
+                if (!w.drained && b == a) return;
+                net.ghostOther.push_back(b);
+                net.ghostConductance.push_back(c);
+                net.ghostHeld.push_back(w.drained ? 2 * w.drainedPressure : 0.0);
+                net.ghostSign.push_back(w.drained ? -1.0 : 1.0);
+            };
+            addImage(a);
+            for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
+                if (sphereHasWall(L, L.other[k], L.wall[kw])) addImage(L.other[k]);
+        }
+        net.ghostStart[a + 1] = Index(net.ghostOther.size());
+        volume += sphereVolume(factor * radius[a]);
+    }
+    // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
+    // only if sum_B w_AB d_AB^2 = 6 V_A; images make spheres at walls count like interior ones.
+    net.meanFieldCorrection = (params.networkCorrection && moment > 0) ? 6 * volume / moment : 1.0;
+    net.correction = net.meanFieldCorrection * (params.networkCorrection ? disorderFactor : 1.0);
+    const double kappa = params.darcyMobility() * net.correction;
+    net.conductance.resize(L.other.size());
+    net.rate.resize(n);
+    double maxExtent = 0;
+    for (Index a = 0; a < n; ++a) {
+        net.rate[a] = modulus[a] / sphereVolume(factor * radius[a]);
+        double sumC = 0;
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (net.conductance[k] = kappa * weight[k]);
+        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghostConductance[g] *= kappa);
+        // Gershgorin: every eigenvalue of K lies below max_A 2 (M_A/V_A) sum of the sphere's conductances.
+        maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
+    }
+    net.stableStep = maxExtent > 0 ? 2 / maxExtent : std::numeric_limits<double>::infinity();
+}
+
+long exchangeFluid(const DarcyNetwork& net, const SphereLinks& L, double dt, bool substepping,
+                   std::vector<double>& p, std::vector<double>& scratch) {
+    if (!(dt > 0) || !std::isfinite(net.stableStep)) return 0;
+    long steps = 1;
+    // Half the guaranteed-stable bound keeps lambda h <= 1 for every mode: each decays without oscillating.
+    if (substepping) steps = std::max<long>(1, long(std::ceil(dt / (0.5 * net.stableStep))));
+    const double h = dt / double(steps);
+    const Index n = Index(p.size());
+    scratch.resize(n);
+    for (long s = 0; s < steps; ++s) {
+#pragma omp parallel for schedule(static)
+        for (Index a = 0; a < n; ++a) {
+            double flow = 0;
+            for (Index k = L.start[a]; k < L.start[a + 1]; ++k) flow += net.conductance[k] * (p[L.other[k]] - p[a]);
+            for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g)
+                flow += net.ghostConductance[g] * (net.ghostHeld[g] + net.ghostSign[g] * p[net.ghostOther[g]] - p[a]);
+            scratch[a] = p[a] + h * net.rate[a] * flow;
+        }
+        p.swap(scratch);
+    }
+    return steps;
+}
+
+double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxIterations) {
+    const Index n = Index(net.rate.size());
+    if (n == 0 || !std::isfinite(net.stableStep)) return std::numeric_limits<double>::infinity();
+    // K is self-adjoint in the storage-weighted product <x, y> = sum x y / rate.
+    auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) {
+        double s = 0;
+        for (Index a = 0; a < n; ++a) s += x[a] * y[a] / net.rate[a];
+        return s;
+    };
+    std::vector<double> y(n), ky(n);
+    unsigned long long state = 0x9E3779B97F4A7C15ull;
+    for (Index a = 0; a < n; ++a) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        y[a] = double(state >> 11) / double(1ull << 53) - 0.5;
+    }
+    double lambda = 0;
+    for (int it = 0; it < maxIterations; ++it) {
+        const double norm = std::sqrt(dot(y, y));
+        if (!(norm > 0)) break;
+        for (auto& v : y) v /= norm;
+        applyOperator(net, L, y, ky);
+        const double next = dot(y, ky);
+        y.swap(ky);
+        if (it > 20 && std::abs(next - lambda) <= 1e-9 * std::abs(next)) {
+            lambda = next;
+            break;
+        }
+        lambda = next;
+    }
+    return lambda > 0 ? 2 / lambda : std::numeric_limits<double>::infinity();
+}
+
+double fluidContent(const DarcyNetwork& net, const std::vector<double>& p) {
+    double s = 0;
+    for (size_t a = 0; a < p.size(); ++a) s += p[a] / net.rate[a];
+    return s;
+}
+
+}  // namespace msflow

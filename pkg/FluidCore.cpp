@@ -1,0 +1,190 @@
+#include "FluidCore.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "NetworkHomogenization.hpp"
+#include "SolidFraction.hpp"
+#include "WettedArea.hpp"
+
+namespace msflow {
+
+namespace {
+void requireSize(size_t got, size_t want, const char* name) {
+    if (got != want) {
+        std::ostringstream s;
+        s << name << ": expected " << want << " entries, got " << got;
+        throw std::invalid_argument(s.str());
+    }
+}
+void requireFinite(const std::vector<Vec3>& v, const char* name) {
+    for (size_t i = 0; i < v.size(); ++i)
+        if (!v[i].allFinite()) throw std::invalid_argument(std::string(name) + ": entry " + std::to_string(i) + " is not finite");
+}
+}  // namespace
+
+FluidCore::FluidCore(const Parameters& params) { setParameters(params); }
+
+void FluidCore::setParameters(const Parameters& params) {
+    params.validate();
+    if (params.sphereFactor != params_.sphereFactor || params.skin != params_.skin) membership_.invalidate();
+    params_ = params;
+    law_ = makePressureLaw(params.pressureLaw);
+    forceModel_ = makePoreForceModel(params.forceModel);
+    haveNetwork_ = false;
+}
+
+void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>& radius) {
+    requireSize(radius.size(), pos.size(), "radii");
+    requireFinite(pos, "positions");
+    double sum = 0;
+    for (size_t i = 0; i < radius.size(); ++i) {
+        if (!std::isfinite(radius[i]) || radius[i] <= 0)
+            throw std::invalid_argument("radii: entry " + std::to_string(i) + " must be finite and > 0, got " + std::to_string(radius[i]));
+        sum += radius[i];
+    }
+    radius_ = radius;
+    meanRadius_ = radius.empty() ? 0 : sum / double(radius.size());
+    refPos_ = pos;
+    const size_t n = pos.size();
+    pressure_.assign(n, 0.0);
+    cumulativeStrain_.assign(n, 0.0);
+    ballForce_.assign(n, Vec3::Zero());
+    fit_ = StrainFitResult();
+    homogenized_ = false;
+    membership_.invalidate();
+    haveNetwork_ = false;
+}
+
+void FluidCore::setWalls(const std::vector<Wall>& walls) {
+    walls_ = walls;
+    refWallPos_.resize(walls.size());
+    for (size_t w = 0; w < walls.size(); ++w) refWallPos_[w] = walls[w].position;
+    wallForce_.assign(walls.size(), Vec3::Zero());
+    wettedArea_.assign(walls.size(), 0.0);
+    membership_.invalidate();
+    haveNetwork_ = false;
+}
+
+void FluidCore::setPressures(const std::vector<double>& p) {
+    requireSize(p.size(), radius_.size(), "pressures");
+    for (size_t i = 0; i < p.size(); ++i)
+        if (!std::isfinite(p[i])) throw std::invalid_argument("pressures: entry " + std::to_string(i) + " is not finite");
+    pressure_ = p;
+}
+
+void FluidCore::setVolumetricStrains(const std::vector<double>& e) {
+    requireSize(e.size(), radius_.size(), "volumetricStrains");
+    cumulativeStrain_ = e;
+}
+
+void FluidCore::setReference(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos) {
+    requireSize(pos.size(), radius_.size(), "positions");
+    requireSize(wallPos.size(), walls_.size(), "wallPositions");
+    requireFinite(pos, "positions");
+    requireFinite(wallPos, "wallPositions");
+    refPos_ = pos;
+    refWallPos_ = wallPos;
+    for (size_t w = 0; w < walls_.size(); ++w) walls_[w].position = wallPos[w];
+    membership_.invalidate();
+}
+
+void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos, double dt) {
+    requireSize(pos.size(), radius_.size(), "positions");
+    requireSize(wallPos.size(), walls_.size(), "wallPositions");
+    requireFinite(pos, "positions");
+    requireFinite(wallPos, "wallPositions");
+    if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
+    const Index n = Index(pos.size());
+    disp_.resize(n);
+    for (Index i = 0; i < n; ++i) disp_[i] = pos[i] - refPos_[i];
+    wallDisp_.resize(walls_.size());
+    for (size_t w = 0; w < walls_.size(); ++w) {
+        wallDisp_[w] = wallPos[w] - refWallPos_[w];
+        walls_[w].position = wallPos[w];
+    }
+
+    diag_.membershipRebuilds += membership_.update(pos, radius_, walls_, params_.sphereFactor, params_.skin * meanRadius_);
+    const SphereLinks& L = membership_.links();
+    fitStrainIncrements(L, pos, disp_, wallDisp_, fit_);
+    computeSolidFractions(L, radius_, params_.sphereFactor, solidFraction_);
+    law_->moduli(params_.fluidModulus, solidFraction_, modulus_);
+    applyUndrainedTerm(modulus_, fit_.volumetricIncrement, pressure_);
+
+    diag_.substeps = 0;
+    haveNetwork_ = params_.darcy && params_.permeability > 0;
+    if (haveNetwork_) {
+        if (params_.networkCorrection && !homogenized_) {
+            // Disorder changes slowly with the packing: measured once per ball set (see recalibrate()).
+            std::vector<double> w;
+            linkWeights(L, radius_, w);
+            homogenization_ = homogenizeNetwork(L, w, pos, radius_, walls_);
+            homogenized_ = true;
+        }
+        buildDarcyNetwork(L, pos, radius_, walls_, modulus_, params_, 1.0 / homogenization_.ratio, network_);
+        diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
+    }
+
+    wallInward_ = wallInwardNormals(L, pos, walls_);
+    if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
+    const PoreForceInput in{L, pos, disp_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, params_.sphereFactor};
+    forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
+
+    for (Index i = 0; i < n; ++i) cumulativeStrain_[i] += fit_.volumetricIncrement[i];
+    refPos_ = pos;
+    refWallPos_ = wallPos;
+
+    ++diag_.updates;
+    diag_.degenerateSpheres = fit_.degenerateCount;
+    diag_.stableStep = haveNetwork_ ? network_.stableStep : 0;
+    diag_.networkCorrection = haveNetwork_ ? network_.correction : 1;
+    diag_.meanFieldCorrection = haveNetwork_ ? network_.meanFieldCorrection : 1;
+    diag_.disorderRatio = homogenization_.ratio;
+    diag_.lastDt = dt;
+    long members = 0;
+    for (unsigned char m : L.member) members += m;
+    diag_.meanLinks = n ? double(L.other.size()) / double(n) : 0;
+    diag_.meanMembers = n ? 1.0 + double(members) / double(n) : 0;
+    diag_.meanWallMembers = n ? double(L.wall.size()) / double(n) : 0;
+    checkFinite();
+}
+
+void FluidCore::exchange(double dt) {
+    if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
+    if (!haveNetwork_) throw std::runtime_error("exchange: no Darcy network: call step() first, with darcy on and permeability > 0");
+    diag_.substeps = params_.permeability > 0 ? exchangeFluid(network_, membership_.links(), dt, params_.substepping, pressure_, scratch_) : 0;
+    checkFinite();
+}
+
+double FluidCore::criticalStep() const {
+    if (!haveNetwork_) throw std::runtime_error("criticalStep: no Darcy network: call step() first, with darcy on and permeability > 0");
+    return criticalDarcyStep(network_, membership_.links());
+}
+
+double FluidCore::fluidContent() const {
+    if (!haveNetwork_) throw std::runtime_error("fluidContent: no Darcy network: call step() first, with darcy on and permeability > 0");
+    return msflow::fluidContent(network_, pressure_);
+}
+
+void FluidCore::checkFinite() const {
+    for (size_t i = 0; i < pressure_.size(); ++i) {
+        if (std::isfinite(pressure_[i]) && ballForce_[i].allFinite()) continue;
+        std::ostringstream s;
+        s << "msflow: non-finite pore " << (std::isfinite(pressure_[i]) ? "force" : "pressure") << " in measurement sphere " << i
+          << " after update " << diag_.updates << ". Likely cause: ";
+        if (haveNetwork_ && !params_.substepping && diag_.lastDt > network_.stableStep)
+            s << "the Darcy step (" << diag_.lastDt << " s) exceeds its stability bound (" << network_.stableStep
+              << " s) and sub-stepping is off";
+        else if (!fit_.degenerate.empty() && fit_.degenerate[i])
+            s << "a degenerate member set (fewer than four non-coplanar balls and walls in the sphere)";
+        else
+            s << "a diverging or non-finite DEM state (check the DEM time step and the ball positions)";
+        throw NumericalFailure(s.str());
+    }
+    for (size_t w = 0; w < wallForce_.size(); ++w)
+        if (!wallForce_[w].allFinite())
+            throw NumericalFailure("msflow: non-finite pore force on wall " + std::to_string(w) + " after update " + std::to_string(diag_.updates));
+}
+
+}  // namespace msflow

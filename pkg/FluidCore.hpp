@@ -1,0 +1,104 @@
+// One fluid update of the measurement-sphere method, stage by stage:
+//   membership -> strain fit -> solid fraction -> undrained pressure term -> Darcy exchange -> pore forces.
+// Arrays in (ball centres, radii, wall body positions), arrays out (pressures, forces, strains, diagnostics).
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "DarcyExchange.hpp"
+#include "NetworkHomogenization.hpp"
+#include "PoreForce.hpp"
+#include "PressureLaw.hpp"
+#include "StrainFit.hpp"
+
+namespace msflow {
+
+// A non-finite pressure or force: the run must stop rather than feed NaNs to the DEM.
+struct NumericalFailure : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct Diagnostics {
+    long updates = 0;               // fluid updates done
+    long membershipRebuilds = 0;    // cell-grid rebuilds of the candidate lists
+    long substeps = 0;              // Darcy sub-steps in the last update
+    long degenerateSpheres = 0;     // spheres whose member set did not span 3D in the last update
+    double stableStep = 0;          // bound of the explicit Darcy step in the last update [s]
+    double networkCorrection = 1;   // conductance factor that gives the network the input permeability
+    double meanFieldCorrection = 1; // its mean-field part
+    double disorderRatio = 1;       // homogenized / mean-field conductivity of the network
+    double lastDt = 0;              // time covered by the last update [s]
+    double meanLinks = 0;           // Darcy neighbours per sphere
+    double meanMembers = 0;         // ball members per sphere (the ball itself included)
+    double meanWallMembers = 0;     // walls per sphere
+};
+
+class FluidCore {
+public:
+    explicit FluidCore(const Parameters& params = Parameters());
+
+    void setParameters(const Parameters& params);
+    const Parameters& parameters() const { return params_; }
+
+    // New ball set: positions become the reference, pressures start at zero (excess pore pressure).
+    void setBalls(const std::vector<Vec3>& pos, const std::vector<double>& radius);
+    // New wall set; their body positions become the reference.
+    void setWalls(const std::vector<Wall>& walls);
+
+    // One fluid update covering dt seconds, from the reference configuration to (pos, wallPos).
+    void step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos, double dt);
+    // Darcy exchange alone over dt on the network of the last update (positions unchanged).
+    void exchange(double dt);
+
+    const std::vector<double>& pressures() const { return pressure_; }
+    void setPressures(const std::vector<double>& p);
+    const std::vector<Vec3>& ballForces() const { return ballForce_; }
+    const std::vector<Vec3>& wallForces() const { return wallForce_; }
+    const std::vector<double>& volumetricIncrements() const { return fit_.volumetricIncrement; }
+    const std::vector<double>& volumetricStrains() const { return cumulativeStrain_; }
+    void setVolumetricStrains(const std::vector<double>& e);
+    const std::vector<double>& solidFractions() const { return solidFraction_; }
+    const std::vector<double>& wettedAreas() const { return wettedArea_; }
+    const std::vector<unsigned char>& degenerate() const { return fit_.degenerate; }
+    const std::vector<Vec3>& referencePositions() const { return refPos_; }
+    const std::vector<Vec3>& referenceWallPositions() const { return refWallPos_; }
+    // Restores the reference configuration saved with a scene (for save / reload).
+    void setReference(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos);
+    const std::vector<double>& radii() const { return radius_; }
+    const std::vector<Wall>& walls() const { return walls_; }
+    const SphereLinks& links() const { return membership_.links(); }
+
+    const Diagnostics& diagnostics() const { return diag_; }
+    // Measure the network's disorder correction again at the next update (it is measured once per ball set).
+    void recalibrate() { homogenized_ = false; }
+    // 2 / lambda_max of the last update's Darcy network [s] (infinite if nothing can flow).
+    double criticalStep() const;
+    // Fluid volume sum V_A p_A / M_A [m3] on the last network.
+    double fluidContent() const;
+    long ballCount() const { return long(radius_.size()); }
+    long wallCount() const { return long(walls_.size()); }
+
+private:
+    void checkFinite() const;
+    Parameters params_;
+    std::unique_ptr<PressureLaw> law_;
+    std::unique_ptr<PoreForceModel> forceModel_;
+    std::vector<double> radius_;
+    double meanRadius_ = 0;
+    std::vector<Vec3> refPos_, disp_;
+    std::vector<Wall> walls_;
+    std::vector<Vec3> refWallPos_, wallDisp_, wallInward_;
+    std::vector<double> pressure_, scratch_, cumulativeStrain_, solidFraction_, modulus_, wettedArea_;
+    std::vector<Vec3> ballForce_, wallForce_;
+    Membership membership_;
+    StrainFitResult fit_;
+    DarcyNetwork network_;
+    bool haveNetwork_ = false;
+    bool homogenized_ = false;
+    HomogenizationResult homogenization_;
+    Diagnostics diag_;
+};
+
+}  // namespace msflow

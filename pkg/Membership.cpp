@@ -1,0 +1,150 @@
+#include "Membership.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace msflow {
+
+namespace {
+double linkCutoff(double rA, double rB, double factor) { return std::max(factor * rA + rB, factor * rB + rA); }
+}  // namespace
+
+bool Membership::candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const {
+    if (!valid_ || pos.size() != builtPos_.size() || walls.size() != builtWallPos_.size()) return true;
+    double maxBall2 = 0, maxWall2 = 0;
+    for (size_t i = 0; i < pos.size(); ++i) maxBall2 = std::max(maxBall2, (pos[i] - builtPos_[i]).squaredNorm());
+    for (size_t w = 0; w < walls.size(); ++w) maxWall2 = std::max(maxWall2, (walls[w].position - builtWallPos_[w]).squaredNorm());
+    const double maxBall = std::sqrt(maxBall2), maxWall = std::sqrt(maxWall2);
+    // Two balls can close in by twice the largest move; a ball and a wall by the sum of theirs.
+    return 2 * maxBall >= skin_ || maxBall + maxWall >= skin_;
+}
+
+void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                                   const std::vector<Wall>& walls, double factor) {
+    const Index n = Index(pos.size());
+    const double rMax = n ? *std::max_element(radius.begin(), radius.end()) : 0;
+    grid_.build(pos, (factor + 1) * rMax + skin_);
+    candStart_.assign(n + 1, 0);
+    std::vector<std::vector<Index>> found(n);
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        auto& list = found[a];
+        grid_.forEachNear(pos[a], [&](Index b) {
+            if (b == a) return;
+            const double cut = linkCutoff(radius[a], radius[b], factor) + skin_;
+            if ((pos[a] - pos[b]).squaredNorm() < cut * cut) list.push_back(b);
+        });
+        std::sort(list.begin(), list.end());
+    }
+    for (Index a = 0; a < n; ++a) candStart_[a + 1] = candStart_[a] + Index(found[a].size());
+    cand_.resize(candStart_[n]);
+    for (Index a = 0; a < n; ++a) std::copy(found[a].begin(), found[a].end(), cand_.begin() + candStart_[a]);
+
+    candWallStart_.assign(n + 1, 0);
+    candWall_.clear();
+    for (Index a = 0; a < n; ++a) {
+        const double reach = factor * radius[a] + skin_;
+        for (Index w = 0; w < Index(walls.size()); ++w)
+            if ((walls[w].closestPoint(pos[a]) - pos[a]).squaredNorm() < reach * reach) candWall_.push_back(w);
+        candWallStart_[a + 1] = Index(candWall_.size());
+    }
+    builtPos_ = pos;
+    builtWallPos_.resize(walls.size());
+    for (size_t w = 0; w < walls.size(); ++w) builtWallPos_[w] = walls[w].position;
+    valid_ = true;
+    ++rebuilds_;
+}
+
+bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
+                        double factor, double skinLength) {
+    bool rebuilt = false;
+    if (skinLength != skin_) valid_ = false;
+    skin_ = skinLength;
+    if (candidatesStale(pos, walls)) {
+        rebuildCandidates(pos, radius, walls, factor);
+        rebuilt = true;
+    }
+    const Index n = Index(pos.size());
+    SphereLinks& L = links_;
+    L.start.assign(n + 1, 0);
+    L.other.resize(cand_.size());
+    L.distance.resize(cand_.size());
+    L.member.resize(cand_.size());
+    // Links are written in place over the candidate slots, then compacted: the order stays the sorted one.
+    std::vector<Index> count(n, 0);
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        Index k = candStart_[a];
+        for (Index c = candStart_[a]; c < candStart_[a + 1]; ++c) {
+            const Index b = cand_[c];
+            const double d = (pos[a] - pos[b]).norm();
+            if (d >= linkCutoff(radius[a], radius[b], factor)) continue;
+            L.other[k] = b;
+            L.distance[k] = d;
+            L.member[k] = d < factor * radius[a] + radius[b];
+            ++k;
+        }
+        count[a] = k - candStart_[a];
+    }
+    Index out = 0;
+    for (Index a = 0; a < n; ++a) {
+        const Index from = candStart_[a];
+        L.start[a] = out;
+        for (Index j = 0; j < count[a]; ++j, ++out) {
+            L.other[out] = L.other[from + j];
+            L.distance[out] = L.distance[from + j];
+            L.member[out] = L.member[from + j];
+        }
+    }
+    L.start[n] = out;
+    L.other.resize(out);
+    L.distance.resize(out);
+    L.member.resize(out);
+
+    L.wallStart.assign(n + 1, 0);
+    L.wall.clear();
+    L.wallDistance.clear();
+    L.wallFoot.clear();
+    L.wallOutward.clear();
+    for (Index a = 0; a < n; ++a) {
+        const double rho = factor * radius[a];
+        for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
+            const Wall& w = walls[candWall_[c]];
+            const Vec3 foot = w.closestPoint(pos[a]);
+            const Vec3 toWall = foot - pos[a];
+            const double dist = toWall.norm();
+            if (dist >= rho) continue;
+            Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
+            L.wall.push_back(candWall_[c]);
+            L.wallDistance.push_back(dist);
+            L.wallFoot.push_back(foot);
+            L.wallOutward.push_back(out);
+        }
+        L.wallStart[a + 1] = Index(L.wall.size());
+    }
+    return rebuilt;
+}
+
+double Membership::meanCandidates() const {
+    return builtPos_.empty() ? 0.0 : double(cand_.size()) / double(builtPos_.size());
+}
+
+}  // namespace msflow
+
+namespace msflow {
+std::vector<Vec3> wallInwardNormals(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Wall>& walls) {
+    std::vector<Vec3> inward(walls.size(), Vec3::Zero());
+    std::vector<double> side(walls.size(), 0.0);
+    const Index n = Index(pos.size());
+    for (Index a = 0; a < n; ++a)
+        for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
+            const Wall& w = walls[L.wall[k]];
+            side[L.wall[k]] += (pos[a] - L.wallFoot[k]).dot(w.normal);
+        }
+    for (size_t w = 0; w < walls.size(); ++w) {
+        if (walls[w].shape == Wall::Shape::Plane) inward[w] = walls[w].normal;
+        else if (side[w] != 0) inward[w] = side[w] > 0 ? walls[w].normal : Vec3(-walls[w].normal);
+    }
+    return inward;
+}
+}  // namespace msflow

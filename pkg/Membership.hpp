@@ -1,0 +1,56 @@
+// Measurement-sphere membership: for every ball A, the balls and walls that intersect its measurement
+// sphere (radius rho_A = sphereFactor * r_A). Candidates come from a cell grid and are kept while nothing has
+// moved more than half the skin; the exact lists are refreshed from the candidates at every fluid update.
+#pragma once
+#include <vector>
+
+#include "CellGrid.hpp"
+#include "Walls.hpp"
+
+namespace msflow {
+
+struct SphereLinks {
+    // Ball links of sphere A (A itself excluded), CSR: entries start[A] .. start[A+1].
+    // A link exists when either ball intersects the other's sphere (symmetric: it is also the Darcy network);
+    // member marks that ball B intersects sphere A (d < rho_A + r_B), the set the strain fit uses.
+    std::vector<Index> start, other;
+    std::vector<double> distance;
+    std::vector<unsigned char> member;
+    // Walls intersecting sphere A, CSR: wallStart[A] .. wallStart[A+1].
+    std::vector<Index> wallStart, wall;
+    std::vector<double> wallDistance;  // from the sphere centre to the wall's closest point
+    std::vector<Vec3> wallFoot;        // that closest point
+    std::vector<Vec3> wallOutward;     // unit normal pointing out of the fluid, away from the sphere centre
+};
+
+class Membership {
+public:
+    // Refreshes the candidates if needed, then the exact links. Returns true if the candidates were rebuilt.
+    bool update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
+                double sphereFactor, double skinLength);
+    const SphereLinks& links() const { return links_; }
+    // Forget the candidates (the balls or walls were replaced).
+    void invalidate() { valid_ = false; }
+    long rebuilds() const { return rebuilds_; }
+    double meanCandidates() const;
+
+private:
+    bool candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const;
+    void rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
+                           double sphereFactor);
+    bool valid_ = false;
+    double skin_ = 0;
+    long rebuilds_ = 0;
+    CellGrid grid_;
+    std::vector<Vec3> builtPos_, builtWallPos_;
+    std::vector<Index> candStart_, cand_, candWallStart_, candWall_;
+    SphereLinks links_;
+};
+
+}  // namespace msflow
+
+namespace msflow {
+// Normal of each wall oriented into the fluid: a plane's own normal; for a facet, its normal turned towards
+// the side its member spheres are on (zero for a facet no sphere reaches).
+std::vector<Vec3> wallInwardNormals(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<Wall>& walls);
+}  // namespace msflow

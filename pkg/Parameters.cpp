@@ -1,0 +1,41 @@
+#include "Parameters.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace msflow {
+
+namespace {
+void requireFinitePositive(double value, const char* name, bool allowZero) {
+    if (!std::isfinite(value)) throw std::invalid_argument(std::string(name) + ": must be finite, got " + std::to_string(value));
+    if (value < 0 || (!allowZero && value == 0))
+        throw std::invalid_argument(std::string(name) + (allowZero ? ": must be >= 0" : ": must be > 0") + ", got " + std::to_string(value));
+}
+}  // namespace
+
+void Parameters::validate() const {
+    requireFinitePositive(fluidModulus, "fluidModulus", false);
+    requireFinitePositive(permeability, "permeability", true);
+    requireFinitePositive(fluidDensity, "fluidDensity", false);
+    requireFinitePositive(gravity, "gravity", false);
+    requireFinitePositive(sphereFactor, "sphereFactor", false);
+    if (sphereFactor < 1.0) throw std::invalid_argument("sphereFactor: a measurement sphere must contain its ball (>= 1), got " + std::to_string(sphereFactor));
+    requireFinitePositive(skin, "skin", true);
+}
+
+ForceModel forceModelFromName(const std::string& name) {
+    if (name == "consistent") return ForceModel::Consistent;
+    if (name == "paper") return ForceModel::Paper;
+    throw std::invalid_argument("forceModel: expected 'consistent' or 'paper', got '" + name + "'");
+}
+
+PressureLawKind pressureLawFromName(const std::string& name) {
+    if (name == "paper") return PressureLawKind::Paper;
+    if (name == "porosity") return PressureLawKind::Porosity;
+    throw std::invalid_argument("pressureLaw: expected 'paper' or 'porosity', got '" + name + "'");
+}
+
+std::string forceModelName(ForceModel m) { return m == ForceModel::Consistent ? "consistent" : "paper"; }
+std::string pressureLawName(PressureLawKind p) { return p == PressureLawKind::Paper ? "paper" : "porosity"; }
+
+}  // namespace msflow

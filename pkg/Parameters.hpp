@@ -1,0 +1,36 @@
+// Physical and numerical parameters of one fluid core, with the checks that turn bad input into a
+// std::invalid_argument naming the parameter (the binding maps it to Python's ValueError).
+#pragma once
+#include <string>
+
+namespace msflow {
+
+enum class ForceModel { Consistent, Paper };
+enum class PressureLawKind { Paper, Porosity };
+
+struct Parameters {
+    double fluidModulus = 2.0 * 3162277.6601683795;  // Ew [Pa]; the paper's Table 1, 2.0x10^6.5
+    double permeability = 1e-3;                       // bulk (hydraulic) permeability k [m/s]
+    double fluidDensity = 1000.0;                     // rho_w [kg/m3]
+    double gravity = 9.81;                            // g [m/s2], converts k [m/s] into k/(rho_w g)
+    double sphereFactor = 2.0;                        // measurement-sphere radius / ball radius
+    double skin = 0.5;                                // neighbour-list skin, in units of the mean ball radius
+    bool darcy = true;                                // exchange fluid between spheres (false: undrained spheres)
+    bool substepping = true;                          // split the Darcy step below its stability limit
+    bool networkCorrection = true;                    // scale conductances so the network has permeability k
+    ForceModel forceModel = ForceModel::Consistent;
+    PressureLawKind pressureLaw = PressureLawKind::Paper;
+
+    // Throws std::invalid_argument("<name>: ...") for the first bad value.
+    void validate() const;
+
+    // k / (rho_w g): Darcy's law as flux = kappa * area * pressure difference / length [m2/(Pa s)].
+    double darcyMobility() const { return permeability / (fluidDensity * gravity); }
+};
+
+ForceModel forceModelFromName(const std::string& name);
+PressureLawKind pressureLawFromName(const std::string& name);
+std::string forceModelName(ForceModel m);
+std::string pressureLawName(PressureLawKind p);
+
+}  // namespace msflow

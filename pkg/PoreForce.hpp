@@ -1,0 +1,62 @@
+// Pore forces on balls and walls. A force model is one class: new physics does not touch the other stages.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Parameters.hpp"
+#include "StrainFit.hpp"
+
+namespace msflow {
+
+struct PoreForceInput {
+    const SphereLinks& links;
+    const std::vector<Vec3>& pos;
+    const std::vector<Vec3>& disp;  // since the last update: pos - disp is the reference configuration
+    const std::vector<double>& radius;
+    const std::vector<Wall>& walls;
+    const std::vector<Vec3>& wallInward;
+    const std::vector<double>& pressure;
+    const StrainFitResult& fit;
+    const std::vector<double>& solidFraction;
+    double sphereFactor;
+};
+
+class PoreForceModel {
+public:
+    virtual ~PoreForceModel() = default;
+    virtual std::string name() const = 0;
+    virtual bool needsWettedAreas() const = 0;
+    virtual void compute(const PoreForceInput& in, const std::vector<double>& wettedArea, std::vector<Vec3>& ballForce,
+                         std::vector<Vec3>& wallForce) const = 0;
+};
+
+// The paper as written: sphere A pushes every other member ball B outwards from its centre with
+// p_A pi r_B^2, and every wall it cuts with p_A pi ((2R)^2 - L^2) along the wall's outward normal.
+class PaperPoreForce : public PoreForceModel {
+public:
+    std::string name() const override { return "paper"; }
+    bool needsWettedAreas() const override { return false; }
+    void compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
+                 std::vector<Vec3>& wallForce) const override;
+};
+
+// Consistent with Terzaghi's principle: a wall feels the pressure at it times its wetted area (the
+// cut-disc-weighted mean over the spheres it cuts of their pressure carried to the wall along their fitted
+// gradient, or its drained pressure); ball A feels the seepage force
+// -(V_A / phi_A) grad u, its share of the mixture volume times the least-squares pressure gradient of its
+// sphere. A uniform pressure thus loads every wall with u x area and leaves every ball unloaded.
+class ConsistentPoreForce : public PoreForceModel {
+public:
+    std::string name() const override { return "consistent"; }
+    bool needsWettedAreas() const override { return true; }
+    void compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
+                 std::vector<Vec3>& wallForce) const override;
+};
+
+std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);
+
+// Pressure gradient of sphere a fitted to its member balls' pressures (reuses the strain fit's inverse).
+Vec3 pressureGradient(const PoreForceInput& in, Index a);
+
+}  // namespace msflow

@@ -1,0 +1,77 @@
+#include "WettedArea.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace msflow {
+
+Polygon clipByHalfSpace(const Polygon& poly, const Vec3& point, const Vec3& inward) {
+    Polygon out;
+    const size_t n = poly.size();
+    if (n == 0) return out;
+    // Points within a hair of the plane count as inside, so coplanar neighbours do not eat each other.
+    double scale = 0;
+    for (const auto& v : poly) scale = std::max(scale, (v - point).norm());
+    const double tol = 1e-9 * std::max(scale, 1e-300);
+    out.reserve(n + 2);
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3& a = poly[i];
+        const Vec3& b = poly[(i + 1) % n];
+        const double da = (a - point).dot(inward), db = (b - point).dot(inward);
+        const bool ina = da >= -tol, inb = db >= -tol;
+        if (ina) out.push_back(a);
+        if (ina != inb) out.push_back(a + (da / (da - db)) * (b - a));
+    }
+    return out;
+}
+
+double polygonArea(const Polygon& poly) {
+    Vec3 s = Vec3::Zero();
+    for (size_t i = 1; i + 1 < poly.size(); ++i) s += (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]);
+    return 0.5 * s.norm();
+}
+
+void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>& inward, const std::vector<Vec3>& pos,
+                        const std::vector<double>& radius, std::vector<double>& area) {
+    area.assign(walls.size(), 0.0);
+    if (pos.empty()) return;
+    Vec3 lo = pos[0], hi = pos[0];
+    double rMax = 0;
+    for (size_t i = 0; i < pos.size(); ++i) {
+        lo = lo.cwiseMin(pos[i]);
+        hi = hi.cwiseMax(pos[i]);
+        rMax = std::max(rMax, radius[i]);
+    }
+    // A ball reaches r beyond its centre; one more radius keeps walls standing slightly off the balls
+    // inside the box, so that only the walls themselves clip a closed cell.
+    lo.array() -= 2 * rMax;
+    hi.array() += 2 * rMax;
+    const double span = (hi - lo).norm();
+    for (size_t w = 0; w < walls.size(); ++w) {
+        const Wall& wall = walls[w];
+        if (wall.givenArea > 0) {
+            area[w] = wall.givenArea;
+            continue;
+        }
+        Polygon poly;
+        if (wall.shape == Wall::Shape::Facet) {
+            poly = {wall.vertex(0), wall.vertex(1), wall.vertex(2)};
+        } else {
+            const Vec3& n = wall.normal;
+            const Vec3 c = 0.5 * (lo + hi);
+            const Vec3 centre = c - (c - wall.planePoint()).dot(n) * n;
+            const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+            const double h = 2 * span;
+            poly = {centre + h * (t1 + t2), centre + h * (-t1 + t2), centre + h * (-t1 - t2), centre + h * (t1 - t2)};
+        }
+        for (int axis = 0; axis < 3 && !poly.empty(); ++axis) {
+            poly = clipByHalfSpace(poly, lo, Vec3::Unit(axis));
+            poly = clipByHalfSpace(poly, hi, -Vec3::Unit(axis));
+        }
+        for (size_t o = 0; o < walls.size() && !poly.empty(); ++o)
+            if (o != w && inward[o].squaredNorm() > 0) poly = clipByHalfSpace(poly, walls[o].planePoint(), inward[o]);
+        area[w] = polygonArea(poly);
+    }
+}
+
+}  // namespace msflow

@@ -1,0 +1,205 @@
+// Boost.Python binding of the core (the way YADE binds its own C++): numpy arrays in and out, C++ errors
+// turned into Python exceptions (ValueError for bad input, FloatingPointError for a non-finite result).
+#include <boost/python.hpp>
+#include <boost/python/numpy.hpp>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "../FluidCore.hpp"
+
+namespace bp = boost::python;
+namespace np = boost::python::numpy;
+using namespace msflow;
+
+namespace {
+
+// A C-contiguous float64 array of shape (n, cols), or cols == 0 for shape (n,).
+const double* checkedData(const np::ndarray& a, long cols, const char* name, long& rows) {
+    if (a.get_dtype() != np::dtype::get_builtin<double>()) throw std::invalid_argument(std::string(name) + ": expected a float64 array");
+    if (!(a.get_flags() & np::ndarray::C_CONTIGUOUS)) throw std::invalid_argument(std::string(name) + ": expected a C-contiguous array");
+    const int nd = a.get_nd();
+    if (cols == 0 && nd != 1) throw std::invalid_argument(std::string(name) + ": expected a 1-d array");
+    if (cols > 0 && !(nd == 2 && a.shape(1) == cols)) throw std::invalid_argument(std::string(name) + ": expected shape (n, " + std::to_string(cols) + ")");
+    rows = long(a.shape(0));
+    return reinterpret_cast<const double*>(a.get_data());
+}
+
+std::vector<Vec3> toVec3(const np::ndarray& a, const char* name) {
+    long rows;
+    const double* d = checkedData(a, 3, name, rows);
+    std::vector<Vec3> v(rows);
+    for (long i = 0; i < rows; ++i) v[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+    return v;
+}
+
+std::vector<double> toScalars(const np::ndarray& a, const char* name) {
+    long rows;
+    const double* d = checkedData(a, 0, name, rows);
+    return std::vector<double>(d, d + rows);
+}
+
+np::ndarray fromScalars(const std::vector<double>& v) {
+    np::ndarray a = np::empty(bp::make_tuple(v.size()), np::dtype::get_builtin<double>());
+    if (!v.empty()) std::memcpy(a.get_data(), v.data(), v.size() * sizeof(double));
+    return a;
+}
+
+np::ndarray fromVec3(const std::vector<Vec3>& v) {
+    np::ndarray a = np::empty(bp::make_tuple(v.size(), 3), np::dtype::get_builtin<double>());
+    double* d = reinterpret_cast<double*>(a.get_data());
+    for (size_t i = 0; i < v.size(); ++i)
+        for (int k = 0; k < 3; ++k) d[3 * i + k] = v[i][k];
+    return a;
+}
+
+template <class T>
+np::ndarray fromIntegers(const std::vector<T>& v) {
+    np::ndarray a = np::empty(bp::make_tuple(v.size()), np::dtype::get_builtin<long>());
+    long* d = reinterpret_cast<long*>(a.get_data());
+    for (size_t i = 0; i < v.size(); ++i) d[i] = long(v[i]);
+    return a;
+}
+
+void setParameters(FluidCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
+                   double skin, bool darcy, bool substepping, bool networkCorrection, const std::string& forceModel,
+                   const std::string& pressureLaw) {
+    Parameters p;
+    p.fluidModulus = fluidModulus;
+    p.permeability = permeability;
+    p.fluidDensity = fluidDensity;
+    p.gravity = gravity;
+    p.sphereFactor = sphereFactor;
+    p.skin = skin;
+    p.darcy = darcy;
+    p.substepping = substepping;
+    p.networkCorrection = networkCorrection;
+    p.forceModel = forceModelFromName(forceModel);
+    p.pressureLaw = pressureLawFromName(pressureLaw);
+    c.setParameters(p);
+}
+
+void setBalls(FluidCore& c, const np::ndarray& pos, const np::ndarray& radii) { c.setBalls(toVec3(pos, "positions"), toScalars(radii, "radii")); }
+
+// Planes first, then facets. facetVertices is (F, 9): three absolute vertices per facet; facetPositions
+// (F, 3) are the facets' body positions. areas, drained and drainedPressures have one entry per wall.
+void setWalls(FluidCore& c, const np::ndarray& planePoints, const np::ndarray& planeNormals, const np::ndarray& facetVertices,
+              const np::ndarray& facetPositions, const np::ndarray& areas, const np::ndarray& drained, const np::ndarray& drainedPressures) {
+    const auto points = toVec3(planePoints, "planePoints"), normals = toVec3(planeNormals, "planeNormals");
+    if (points.size() != normals.size()) throw std::invalid_argument("planeNormals: expected one normal per plane point");
+    long nf;
+    const double* fv = checkedData(facetVertices, 9, "facetVertices", nf);
+    const auto fpos = toVec3(facetPositions, "facetPositions");
+    if (long(fpos.size()) != nf) throw std::invalid_argument("facetPositions: expected one position per facet");
+    const auto area = toScalars(areas, "areas"), isDrained = toScalars(drained, "drained"), held = toScalars(drainedPressures, "drainedPressures");
+    const size_t nw = points.size() + size_t(nf);
+    if (area.size() != nw) throw std::invalid_argument("areas: expected one entry per wall");
+    if (isDrained.size() != nw) throw std::invalid_argument("drained: expected one entry per wall");
+    if (held.size() != nw) throw std::invalid_argument("drainedPressures: expected one entry per wall");
+    std::vector<Wall> walls;
+    for (size_t i = 0; i < points.size(); ++i) {
+        try {
+            walls.push_back(makePlane(points[i], normals[i]));
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("planeNormals: plane ") + std::to_string(i) + ": " + e.what());
+        }
+    }
+    for (long f = 0; f < nf; ++f) {
+        std::array<Vec3, 3> v;
+        for (int k = 0; k < 3; ++k) v[k] = Vec3(fv[9 * f + 3 * k], fv[9 * f + 3 * k + 1], fv[9 * f + 3 * k + 2]);
+        try {
+            walls.push_back(makeFacet(fpos[f], v));
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("facetVertices: facet ") + std::to_string(f) + ": " + e.what());
+        }
+    }
+    for (size_t w = 0; w < nw; ++w) {
+        if (!std::isfinite(area[w]) || area[w] < 0) throw std::invalid_argument("areas: entry " + std::to_string(w) + " must be finite and >= 0 (0: computed)");
+        if (!std::isfinite(held[w])) throw std::invalid_argument("drainedPressures: entry " + std::to_string(w) + " is not finite");
+        walls[w].givenArea = area[w];
+        walls[w].drained = isDrained[w] != 0;
+        walls[w].drainedPressure = held[w];
+    }
+    c.setWalls(walls);
+}
+
+void step(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt) {
+    c.step(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt);
+}
+void setPressures(FluidCore& c, const np::ndarray& p) { c.setPressures(toScalars(p, "pressures")); }
+void setVolumetricStrains(FluidCore& c, const np::ndarray& e) { c.setVolumetricStrains(toScalars(e, "volumetricStrains")); }
+void setReference(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos) {
+    c.setReference(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"));
+}
+
+np::ndarray pressures(const FluidCore& c) { return fromScalars(c.pressures()); }
+np::ndarray ballForces(const FluidCore& c) { return fromVec3(c.ballForces()); }
+np::ndarray wallForces(const FluidCore& c) { return fromVec3(c.wallForces()); }
+np::ndarray volumetricIncrements(const FluidCore& c) { return fromScalars(c.volumetricIncrements()); }
+np::ndarray volumetricStrains(const FluidCore& c) { return fromScalars(c.volumetricStrains()); }
+np::ndarray solidFractions(const FluidCore& c) { return fromScalars(c.solidFractions()); }
+np::ndarray wettedAreas(const FluidCore& c) { return fromScalars(c.wettedAreas()); }
+np::ndarray degenerate(const FluidCore& c) { return fromIntegers(c.degenerate()); }
+np::ndarray referencePositions(const FluidCore& c) { return fromVec3(c.referencePositions()); }
+np::ndarray referenceWallPositions(const FluidCore& c) { return fromVec3(c.referenceWallPositions()); }
+
+bp::tuple links(const FluidCore& c) {
+    const SphereLinks& L = c.links();
+    return bp::make_tuple(fromIntegers(L.start), fromIntegers(L.other), fromScalars(L.distance), fromIntegers(L.member),
+                          fromIntegers(L.wallStart), fromIntegers(L.wall));
+}
+
+bp::dict diagnostics(const FluidCore& c) {
+    const Diagnostics& d = c.diagnostics();
+    bp::dict out;
+    out["updates"] = d.updates;
+    out["membershipRebuilds"] = d.membershipRebuilds;
+    out["substeps"] = d.substeps;
+    out["degenerateSpheres"] = d.degenerateSpheres;
+    out["stableStep"] = d.stableStep;
+    out["networkCorrection"] = d.networkCorrection;
+    out["lastDt"] = d.lastDt;
+    out["meanLinks"] = d.meanLinks;
+    out["meanMembers"] = d.meanMembers;
+    out["meanWallMembers"] = d.meanWallMembers;
+    return out;
+}
+
+void translateInvalid(const std::invalid_argument& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
+void translateRuntime(const std::runtime_error& e) { PyErr_SetString(PyExc_RuntimeError, e.what()); }
+void translateNumerical(const NumericalFailure& e) { PyErr_SetString(PyExc_FloatingPointError, e.what()); }
+
+}  // namespace
+
+BOOST_PYTHON_MODULE(_core) {
+    np::initialize();
+    bp::register_exception_translator<std::invalid_argument>(&translateInvalid);
+    bp::register_exception_translator<std::runtime_error>(&translateRuntime);
+    bp::register_exception_translator<NumericalFailure>(&translateNumerical);
+    bp::class_<FluidCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
+        .def("setParameters", &setParameters)
+        .def("setBalls", &setBalls)
+        .def("setWalls", &setWalls)
+        .def("step", &step)
+        .def("exchange", &FluidCore::exchange)
+        .def("pressures", &pressures)
+        .def("setPressures", &setPressures)
+        .def("ballForces", &ballForces)
+        .def("wallForces", &wallForces)
+        .def("volumetricIncrements", &volumetricIncrements)
+        .def("volumetricStrains", &volumetricStrains)
+        .def("setVolumetricStrains", &setVolumetricStrains)
+        .def("solidFractions", &solidFractions)
+        .def("wettedAreas", &wettedAreas)
+        .def("degenerate", &degenerate)
+        .def("referencePositions", &referencePositions)
+        .def("referenceWallPositions", &referenceWallPositions)
+        .def("setReference", &setReference)
+        .def("links", &links)
+        .def("diagnostics", &diagnostics)
+        .def("criticalStep", &FluidCore::criticalStep)
+        .def("fluidContent", &FluidCore::fluidContent)
+        .def("ballCount", &FluidCore::ballCount)
+        .def("wallCount", &FluidCore::wallCount);
+}

@@ -1,0 +1,13 @@
+"""msflow: a fluid-coupled distinct element method for YADE.
+
+Every ball carries a measurement sphere (radius ``sphereFactor`` x its radius, 2 by default); the strain of
+each sphere is fitted by least squares to the motion of the balls and walls that cut it, the volumetric
+strain changes the sphere's pore pressure, Darcy's law exchanges fluid between neighbouring spheres and the
+pressures push on balls and walls.
+
+:class:`FluidCore` is the YADE-independent core on numpy arrays.
+"""
+from .core import FluidCore
+
+__version__ = "0.1.0"
+__all__ = ["FluidCore", "__version__"]

@@ -1,0 +1,201 @@
+"""Python face of the msflow C++ core: keyword parameters, numpy arrays, errors that name the argument."""
+import numpy as np
+
+from . import _core
+
+# name: (default, unit, documentation). One table gives the constructor, the checks and the docstring.
+CORE_PARAMETERS = {
+    "fluidModulus": (2.0 * 10**6.5, "Pa", "modulus Ew linking volumetric strain to pore pressure, du = -Ew deps_v "
+                     "(compression raises the pressure); the paper's Table 1 value, 2.0x10^6.5 Pa"),
+    "permeability": (1e-3, "m/s", "bulk (hydraulic) permeability k of Darcy's law; 0 closes every sphere"),
+    "fluidDensity": (1000.0, "kg/m3", "fluid density rho_w (converts k into k/(rho_w g))"),
+    "gravity": (9.81, "m/s2", "gravitational acceleration g in k/(rho_w g)"),
+    "sphereFactor": (2.0, "-", "measurement-sphere radius over ball radius"),
+    "skin": (0.5, "mean radii", "neighbour-list skin: candidates are kept while nothing moved more than half of it"),
+    "darcy": (True, "-", "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
+    "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
+    "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "
+                          "(False: the paper's pi r^2 / L as written; see doc/method.md)"),
+    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -V grad u on balls) or "
+                   "'paper' (the paper's area formulas)"),
+    "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
+}
+
+
+def _doc_table():
+    rows = []
+    for name, (default, unit, doc) in CORE_PARAMETERS.items():
+        rows.append(f"    {name} (default {default!r}, {unit}): {doc}")
+    return "\n".join(rows)
+
+
+def as_points(value, name, count=None):
+    """Return ``value`` as a C-contiguous float64 array of shape (n, 3); ValueError naming ``name`` if not."""
+    try:
+        a = np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: cannot be read as an (n, 3) float array ({err})") from None
+    if a.size == 0:
+        a = a.reshape(0, 3)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ValueError(f"{name}: expected shape (n, 3), got {a.shape}")
+    if count is not None and a.shape[0] != count:
+        raise ValueError(f"{name}: expected {count} rows, got {a.shape[0]}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: contains non-finite values (row {int(np.argwhere(~np.isfinite(a))[0][0])})")
+    return a
+
+
+def as_scalars(value, name, count=None):
+    """Return ``value`` as a C-contiguous float64 array of shape (n,); ValueError naming ``name`` if not."""
+    try:
+        a = np.ascontiguousarray(value, dtype=np.float64).reshape(-1) if np.ndim(value) <= 1 else None
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: cannot be read as a 1-d float array ({err})") from None
+    if a is None:
+        raise ValueError(f"{name}: expected a 1-d array, got shape {np.shape(value)}")
+    if count is not None and a.shape[0] != count:
+        raise ValueError(f"{name}: expected {count} entries, got {a.shape[0]}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: contains non-finite values (entry {int(np.argwhere(~np.isfinite(a))[0][0])})")
+    return a
+
+
+class FluidCore(_core.CoreImpl):
+    __doc__ = f"""Measurement-sphere pore-fluid core on numpy arrays (no YADE needed).
+
+    Walls are rigid bodies that translate: planes (a point and a normal pointing into the fluid) and
+    triangular facets, numbered planes first. Pressures are excess pore pressures [Pa], compression positive.
+
+    Parameters (keyword arguments, also readable and settable as attributes):
+{_doc_table()}
+
+    Typical use::
+
+        core = FluidCore(fluidModulus=6.3e6, permeability=1e-3)
+        core.setBalls(positions, radii)
+        core.setWalls(planes=(points, normals))
+        core.step(newPositions, dt)          # one fluid update covering dt seconds
+        core.pressures(), core.ballForces(), core.wallForces(), core.diagnostics()
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__()
+        unknown = set(kwargs) - set(CORE_PARAMETERS)
+        if unknown:
+            raise ValueError(f"{sorted(unknown)[0]}: unknown parameter (known: {', '.join(CORE_PARAMETERS)})")
+        values = {name: spec[0] for name, spec in CORE_PARAMETERS.items()}
+        values.update(kwargs)
+        object.__setattr__(self, "_values", values)
+        self._apply(values)
+        object.__setattr__(self, "_wallCount", 0)
+
+    def _apply(self, values):
+        for name in ("darcy", "substepping", "networkCorrection"):
+            if not isinstance(values[name], (bool, np.bool_)):
+                raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
+        for name in ("forceModel", "pressureLaw"):
+            if not isinstance(values[name], str):
+                raise ValueError(f"{name}: expected a string, got {values[name]!r}")
+        numbers = {}
+        for name in ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "skin"):
+            try:
+                numbers[name] = float(values[name])
+            except (TypeError, ValueError):
+                raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
+        self.setParameters(numbers["fluidModulus"], numbers["permeability"], numbers["fluidDensity"], numbers["gravity"],
+                           numbers["sphereFactor"], numbers["skin"], bool(values["darcy"]), bool(values["substepping"]),
+                           bool(values["networkCorrection"]), values["forceModel"], values["pressureLaw"])
+
+    def __getattr__(self, name):
+        values = self.__dict__.get("_values", {})
+        if name in values:
+            return values[name]
+        raise AttributeError(name)
+
+    def __setattr__(self, name, value):
+        if name in CORE_PARAMETERS:
+            values = dict(self._values)
+            values[name] = value
+            self._apply(values)
+            self._values[name] = value
+        else:
+            object.__setattr__(self, name, value)
+
+    def setBalls(self, positions, radii):
+        """Set the balls: centres (n, 3) [m] and radii (n,) [m]. Pressures restart at zero."""
+        pos = as_points(positions, "positions")
+        r = as_scalars(radii, "radii", pos.shape[0])
+        bad = np.flatnonzero(r <= 0)
+        if bad.size:
+            raise ValueError(f"radii: entry {bad[0]} must be > 0, got {r[bad[0]]}")
+        super().setBalls(pos, r)
+
+    def setWalls(self, planes=None, facets=None, facetPositions=None, areas=None, drained=None, drainedPressures=None):
+        """Set the walls.
+
+        planes: (points (p, 3), normals (p, 3)), each normal pointing into the fluid; the point is the
+        wall's body position passed later to :meth:`step`.
+        facets: vertices (f, 3, 3) [m]; facetPositions (f, 3) their body positions (default: centroids).
+        areas: wetted area per wall [m2], 0 to compute it (clipping each wall by the others); drained:
+        per wall, True holds its pore pressure at drainedPressures [Pa] (default 0).
+        """
+        if planes is None:
+            points, normals = np.zeros((0, 3)), np.zeros((0, 3))
+        else:
+            try:
+                points, normals = planes
+            except (TypeError, ValueError):
+                raise ValueError("planes: expected a pair (points, normals)") from None
+        points = as_points(points, "planes (points)")
+        normals = as_points(normals, "planes (normals)", points.shape[0])
+        zero = np.flatnonzero(np.linalg.norm(normals, axis=1) == 0) if len(normals) else []
+        if len(zero):
+            raise ValueError(f"planes (normals): normal {zero[0]} is zero")
+        if facets is None:
+            verts = np.zeros((0, 9))
+        else:
+            v = np.asarray(facets, dtype=np.float64)
+            if v.size == 0:
+                v = v.reshape(0, 3, 3)
+            if v.ndim != 3 or v.shape[1:] != (3, 3):
+                raise ValueError(f"facets: expected shape (f, 3, 3), got {v.shape}")
+            if not np.all(np.isfinite(v)):
+                raise ValueError("facets: contains non-finite values")
+            verts = np.ascontiguousarray(v.reshape(-1, 9))
+        nf = verts.shape[0]
+        if facetPositions is None:
+            fpos = np.ascontiguousarray(verts.reshape(-1, 3, 3).mean(axis=1)) if nf else np.zeros((0, 3))
+        else:
+            fpos = as_points(facetPositions, "facetPositions", nf)
+        nw = points.shape[0] + nf
+        areas = np.zeros(nw) if areas is None else as_scalars(areas, "areas", nw)
+        if np.any(areas < 0):
+            raise ValueError("areas: must be >= 0 (0: computed)")
+        drainedArr = np.zeros(nw) if drained is None else as_scalars(np.asarray(drained, dtype=float), "drained", nw)
+        held = np.zeros(nw) if drainedPressures is None else as_scalars(drainedPressures, "drainedPressures", nw)
+        super().setWalls(points, normals, verts, fpos, areas, drainedArr, held)
+        object.__setattr__(self, "_wallCount", nw)
+
+    def step(self, positions, dt, wallPositions=None):
+        """One fluid update covering ``dt`` [s], from the last configuration to ``positions`` (n, 3) and
+        ``wallPositions`` (w, 3) (default: walls where they were)."""
+        pos = as_points(positions, "positions", self.ballCount())
+        wp = self.referenceWallPositions() if wallPositions is None else as_points(wallPositions, "wallPositions", self.wallCount())
+        try:
+            dt = float(dt)
+        except (TypeError, ValueError):
+            raise ValueError(f"dt: expected a number, got {dt!r}") from None
+        super().step(pos, wp, dt)
+
+    def setPressures(self, pressures):
+        """Impose the pore pressure of every sphere [Pa]."""
+        super().setPressures(as_scalars(pressures, "pressures", self.ballCount()))
+
+    def exchange(self, dt):
+        """Darcy exchange alone over ``dt`` [s] on the network of the last update."""
+        try:
+            dt = float(dt)
+        except (TypeError, ValueError):
+            raise ValueError(f"dt: expected a number, got {dt!r}") from None
+        super().exchange(dt)

@@ -1,0 +1,130 @@
+// Pore forces: a uniform pressure loads walls with u x area and leaves balls unloaded (consistent model);
+// a linear pressure field gives the seepage force of the mixture volume. The paper's model is measured.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <functional>
+
+#include "Scenes.hpp"
+#include "WettedArea.hpp"
+
+using namespace msflow;
+using namespace msflow::test;
+
+namespace {
+FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field) {
+    Parameters p = paperParameters();
+    p.forceModel = model;
+    p.darcy = false;
+    FluidCore core(p);
+    core.setBalls(s.packing.positions, s.packing.radii);
+    core.setWalls(s.walls);
+    std::vector<double> u;
+    for (const auto& x : s.packing.positions) u.push_back(field(x));
+    core.setPressures(u);
+    core.step(s.packing.positions, wallPositions(s.walls), 0.0);  // no motion: pressures stay, forces follow
+    return core;
+}
+
+double faceArea(const BoxScene& s, int wall) {
+    const Vec3 e = s.hi - s.lo;
+    const int axis = wall / 2;
+    return e[(axis + 1) % 3] * e[(axis + 2) % 3];
+}
+}  // namespace
+
+TEST(PoreForce, UniformPressureConsistentModelPutsUTimesAreaOnEveryWall) {
+    const BoxScene s = boxScene(800, 0.005, 0.58, Vec3(1, 2, 1.5), 41);
+    const double u = 2e4;
+    FluidCore core = coreWithPressure(s, ForceModel::Consistent, [&](const Vec3&) { return u; });
+    for (int w = 0; w < 6; ++w) {
+        const Vec3 f = core.wallForces()[w];
+        const double ratio = f.norm() / (u * faceArea(s, w));
+        EXPECT_NEAR(ratio, 1.0, 0.05) << "wall " << w;
+        EXPECT_LT(f.dot(s.walls[w].normal), 0) << "pressure must push the wall outwards";
+    }
+    double worst = 0;
+    for (const auto& f : core.ballForces()) worst = std::max(worst, f.norm());
+    EXPECT_LT(worst, 1e-9 * u * 0.005 * 0.005);
+}
+
+TEST(PoreForce, UniformPressurePaperModelIsMeasured) {
+    const BoxScene s = boxScene(800, 0.005, 0.58, Vec3(1, 2, 1.5), 41);
+    const double u = 2e4, R = 0.005;
+    FluidCore core = coreWithPressure(s, ForceModel::Paper, [&](const Vec3&) { return u; });
+    // The paper's wall load: every sphere cutting the wall at distance L < 2R adds u pi (4R^2 - L^2).
+    // Checked against a brute-force sum over all balls; the figure against u x area is what it is (printed).
+    double mean = 0;
+    for (int w = 0; w < 6; ++w) {
+        double expected = 0;
+        for (const auto& x : s.packing.positions) {
+            const double l = std::abs((x - s.walls[w].position).dot(s.walls[w].normal));
+            if (l < 2 * R) expected += u * pi * (4 * R * R - l * l);
+        }
+        const double got = core.wallForces()[w].norm();
+        EXPECT_NEAR(got, expected, 1e-9 * expected) << "wall " << w;
+        const double ratio = got / (u * faceArea(s, w));
+        std::printf("paper model, uniform u: wall %d force / (u x area) = %.3f\n", w, ratio);
+        mean += ratio / 6;
+    }
+    std::printf("paper model, uniform u: mean wall force / (u x area) = %.3f\n", mean);
+    // Interior balls: each is pushed outwards by every sphere it cuts; the pushes cancel only on average.
+    double net = 0;
+    int count = 0;
+    for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+        const Vec3& x = s.packing.positions[a];
+        if (((x - s.lo).array() < 3 * R).any() || ((s.hi - x).array() < 3 * R).any()) continue;
+        net += core.ballForces()[a].norm();
+        ++count;
+    }
+    std::printf("paper model, uniform u: mean |net force| on %d interior balls = %.3f u pi r^2\n", count, net / count / (u * pi * R * R));
+    EXPECT_GT(count, 20);
+}
+
+TEST(PoreForce, LinearPressureGivesTheSeepageForceOfTheMixture) {
+    const BoxScene s = boxScene(1500, 0.005, 0.58, Vec3(1, 1, 2), 42);
+    const double gz = 1e5;  // Pa/m
+    FluidCore core = coreWithPressure(s, ForceModel::Consistent, [&](const Vec3& x) { return 1e4 + gz * x[2]; });
+    Vec3 total = Vec3::Zero();
+    for (const auto& f : core.ballForces()) total += f;
+    const double volume = (s.hi - s.lo).prod();
+    std::printf("linear u: total seepage force / (-V grad u) = %.4f\n", total[2] / (-volume * gz));
+    EXPECT_NEAR(total[2] / (-volume * gz), 1.0, 0.1);
+    EXPECT_LT(std::hypot(total[0], total[1]), 0.02 * volume * gz);
+    // Walls see the field extrapolated to them: bottom and top differ by grad u x height x area.
+    const double bottom = core.wallForces()[4].norm(), top = core.wallForces()[5].norm();
+    const double area = faceArea(s, 4), height = s.hi[2] - s.lo[2];
+    EXPECT_NEAR(bottom / area, 1e4 + gz * s.lo[2], 0.01 * gz * height);
+    EXPECT_NEAR(top / area, 1e4 + gz * s.hi[2], 0.01 * gz * height);
+}
+
+TEST(WettedArea, FacetedCylinderBetweenPlatensIsClippedToTheSpecimen) {
+    // A 24-sided prism of facets, taller than the specimen, closed by two plates: the lateral wetted area is
+    // the prism's perimeter times the plate spacing, the plates' the polygon's area.
+    const int sides = 24;
+    const double R = 0.025, zTop = 0.08, height = 0.12;
+    std::vector<Wall> walls{makePlane(Vec3(0, 0, 0), Vec3::UnitZ()), makePlane(Vec3(0, 0, zTop), -Vec3::UnitZ())};
+    std::vector<Vec3> inward{Vec3::UnitZ(), -Vec3::UnitZ()};
+    for (int i = 0; i < sides; ++i) {
+        const double a0 = 2 * pi * i / sides, a1 = 2 * pi * (i + 1) / sides;
+        const Vec3 p0(R * std::cos(a0), R * std::sin(a0), -0.01), p1(R * std::cos(a1), R * std::sin(a1), -0.01);
+        const Vec3 up(0, 0, height);
+        for (const auto& tri : {std::array<Vec3, 3>{p0, p1, Vec3(p1 + up)}, std::array<Vec3, 3>{p0, Vec3(p1 + up), Vec3(p0 + up)}}) {
+            walls.push_back(makeFacet((tri[0] + tri[1] + tri[2]) / 3, tri));
+            const Vec3 mid = 0.5 * (p0 + p1);
+            inward.push_back(walls.back().normal.dot(-mid) > 0 ? walls.back().normal : Vec3(-walls.back().normal));
+        }
+    }
+    std::vector<Vec3> balls{Vec3(0.0, 0.0, 0.005), Vec3(0.0, 0.0, zTop - 0.005), Vec3(R - 0.005, 0, 0.04), Vec3(-R + 0.005, 0, 0.04),
+                            Vec3(0, R - 0.005, 0.04), Vec3(0, -R + 0.005, 0.04)};
+    std::vector<double> radius(balls.size(), 0.005);
+    std::vector<double> area;
+    computeWettedAreas(walls, inward, balls, radius, area);
+    double lateral = 0;
+    for (size_t w = 2; w < walls.size(); ++w) lateral += area[w];
+    const double side = 2 * R * std::sin(pi / sides);
+    EXPECT_NEAR(lateral, sides * side * zTop, 1e-9);
+    const double polygon = 0.5 * sides * R * R * std::sin(2 * pi / sides);
+    EXPECT_NEAR(area[0], polygon, 1e-9);
+    EXPECT_NEAR(area[1], polygon, 1e-9);
+}

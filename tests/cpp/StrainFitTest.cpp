@@ -1,0 +1,118 @@
+// The least-squares strain fit recovers affine motion exactly and degrades explicitly on degenerate sets.
+#include <gtest/gtest.h>
+
+#include "Scenes.hpp"
+#include "StrainFit.hpp"
+
+using namespace msflow;
+using namespace msflow::test;
+
+namespace {
+Mat3 someGradient() {
+    Mat3 g;
+    g << 1.2e-3, -0.4e-3, 0.7e-3, 0.3e-3, -2.1e-3, 0.5e-3, -0.8e-3, 0.9e-3, 0.6e-3;
+    return g;
+}
+
+struct Fitted {
+    SphereLinks links;
+    StrainFitResult fit;
+};
+
+Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std::vector<Wall> walls, const Mat3& g, const Vec3& t,
+                 const Vec3& about) {
+    std::vector<Vec3> pos(ref.size()), disp(ref.size());
+    for (size_t i = 0; i < ref.size(); ++i) {
+        disp[i] = t + g * (ref[i] - about);
+        pos[i] = ref[i] + disp[i];
+    }
+    std::vector<Vec3> wallDisp;
+    for (auto& w : walls) {
+        // A plane's body sits on the plane: moving it affinely moves the plane affinely along its normal.
+        const Vec3 d = t + g * (w.position - about);
+        wallDisp.push_back(d);
+        w.position += d;
+    }
+    Membership m;
+    m.update(pos, r, walls, 2.0, 0.5 * r[0]);
+    Fitted f;
+    f.links = m.links();
+    fitStrainIncrements(f.links, pos, disp, wallDisp, f.fit);
+    return f;
+}
+}  // namespace
+
+TEST(StrainFit, AffineMotionOfRandomCloudIsRecoveredTo1e10) {
+    const auto ref = randomCloud(3000, 7);
+    const std::vector<double> r(ref.size(), 0.05);
+    const Mat3 g = someGradient();
+    const Fitted f = fitMotion(ref, r, {}, g, Vec3(1e-3, -2e-3, 5e-4), Vec3(0.5, 0.5, 0.5));
+    int checked = 0;
+    double worst = 0;
+    for (size_t a = 0; a < ref.size(); ++a) {
+        const bool inner = (ref[a].array() > 0.2).all() && (ref[a].array() < 0.8).all();
+        if (!inner) continue;
+        ASSERT_FALSE(f.fit.degenerate[a]);
+        worst = std::max(worst, (f.fit.gradient[a] - g).norm() / g.norm());
+        ++checked;
+    }
+    EXPECT_GT(checked, 500);
+    EXPECT_LT(worst, 1e-10);
+}
+
+TEST(StrainFit, WallsMovingWithTheAffineFieldKeepTheFitExact) {
+    const BoxScene s = boxScene(600, 0.005, 0.55, Vec3(1, 1, 2), 3);
+    const Mat3 g = Vec3(-1e-4, -1e-4, -3e-4).asDiagonal();  // box walls move along their normals only
+    const Fitted f = fitMotion(s.packing.positions, s.packing.radii, s.walls, g, Vec3::Zero(), 0.5 * (s.lo + s.hi));
+    double worst = 0;
+    int withWalls = 0;
+    for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+        if (f.fit.degenerate[a]) continue;
+        if (f.links.wallStart[a + 1] > f.links.wallStart[a]) ++withWalls;
+        worst = std::max(worst, (f.fit.gradient[a] - g).norm() / g.norm());
+    }
+    EXPECT_GT(withWalls, 100);
+    EXPECT_LT(worst, 1e-9);
+}
+
+TEST(StrainFit, ScatterInverseOfFullRankMatrixIsTheInverse) {
+    Mat3 m;
+    m << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
+    bool degenerate;
+    const Mat3 inv = scatterInverse(m, 1e-6, degenerate);
+    EXPECT_FALSE(degenerate);
+    EXPECT_LT((inv * m - Mat3::Identity()).norm(), 1e-12);
+}
+
+TEST(StrainFit, CoplanarMembersFallBackToTheInPlaneFit) {
+    // Nine balls in the plane z = 0: the fit resolves the in-plane gradient and sets the rest to zero.
+    std::vector<Vec3> ref;
+    for (int i = -1; i <= 1; ++i)
+        for (int j = -1; j <= 1; ++j) ref.emplace_back(0.01 * i, 0.01 * j, 0.0);
+    const std::vector<double> r(ref.size(), 0.006);
+    Mat3 g = Mat3::Zero();
+    g(0, 0) = 1e-3;
+    g(1, 1) = -2e-3;
+    g(0, 1) = 5e-4;
+    g(2, 2) = 7e-3;  // out-of-plane stretch: invisible to coplanar members
+    const Fitted f = fitMotion(ref, r, {}, g, Vec3::Zero(), Vec3::Zero());
+    const size_t centre = 4;
+    EXPECT_TRUE(f.fit.degenerate[centre]);
+    const Mat3& fit = f.fit.gradient[centre];
+    EXPECT_TRUE(fit.allFinite());
+    EXPECT_NEAR(fit(0, 0), 1e-3, 1e-12);
+    EXPECT_NEAR(fit(1, 1), -2e-3, 1e-12);
+    EXPECT_NEAR(fit(0, 1), 5e-4, 1e-12);
+    EXPECT_NEAR(fit(2, 2), 0.0, 1e-15);
+    EXPECT_NEAR(f.fit.volumetricIncrement[centre], -1e-3, 1e-12);
+}
+
+TEST(StrainFit, BallWithoutNeighboursHasZeroStrain) {
+    const std::vector<Vec3> ref{Vec3(0, 0, 0), Vec3(1, 0, 0)};
+    const std::vector<double> r{0.01, 0.01};
+    const Fitted f = fitMotion(ref, r, {}, 1e-3 * Mat3::Identity(), Vec3(1e-4, 0, 0), Vec3::Zero());
+    for (int a = 0; a < 2; ++a) {
+        EXPECT_TRUE(f.fit.degenerate[a]);
+        EXPECT_EQ(f.fit.gradient[a].norm(), 0.0);
+    }
+}

@@ -54,3 +54,9 @@ gtest_discover_tests(msflow_cpp_tests PROPERTIES ENVIRONMENT OMP_NUM_THREADS=2)
 add_test(NAME python_core_tests
          COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py)
 set_tests_properties(python_core_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+
+# Tests that need a YADE scene run inside YADE itself.
+find_program(YADE_EXECUTABLE yade REQUIRED)
+add_test(NAME yade_tests
+         COMMAND ${YADE_EXECUTABLE} -n -x ${CMAKE_SOURCE_DIR}/tests/yade/run_pytest.py -q ${CMAKE_SOURCE_DIR}/tests/yade)
+set_tests_properties(yade_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT 1500)

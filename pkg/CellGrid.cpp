@@ -22,14 +22,14 @@ void CellGrid::build(const std::vector<Vec3>& points, double cellSize) {
     }
     const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(1e-300));
     // Sparse clouds would otherwise allocate a huge, empty grid: grow the cells until there are <= ~2 per point.
-    double h = cellSize;
+    double h = (cellSize > 0 && std::isfinite(cellSize)) ? cellSize : 1.0;
     auto cellsFor = [&](double hh) {
         double c = 1;
         for (int a = 0; a < 3; ++a) c *= std::floor(extent[a] / hh) + 1;
         return c;
     };
     const double maxCells = std::max<double>(27, 2.0 * double(n));
-    while (cellsFor(h) > maxCells) h *= 1.25;
+    while (cellsFor(h) > maxCells) h *= 1.25;  // terminates: h grows past every extent
     lower_ = lo;
     invCell_ = 1.0 / h;
     for (int a = 0; a < 3; ++a) dims_[a] = int(std::floor(extent[a] / h)) + 1;

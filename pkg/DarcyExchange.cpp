@@ -34,7 +34,8 @@ void linkWeights(const SphereLinks& L, const std::vector<double>& radius, std::v
     weight.resize(L.other.size());
     const Index n = Index(radius.size());
     for (Index a = 0; a < n; ++a)
-        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) weight[k] = pairWeight(L.distance[k], radius[a], radius[L.other[k]]);
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
+            weight[k] = L.link[k] ? pairWeight(L.distance[k], radius[a], radius[L.other[k]]) : 0.0;
 }
 
 void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<double>& radius,

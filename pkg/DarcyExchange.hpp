@@ -33,7 +33,7 @@ void buildDarcyNetwork(const SphereLinks& links, const std::vector<Vec3>& pos, c
                        const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
                        double disorderFactor, DarcyNetwork& net);
 
-// w_AB = pi r_A r_B / d_AB for every link (d clamped at half the radii's sum).
+// w_AB = pi r_A r_B / d_AB for every link (d clamped at half the radii's sum), 0 for candidates that are no link.
 void linkWeights(const SphereLinks& links, const std::vector<double>& radius, std::vector<double>& weight);
 
 // Advances the pressures by dt; splits dt into equal sub-steps no longer than half the stable bound when

@@ -1,5 +1,6 @@
 #include "FluidCore.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,13 @@
 namespace msflow {
 
 namespace {
+double secondsSince(std::chrono::steady_clock::time_point& t) {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - t).count();
+    t = now;
+    return s;
+}
+
 void requireSize(size_t got, size_t want, const char* name) {
     if (got != want) {
         std::ostringstream s;
@@ -53,6 +61,7 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     ballForce_.assign(n, Vec3::Zero());
     fit_ = StrainFitResult();
     homogenized_ = false;
+    homogenization_ = HomogenizationResult();
     membership_.invalidate();
     haveNetwork_ = false;
 }
@@ -72,6 +81,13 @@ void FluidCore::setPressures(const std::vector<double>& p) {
     for (size_t i = 0; i < p.size(); ++i)
         if (!std::isfinite(p[i])) throw std::invalid_argument("pressures: entry " + std::to_string(i) + " is not finite");
     pressure_ = p;
+}
+
+void FluidCore::setDisorderRatio(double ratio) {
+    if (!std::isfinite(ratio) || ratio <= 0 || ratio > 1)
+        throw std::invalid_argument("disorderRatio: must be in (0, 1], got " + std::to_string(ratio));
+    homogenization_.ratio = ratio;
+    homogenized_ = true;
 }
 
 void FluidCore::setVolumetricStrains(const std::vector<double>& e) {
@@ -105,12 +121,16 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         walls_[w].position = wallPos[w];
     }
 
+    auto clock = std::chrono::steady_clock::now();
     diag_.membershipRebuilds += membership_.update(pos, radius_, walls_, params_.sphereFactor, params_.skin * meanRadius_);
     const SphereLinks& L = membership_.links();
+    diag_.timeMembership = secondsSince(clock);
     fitStrainIncrements(L, pos, disp_, wallDisp_, fit_);
+    diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, params_.sphereFactor, solidFraction_);
     law_->moduli(params_.fluidModulus, solidFraction_, modulus_);
     applyUndrainedTerm(modulus_, fit_.volumetricIncrement, pressure_);
+    diag_.timePressure = secondsSince(clock);
 
     diag_.substeps = 0;
     haveNetwork_ = params_.darcy && params_.permeability > 0;
@@ -125,11 +145,14 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         buildDarcyNetwork(L, pos, radius_, walls_, modulus_, params_, 1.0 / homogenization_.ratio, network_);
         diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
     }
+    diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
+    diag_.timeDarcy = secondsSince(clock);
 
     wallInward_ = wallInwardNormals(L, pos, walls_);
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
     const PoreForceInput in{L, pos, disp_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, params_.sphereFactor};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
+    diag_.timeForces = secondsSince(clock);
 
     for (Index i = 0; i < n; ++i) cumulativeStrain_[i] += fit_.volumetricIncrement[i];
     refPos_ = pos;
@@ -142,9 +165,10 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     diag_.meanFieldCorrection = haveNetwork_ ? network_.meanFieldCorrection : 1;
     diag_.disorderRatio = homogenization_.ratio;
     diag_.lastDt = dt;
-    long members = 0;
+    long members = 0, links = 0;
     for (unsigned char m : L.member) members += m;
-    diag_.meanLinks = n ? double(L.other.size()) / double(n) : 0;
+    for (unsigned char l : L.link) links += l;
+    diag_.meanLinks = n ? double(links) / double(n) : 0;
     diag_.meanMembers = n ? 1.0 + double(members) / double(n) : 0;
     diag_.meanWallMembers = n ? double(L.wall.size()) / double(n) : 0;
     checkFinite();
@@ -153,13 +177,22 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 void FluidCore::exchange(double dt) {
     if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
     if (!haveNetwork_) throw std::runtime_error("exchange: no Darcy network: call step() first, with darcy on and permeability > 0");
-    diag_.substeps = params_.permeability > 0 ? exchangeFluid(network_, membership_.links(), dt, params_.substepping, pressure_, scratch_) : 0;
+    diag_.substeps = exchangeFluid(network_, membership_.links(), dt, params_.substepping, pressure_, scratch_);
+    diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
     checkFinite();
 }
 
 double FluidCore::criticalStep() const {
     if (!haveNetwork_) throw std::runtime_error("criticalStep: no Darcy network: call step() first, with darcy on and permeability > 0");
     return criticalDarcyStep(network_, membership_.links());
+}
+
+CellGeometry FluidCore::cellGeometry(const std::vector<Vec3>& wallPos, const Vec3& x0) const {
+    requireSize(wallPos.size(), walls_.size(), "wallPositions");
+    requireFinite(wallPos, "wallPositions");
+    std::vector<Wall> moved = walls_;
+    for (size_t w = 0; w < moved.size(); ++w) moved[w].position = wallPos[w];
+    return closedCellGeometry(moved, x0);
 }
 
 double FluidCore::fluidContent() const {
@@ -173,9 +206,9 @@ void FluidCore::checkFinite() const {
         std::ostringstream s;
         s << "msflow: non-finite pore " << (std::isfinite(pressure_[i]) ? "force" : "pressure") << " in measurement sphere " << i
           << " after update " << diag_.updates << ". Likely cause: ";
-        if (haveNetwork_ && !params_.substepping && diag_.lastDt > network_.stableStep)
-            s << "the Darcy step (" << diag_.lastDt << " s) exceeds its stability bound (" << network_.stableStep
-              << " s) and sub-stepping is off";
+        if (haveNetwork_ && diag_.darcyStep > network_.stableStep)
+            s << "the Darcy step (" << diag_.darcyStep << " s) exceeds its stability bound (" << network_.stableStep
+              << " s): turn sub-stepping on or shorten the fluid step";
         else if (!fit_.degenerate.empty() && fit_.degenerate[i])
             s << "a degenerate member set (fewer than four non-coplanar balls and walls in the sphere)";
         else

@@ -12,6 +12,7 @@
 #include "PoreForce.hpp"
 #include "PressureLaw.hpp"
 #include "StrainFit.hpp"
+#include "WettedArea.hpp"
 
 namespace msflow {
 
@@ -30,9 +31,12 @@ struct Diagnostics {
     double meanFieldCorrection = 1; // its mean-field part
     double disorderRatio = 1;       // homogenized / mean-field conductivity of the network
     double lastDt = 0;              // time covered by the last update [s]
+    double darcyStep = 0;           // length of each Darcy (sub-)step in the last update or exchange [s]
     double meanLinks = 0;           // Darcy neighbours per sphere
     double meanMembers = 0;         // ball members per sphere (the ball itself included)
     double meanWallMembers = 0;     // walls per sphere
+    // Wall time of the stages of the last update [s].
+    double timeMembership = 0, timeStrainFit = 0, timePressure = 0, timeDarcy = 0, timeForces = 0;
 };
 
 class FluidCore {
@@ -73,10 +77,15 @@ public:
     const Diagnostics& diagnostics() const { return diag_; }
     // Measure the network's disorder correction again at the next update (it is measured once per ball set).
     void recalibrate() { homogenized_ = false; }
+    // The measured disorder ratio is part of the state: restore it with the pressures to continue a run.
+    double disorderRatio() const { return homogenization_.ratio; }
+    void setDisorderRatio(double ratio);
     // 2 / lambda_max of the last update's Darcy network [s] (infinite if nothing can flow).
     double criticalStep() const;
     // Fluid volume sum V_A p_A / M_A [m3] on the last network.
     double fluidContent() const;
+    // The closed cell the walls bound at wallPos around interiorPoint: areas and volume (lumped models).
+    CellGeometry cellGeometry(const std::vector<Vec3>& wallPos, const Vec3& interiorPoint) const;
     long ballCount() const { return long(radius_.size()); }
     long wallCount() const { return long(walls_.size()); }
 

@@ -24,7 +24,9 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
     const Index n = Index(pos.size());
     const double rMax = n ? *std::max_element(radius.begin(), radius.end()) : 0;
     grid_.build(pos, (factor + 1) * rMax + skin_);
-    candStart_.assign(n + 1, 0);
+    std::vector<Index>& start = links_.start;
+    std::vector<Index>& cand = links_.other;
+    start.assign(n + 1, 0);
     std::vector<std::vector<Index>> found(n);
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) {
@@ -36,9 +38,9 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
         });
         std::sort(list.begin(), list.end());
     }
-    for (Index a = 0; a < n; ++a) candStart_[a + 1] = candStart_[a] + Index(found[a].size());
-    cand_.resize(candStart_[n]);
-    for (Index a = 0; a < n; ++a) std::copy(found[a].begin(), found[a].end(), cand_.begin() + candStart_[a]);
+    for (Index a = 0; a < n; ++a) start[a + 1] = start[a] + Index(found[a].size());
+    cand.resize(start[n]);
+    for (Index a = 0; a < n; ++a) std::copy(found[a].begin(), found[a].end(), cand.begin() + start[a]);
 
     candWallStart_.assign(n + 1, 0);
     candWall_.clear();
@@ -66,40 +68,20 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>&
     }
     const Index n = Index(pos.size());
     SphereLinks& L = links_;
-    L.start.assign(n + 1, 0);
-    L.other.resize(cand_.size());
-    L.distance.resize(cand_.size());
-    L.member.resize(cand_.size());
-    // Links are written in place over the candidate slots, then compacted: the order stays the sorted one.
-    std::vector<Index> count(n, 0);
+    const size_t m = L.other.size();
+    L.distance.resize(m);
+    L.link.resize(m);
+    L.member.resize(m);
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) {
-        Index k = candStart_[a];
-        for (Index c = candStart_[a]; c < candStart_[a + 1]; ++c) {
-            const Index b = cand_[c];
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
+            const Index b = L.other[k];
             const double d = (pos[a] - pos[b]).norm();
-            if (d >= linkCutoff(radius[a], radius[b], factor)) continue;
-            L.other[k] = b;
             L.distance[k] = d;
+            L.link[k] = d < linkCutoff(radius[a], radius[b], factor);
             L.member[k] = d < factor * radius[a] + radius[b];
-            ++k;
-        }
-        count[a] = k - candStart_[a];
-    }
-    Index out = 0;
-    for (Index a = 0; a < n; ++a) {
-        const Index from = candStart_[a];
-        L.start[a] = out;
-        for (Index j = 0; j < count[a]; ++j, ++out) {
-            L.other[out] = L.other[from + j];
-            L.distance[out] = L.distance[from + j];
-            L.member[out] = L.member[from + j];
         }
     }
-    L.start[n] = out;
-    L.other.resize(out);
-    L.distance.resize(out);
-    L.member.resize(out);
 
     L.wallStart.assign(n + 1, 0);
     L.wall.clear();
@@ -126,7 +108,7 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>&
 }
 
 double Membership::meanCandidates() const {
-    return builtPos_.empty() ? 0.0 : double(cand_.size()) / double(builtPos_.size());
+    return builtPos_.empty() ? 0.0 : double(links_.other.size()) / double(builtPos_.size());
 }
 
 }  // namespace msflow

@@ -10,12 +10,13 @@
 namespace msflow {
 
 struct SphereLinks {
-    // Ball links of sphere A (A itself excluded), CSR: entries start[A] .. start[A+1].
-    // A link exists when either ball intersects the other's sphere (symmetric: it is also the Darcy network);
-    // member marks that ball B intersects sphere A (d < rho_A + r_B), the set the strain fit uses.
+    // Candidate balls of sphere A (A itself excluded), CSR: entries start[A] .. start[A+1], kept between
+    // rebuilds; distances and flags are refreshed at every update (refreshing beats compacting the lists).
+    // link: either ball intersects the other's sphere (symmetric: the Darcy network);
+    // member: ball B intersects sphere A (d < rho_A + r_B), the set the strain fit uses (implies link).
     std::vector<Index> start, other;
     std::vector<double> distance;
-    std::vector<unsigned char> member;
+    std::vector<unsigned char> link, member;
     // Walls intersecting sphere A, CSR: wallStart[A] .. wallStart[A+1].
     std::vector<Index> wallStart, wall;
     std::vector<double> wallDistance;  // from the sphere centre to the wall's closest point
@@ -43,7 +44,7 @@ private:
     long rebuilds_ = 0;
     CellGrid grid_;
     std::vector<Vec3> builtPos_, builtWallPos_;
-    std::vector<Index> candStart_, cand_, candWallStart_, candWall_;
+    std::vector<Index> candWallStart_, candWall_;
     SphereLinks links_;
 };
 

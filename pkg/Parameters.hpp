@@ -14,7 +14,7 @@ struct Parameters {
     double fluidDensity = 1000.0;                     // rho_w [kg/m3]
     double gravity = 9.81;                            // g [m/s2], converts k [m/s] into k/(rho_w g)
     double sphereFactor = 2.0;                        // measurement-sphere radius / ball radius
-    double skin = 0.5;                                // neighbour-list skin, in units of the mean ball radius
+    double skin = 0.1;                                // neighbour-list skin, in units of the mean ball radius
     bool darcy = true;                                // exchange fluid between spheres (false: undrained spheres)
     bool substepping = true;                          // split the Darcy step below its stability limit
     bool networkCorrection = true;                    // scale conductances so the network has permeability k

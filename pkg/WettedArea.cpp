@@ -75,3 +75,48 @@ void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>&
 }
 
 }  // namespace msflow
+
+namespace msflow {
+CellGeometry closedCellGeometry(const std::vector<Wall>& walls, const Vec3& x0) {
+    CellGeometry g;
+    const size_t nw = walls.size();
+    g.area.assign(nw, 0.0);
+    g.inward.resize(nw);
+    double reach = 0;
+    for (size_t w = 0; w < nw; ++w) {
+        const Vec3 p = walls[w].planePoint();
+        const double side = (x0 - p).dot(walls[w].normal);
+        if (walls[w].shape == Wall::Shape::Plane && side <= 0)
+            throw std::invalid_argument("walls: the cell's interior point lies outside plane wall " + std::to_string(w));
+        g.inward[w] = side >= 0 ? walls[w].normal : Vec3(-walls[w].normal);
+        reach = std::max(reach, (walls[w].closestPoint(x0) - x0).norm());
+        if (walls[w].shape == Wall::Shape::Facet)
+            for (int k = 0; k < 3; ++k) reach = std::max(reach, (walls[w].vertex(k) - x0).norm());
+    }
+    const double h = 4 * reach + 1e-300;
+    for (size_t w = 0; w < nw; ++w) {
+        const Wall& wall = walls[w];
+        Polygon poly;
+        Vec3 centre = x0, t1 = Vec3::Zero(), t2 = Vec3::Zero();
+        if (wall.shape == Wall::Shape::Facet) {
+            poly = {wall.vertex(0), wall.vertex(1), wall.vertex(2)};
+        } else {
+            const Vec3& n = wall.normal;
+            centre = x0 - (x0 - wall.planePoint()).dot(n) * n;
+            t1 = n.unitOrthogonal();
+            t2 = n.cross(t1);
+            poly = {centre + h * (t1 + t2), centre + h * (-t1 + t2), centre + h * (-t1 - t2), centre + h * (t1 - t2)};
+        }
+        for (size_t o = 0; o < nw && !poly.empty(); ++o)
+            if (o != w) poly = clipByHalfSpace(poly, walls[o].planePoint(), g.inward[o]);
+        // A plane still reaching the edge of its clipping square is not closed off by the other walls.
+        if (wall.shape == Wall::Shape::Plane)
+            for (const auto& v : poly)
+                if (std::max(std::abs(t1.dot(v - centre)), std::abs(t2.dot(v - centre))) > 0.999 * h)
+                    throw std::invalid_argument("walls: the cell is open (plane wall " + std::to_string(w) + " is not bounded by the others)");
+        g.area[w] = polygonArea(poly);
+        g.volume += g.area[w] * (x0 - wall.planePoint()).dot(g.inward[w]) / 3.0;
+    }
+    return g;
+}
+}  // namespace msflow

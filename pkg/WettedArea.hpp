@@ -21,3 +21,16 @@ void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>&
                         const std::vector<double>& radius, std::vector<double>& area);
 
 }  // namespace msflow
+
+namespace msflow {
+// The closed cell the walls bound around an interior point: each wall's polygon clipped by the others
+// (planes oriented towards the point, facets too), its area, and the enclosed volume by the divergence
+// theorem, V = 1/3 sum_w A_w h_w (h_w: the point's distance to wall w). Throws if the cell is open
+// (a wall polygon reaching the clipping square's edge) or the point lies outside a wall.
+struct CellGeometry {
+    std::vector<double> area;
+    std::vector<Vec3> inward;
+    double volume = 0;
+};
+CellGeometry closedCellGeometry(const std::vector<Wall>& walls, const Vec3& interiorPoint);
+}  // namespace msflow

@@ -8,6 +8,9 @@
 #include <string>
 
 #include "../FluidCore.hpp"
+#include "../RandomPacking.hpp"
+
+#include <omp.h>
 
 namespace bp = boost::python;
 namespace np = boost::python::numpy;
@@ -144,9 +147,15 @@ np::ndarray degenerate(const FluidCore& c) { return fromIntegers(c.degenerate())
 np::ndarray referencePositions(const FluidCore& c) { return fromVec3(c.referencePositions()); }
 np::ndarray referenceWallPositions(const FluidCore& c) { return fromVec3(c.referenceWallPositions()); }
 
+bp::tuple cellGeometry(const FluidCore& c, const np::ndarray& wallPos, const np::ndarray& point) {
+    const auto x0 = toVec3(point.reshape(bp::make_tuple(1, 3)), "interiorPoint");
+    const CellGeometry g = c.cellGeometry(toVec3(wallPos, "wallPositions"), x0[0]);
+    return bp::make_tuple(fromScalars(g.area), fromVec3(g.inward), g.volume);
+}
+
 bp::tuple links(const FluidCore& c) {
     const SphereLinks& L = c.links();
-    return bp::make_tuple(fromIntegers(L.start), fromIntegers(L.other), fromScalars(L.distance), fromIntegers(L.member),
+    return bp::make_tuple(fromIntegers(L.start), fromIntegers(L.other), fromScalars(L.distance), fromIntegers(L.link), fromIntegers(L.member),
                           fromIntegers(L.wallStart), fromIntegers(L.wall));
 }
 
@@ -160,11 +169,32 @@ bp::dict diagnostics(const FluidCore& c) {
     out["stableStep"] = d.stableStep;
     out["networkCorrection"] = d.networkCorrection;
     out["lastDt"] = d.lastDt;
+    out["darcyStep"] = d.darcyStep;
+    out["meanFieldCorrection"] = d.meanFieldCorrection;
+    out["disorderRatio"] = d.disorderRatio;
     out["meanLinks"] = d.meanLinks;
     out["meanMembers"] = d.meanMembers;
     out["meanWallMembers"] = d.meanWallMembers;
+    out["timeMembership"] = d.timeMembership;
+    out["timeStrainFit"] = d.timeStrainFit;
+    out["timePressure"] = d.timePressure;
+    out["timeDarcy"] = d.timeDarcy;
+    out["timeForces"] = d.timeForces;
     return out;
 }
+
+bp::tuple relaxedPackingPy(long n, const np::ndarray& lo, const np::ndarray& hi, double radius, double spread, unsigned long seed,
+                           int iterations) {
+    const auto l = toVec3(lo.reshape(bp::make_tuple(1, 3)), "lo"), h = toVec3(hi.reshape(bp::make_tuple(1, 3)), "hi");
+    const Packing p = relaxedPacking(n, l[0], h[0], radius, spread, seed, iterations);
+    return bp::make_tuple(fromVec3(p.positions), fromScalars(p.radii), p.maxOverlap);
+}
+
+void setThreads(int n) {
+    if (n < 1) throw std::invalid_argument("threads: must be >= 1, got " + std::to_string(n));
+    omp_set_num_threads(n);
+}
+int threads() { return omp_get_max_threads(); }
 
 void translateInvalid(const std::invalid_argument& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
 void translateRuntime(const std::runtime_error& e) { PyErr_SetString(PyExc_RuntimeError, e.what()); }
@@ -177,6 +207,11 @@ BOOST_PYTHON_MODULE(_core) {
     bp::register_exception_translator<std::invalid_argument>(&translateInvalid);
     bp::register_exception_translator<std::runtime_error>(&translateRuntime);
     bp::register_exception_translator<NumericalFailure>(&translateNumerical);
+    bp::def("relaxedPacking", &relaxedPackingPy,
+            "relaxedPacking(n, lo, hi, radius, spread, seed, iterations) -> (positions, radii, maxOverlap): a random packing made "
+            "without a DEM run (balls pushed apart until their overlaps are small), for tests and benchmarks.");
+    bp::def("setThreads", &setThreads, "setThreads(n): OpenMP threads used by the core.");
+    bp::def("threads", &threads, "threads() -> OpenMP threads used by the core.");
     bp::class_<FluidCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
         .def("setParameters", &setParameters)
         .def("setBalls", &setBalls)
@@ -197,8 +232,12 @@ BOOST_PYTHON_MODULE(_core) {
         .def("referenceWallPositions", &referenceWallPositions)
         .def("setReference", &setReference)
         .def("links", &links)
+        .def("cellGeometry", &cellGeometry)
         .def("diagnostics", &diagnostics)
         .def("criticalStep", &FluidCore::criticalStep)
+        .def("disorderRatio", &FluidCore::disorderRatio)
+        .def("setDisorderRatio", &FluidCore::setDisorderRatio)
+        .def("recalibrate", &FluidCore::recalibrate)
         .def("fluidContent", &FluidCore::fluidContent)
         .def("ballCount", &FluidCore::ballCount)
         .def("wallCount", &FluidCore::wallCount);

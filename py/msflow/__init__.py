@@ -9,5 +9,10 @@ pressures push on balls and walls.
 """
 from .core import FluidCore
 
+try:  # the engine needs YADE; the core does not
+    from .engine import MeasurementSphereFlowEngine
+except ImportError:
+    MeasurementSphereFlowEngine = None
+
 __version__ = "0.1.0"
-__all__ = ["FluidCore", "__version__"]
+__all__ = ["FluidCore", "MeasurementSphereFlowEngine", "__version__"]

@@ -11,7 +11,8 @@ CORE_PARAMETERS = {
     "fluidDensity": (1000.0, "kg/m3", "fluid density rho_w (converts k into k/(rho_w g))"),
     "gravity": (9.81, "m/s2", "gravitational acceleration g in k/(rho_w g)"),
     "sphereFactor": (2.0, "-", "measurement-sphere radius over ball radius"),
-    "skin": (0.5, "mean radii", "neighbour-list skin: candidates are kept while nothing moved more than half of it"),
+    "skin": (0.1, "mean radii", "neighbour-list skin: candidates are kept while nothing moved more than half of it "
+             "(small: every candidate is visited at every update; rebuilding costs ~5 updates)"),
     "darcy": (True, "-", "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
     "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
     "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "

@@ -128,3 +128,14 @@ TEST(WettedArea, FacetedCylinderBetweenPlatensIsClippedToTheSpecimen) {
     EXPECT_NEAR(area[0], polygon, 1e-9);
     EXPECT_NEAR(area[1], polygon, 1e-9);
 }
+
+TEST(WettedArea, ClosedCellGeometryOfABoxAndAnOpenCell) {
+    const std::vector<Wall> box = boxWalls(Vec3(0, 0, 0), Vec3(0.1, 0.2, 0.3));
+    const CellGeometry g = closedCellGeometry(box, Vec3(0.02, 0.15, 0.1));
+    EXPECT_NEAR(g.volume, 0.1 * 0.2 * 0.3, 1e-15);
+    EXPECT_NEAR(g.area[0], 0.2 * 0.3, 1e-15);
+    EXPECT_NEAR(g.area[5], 0.1 * 0.2, 1e-15);
+    const std::vector<Wall> open(box.begin(), box.end() - 1);
+    EXPECT_THROW(closedCellGeometry(open, Vec3(0.02, 0.15, 0.1)), std::invalid_argument);
+    EXPECT_THROW(closedCellGeometry(box, Vec3(0.2, 0.15, 0.1)), std::invalid_argument);
+}

@@ -1,0 +1,417 @@
+"""Triaxial cells for msflow specimens: a box of six walls and a cylinder of plates.
+
+Both cells are made of YADE bodies, so YADE's own contact law acts between the balls and the
+cell, and both use the same conventions:
+
+* the axial direction is *y* (axis 1), as in YADE's :yref:`TriaxialStressController`, and the
+  cell's axis is the y axis (both platens move while consolidating, so the bottom face is not
+  at y = 0 afterwards: use :meth:`Cell.bounds`);
+* stresses are in Pa and **compression is positive**;
+* a cell knows its current geometry (:meth:`Cell.height`, :meth:`Cell.volume`,
+  :meth:`Cell.lateral_area`, :meth:`Cell.wall_distance`) and its wall stresses
+  (:meth:`Cell.axial_stress`, :meth:`Cell.lateral_stress`);
+* the lateral stress is *total normal force on the lateral wall / lateral area*, where the force
+  is the contact force read from ``O.forces`` plus :meth:`Cell.extra_lateral_force`, a hook
+  that returns 0 here and that a fluid engine overrides (or replaces) to add its pore force on
+  the lateral wall; the servo of the cylinder then holds the *total* lateral stress.
+
+:class:`BoxCell` is driven by YADE's :yref:`TriaxialStressController`; :class:`CylinderCell`
+is a ring of thin boxes whose radius a Python servo (a :yref:`PyRunner`) adjusts.
+"""
+import math
+
+import numpy as np
+from yade import O, utils
+from yade.wrapper import NewtonIntegrator, PyRunner, TranslationEngine, TriaxialStressController
+from yade import Quaternion, Vector3
+
+#: Cells alive in this process, by label, so that a PyRunner command string can reach them.
+REGISTRY = {}
+
+
+def _face(body_id, axis, sign):
+    """Coordinate along *axis* of the face of box *body_id* whose outward normal is ``sign*axis``."""
+    b = O.bodies[body_id]
+    return b.state.pos[axis] + sign * b.shape.extents[axis]
+
+
+class Cell(object):
+    """Common interface of the triaxial cells (see the module docstring for conventions).
+
+    Subclasses set :attr:`wall_ids`, :attr:`bottom_id`, :attr:`top_id` and implement the
+    geometry and stress methods.  :attr:`target` is the confining stress [Pa] that the cell holds
+    laterally (and axially until :meth:`start_shear`).
+    """
+    axis = 1
+    kind = 'cell'
+
+    def __init__(self, label):
+        self.label = label
+        self.wall_ids = []
+        self.bottom_id = self.top_id = None
+        self.target = 0.0
+        self.shearing = False
+        self.shear_velocity = 0.0
+        self.ref_height = self.ref_volume = None
+        REGISTRY[label] = self
+
+    # --- geometry -------------------------------------------------------------------------
+    def height(self):
+        """Distance between the inner faces of the platens [m]."""
+        return _face(self.top_id, 1, -1) - _face(self.bottom_id, 1, +1)
+
+    def cross_section(self):
+        """Area of the horizontal cross-section [m^2]."""
+        raise NotImplementedError
+
+    def lateral_area(self):
+        """Area of the lateral wall in contact with the specimen [m^2]."""
+        raise NotImplementedError
+
+    def volume(self):
+        """Volume enclosed by the cell's inner faces [m^3]."""
+        return self.cross_section() * self.height()
+
+    def wall_distance(self, points):
+        """Distance [m] from each of *points* (n x 3 array) to the nearest inner face; negative outside."""
+        raise NotImplementedError
+
+    def bounds(self):
+        """Axis-aligned bounds (lo, hi) of the enclosed volume, as two numpy arrays."""
+        raise NotImplementedError
+
+    # --- stresses -------------------------------------------------------------------------
+    def extra_lateral_force(self):
+        """Extra normal force [N] on the whole lateral wall, outward positive, added to the contact
+        force when the lateral stress is measured.  0 here; a pore-fluid engine overrides it (or
+        assigns a callable to the instance attribute of the same name) to add its pore force."""
+        return 0.0
+
+    def lateral_contact_force(self):
+        """Total outward normal contact force [N] on the lateral wall, from ``O.forces``."""
+        raise NotImplementedError
+
+    def lateral_stress(self):
+        """Total lateral stress [Pa]: (contact force + :meth:`extra_lateral_force`) / lateral area."""
+        return (self.lateral_contact_force() + self.extra_lateral_force()) / self.lateral_area()
+
+    def extra_axial_force(self):
+        """Like :meth:`extra_lateral_force`, for each platen (force pushing it outward) [N]."""
+        return 0.0
+
+    def axial_stress(self):
+        """Total axial stress [Pa]: mean of the forces pushing the two platens apart / cross-section."""
+        f = 0.5 * (O.forces.f(self.top_id)[1] - O.forces.f(self.bottom_id)[1])
+        return (f + self.extra_axial_force()) / self.cross_section()
+
+    def wall_stresses(self):
+        """Dict of wall stresses [Pa]: 'axial', 'lateral', 'top', 'bottom' (and per-wall ones in a box)."""
+        a = self.cross_section()
+        return {'axial': self.axial_stress(), 'lateral': self.lateral_stress(),
+                'top': (O.forces.f(self.top_id)[1] + self.extra_axial_force()) / a,
+                'bottom': (-O.forces.f(self.bottom_id)[1] + self.extra_axial_force()) / a}
+
+    # --- control --------------------------------------------------------------------------
+    def set_reference(self):
+        """Store the current height and volume as the zero of axial and volumetric strain."""
+        self.ref_height, self.ref_volume = self.height(), self.volume()
+
+    def strains(self):
+        """(axial, volumetric) strain since :meth:`set_reference`, compression positive."""
+        return (1.0 - self.height() / self.ref_height, 1.0 - self.volume() / self.ref_volume)
+
+    def at_target(self, tol):
+        """True if every controlled wall stress is within *tol* (relative) of :attr:`target`."""
+        s = self.wall_stresses()
+        keys = ['lateral'] if self.shearing else ['lateral', 'top', 'bottom']
+        return all(abs(s[k] / self.target - 1.0) < tol for k in keys)
+
+    def info(self):
+        """Plain dict describing the cell, enough to rebuild this object after ``O.load``."""
+        return {'kind': self.kind, 'label': self.label, 'wall_ids': list(self.wall_ids),
+                'thickness': getattr(self, 'thickness', 0.0),
+                'target': self.target, 'shearing': self.shearing,
+                'shear_velocity': self.shear_velocity,
+                'ref_height': self.ref_height, 'ref_volume': self.ref_volume}
+
+
+class BoxCell(Cell):
+    """Box cell: six :yref:`Box` walls from :yref:`yade.utils.aabbWalls` driven by a
+    :yref:`TriaxialStressController` (label ``<label>``).
+
+    :param float side: inner width along x and z [m]; the default makes the volume equal to the
+        cylinder of diameter 0.05 m: ``side**2 = pi*0.025**2``.
+    :param float height: inner height along y [m].
+    :param float scale: initial size / final size (>1 leaves room for a loose cloud of balls).
+    :param int material: id of the wall material.
+    """
+    kind = 'box'
+
+    def __init__(self, side=0.025 * math.sqrt(math.pi), height=0.1, scale=1.0, material=-1,
+                 thickness=0.002, label='boxcell', build=True):
+        Cell.__init__(self, label)
+        self.thickness = thickness
+        if build:
+            lo = Vector3(-0.5 * side * scale, 0.0, -0.5 * side * scale)
+            hi = Vector3(0.5 * side * scale, height * scale, 0.5 * side * scale)
+            walls = utils.aabbWalls([lo, hi], thickness=thickness, material=material)
+            for w in walls:
+                w.shape.color = (0.6, 0.6, 0.6)
+                w.shape.wire = True
+            self.wall_ids = list(O.bodies.append(walls))
+            # aabbWalls order: x-, x+, y-, y+, z-, z+
+            self.bottom_id, self.top_id = self.wall_ids[2], self.wall_ids[3]
+
+    def engines(self, target, max_vel=0.5, stress_damping=0.25):
+        """Return the engines holding *target* [Pa] isotropically (add them before NewtonIntegrator)."""
+        self.target = target
+        w = self.wall_ids
+        tsc = TriaxialStressController(
+            wall_left_id=w[0], wall_right_id=w[1], wall_bottom_id=w[2], wall_top_id=w[3],
+            wall_back_id=w[4], wall_front_id=w[5], thickness=self.thickness,
+            stressMask=7, goal1=-target, goal2=-target, goal3=-target, internalCompaction=False,
+            max_vel=max_vel, stressDamping=stress_damping, label=self.label)
+        return [tsc]
+
+    def controller(self):
+        """The :yref:`TriaxialStressController` of this cell."""
+        return [e for e in O.engines if e.label == self.label][0]
+
+    def start_shear(self, velocity=0.01):
+        """Move the top wall down at *velocity* [m/s]; the four side walls keep :attr:`target`.
+
+        The controller's top and bottom walls are deactivated (it would otherwise reset their
+        velocity) and a :yref:`TranslationEngine` labelled ``<label>_shear`` is inserted before
+        :yref:`NewtonIntegrator` to drive the top wall."""
+        tsc = self.controller()
+        tsc.stressMask = 5
+        tsc.goal2 = 0.0
+        tsc.wall_top_activated = tsc.wall_bottom_activated = False
+        O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
+        eng = list(O.engines)
+        k = [j for j, e in enumerate(eng) if isinstance(e, NewtonIntegrator)][0]
+        eng.insert(k, TranslationEngine(ids=[self.top_id], translationAxis=(0, -1, 0),
+                                        velocity=velocity, label=self.label + '_shear'))
+        O.engines = eng
+        self.shearing, self.shear_velocity = True, velocity
+
+    def _faces(self):
+        w = self.wall_ids
+        return (np.array([_face(w[0], 0, +1), _face(w[2], 1, +1), _face(w[4], 2, +1)]),
+                np.array([_face(w[1], 0, -1), _face(w[3], 1, -1), _face(w[5], 2, -1)]))
+
+    def bounds(self):
+        return self._faces()
+
+    def cross_section(self):
+        lo, hi = self._faces()
+        return (hi[0] - lo[0]) * (hi[2] - lo[2])
+
+    def lateral_area(self):
+        lo, hi = self._faces()
+        return 2.0 * ((hi[0] - lo[0]) + (hi[2] - lo[2])) * (hi[1] - lo[1])
+
+    def lateral_contact_force(self):
+        w = self.wall_ids
+        return (O.forces.f(w[1])[0] - O.forces.f(w[0])[0] + O.forces.f(w[5])[2]
+                - O.forces.f(w[4])[2])
+
+    def wall_stresses(self):
+        s = Cell.wall_stresses(self)
+        lo, hi = self._faces()
+        d = hi - lo
+        w = self.wall_ids
+        extra = self.extra_lateral_force() / self.lateral_area()
+        s['x'] = 0.5 * (O.forces.f(w[1])[0] - O.forces.f(w[0])[0]) / (d[1] * d[2]) + extra
+        s['z'] = 0.5 * (O.forces.f(w[5])[2] - O.forces.f(w[4])[2]) / (d[0] * d[1]) + extra
+        return s
+
+    def at_target(self, tol):
+        s = self.wall_stresses()
+        keys = ['x', 'z'] if self.shearing else ['x', 'z', 'top', 'bottom']
+        return all(abs(s[k] / self.target - 1.0) < tol for k in keys)
+
+    def wall_distance(self, points):
+        lo, hi = self._faces()
+        p = np.asarray(points)
+        return np.minimum((p - lo).min(axis=1), (hi - p).min(axis=1))
+
+
+class CylinderCell(Cell):
+    """Cylindrical cell: a ring of *n_sides* thin :yref:`Box` plates (a regular prism) between two
+    box platens.  A Python servo (a :yref:`PyRunner` labelled ``<label>``) moves the plates
+    radially, all at one speed, to hold the total lateral stress at :attr:`target`, and moves the
+    top platen to hold the axial stress (until :meth:`start_shear`, after which the top platen
+    moves down at a constant speed while the lateral stress is still held).
+
+    The prism's apothem *a* (axis to inner face of a plate) is chosen so that its cross-section
+    ``n a^2 tan(pi/n)`` equals that of the circle of diameter *diameter*; all areas and volumes
+    use the prism's exact geometry.
+
+    Servo (run every *period* steps).  With *K* the summed normal stiffness of the contacts on
+    the controlled wall and *dF* = (measured - target stress) x area, the wall is given the
+    velocity ``v = gain * dF / (K * period * dt)`` (capped, see below), i.e. it moves in one
+    servo period by *gain* times the displacement that would cancel the stress error if only the
+    wall contacts deformed.  The specimen behind them is softer, so the true correction is
+    smaller.  Measured (185 balls, period 10): gain 1 settles, gain 3 oscillates and gain 10
+    diverges; the defaults, gain 1 every 4 steps, hold 20 kPa to <0.1 % at rest and to a few
+    per cent during shear at 0.01 m/s.  Speeds are capped so that no strain rate exceeds
+    *max_rate* [1/s]: *max_rate* x apothem for the plates and *max_rate* x height / 2 for each
+    platen; a cloud with no contact is thus compressed at equal strain rates axially and
+    laterally and keeps its shape.  Both platens move while consolidating (so that the specimen
+    is squeezed, not pushed as a plug through the ring against the local damping); from
+    :meth:`start_shear` on, the bottom platen is fixed.
+
+    :param float diameter: equivalent diameter of the cross-section [m].
+    :param float height: inner height [m].
+    :param float scale: initial size / nominal size (>1 leaves room for a loose cloud).
+    :param int n_sides: number of plates in the ring.
+    :param int material: id of the wall material.
+    :param float thickness: plate and platen thickness [m].
+    """
+    kind = 'cylinder'
+
+    def __init__(self, diameter=0.05, height=0.1, scale=1.0, n_sides=24, material=-1,
+                 thickness=0.002, label='cylcell', build=True, kn=None):
+        Cell.__init__(self, label)
+        self.n_sides, self.thickness = n_sides, thickness
+        self.tan = math.tan(math.pi / n_sides)
+        ang = 2.0 * math.pi * np.arange(n_sides) / n_sides
+        self.normals = np.column_stack([np.cos(ang), np.zeros(n_sides), np.sin(ang)])
+        self.kn = kn
+        self.gain, self.max_rate, self.period = 1.0, 2.0, 4
+        if build:
+            a0 = 0.5 * diameter * math.sqrt(math.pi / (n_sides * self.tan)) * scale
+            h0 = height * scale
+            t = thickness
+            half_w = 1.02 * a0 * self.tan + t           # plate half-width: closes the ring at a <= a0
+            plates = []
+            for k in range(n_sides):
+                n = Vector3(*self.normals[k])
+                c = n * (a0 + 0.5 * t) + Vector3(0, 0.5 * h0, 0)
+                plates.append(utils.box(c, (0.5 * t, 0.5 * h0 + 2 * t, half_w),
+                                        orientation=Quaternion((0, 1, 0), -ang[k]), fixed=True,
+                                        wire=True, color=(0.6, 0.6, 0.6), material=material))
+            ext = (a0 + 2 * t, 0.5 * t, a0 + 2 * t)
+            bottom = utils.box((0, -0.5 * t, 0), ext, fixed=True, wire=True, material=material)
+            top = utils.box((0, h0 + 0.5 * t, 0), ext, fixed=True, wire=True, material=material)
+            self.plate_ids = list(O.bodies.append(plates))
+            self.bottom_id, self.top_id = O.bodies.append([bottom, top])
+            self.wall_ids = self.plate_ids + [self.bottom_id, self.top_id]
+        else:
+            self.plate_ids = []
+
+    def info(self):
+        d = Cell.info(self)
+        d.update(n_sides=self.n_sides, plate_ids=self.plate_ids,
+                 bottom_id=self.bottom_id, top_id=self.top_id, kn=self.kn, gain=self.gain,
+                 max_rate=self.max_rate, period=self.period)
+        return d
+
+    def engines(self, target, gain=1.0, max_rate=2.0, period=4):
+        """Return the servo engine holding *target* [Pa] (add it before NewtonIntegrator)."""
+        self.target, self.gain, self.max_rate, self.period = target, gain, max_rate, period
+        cmd = 'import sys; sys.modules[%r].REGISTRY[%r].servo()' % (__name__, self.label)
+        return [PyRunner(command=cmd, iterPeriod=period, label=self.label)]
+
+    def start_shear(self, velocity=0.01):
+        """Move the top platen down at *velocity* [m/s] (the bottom one stops); the servo keeps
+        the lateral stress."""
+        self.shearing, self.shear_velocity = True, velocity
+        O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
+        O.bodies[self.top_id].state.vel = Vector3(0, -velocity, 0)
+
+    # --- geometry -------------------------------------------------------------------------
+    def apothem(self):
+        """Distance from the axis to the inner face of the plates [m]."""
+        p = O.bodies[self.plate_ids[0]].state.pos
+        return p[0] * self.normals[0, 0] + p[2] * self.normals[0, 2] - 0.5 * self.thickness
+
+    def diameter(self):
+        """Equivalent diameter (circle of the same cross-section) [m]."""
+        return 2.0 * math.sqrt(self.cross_section() / math.pi)
+
+    def cross_section(self):
+        a = self.apothem()
+        return self.n_sides * a * a * self.tan
+
+    def lateral_area(self):
+        return 2.0 * self.n_sides * self.apothem() * self.tan * self.height()
+
+    def bounds(self):
+        r = self.apothem() / math.cos(math.pi / self.n_sides)
+        return (np.array([-r, _face(self.bottom_id, 1, +1), -r]),
+                np.array([r, _face(self.top_id, 1, -1), r]))
+
+    def wall_distance(self, points):
+        p = np.asarray(points)
+        lat = self.apothem() - (p @ self.normals.T).max(axis=1)
+        return np.minimum(lat, np.minimum(p[:, 1] - _face(self.bottom_id, 1, +1),
+                                          _face(self.top_id, 1, -1) - p[:, 1]))
+
+    # --- stress and servo -----------------------------------------------------------------
+    def lateral_contact_force(self):
+        f = 0.0
+        for k, i in enumerate(self.plate_ids):
+            v = O.forces.f(i)
+            f += v[0] * self.normals[k, 0] + v[2] * self.normals[k, 2]
+        return f
+
+    def _states(self):
+        if getattr(self, '_cache', None) is None or len(O.bodies) != self._cache[0]:
+            self._cache = (len(O.bodies), [O.bodies[i].state for i in self.plate_ids],
+                           [Vector3(*n) for n in self.normals])
+        return self._cache[1], self._cache[2]
+
+    def _stiffness(self, ids):
+        n = 0
+        for i in ids:
+            n += len(O.interactions.withBody(i))
+        return n * self.kn
+
+    def _speed(self, stress_error, area, stiffness, size):
+        """Servo law: wall speed [m/s] (positive = outward) for a stress error [Pa] on a wall of
+        *area* [m^2] whose contacts have summed stiffness *stiffness* [N/m]."""
+        if stiffness <= 0.0:
+            v = 1e30 if stress_error > 0 else -1e30
+        else:
+            v = self.gain * stress_error * area / (stiffness * self.period * O.dt)
+        # strain-rate cap, and the cap that keeps one new contact from overshooting the target
+        # by more than half of it within one servo period
+        vmax = min(self.max_rate * size,
+                   0.5 * self.target * area / (self.kn * self.period * O.dt))
+        return max(-vmax, min(vmax, v))
+
+    def servo(self):
+        """One servo update (called by the PyRunner): set plate and platen velocities."""
+        h, a = self.height(), self.cross_section()
+        v = self._speed(self.lateral_stress() - self.target, self.lateral_area(),
+                        self._stiffness(self.plate_ids), self.apothem())
+        states, normals = self._states()
+        for st, n in zip(states, normals):
+            st.vel = n * v
+        if self.shearing:
+            return
+        extra = self.extra_axial_force()
+        for i, sign in ((self.top_id, 1.0), (self.bottom_id, -1.0)):
+            s = (sign * O.forces.f(i)[1] + extra) / a
+            vt = self._speed(s - self.target, a, self._stiffness([i]), 0.5 * h)
+            O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
+
+
+def restore(info):
+    """Rebuild the Python cell object described by *info* (from :meth:`Cell.info`) after ``O.load``."""
+    kind = info['kind']
+    if kind == 'box':
+        c = BoxCell(label=info['label'], build=False, thickness=info['thickness'])
+        c.wall_ids = list(info['wall_ids'])
+        c.bottom_id, c.top_id = c.wall_ids[2], c.wall_ids[3]
+    else:
+        c = CylinderCell(n_sides=info['n_sides'], thickness=info['thickness'], label=info['label'],
+                         build=False, kn=info['kn'])
+        c.plate_ids, c.bottom_id, c.top_id = info['plate_ids'], info['bottom_id'], info['top_id']
+        c.wall_ids = list(info['wall_ids'])
+        c.gain, c.max_rate, c.period = info['gain'], info['max_rate'], info['period']
+    for k in ('target', 'shearing', 'shear_velocity', 'ref_height', 'ref_volume'):
+        setattr(c, k, info[k])
+    return c

@@ -1,0 +1,337 @@
+"""MeasurementSphereFlowEngine: the msflow core as an engine in YADE's ``O.engines``.
+
+The engine is a Python subclass of YADE's :yref:`PyRunner` (so it keeps its identity, ``label`` and
+attributes in ``O.engines``). Every ``chosenEvery`` DEM steps it gathers the ball and wall positions in bulk,
+advances the fluid over the time since its last update, and sets the pore forces as YADE permanent forces,
+which act at every step until the next update. Place it after the InteractionLoop and before
+NewtonIntegrator (and, with a TriaxialStressController, anywhere: permanent forces are seen by it).
+"""
+import ast
+import base64
+import io
+import math
+import uuid
+import weakref
+
+import numpy as np
+from yade import O
+from yade.wrapper import PyRunner
+
+from . import engine_attributes as spec
+from .core import FluidCore
+from .drainage import drainageNumber, pickMode, stableEvery
+from .scene_bodies import SceneBodies
+
+_engines = weakref.WeakValueDictionary()
+_TAG = "msflow:"
+
+
+def _run(key):
+    """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load)."""
+    eng = _engines.get(key)
+    if eng is None or not any(e is eng for e in O.engines):
+        eng = _restore(key)
+    eng._fluidStep()
+
+
+def _restore(key):
+    """After O.load the engine comes back as a plain PyRunner: rebuild it and its state from O.tags."""
+    for k, e in enumerate(O.engines):
+        if isinstance(e, PyRunner) and key in e.command:
+            state = O.tags[_TAG + key] if (_TAG + key) in O.tags.keys() else None
+            if state is None:
+                raise RuntimeError("MeasurementSphereFlowEngine: its state is not in the scene; save scenes with "
+                                   "engine.saveScene(path) (O.save alone keeps no Python state)")
+            eng = MeasurementSphereFlowEngine._fromState(key, e, state)
+            engines = list(O.engines)
+            engines[k] = eng
+            O.engines = engines
+            return eng
+    raise RuntimeError(f"MeasurementSphereFlowEngine: no engine with key {key} in O.engines")
+
+
+class MeasurementSphereFlowEngine(PyRunner):
+    __doc__ = spec.docstring(
+        "Pore fluid by the measurement-sphere method: every ball has a measurement sphere of radius "
+        "sphereFactor x its radius; its strain is fitted to the motion of the balls and walls that cut it, "
+        "its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between neighbouring "
+        "spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
+        "compression positive.\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
+        "volumetricStrain(id), setPressures(values), diagnostics(), criticalStep(), saveScene(path).")
+
+    def __init__(self, **kwargs):
+        values = {name: (list(d[0]) if isinstance(d[0], list) else d[0]) for name, d in spec.ATTRIBUTES.items()}
+        for name in list(kwargs):
+            if name in spec.ATTRIBUTES:
+                values[name] = spec.ATTRIBUTES[name][2](name, kwargs.pop(name))
+        key = kwargs.pop("_key", None) or uuid.uuid4().hex
+        PyRunner.__init__(self, command=f"__import__('msflow.engine', fromlist=['_run'])._run('{key}')",
+                          iterPeriod=1, initRun=True, **kwargs)
+        self.__dict__.update(_values=values, _key=key, _core=None, _bodies=None, _lastTime=None, _mode=None,
+                             _every=None, _drainage=float("nan"), _updates=0, _lumped=None, _ballForces=None,
+                             _wallForces=None, _pendingState=None)
+        _engines[key] = self
+
+    # -- attributes ---------------------------------------------------------------------------------------
+    def __getattr__(self, name):
+        values = self.__dict__.get("_values")
+        if values is not None and name in values:
+            return values[name]
+        raise AttributeError(name)
+
+    def __setattr__(self, name, value):
+        if name in spec.ATTRIBUTES:
+            self._values[name] = spec.ATTRIBUTES[name][2](name, value)
+            self.__dict__["_core"] = None if name not in ("verbose", "lumpedBelow", "undrainedAbove") else self._core
+            if name == "every":
+                self.__dict__["_every"] = None
+        else:
+            PyRunner.__setattr__(self, name, value)
+
+    @property
+    def chosenMode(self):
+        return self._mode
+
+    @property
+    def chosenEvery(self):
+        return self._every
+
+    @property
+    def drainageNumber(self):
+        return self._drainage
+
+    @property
+    def updates(self):
+        return self._updates
+
+    # -- set-up ---------------------------------------------------------------------------------------------
+    def _log(self, text):
+        if self.verbose:
+            print(text, flush=True)
+
+    def _build(self):
+        """Scan the scene and make the core; keeps pressures of balls that survive a rescan."""
+        old = None
+        if self._core is not None and self._bodies is not None:
+            old = dict(zip(self._bodies.ballIds.tolist(), self._core.pressures().tolist()))
+        bodies = SceneBodies(self.ballIds, self.wallIds, warn=self._log if self._bodies is None else None)
+        drained = set(self.drainedWalls)
+        unknown = drained - set(bodies.wallIds.tolist())
+        if unknown:
+            raise ValueError(f"drainedWalls: {sorted(unknown)} are not walls the engine sees")
+        mode = self.mode if self.mode != "auto" else (self._mode or "coupled")
+        core = FluidCore(fluidModulus=self.fluidModulus, permeability=self.permeability, fluidDensity=self.fluidDensity,
+                         gravity=self.gravity, sphereFactor=self.sphereFactor, darcy=(mode != "undrained"),
+                         substepping=self.substepping, networkCorrection=self.networkCorrection,
+                         forceModel=self.forceModel, pressureLaw=self.pressureLaw)
+        balls, wallPos = bodies.gather()
+        core.setBalls(balls, bodies.radii)
+        coreIds = bodies.coreWallIds()
+        planes = (wallPos[:len(bodies.planeIndex)], bodies.planeNormals)
+        core.setWalls(planes=planes, facets=bodies.facetVertices, facetPositions=wallPos[len(bodies.planeIndex):],
+                      drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
+        if old:
+            core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode)
+        if self._pendingState is not None:
+            self._applyState(self._pendingState)
+            self.__dict__["_pendingState"] = None
+
+    def _chooseEvery(self):
+        if self.every > 0:
+            return self.every
+        return stableEvery(self._bodies.radii, self._bodies.masses, self.fluidModulus, self.sphereFactor, O.dt)
+
+    # -- the fluid update -------------------------------------------------------------------------------
+    def _fluidStep(self):
+        if self._core is None:
+            self._build()
+        elif self._bodies.changed():
+            self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")
+            self._build()
+        if self._every is None:
+            self.__dict__["_every"] = self._chooseEvery()
+            self.iterPeriod = self._every
+        now = O.time
+        dt = 0.0 if self._lastTime is None else now - self._lastTime
+        self.__dict__["_lastTime"] = now
+        balls, wallPos = self._bodies.gather()
+        if self.mode == "auto":
+            self._auto(balls, wallPos, dt)
+        if self._mode == "lumped":
+            self._lumpedStep(balls, wallPos)
+        else:
+            self._core.step(balls, dt, wallPos)
+            self._scatter(self._core.ballForces(), self._core.wallForces())
+        self.__dict__["_updates"] = self._updates + 1
+
+    def _auto(self, balls, wallPos, dt):
+        previous = self.__dict__.get("_previousWalls")
+        rate = 0.0
+        extent = float(np.ptp(balls, axis=0).max()) if len(balls) > 1 else 0.0
+        if previous is not None and previous.shape == wallPos.shape and dt > 0 and extent > 0:
+            rate = float(np.abs(wallPos - previous).max()) / dt / extent
+        self.__dict__["_previousWalls"] = wallPos.copy()
+        c = self.permeability * self.fluidModulus / (self.fluidDensity * self.gravity)
+        number = drainageNumber(extent, c, rate)
+        self.__dict__["_drainage"] = number
+        try:
+            self._core.cellGeometry(wallPos, balls.mean(axis=0) if len(balls) else wallPos.mean(axis=0))
+            closed = len(wallPos) > 0
+        except ValueError:
+            closed = False
+        choice, why = pickMode(number, self._mode, permeability=self.permeability, drained=bool(self.drainedWalls),
+                               closed=closed, lumpedBelow=self.lumpedBelow, undrainedAbove=self.undrainedAbove)
+        if choice != self._mode:
+            self._log(f"MeasurementSphereFlowEngine (auto): {choice} ({why})")
+            self._switch(choice, balls, wallPos)
+
+    def _switch(self, mode, balls, wallPos):
+        """Change mode keeping the fluid state: a lumped pressure spreads to every sphere, and back."""
+        if self._mode == "lumped" and self._lumped is not None:
+            self._core.setPressures(np.full(len(balls), self._lumped["u"]))
+        previous = self._mode
+        self.__dict__["_mode"] = mode
+        if mode == "lumped":
+            u = float(np.mean(self._core.pressures())) if len(balls) and previous is not None else 0.0
+            self.__dict__["_lumped"] = None
+            self._lumpedStep(balls, wallPos, initial=u)
+        else:
+            pressures = self._core.pressures()
+            self._build()
+            self._core.setPressures(pressures)
+
+    def _lumpedStep(self, balls, wallPos, initial=None):
+        """One pressure for the closed cell: du = -Ew dV/V, walls loaded by u x area, balls by nothing."""
+        interior = balls.mean(axis=0) if len(balls) else wallPos.mean(axis=0)
+        areas, inward, volume = self._core.cellGeometry(wallPos, interior)
+        if self._lumped is None:
+            self.__dict__["_lumped"] = {"u": 0.0 if initial is None else initial, "volume": volume}
+        state = self._lumped
+        state["u"] -= self.fluidModulus * (volume - state["volume"]) / state["volume"]
+        state["volume"] = volume
+        if not math.isfinite(state["u"]):
+            raise FloatingPointError("MeasurementSphereFlowEngine (lumped): non-finite pore pressure; check the walls")
+        self._scatter(None, -(state["u"] * areas)[:, None] * inward)
+
+    def _scatter(self, ballForces, wallForces):
+        """Pore forces as permanent forces: they act at every DEM step until the next update."""
+        setPermF = O.forces.setPermF
+        if ballForces is not None:
+            for i, f in zip(self._bodies.ballIds.tolist(), ballForces.tolist()):
+                setPermF(i, f)
+        elif self._ballForces is not None:  # coming from a per-ball mode: clear the balls' old forces
+            for i in self._bodies.ballIds.tolist():
+                setPermF(i, (0.0, 0.0, 0.0))
+        for i, f in zip(self._bodies.coreWallIds().tolist(), wallForces.tolist()):
+            setPermF(i, f)
+        self.__dict__.update(_ballForces=ballForces, _wallForces=wallForces)
+
+    # -- queries ------------------------------------------------------------------------------------------
+    def _ready(self):
+        if self._core is None:
+            self._build()
+
+    def pressures(self):
+        """Pore pressure [Pa] of every body, indexed by body id (NaN for bodies that are not balls)."""
+        self._ready()
+        out = np.full(max(len(O.bodies), int(self._bodies.ballIds.max(initial=-1)) + 1), np.nan)
+        if self._mode == "lumped" and self._lumped is not None:
+            out[self._bodies.ballIds] = self._lumped["u"]
+        else:
+            out[self._bodies.ballIds] = self._core.pressures()
+        return out
+
+    def pressure(self, id):
+        """Pore pressure [Pa] of the measurement sphere of ball ``id``."""
+        p = self.pressures()
+        if id < 0 or id >= len(p) or not math.isfinite(p[id]):
+            raise ValueError(f"id: body {id} is not a ball the engine sees")
+        return float(p[id])
+
+    def meanPressure(self):
+        """Mean pore pressure [Pa] over the balls."""
+        p = self.pressures()
+        p = p[np.isfinite(p)]
+        return float(p.mean()) if len(p) else 0.0
+
+    def wallForce(self, id):
+        """Pore force [N] the fluid puts on wall ``id`` at the last update."""
+        self._ready()
+        ids = self._bodies.coreWallIds().tolist()
+        if id not in ids:
+            raise ValueError(f"id: body {id} is not a wall the engine sees")
+        if self._wallForces is None:
+            return (0.0, 0.0, 0.0)
+        return tuple(self._wallForces[ids.index(id)])
+
+    def volumetricStrain(self, id):
+        """Cumulative volumetric strain of the measurement sphere of ball ``id`` (expansion positive)."""
+        self._ready()
+        rows = {int(i): k for k, i in enumerate(self._bodies.ballIds)}
+        if id not in rows:
+            raise ValueError(f"id: body {id} is not a ball the engine sees")
+        return float(self._core.volumetricStrains()[rows[id]])
+
+    def setPressures(self, values):
+        """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id."""
+        self._ready()
+        v = np.asarray(values, dtype=float)
+        p = np.full(len(self._bodies.ballIds), float(v)) if v.ndim == 0 else v[self._bodies.ballIds]
+        self._core.setPressures(p)
+        if self._lumped is not None:
+            self._lumped["u"] = float(p.mean())
+
+    def diagnostics(self):
+        """The core's diagnostics of the last update, with the engine's mode and interval."""
+        self._ready()
+        d = dict(self._core.diagnostics())
+        d.update(mode=self._mode, every=self._every, drainageNumber=self._drainage, balls=len(self._bodies.ballIds),
+                 walls=len(self._bodies.wallIds))
+        return d
+
+    def criticalStep(self):
+        """Largest stable explicit Darcy step [s] of the last update's sphere network."""
+        self._ready()
+        return self._core.criticalStep()
+
+    # -- saving -------------------------------------------------------------------------------------------
+    def _state(self):
+        buf = io.BytesIO()
+        core = self._core
+        np.savez(buf, values=np.array([repr(self._values)]), ballIds=self._bodies.ballIds, pressures=core.pressures(),
+                 strains=core.volumetricStrains(), reference=core.referencePositions(),
+                 wallReference=core.referenceWallPositions(), disorder=np.array([core.disorderRatio()]),
+                 meta=np.array([repr({"mode": self._mode, "every": self._every, "lastTime": self._lastTime,
+                                      "updates": self._updates, "lumped": self._lumped,
+                                      "iterLast": self.iterLast, "nDone": self.nDone})]))
+        return base64.b64encode(buf.getvalue()).decode("ascii")
+
+    def _applyState(self, text):
+        data = np.load(io.BytesIO(base64.b64decode(text)))
+        if not np.array_equal(data["ballIds"], self._bodies.ballIds):
+            raise RuntimeError("MeasurementSphereFlowEngine: the saved fluid state is for other balls")
+        core = self._core
+        core.setReference(data["reference"], data["wallReference"])
+        core.setPressures(data["pressures"])
+        core.setVolumetricStrains(data["strains"])
+        core.setDisorderRatio(float(data["disorder"][0]))
+        meta = ast.literal_eval(str(data["meta"][0]))
+        self.__dict__.update(_mode=meta["mode"], _every=meta["every"], _lastTime=meta["lastTime"],
+                             _updates=meta["updates"], _lumped=meta["lumped"])
+
+    def saveScene(self, path):
+        """O.save(path) with the fluid state in the scene's tags; O.load(path) then O.run() carries on."""
+        self._ready()
+        O.tags[_TAG + self._key] = self._state()
+        O.save(path)
+
+    @classmethod
+    def _fromState(cls, key, runner, text):
+        data = np.load(io.BytesIO(base64.b64decode(text)))
+        values = ast.literal_eval(str(data["values"][0]))
+        eng = cls(_key=key, label=runner.label, **values)
+        eng.iterPeriod, eng.iterLast, eng.nDone = runner.iterPeriod, runner.iterLast, runner.nDone
+        eng.__dict__["_pendingState"] = text
+        eng._build()
+        return eng

@@ -1,0 +1,105 @@
+"""The attributes of :class:`msflow.MeasurementSphereFlowEngine`, declared once (as YADE declares an engine's
+attributes in one table): name, default, unit, documentation and check. The constructor, the ValueErrors
+and the docstring are all made from this table."""
+import math
+
+MODES = ("auto", "coupled", "undrained", "lumped")
+
+
+def _number(low=None, low_open=False, allow_zero=True):
+    def check(name, value):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}: expected a number, got {value!r}") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{name}: must be finite, got {value!r}")
+        if low is not None and (v < low or (low_open and v == low) or (not allow_zero and v == 0)):
+            raise ValueError(f"{name}: must be {'>' if low_open else '>='} {low}, got {value!r}")
+        return v
+    return check
+
+
+def _choice(options):
+    def check(name, value):
+        if value not in options:
+            raise ValueError(f"{name}: expected one of {', '.join(map(repr, options))}, got {value!r}")
+        return value
+    return check
+
+
+def _flag(name, value):
+    if not isinstance(value, bool):
+        raise ValueError(f"{name}: expected True or False, got {value!r}")
+    return value
+
+
+def _every(name, value):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"{name}: expected an integer >= 0 (0: automatic), got {value!r}")
+    return value
+
+
+def _ids(name, value):
+    if value is None:
+        return None
+    try:
+        ids = [int(i) for i in value]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a list of body ids or None, got {value!r}") from None
+    if any(i < 0 for i in ids):
+        raise ValueError(f"{name}: body ids must be >= 0")
+    return ids
+
+
+# name: (default, unit, check, documentation)
+ATTRIBUTES = {
+    "fluidModulus": (2.0 * 10**6.5, "Pa", _number(0, low_open=True),
+                     "Modulus Ew of the pore fluid: a measurement sphere's pore pressure changes by -Ew x its "
+                     "volumetric strain (compression raises it). The reference paper's Table 1 value (its text "
+                     "says 2.3x10^6.5 Pa, for air in the water)."),
+    "permeability": (1e-3, "m/s", _number(0),
+                     "Bulk (hydraulic) permeability k of Darcy's law between measurement spheres; 0: no flow."),
+    "fluidDensity": (1000.0, "kg/m3", _number(0, low_open=True), "Fluid density rho_w, converting k into k/(rho_w g)."),
+    "gravity": (9.81, "m/s2", _number(0, low_open=True), "g in k/(rho_w g) (the fluid carries no weight: pressures are excess)."),
+    "sphereFactor": (2.0, "-", _number(1), "Measurement-sphere radius over ball radius (the paper: 2)."),
+    "mode": ("auto", "-", _choice(MODES),
+             "What to model: 'coupled' (per-sphere pressures and Darcy flow, the paper's method), 'undrained' "
+             "(per-sphere pressures, no flow), 'lumped' (one pressure for a closed cell whose drainage time is far "
+             "below the loading time), or 'auto', which picks one from the drainageNumber and prints why."),
+    "every": (0, "DEM steps", _every,
+              "DEM steps between fluid updates; 0 chooses it: a fifth of the step at which the pore fluid, acting on "
+              "a ball as a spring of stiffness ~Ew (pi r^2)^2 / V_sphere, would make the lagged update unstable, at most 50."),
+    "forceModel": ("consistent", "-", _choice(("consistent", "paper")),
+                   "'consistent': u x wetted area on walls, seepage force -V/phi grad u on balls (Terzaghi's principle "
+                   "holds); 'paper': the paper's area formulas as written (see doc/method.md)."),
+    "pressureLaw": ("paper", "-", _choice(("paper", "porosity")),
+                    "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
+    "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
+    "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
+    "drainedWalls": ([], "body ids", _ids, "Walls at which the pore pressure is held at drainedPressure."),
+    "drainedPressure": (0.0, "Pa", _number(), "Pore pressure held at the drained walls."),
+    "ballIds": (None, "body ids", _ids, "Balls the fluid acts on; None: every Sphere in the scene."),
+    "wallIds": (None, "body ids", _ids, "Walls the fluid acts on; None: every Box and Facet in the scene."),
+    "lumpedBelow": (1.0, "-", _number(0, low_open=True), "auto picks 'lumped' when the drainageNumber is below this."),
+    "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this."),
+    "verbose": (True, "-", _flag, "Print what auto picked and why, and rescans of the scene."),
+}
+
+# Results the engine updates (read-only): name -> documentation.
+RESULTS = {
+    "chosenMode": "Mode in use: the one asked for, or what auto picked.",
+    "chosenEvery": "DEM steps between fluid updates in use.",
+    "drainageNumber": "Drainage time L^2/c over loading time (the time for 1% strain at the walls' current rate); "
+                      "c = k Ew / (rho_w g), L the cell's largest extent.",
+    "updates": "Fluid updates done.",
+}
+
+
+def docstring(summary):
+    lines = [summary, "", "Attributes (keyword arguments of the constructor; readable and settable):", ""]
+    for name, (default, unit, _, doc) in ATTRIBUTES.items():
+        lines.append(f"  {name} (default {default!r}, {unit}): {doc}")
+    lines += ["", "Results (read-only):", ""]
+    lines += [f"  {name}: {doc}" for name, doc in RESULTS.items()]
+    return "\n".join(lines)

@@ -1,0 +1,327 @@
+"""Reproducible dry specimens of the reference paper's triaxial test (its Table 1), in YADE.
+
+A specimen is made in four stages, all with YADE's own :yref:`FrictMat`,
+:yref:`Law2_ScGeom_FrictPhys_CundallStrack` and :yref:`NewtonIntegrator` (damping 0.7):
+
+1. a cell (:mod:`msflow.cells`) is built *scale* times larger than its final size;
+2. *n* balls are placed in it at random, without overlap (random sequential addition with a
+   ``numpy.random.default_rng(seed)`` generator: same seed, same specimen);
+3. the walls compress the cloud isotropically to the confining stress with the contact friction
+   set to *compaction_friction* (the knob that sets the void ratio: less friction, denser);
+4. the friction of balls and walls is set to the paper's 0.6 and the specimen is brought to rest
+   at the confining stress (all wall stresses within *tol_stress*, unbalanced force below
+   *tol_unbalanced*).
+
+Contact stiffness.  YADE 2023.02a's :yref:`Ip2_FrictMat_FrictMat_FrictPhys` computes
+``kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2)`` and ``ks = 2 E1 R1 v1 E2 R2 v2 / (E1 R1 v1 + E2 R2 v2)``
+(E = ``young``, v = ``poisson``, R = ``refR1``/``refR2`` of the contact geometry).  For
+sphere-sphere and box-sphere contacts R is the sphere radius (for box-sphere both R1 and R2 are
+the sphere's; a facet-sphere contact would use R1 = twice the sphere radius).  So a ball of radius
+r gets ``young = kn/r`` and ``poisson = ks/kn = 0.5``, which gives exactly ``kn`` and ``ks = kn/2``
+for every ball-ball pair, whatever the radii; box walls get ``young = kn/r_mean`` which is exact
+for monodisperse balls (with a size spread s the ball-wall kn is within +-s/2 of kn).
+:func:`contact_stiffness_check` measures it on live contacts.
+
+Void ratio is reported two ways: over the whole cell (ball volume / cell volume), the definition
+of a laboratory specimen and the one the targets refer to, and over an inner region more than
+one ball diameter away from every wall (sampled on a grid), which is free of the wall effect of a
+cell only five balls wide.
+"""
+import json
+import math
+import time
+
+import numpy as np
+from yade import O, utils
+from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb,
+                          InteractionLoop, Ig2_Sphere_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom,
+                          Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack,
+                          NewtonIntegrator, FrictMat)
+
+from . import cells
+
+#: Ball diameter [m], density [kg/m^3], contact stiffnesses [N/m], friction, confinement [Pa]
+#: of the paper's Table 1 and triaxial section.
+BALL_DIAMETER = 0.01
+BALL_DENSITY = 2570.0
+KN = 5.0 * 10 ** 6.5
+KS_OVER_KN = 0.5
+FRICTION = 0.6
+CONFINING = 20e3
+#: Nominal cell size [m]: cylinder diameter 0.05 and height 0.1; the box has the same volume.
+CELL_DIAMETER = 0.05
+CELL_HEIGHT = 0.1
+
+#: Preparation protocols: target void ratio (sets the ball count from the nominal cell volume)
+#: and the knobs of stages 2-3.  Values measured with scripts/make_specimens.py.
+PROTOCOLS = {
+    'loose': dict(e_target=1.03, compaction_friction=0.6, compaction_damping=0.7, size_spread=0.0),
+    'dense': dict(e_target=0.80, compaction_friction=0.02, compaction_damping=0.3, size_spread=0.0),
+}
+#: Parameters common to all protocols (see :func:`prepare`).
+DEFAULTS = dict(compaction_wall_friction=0.0, scale=None, initial_fraction=0.2, compaction_rate=2.0, tol_stress=0.01,
+                tol_unbalanced=0.01, max_steps=400000, dt_factor=0.5, gravity=0.0,
+                compaction_damping=0.3, servo_gain=1.0, servo_period=4)
+
+
+class Specimen(object):
+    """A prepared specimen: what :func:`prepare` returns and :func:`load` restores.
+
+    :ivar cell: the :class:`msflow.cells.Cell` holding it.
+    :ivar list ball_ids: ids of the balls.  :ivar list wall_ids: ids of the cell's bodies.
+    :ivar float e0_cell: void ratio over the whole cell.
+    :ivar float e0_inner: void ratio more than *inner_margin* from every wall.
+    :ivar int n_balls: number of balls.  :ivar int seed: seed of the random placement.
+    :ivar str state: protocol name.  :ivar dict params: all preparation parameters.
+    :ivar dict timings: wall-clock seconds and steps per stage.
+    """
+
+    def __init__(self, cell, ball_ids, seed, state, params):
+        self.cell, self.ball_ids, self.seed, self.state = cell, list(ball_ids), seed, state
+        self.wall_ids = list(cell.wall_ids)
+        self.n_balls = len(self.ball_ids)
+        self.params = dict(params)
+        self.e0_cell = self.e0_inner = None
+        self.inner_margin = BALL_DIAMETER
+        self.timings = {}
+
+    def measure(self):
+        """Recompute :attr:`e0_cell` and :attr:`e0_inner` from the current scene."""
+        self.e0_cell = void_ratio_cell(self.cell, self.ball_ids)
+        self.e0_inner = void_ratio_inner(self.cell, self.ball_ids, self.inner_margin)
+        return self
+
+    def as_dict(self):
+        """Plain dict (JSON-able) of everything but the scene."""
+        return {'cell': self.cell.info(), 'ball_ids': self.ball_ids, 'wall_ids': self.wall_ids,
+                'seed': self.seed, 'state': self.state, 'n_balls': self.n_balls,
+                'e0_cell': self.e0_cell, 'e0_inner': self.e0_inner,
+                'inner_margin': self.inner_margin, 'params': self.params,
+                'timings': self.timings}
+
+    def __repr__(self):
+        return ('Specimen(%s %s, seed=%d, n=%d, e0_cell=%.3f, e0_inner=%.3f)'
+                % (self.state, self.cell.kind, self.seed, self.n_balls, self.e0_cell,
+                   self.e0_inner))
+
+
+# --- materials and friction ---------------------------------------------------------------------
+def ball_material(radius, friction, kn=KN, ks_over_kn=KS_OVER_KN, density=BALL_DENSITY):
+    """Append and return the id of a :yref:`FrictMat` giving exactly *kn*, *ks* with any ball."""
+    return O.materials.append(FrictMat(young=kn / radius, poisson=ks_over_kn, density=density,
+                                       frictionAngle=math.atan(friction), label=''))
+
+
+def wall_material(mean_radius, friction, kn=KN, ks_over_kn=KS_OVER_KN):
+    """Append and return the id of the :yref:`FrictMat` of box walls (exact for radius *mean_radius*)."""
+    return O.materials.append(FrictMat(young=kn / mean_radius, poisson=ks_over_kn, density=0.0,
+                                       frictionAngle=math.atan(friction), label='walls'))
+
+
+def set_friction(mu, wall_mu=None):
+    """Set the friction coefficient of every material and existing contact to *mu*, except the
+    wall material and ball-wall contacts, which get *wall_mu* (default: *mu*).  YADE's
+    :yref:`Ip2_FrictMat_FrictMat_FrictPhys` uses the smaller of the two materials' angles."""
+    wall_mu = mu if wall_mu is None else wall_mu
+    walls = set()
+    for m in O.materials:
+        m.frictionAngle = math.atan(wall_mu if m.label == 'walls' else mu)
+    for b in O.bodies:
+        if b.material.label == 'walls':
+            walls.add(b.id)
+    for i in O.interactions:
+        if i.isReal:
+            w = i.id1 in walls or i.id2 in walls
+            i.phys.tangensOfFrictionAngle = min(mu, wall_mu) if w else mu
+
+
+def contact_stiffness_check():
+    """(kn min, kn max, ks/kn min, ks/kn max) over the real contacts [N/m], [-]."""
+    kn = [i.phys.kn for i in O.interactions if i.isReal]
+    r = [i.phys.ks / i.phys.kn for i in O.interactions if i.isReal]
+    return min(kn), max(kn), min(r), max(r)
+
+
+# --- scene pieces -------------------------------------------------------------------------------
+def engines(cell_engines, gravity=0.0, damping=0.7):
+    """The engine list: YADE's linear spring-slider law, the cell's engines, then Newton."""
+    return [ForceResetter(),
+            InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
+            InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
+                            [Ip2_FrictMat_FrictMat_FrictPhys()],
+                            [Law2_ScGeom_FrictPhys_CundallStrack()])] + list(cell_engines) + [
+            NewtonIntegrator(damping=damping, gravity=(0, -gravity, 0), label='newton')]
+
+
+def random_cloud(cell, radii, rng, gap=1e-4, batch=2000, max_tries=2000):
+    """Centres (n x 3 array) for balls of *radii* placed at random, without overlap, inside *cell*.
+
+    Random sequential addition: candidates uniform in the cell's bounds, accepted if clear of the
+    walls and of the balls already placed by *gap* [m].  Larger balls are placed first."""
+    lo, hi = cell.bounds()
+    order = np.argsort(-radii, kind='stable')
+    pos = np.zeros((len(radii), 3))
+    placed = 0
+    for _ in range(max_tries):
+        cand = lo + (hi - lo) * rng.random((batch, 3))
+        for c in cand:
+            r = radii[order[placed]]
+            if cell.wall_distance(c[None, :])[0] < r + gap:
+                continue
+            if placed:
+                d = np.linalg.norm(pos[order[:placed]] - c, axis=1)
+                if np.any(d < radii[order[:placed]] + r + gap):
+                    continue
+            pos[order[placed]] = c
+            placed += 1
+            if placed == len(radii):
+                return pos
+    raise RuntimeError('random_cloud: could not place %d balls; increase the cell scale'
+                       % len(radii))
+
+
+def run_until(cell, tol_stress, tol_unbalanced, max_steps, chunk=500):
+    """Run in chunks of *chunk* steps until the cell is at its target stress and the unbalanced
+    force is small; return (steps run, converged)."""
+    start = O.iter
+    while O.iter - start < max_steps:
+        O.run(chunk, True)
+        if cell.at_target(tol_stress) and utils.unbalancedForce() < tol_unbalanced:
+            return O.iter - start, True
+    return O.iter - start, False
+
+
+# --- void ratio ---------------------------------------------------------------------------------
+def ball_volume(ball_ids):
+    """Total volume of the balls [m^3] (overlaps, ~1e-5 of a diameter, are neglected)."""
+    return sum(4.0 / 3.0 * math.pi * O.bodies[i].shape.radius ** 3 for i in ball_ids)
+
+
+def void_ratio_cell(cell, ball_ids):
+    """Void ratio over the whole cell: cell volume / ball volume - 1."""
+    return cell.volume() / ball_volume(ball_ids) - 1.0
+
+
+def void_ratio_inner(cell, ball_ids, margin=BALL_DIAMETER, spacing=5e-4):
+    """Void ratio of the region more than *margin* [m] from every wall, sampled on a grid of
+    points *spacing* [m] apart (porosity = fraction of points in no ball)."""
+    lo, hi = cell.bounds()
+    lo, hi = lo + margin, hi - margin
+    n = np.maximum(((hi - lo) / spacing).astype(int), 1)
+    axes = [lo[k] + spacing * (np.arange(n[k]) + 0.5) for k in range(3)]
+    solid = np.zeros(n, dtype=bool)
+    for i in ball_ids:
+        b = O.bodies[i]
+        c, r = np.array(b.state.pos), b.shape.radius
+        sl, ax = [], []
+        for k in range(3):
+            i0, i1 = np.searchsorted(axes[k], [c[k] - r, c[k] + r])
+            sl.append(slice(i0, i1))
+            ax.append(axes[k][i0:i1] - c[k])
+        if min(len(a) for a in ax) == 0:
+            continue
+        d2 = ax[0][:, None, None] ** 2 + ax[1][None, :, None] ** 2 + ax[2][None, None, :] ** 2
+        solid[tuple(sl)] |= d2 < r * r
+    x, y, z = np.meshgrid(*axes, indexing='ij')
+    pts = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    inside = np.concatenate([cell.wall_distance(pts[k:k + 100000]) > margin
+                             for k in range(0, len(pts), 100000)])
+    s = solid.ravel()[inside]
+    porosity = 1.0 - s.mean()
+    return porosity / (1.0 - porosity)
+
+
+# --- preparation --------------------------------------------------------------------------------
+def _n_balls(e_target, mean_ball_volume):
+    v = math.pi * 0.25 * CELL_DIAMETER ** 2 * CELL_HEIGHT
+    return int(round(v / ((1.0 + e_target) * mean_ball_volume)))
+
+
+def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False, **overrides):
+    """Build a consolidated dry specimen in a fresh scene and return a :class:`Specimen`.
+
+    :param str cell: 'cylinder' (:class:`msflow.cells.CylinderCell`) or 'box'
+        (:class:`msflow.cells.BoxCell`).
+    :param str state: a key of :data:`PROTOCOLS` ('loose' or 'dense').
+    :param int seed: seed of the random placement (and of the size spread).
+    :param int n_balls: number of balls; default: the count that fills the nominal cell at
+        *e_target*.
+    :param overrides: any key of the protocol or of :data:`DEFAULTS`:
+        *e_target*, *compaction_friction*, *compaction_wall_friction* (default 0: frictionless
+        walls while compacting, so that the platens see the same stress; with friction the ring
+        carries part of the axial load, as in a silo), *size_spread* (relative half-width of a uniform radius
+        distribution), *scale* (initial cell size / nominal; default from *initial_fraction*, the
+        solid fraction of the initial cloud), *compaction_rate* [1/s] (strain-rate limit of the walls while
+        compacting), *tol_stress*, *tol_unbalanced*, *max_steps* (per stage), *dt_factor*
+        (``O.dt = dt_factor * PWaveTimeStep()``), *gravity* [m/s^2] along -y (0: the specimen is
+        weightless, so the 20 kPa is uniform; the paper's self-weight would add ~1.5 kPa over the
+        height).
+    """
+    p = dict(DEFAULTS)
+    p.update(PROTOCOLS[state])
+    p.update(overrides)
+    t0 = time.time()
+    O.reset()
+    rng = np.random.default_rng(seed)
+    r0 = 0.5 * BALL_DIAMETER
+    s = p['size_spread']
+    if n_balls is None:
+        n_balls = _n_balls(p['e_target'], 4.0 / 3.0 * math.pi * r0 ** 3 * (1.0 + s * s))
+    radii = r0 * (1.0 + s * (2.0 * rng.random(n_balls) - 1.0)) if s > 0 else np.full(n_balls, r0)
+    scale = p['scale'] or ((1.0 / (1.0 + p['e_target'])) / p['initial_fraction']) ** (1.0 / 3.0)
+    mu = p['compaction_friction']
+    wmat = wall_material(r0, p['compaction_wall_friction'])
+    if cell == 'cylinder':
+        c = cells.CylinderCell(CELL_DIAMETER, CELL_HEIGHT, scale=scale, material=wmat, kn=KN)
+        ce = c.engines(CONFINING, gain=p['servo_gain'], max_rate=p['compaction_rate'],
+                       period=p['servo_period'])
+    elif cell == 'box':
+        c = cells.BoxCell(0.5 * CELL_DIAMETER * math.sqrt(math.pi), CELL_HEIGHT, scale=scale,
+                          material=wmat)
+        ce = c.engines(CONFINING, max_vel=p['compaction_rate'] * CELL_HEIGHT * scale)
+    else:
+        raise ValueError("cell must be 'cylinder' or 'box'")
+    pos = random_cloud(c, radii, rng)
+    if s > 0:
+        mats = [ball_material(r, mu) for r in radii]
+    else:
+        mats = [ball_material(r0, mu)] * n_balls
+    ids = O.bodies.append([utils.sphere(tuple(x), r, material=m) for x, r, m in zip(pos, radii, mats)])
+    O.engines = engines(ce, p['gravity'])
+    O.dt = p['dt_factor'] * utils.PWaveTimeStep()
+    spec = Specimen(c, ids, seed, state, dict(p, n_balls=n_balls, cell=cell))
+    spec.timings['build_s'] = time.time() - t0
+    t1 = time.time()
+    O.engines[-1].damping = p['compaction_damping']
+    n1, ok1 = run_until(c, 2 * p['tol_stress'], 5 * p['tol_unbalanced'], p['max_steps'])
+    O.engines[-1].damping = 0.7
+    spec.timings.update(compaction_steps=n1, compaction_s=time.time() - t1)
+    t2 = time.time()
+    set_friction(FRICTION)
+    n2, ok2 = run_until(c, p['tol_stress'], p['tol_unbalanced'], p['max_steps'])
+    spec.timings.update(settle_steps=n2, settle_s=time.time() - t2, total_s=time.time() - t0)
+    spec.converged = ok1 and ok2
+    spec.measure()
+    spec.timings['total_s'] = time.time() - t0
+    c.set_reference()
+    O.tags['msflow_specimen'] = json.dumps(spec.as_dict())
+    if verbose:
+        print(spec, spec.timings)
+    return spec
+
+
+def save(spec, path):
+    """Save the scene (with the specimen description in ``O.tags['msflow_specimen']``) to *path*."""
+    O.tags['msflow_specimen'] = json.dumps(spec.as_dict())
+    O.save(path)
+
+
+def load(path):
+    """Load a scene saved by :func:`save` and return its :class:`Specimen` (its cell re-attached)."""
+    O.load(path)
+    d = json.loads(O.tags['msflow_specimen'])
+    c = cells.restore(d['cell'])
+    spec = Specimen(c, d['ball_ids'], d['seed'], d['state'], d['params'])
+    for k in ('e0_cell', 'e0_inner', 'inner_margin', 'timings'):
+        setattr(spec, k, d[k])
+    return spec

@@ -1,0 +1,111 @@
+"""Stress and contact measures of a specimen in a :mod:`msflow.cells` cell (compression positive).
+
+* :func:`love_weber` -- average stress tensor of the solid, from contact forces, over the cell
+  volume: ``sigma = -1/V sum_balls sum_contacts f (x) (x_c - x_b)``, symmetrized, where *f* is
+  the contact force on ball *b* at contact point *x_c*.  Ball-wall contacts are included (each
+  with its ball's branch vector), so that the sum is the stress carried by the solid skeleton in
+  the whole cell; in static equilibrium it then equals the boundary average of the wall
+  tractions, wall friction included.  Measured on a consolidated box specimen (walls with
+  friction 0.6): the mean agrees with the wall stresses to <10 %, but sigma_yy is ~12 % below the
+  platen stress because the side walls carry vertical shear (tests/yade/test_specimen.py).  With ``include_walls=False`` only ball-ball
+  contacts count, with branch vectors centre to centre: the classical Love-Weber sum, which
+  misses the half-balls cut by the boundary and under-reads by the wall fraction.
+* :func:`coordination_number`, :func:`max_normal_force`;
+* :func:`history_row`: one row of history.csv.
+"""
+
+import numpy as np
+from yade import O
+
+
+def _ball_mask(ball_ids):
+    m = np.zeros(len(O.bodies), dtype=bool)
+    m[np.asarray(list(ball_ids), dtype=int)] = True
+    return m
+
+
+def love_weber(volume, ball_ids, include_walls=True):
+    """Average effective (contact) stress tensor [Pa], 3x3 numpy array, compression positive.
+
+    :param float volume: volume to average over [m^3], normally ``cell.volume()``.
+    :param ball_ids: ids of the balls of the specimen.
+    :param bool include_walls: include ball-wall contacts (see the module docstring).
+    """
+    ball = _ball_mask(ball_ids)
+    s = np.zeros((3, 3))
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        b1, b2 = ball[i.id1], ball[i.id2]
+        if not (b1 or b2) or (not include_walls and not (b1 and b2)):
+            continue
+        f = np.array(i.phys.normalForce + i.phys.shearForce)   # force on id2, by id1
+        if b1 and b2:
+            branch = np.array(O.bodies[i.id2].state.pos - O.bodies[i.id1].state.pos)
+            s += np.outer(f, branch)
+        else:
+            c = np.array(i.geom.contactPoint)
+            if b2:      # force f on ball id2: minus f (x) (x_c - x_2)
+                s -= np.outer(f, c - np.array(O.bodies[i.id2].state.pos))
+            else:       # force -f on ball id1
+                s += np.outer(f, c - np.array(O.bodies[i.id1].state.pos))
+    s /= volume
+    return 0.5 * (s + s.T)
+
+
+def mean_stress(tensor):
+    """Mean stress trace/3 of a stress tensor [Pa]."""
+    return float(np.trace(tensor)) / 3.0
+
+
+def coordination_number(ball_ids, include_walls=True):
+    """Contacts per ball: (2 x ball-ball + ball-wall contacts) / balls (ball-wall terms only if
+    *include_walls*).  In a cell five balls wide about half the balls touch a wall, so ball-wall
+    contacts are counted by default."""
+    ball = _ball_mask(ball_ids)
+    n = 0
+    for i in O.interactions:
+        if i.isReal:
+            k = int(ball[i.id1]) + int(ball[i.id2])
+            if k == 2 or (k == 1 and include_walls):
+                n += k
+    return n / float(len(ball_ids))
+
+
+def max_normal_force(ball_ids=None, include_walls=True):
+    """Largest normal contact force magnitude [N] (ball-ball and, if *include_walls*, ball-wall)."""
+    ball = _ball_mask(ball_ids) if ball_ids is not None else None
+    fmax = 0.0
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        if ball is not None:
+            k = int(ball[i.id1]) + int(ball[i.id2])
+            if k == 0 or (k == 1 and not include_walls):
+                continue
+        fmax = max(fmax, i.phys.normalForce.norm())
+    return fmax
+
+
+#: Column names of history.csv, in order.
+HISTORY_COLUMNS = ('axial_strain', 'deviator_stress', 'mean_total_stress', 'mean_effective_stress',
+                   'volumetric_strain', 'max_contact_force', 'coordination_number')
+
+
+def history_row(cell, ball_ids):
+    """One row of history.csv as a dict keyed by :data:`HISTORY_COLUMNS`.
+
+    Total stresses come from the walls (:meth:`Cell.axial_stress`, :meth:`Cell.lateral_stress`,
+    which include the cells' extra-force hooks, so a fluid engine's wall forces show up here);
+    the mean effective stress is the contact stress of :func:`love_weber` over the cell volume
+    (dry: equal to the mean total stress).  Strains are since :meth:`Cell.set_reference` (called
+    at the end of :func:`msflow.specimen.prepare`), compression positive.
+    """
+    ea, ev = cell.strains()
+    sa, sl = cell.axial_stress(), cell.lateral_stress()
+    lw = love_weber(cell.volume(), ball_ids)
+    return {'axial_strain': ea, 'deviator_stress': sa - sl,
+            'mean_total_stress': (sa + 2.0 * sl) / 3.0,
+            'mean_effective_stress': mean_stress(lw),
+            'volumetric_strain': ev, 'max_contact_force': max_normal_force(ball_ids),
+            'coordination_number': coordination_number(ball_ids)}

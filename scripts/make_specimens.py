@@ -1,0 +1,52 @@
+"""Make the loose and dense specimens of the reference paper in both cells, for seeds 1..3.
+
+Run headless with YADE::
+
+    yade -n -x scripts/make_specimens.py [--out DIR] [--seeds 1,2,3] [--cells cylinder,box]
+                                         [--states loose,dense]
+
+Prints, per specimen, the void ratio over the whole cell and over the inner region (more than one
+ball diameter from every wall), the ball count, the wall stresses and the preparation time; then
+mean and spread per cell and state.  With ``--out`` each specimen is saved with ``O.save`` as
+``DIR/<state>_<cell>_seed<k>.yade.gz`` (reload it with :func:`msflow.specimen.load`).
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from msflow import specimen
+
+ap = argparse.ArgumentParser()
+ap.add_argument('--out', default=None)
+ap.add_argument('--seeds', default='1,2,3')
+ap.add_argument('--cells', default='cylinder,box')
+ap.add_argument('--states', default='loose,dense')
+args = ap.parse_args(sys.argv[1:])
+
+rows = []
+for state in args.states.split(','):
+    for cell in args.cells.split(','):
+        for seed in [int(s) for s in args.seeds.split(',')]:
+            sp = specimen.prepare(cell, state, seed)
+            st = sp.cell.wall_stresses()
+            t = sp.timings
+            print('%-5s %-8s seed %d  n %3d  e0_cell %.3f  e0_inner %.3f  axial %.0f lateral %.0f Pa'
+                  '  steps %d+%d  %.1f s%s' % (state, cell, seed, sp.n_balls, sp.e0_cell,
+                                               sp.e0_inner, st['axial'], st['lateral'],
+                                               t['compaction_steps'], t['settle_steps'],
+                                               t['total_s'], '' if sp.converged else ' NOT CONVERGED'),
+                  flush=True)
+            rows.append((state, cell, sp.e0_cell, sp.e0_inner, t['total_s']))
+            if args.out:
+                os.makedirs(args.out, exist_ok=True)
+                specimen.save(sp, os.path.join(args.out, '%s_%s_seed%d.yade.gz' % (state, cell, seed)))
+
+print('\nstate cell      e0_cell mean (min..max)   e0_inner mean (min..max)   time mean [s]')
+for state in args.states.split(','):
+    for cell in args.cells.split(','):
+        r = np.array([x[2:] for x in rows if x[0] == state and x[1] == cell])
+        print('%-5s %-8s  %.3f (%.3f..%.3f)      %.3f (%.3f..%.3f)        %.1f'
+              % (state, cell, r[:, 0].mean(), r[:, 0].min(), r[:, 0].max(), r[:, 1].mean(),
+                 r[:, 1].min(), r[:, 1].max(), r[:, 2].mean()))

@@ -1,0 +1,88 @@
+"""The core through its Python face: undrained compression, edge cases, the stop on non-finite results."""
+import numpy as np
+import pytest
+
+import msflow
+from conftest import box_planes
+
+
+def test_isotropic_compression_raises_pressure_by_modulus_times_strain(lattice_box):
+    pos, r, lo, hi = lattice_box
+    core = msflow.FluidCore(darcy=False)
+    points, normals = box_planes(lo, hi)
+    core.setBalls(pos, r)
+    core.setWalls(planes=(points, normals))
+    eps, centre = 2e-5, 0.5 * (lo + hi)
+    core.step(centre + (1 - eps) * (pos - centre), 1e-5, centre + (1 - eps) * (points - centre))
+    expected = core.fluidModulus * 3 * eps  # small-strain volumetric strain tr(grad u) = -3 eps
+    assert np.allclose(core.pressures(), expected, rtol=1e-8, atol=0)
+    assert np.allclose(core.volumetricStrains(), -3 * eps, rtol=1e-8)
+
+
+def test_uniform_pressure_loads_walls_with_u_times_area(lattice_box):
+    pos, r, lo, hi = lattice_box
+    core = msflow.FluidCore()
+    points, normals = box_planes(lo, hi)
+    core.setBalls(pos, r)
+    core.setWalls(planes=(points, normals))
+    core.setPressures(np.full(len(pos), 2e4))
+    core.step(pos, 0.0)
+    area = (hi - lo)[1] * (hi - lo)[2]
+    assert np.allclose(np.linalg.norm(core.wallForces(), axis=1), 2e4 * area, rtol=0.05)
+    assert np.allclose(core.wettedAreas(), area, rtol=1e-9)
+    assert np.max(np.abs(core.ballForces())) < 1e-9
+
+
+def test_no_balls_is_a_defined_no_op():
+    core = msflow.FluidCore()
+    core.setBalls(np.zeros((0, 3)), np.zeros(0))
+    core.step(np.zeros((0, 3)), 1e-5)
+    assert core.pressures().shape == (0,)
+    assert core.ballForces().shape == (0, 3)
+    assert core.diagnostics()["updates"] == 1
+
+
+def test_lonely_ball_keeps_zero_strain_and_no_force():
+    core = msflow.FluidCore()
+    core.setBalls([[0, 0, 0], [1, 0, 0]], [0.005, 0.005])
+    core.step([[1e-4, 0, 0], [1, 2e-4, 0]], 1e-5)
+    assert np.all(core.volumetricIncrements() == 0)
+    assert np.all(core.degenerate() == 1)
+    assert np.all(core.ballForces() == 0)
+    assert core.diagnostics()["degenerateSpheres"] == 2
+
+
+def test_diverging_darcy_stops_with_a_message_naming_sphere_and_cause(lattice_box):
+    pos, r, lo, hi = lattice_box
+    core = msflow.FluidCore(substepping=False)
+    core.setBalls(pos, r)
+    core.setPressures(np.random.default_rng(3).uniform(0, 1e4, len(pos)))
+    core.step(pos, 0.0)
+    dt = 50 * core.criticalStep()
+    with pytest.raises(FloatingPointError, match=r"measurement sphere \d+.*stability bound"):
+        for _ in range(2000):
+            core.exchange(dt)
+
+
+def test_state_round_trip_reproduces_the_next_update(lattice_box):
+    pos, r, lo, hi = lattice_box
+    points, normals = box_planes(lo, hi)
+    rng = np.random.default_rng(5)
+    moves = [pos + rng.normal(0, 1e-5, pos.shape) * k for k in (1, 2)]
+
+    def fresh():
+        c = msflow.FluidCore()
+        c.setBalls(pos, r)
+        c.setWalls(planes=(points, normals))
+        return c
+
+    a = fresh()
+    a.step(moves[0], 1e-5)
+    b = fresh()
+    b.setReference(a.referencePositions(), a.referenceWallPositions())
+    b.setPressures(a.pressures())
+    b.setVolumetricStrains(a.volumetricStrains())
+    b.setDisorderRatio(a.disorderRatio())
+    a.step(moves[1], 1e-5)
+    b.step(moves[1], 1e-5)
+    assert np.array_equal(a.pressures(), b.pressures())

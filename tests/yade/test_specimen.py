@@ -1,0 +1,109 @@
+"""YADE tests of msflow specimens, cells and stress measures (run inside YADE, see
+tests/yade/run_pytest.py).  Each preparation takes 10-30 s; specimens are shared per module."""
+
+import numpy as np
+import pytest
+from yade import O
+
+from msflow import specimen, stress
+
+pytestmark = pytest.mark.filterwarnings('ignore::DeprecationWarning')
+
+
+def _positions(ids):
+    return np.array([O.bodies[i].state.pos for i in ids])
+
+
+@pytest.fixture(scope='module')
+def box():
+    """Loose specimen in the box cell (the faster cell to prepare)."""
+    return specimen.prepare('box', 'loose', seed=1)
+
+
+def test_reproducible_from_seed():
+    a = specimen.prepare('cylinder', 'loose', seed=11, max_steps=2000)
+    pa = _positions(a.ball_ids)
+    b = specimen.prepare('cylinder', 'loose', seed=11, max_steps=2000)
+    pb = _positions(b.ball_ids)
+    c = specimen.prepare('cylinder', 'loose', seed=12, max_steps=2000)
+    pc = _positions(c.ball_ids)
+    assert a.n_balls == b.n_balls and np.array_equal(pa, pb)
+    assert not np.allclose(pa, pc)
+
+
+def test_contact_stiffness(box):
+    kn_min, kn_max, r_min, r_max = specimen.contact_stiffness_check()
+    assert kn_min == pytest.approx(5.0 * 10 ** 6.5, rel=1e-12)
+    assert kn_max == pytest.approx(5.0 * 10 ** 6.5, rel=1e-12)
+    assert r_min == pytest.approx(0.5, rel=1e-12) and r_max == pytest.approx(0.5, rel=1e-12)
+    walls = set(box.wall_ids)
+    assert any(i.id1 in walls or i.id2 in walls for i in O.interactions if i.isReal)
+    assert all(i.phys.tangensOfFrictionAngle == pytest.approx(0.6) for i in O.interactions
+               if i.isReal)
+
+
+def test_box_consolidated(box):
+    assert box.converged
+    s = box.cell.wall_stresses()
+    for k in ('x', 'z', 'top', 'bottom'):
+        assert s[k] == pytest.approx(20e3, rel=0.02)
+    assert 0.9 < box.e0_cell < 1.2 and box.e0_inner < box.e0_cell
+
+
+def test_box_love_weber_matches_walls(box):
+    lw = stress.love_weber(box.cell.volume(), box.ball_ids)
+    s = box.cell.wall_stresses()
+    assert stress.mean_stress(lw) == pytest.approx((s['axial'] + 2 * s['lateral']) / 3, rel=0.1)
+    # component by component the walls' friction (0.6 after consolidation) makes a difference:
+    # side walls carry vertical shear, so sigma_yy of the solid is ~12 % below the platen stress
+    assert lw[1, 1] == pytest.approx(s['axial'], rel=0.2)
+    inner = stress.love_weber(box.cell.volume(), box.ball_ids, include_walls=False)
+    assert stress.mean_stress(inner) < stress.mean_stress(lw)
+    z = stress.coordination_number(box.ball_ids)
+    assert 3.0 < z < 8.0
+    assert stress.max_normal_force(box.ball_ids) > 20e3 * 0.01 ** 2
+
+
+def test_box_shear_holds_lateral(box):
+    box.cell.start_shear(0.01)
+    h0 = box.cell.height()
+    n = 3000
+    O.run(n, True)
+    assert h0 - box.cell.height() == pytest.approx(0.01 * n * O.dt, rel=1e-6)
+    assert box.cell.wall_stresses()['x'] == pytest.approx(20e3, rel=0.05)
+    row = stress.history_row(box.cell, box.ball_ids)
+    assert set(row) == set(stress.HISTORY_COLUMNS) and row['axial_strain'] > 0
+
+
+def test_cylinder_consolidate_shear_save_load(tmp_path):
+    sp = specimen.prepare('cylinder', 'loose', seed=2)
+    c = sp.cell
+    assert sp.converged
+    s = c.wall_stresses()
+    for k in ('lateral', 'top', 'bottom'):
+        assert s[k] == pytest.approx(20e3, rel=0.02)
+    assert c.diameter() == pytest.approx(0.05, rel=0.1) and c.height() == pytest.approx(0.1, rel=0.1)
+    lw = stress.love_weber(c.volume(), sp.ball_ids)
+    assert stress.mean_stress(lw) == pytest.approx((s['axial'] + 2 * s['lateral']) / 3, rel=0.1)
+    # save, reload, and shear the reloaded specimen: top platen at 0.01 m/s, lateral held
+    path = str(tmp_path / 'cyl.yade.gz')
+    specimen.save(sp, path)
+    v0, e0 = c.volume(), sp.e0_cell
+    sp2 = specimen.load(path)
+    assert sp2.ball_ids == sp.ball_ids and sp2.e0_cell == e0
+    assert sp2.cell.volume() == pytest.approx(v0, rel=1e-12)
+    c2 = sp2.cell
+    c2.start_shear(0.01)
+    h0 = c2.height()
+    lat = []
+    for _ in range(10):
+        O.run(1000, True)
+        lat.append(c2.lateral_stress())
+    assert h0 - c2.height() == pytest.approx(0.01 * 10000 * O.dt, rel=1e-6)
+    assert np.mean(lat[3:]) == pytest.approx(20e3, rel=0.05)
+    # the extra-force hook enters the servo: with an extra outward force of 10 kPa x area the
+    # servo must let the contacts carry only the other 10 kPa
+    area = c2.lateral_area()
+    c2.extra_lateral_force = lambda: 10e3 * area
+    O.run(6000, True)
+    assert c2.lateral_contact_force() / area == pytest.approx(10e3, rel=0.25)

@@ -1,0 +1,141 @@
+"""MeasurementSphereFlowEngine inside YADE: wall forces, scene changes, bad attributes, save and reload. The scene is the paper's loose specimen in the box cell (185 balls of
+10 mm between six walls at 20 kPa), prepared once and reloaded for each test."""
+import math
+import os
+
+import numpy as np
+import pytest
+from yade import O, utils
+from yade.wrapper import ForceResetter, NewtonIntegrator
+
+from msflow import MeasurementSphereFlowEngine, specimen
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+EW = 2.0 * 10**6.5
+
+
+@pytest.fixture(scope="module")
+def box():
+    spec = specimen.prepare("box", "loose", seed=1)
+    O.saveTmp("msflow-engine-tests")
+    return spec
+
+
+@pytest.fixture
+def scene(box):
+    O.loadTmp("msflow-engine-tests")
+    return box
+
+
+def add_engine(**kw):
+    """The engine goes between the interactions and NewtonIntegrator, like YADE's FlowEngine."""
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
+    engines = list(O.engines)
+    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    engines.insert(k, fluid)
+    O.engines = engines
+    return fluid
+
+
+def hold_walls(cell, rate=0.0):
+    """Walls under strain control: all three axes at ``rate`` (negative compresses)."""
+    tsc = cell.controller()
+    tsc.stressMask = 0
+    tsc.goal1 = tsc.goal2 = tsc.goal3 = rate
+    return tsc
+
+
+def face_areas(cell):
+    lo, hi = cell.bounds()
+    e = hi - lo
+    return np.array([e[1] * e[2], e[1] * e[2], e[0] * e[2], e[0] * e[2], e[0] * e[1], e[0] * e[1]])
+
+
+def test_uniform_pressure_puts_u_times_area_on_every_wall(scene):
+    cell = scene.cell
+    hold_walls(cell)
+    fluid = add_engine(mode="undrained", every=1)
+    O.run(1, True)
+    fluid.setPressures(2e4)
+    O.run(1, True)
+    forces = np.array([np.linalg.norm(fluid.wallForce(i)) for i in cell.wall_ids])
+    assert forces / (2e4 * face_areas(cell)) == pytest.approx(np.ones(6), rel=0.05)
+    # and the permanent forces YADE applies are the engine's
+    assert np.linalg.norm(np.array(O.forces.f(cell.top_id))) > 0
+
+
+def test_bad_attribute_values_raise_value_error_naming_the_attribute():
+    for name, value in [("fluidModulus", -1.0), ("permeability", float("nan")), ("mode", "drained"), ("every", -2),
+                        ("forceModel", "exact"), ("sphereFactor", 0.5), ("drainedWalls", "top")]:
+        with pytest.raises(ValueError, match=name):
+            MeasurementSphereFlowEngine(**{name: value})
+    fluid = MeasurementSphereFlowEngine()
+    with pytest.raises(ValueError, match="permeability"):
+        fluid.permeability = -1
+
+
+def test_erased_and_appended_bodies_trigger_a_rescan(scene):
+    cell = scene.cell
+    hold_walls(cell)
+    fluid = add_engine(mode="coupled", every=1)
+    O.run(5, True)
+    n = fluid.diagnostics()["balls"]
+    O.bodies.erase(scene.ball_ids[0])
+    O.run(5, True)
+    assert fluid.diagnostics()["balls"] == n - 1
+    lo, hi = cell.bounds()
+    new = O.bodies.append(utils.sphere(tuple(0.5 * (lo + hi)), 0.001))  # small enough to fit in a pore
+    O.run(5, True)
+    assert fluid.diagnostics()["balls"] == n
+    assert math.isfinite(fluid.pressure(new))
+    assert np.all(np.isfinite(fluid.pressures()[scene.ball_ids[1:]]))
+
+
+def test_zero_balls_and_a_lonely_ball_are_defined():
+    O.reset()
+    O.bodies.append(utils.aabbWalls([(0, 0, 0), (0.1, 0.1, 0.1)], thickness=0.0))
+    fluid = MeasurementSphereFlowEngine(mode="coupled", every=1, verbose=False)
+    O.engines = [ForceResetter(), fluid, NewtonIntegrator()]
+    O.dt = 1e-5
+    O.run(3, True)
+    assert fluid.meanPressure() == 0.0
+    lonely = O.bodies.append(utils.sphere((0.05, 0.05, 0.05), 0.005))
+    O.run(3, True)
+    assert fluid.pressure(lonely) == 0.0
+    assert fluid.diagnostics()["degenerateSpheres"] == 1
+
+
+def test_save_and_reload_reproduce_the_next_100_steps(scene, tmp_path):
+    cell = scene.cell
+    hold_walls(cell, -0.02)
+    fluid = add_engine(mode="coupled", every=1)
+    O.run(50, True)
+    path = str(tmp_path / "scene.yade.gz")
+    fluid.saveScene(path)
+    reference = []
+    for _ in range(10):
+        O.run(10, True)
+        reference.append(fluid.pressures()[scene.ball_ids])
+    O.load(path)
+    replay = []
+    for _ in range(10):
+        O.run(10, True)
+        replay.append(O.engines[[e.label for e in O.engines].index("fluid")].pressures()[scene.ball_ids])
+    assert type(O.engines[[e.label for e in O.engines].index("fluid")]) is MeasurementSphereFlowEngine
+    np.testing.assert_allclose(np.array(replay), np.array(reference), rtol=1e-9, atol=1e-9 * EW * 1e-3)
+    os.remove(path)
+
+
+def test_auto_picks_lumped_for_the_papers_shear_and_loads_walls_with_u_times_area(scene):
+    # The paper's scene: c = k Ew / (rho_w g) ~ 0.64 m2/s evens pressures out over 0.1 m in ~0.02 s,
+    # while the platen takes 0.1 s to strain the specimen by 1%: drainage number ~0.2.
+    cell = scene.cell
+    fluid = add_engine()
+    cell.start_shear(0.01)
+    O.run(4000, True)
+    assert fluid.chosenMode == "lumped"
+    assert 0 < fluid.drainageNumber < 1
+    u = fluid.meanPressure()
+    assert math.isfinite(u) and u != 0
+    forces = np.array([np.linalg.norm(fluid.wallForce(i)) for i in cell.wall_ids])
+    assert forces / (abs(u) * face_areas(cell)) == pytest.approx(np.ones(6), rel=0.02)

@@ -54,7 +54,6 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
     builtWallPos_.resize(walls.size());
     for (size_t w = 0; w < walls.size(); ++w) builtWallPos_[w] = walls[w].position;
     valid_ = true;
-    ++rebuilds_;
 }
 
 bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
@@ -107,13 +106,6 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>&
     return rebuilt;
 }
 
-double Membership::meanCandidates() const {
-    return builtPos_.empty() ? 0.0 : double(links_.other.size()) / double(builtPos_.size());
-}
-
-}  // namespace msflow
-
-namespace msflow {
 std::vector<Vec3> wallInwardNormals(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Wall>& walls) {
     std::vector<Vec3> inward(walls.size(), Vec3::Zero());
     std::vector<double> side(walls.size(), 0.0);

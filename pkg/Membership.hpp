@@ -32,8 +32,6 @@ public:
     const SphereLinks& links() const { return links_; }
     // Forget the candidates (the balls or walls were replaced).
     void invalidate() { valid_ = false; }
-    long rebuilds() const { return rebuilds_; }
-    double meanCandidates() const;
 
 private:
     bool candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const;
@@ -41,16 +39,12 @@ private:
                            double sphereFactor);
     bool valid_ = false;
     double skin_ = 0;
-    long rebuilds_ = 0;
     CellGrid grid_;
     std::vector<Vec3> builtPos_, builtWallPos_;
     std::vector<Index> candWallStart_, candWall_;
     SphereLinks links_;
 };
 
-}  // namespace msflow
-
-namespace msflow {
 // Normal of each wall oriented into the fluid: a plane's own normal; for a facet, its normal turned towards
 // the side its member spheres are on (zero for a facet no sphere reaches).
 std::vector<Vec3> wallInwardNormals(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<Wall>& walls);

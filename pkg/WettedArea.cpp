@@ -74,9 +74,6 @@ void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>&
     }
 }
 
-}  // namespace msflow
-
-namespace msflow {
 CellGeometry closedCellGeometry(const std::vector<Wall>& walls, const Vec3& x0) {
     CellGeometry g;
     const size_t nw = walls.size();

@@ -20,9 +20,6 @@ double polygonArea(const Polygon& poly);
 void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>& inward, const std::vector<Vec3>& ballPos,
                         const std::vector<double>& radius, std::vector<double>& area);
 
-}  // namespace msflow
-
-namespace msflow {
 // The closed cell the walls bound around an interior point: each wall's polygon clipped by the others
 // (planes oriented towards the point, facets too), its area, and the enclosed volume by the divergence
 // theorem, V = 1/3 sum_w A_w h_w (h_w: the point's distance to wall w). Throws if the cell is open

@@ -86,3 +86,22 @@ def test_state_round_trip_reproduces_the_next_update(lattice_box):
     a.step(moves[1], 1e-5)
     b.step(moves[1], 1e-5)
     assert np.array_equal(a.pressures(), b.pressures())
+
+
+def test_one_and_two_threads_give_the_same_pressures(lattice_box):
+    pos, r, lo, hi = lattice_box
+    points, normals = box_planes(lo, hi)
+    rng = np.random.default_rng(9)
+    moves = [pos + rng.normal(0, 1e-5, pos.shape) * k for k in range(1, 4)]
+    results = []
+    for threads in (1, 2):
+        msflow._core.setThreads(threads)
+        core = msflow.FluidCore()
+        core.setBalls(pos, r)
+        core.setWalls(planes=(points, normals), drained=[0, 0, 0, 0, 0, 1])
+        for m in moves:
+            core.step(m, 1e-4)
+        results.append((core.pressures(), core.ballForces(), core.wallForces()))
+    msflow._core.setThreads(2)
+    for a, b in zip(*results):
+        assert np.array_equal(a, b)

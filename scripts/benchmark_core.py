@@ -23,6 +23,7 @@ from msflow import _core
 RADIUS, PHI, DENSITY = 0.005, 0.58, 2570.0
 KN = 5.0 * 10**6.5
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)  # a typical stable DEM step for these balls
+# (the same as msflow.benchmark_scene's, which needs YADE; this script's core part does not)
 
 
 def box_planes(side):
@@ -60,47 +61,17 @@ def core_cost(n, updates, seed=1):
 
 
 def dry_dem_cost(n_balls=2000, steps=400):
-    """One dry DEM step per ball: a box of n balls consolidated to 20 kPa, then sheared at constant strain rate.
-
-    makeCloud places as many of the n balls as fit in a cloud of solid fraction 0.3 (about 1,700 of 2,000)."""
-    from yade import O, pack, utils
-    from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb, InteractionLoop,
-                              Ig2_Sphere_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys,
-                              Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, TriaxialStressController, FrictMat)
-    O.reset()
-    side = (n_balls * 4 / 3 * math.pi * RADIUS**3 / 0.3) ** (1 / 3)
-    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=0.0, density=DENSITY))
-    O.bodies.append(utils.aabbWalls([(0, 0, 0), (side, side, side)], thickness=0, material=mat))
-    sp = pack.SpherePack()
-    sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=0, num=n_balls, seed=1)
-    sp.toSimulation(material=mat)
-    # Frictionless compaction by the walls to the confining stress, then the paper's friction 0.6.
-    triax = TriaxialStressController(thickness=0, stressMask=7, internalCompaction=False, goal1=-2e4, goal2=-2e4,
-                                     goal3=-2e4, max_vel=0.5)
-    newton = NewtonIntegrator(damping=0.7)
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                                 [Law2_ScGeom_FrictPhys_CundallStrack()]),
-                 triax, newton]
-    O.dt = DEM_DT
-    start = time.perf_counter()
-    while time.perf_counter() - start < 240:
-        O.run(1000, True)
-        if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and utils.unbalancedForce() < 0.01:
-            break
-    O.materials[mat].frictionAngle = math.atan(0.6)
-    utils.setContactFriction(math.atan(0.6))
-    O.run(2000, True)
-    consolidated = triax.meanStress
-    contacts = sum(1 for i in O.interactions if i.isReal)
-    triax.stressMask = 5
-    triax.goal2 = -0.01 / side  # axial strain rate of 0.01 m/s over the box
+    """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
+    from yade import O
+    from msflow.benchmark_scene import consolidatedBox, contactsPerBall, startShear
+    triax, n = consolidatedBox(n_balls)
+    consolidated, contacts = triax.meanStress, contactsPerBall(n)
+    startShear(triax)
     O.run(100, True)
     t0 = time.perf_counter()
     O.run(steps, True)
-    per_ball = (time.perf_counter() - t0) / steps / n_balls
-    return {"n": len(O.bodies) - 6, "perBallStep_us": 1e6 * per_ball, "consolidatedStress": consolidated,
-            "contactsPerBall": 2.0 * contacts / (len(O.bodies) - 6)}
+    per_ball = (time.perf_counter() - t0) / steps / n
+    return {"n": n, "perBallStep_us": 1e6 * per_ball, "consolidatedStress": consolidated, "contactsPerBall": contacts}
 
 
 def main(argv):

@@ -10,6 +10,7 @@ import ast
 import base64
 import io
 import math
+import time
 import uuid
 import weakref
 
@@ -69,7 +70,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                           iterPeriod=1, initRun=True, **kwargs)
         self.__dict__.update(_values=values, _key=key, _core=None, _bodies=None, _lastTime=None, _mode=None,
                              _every=None, _drainage=float("nan"), _updates=0, _lumped=None, _ballForces=None,
-                             _wallForces=None, _pendingState=None)
+                             _wallForces=None, _pendingState=None, _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
         _engines[key] = self
 
     # -- attributes ---------------------------------------------------------------------------------------
@@ -155,20 +156,34 @@ class MeasurementSphereFlowEngine(PyRunner):
         now = O.time
         dt = 0.0 if self._lastTime is None else now - self._lastTime
         self.__dict__["_lastTime"] = now
-        balls, wallPos = self._bodies.gather()
+        t0 = time.perf_counter()
+        if self._mode == "lumped":  # one pressure: the walls are all it needs to read
+            balls, wallPos = None, self._bodies.wallPositionsOnly()
+        else:
+            balls, wallPos = self._bodies.gather()
         if self.mode == "auto":
             self._auto(balls, wallPos, dt)
+            if balls is None and self._mode != "lumped":
+                balls, wallPos = self._bodies.gather()
+        t1 = time.perf_counter()
         if self._mode == "lumped":
-            self._lumpedStep(balls, wallPos)
+            ballForces, wallForces = None, self._lumpedForces(balls, wallPos)
         else:
             self._core.step(balls, dt, wallPos)
-            self._scatter(self._core.ballForces(), self._core.wallForces())
+            ballForces, wallForces = self._core.ballForces(), self._core.wallForces()
+        t2 = time.perf_counter()
+        self._scatter(ballForces, wallForces)
+        timers = self._timers
+        timers["gather"] += t1 - t0
+        timers["core"] += t2 - t1
+        timers["scatter"] += time.perf_counter() - t2
         self.__dict__["_updates"] = self._updates + 1
 
     def _auto(self, balls, wallPos, dt):
         previous = self.__dict__.get("_previousWalls")
         rate = 0.0
-        extent = float(np.ptp(balls, axis=0).max()) if len(balls) > 1 else 0.0
+        points = balls if balls is not None and len(balls) > 1 else wallPos
+        extent = float(np.ptp(points, axis=0).max()) if len(points) > 1 else 0.0
         if previous is not None and previous.shape == wallPos.shape and dt > 0 and extent > 0:
             rate = float(np.abs(wallPos - previous).max()) / dt / extent
         self.__dict__["_previousWalls"] = wallPos.copy()
@@ -176,7 +191,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         number = drainageNumber(extent, c, rate)
         self.__dict__["_drainage"] = number
         try:
-            self._core.cellGeometry(wallPos, balls.mean(axis=0) if len(balls) else wallPos.mean(axis=0))
+            self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
             closed = len(wallPos) > 0
         except ValueError:
             closed = False
@@ -189,22 +204,26 @@ class MeasurementSphereFlowEngine(PyRunner):
     def _switch(self, mode, balls, wallPos):
         """Change mode keeping the fluid state: a lumped pressure spreads to every sphere, and back."""
         if self._mode == "lumped" and self._lumped is not None:
-            self._core.setPressures(np.full(len(balls), self._lumped["u"]))
+            self._core.setPressures(np.full(self._core.ballCount(), self._lumped["u"]))
         previous = self._mode
         self.__dict__["_mode"] = mode
         if mode == "lumped":
-            u = float(np.mean(self._core.pressures())) if len(balls) and previous is not None else 0.0
+            u = float(np.mean(self._core.pressures())) if self._core.ballCount() and previous is not None else 0.0
             self.__dict__["_lumped"] = None
-            self._lumpedStep(balls, wallPos, initial=u)
+            self._lumpedForces(balls, wallPos, initial=u)
         else:
             pressures = self._core.pressures()
             self._build()
             self._core.setPressures(pressures)
 
-    def _lumpedStep(self, balls, wallPos, initial=None):
+    @staticmethod
+    def _interior(balls, wallPos):
+        """A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too)."""
+        return balls.mean(axis=0) if balls is not None and len(balls) else wallPos.mean(axis=0)
+
+    def _lumpedForces(self, balls, wallPos, initial=None):
         """One pressure for the closed cell: du = -Ew dV/V, walls loaded by u x area, balls by nothing."""
-        interior = balls.mean(axis=0) if len(balls) else wallPos.mean(axis=0)
-        areas, inward, volume = self._core.cellGeometry(wallPos, interior)
+        areas, inward, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
         if self._lumped is None:
             self.__dict__["_lumped"] = {"u": 0.0 if initial is None else initial, "volume": volume}
         state = self._lumped
@@ -212,7 +231,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         state["volume"] = volume
         if not math.isfinite(state["u"]):
             raise FloatingPointError("MeasurementSphereFlowEngine (lumped): non-finite pore pressure; check the walls")
-        self._scatter(None, -(state["u"] * areas)[:, None] * inward)
+        return -(state["u"] * areas)[:, None] * inward
 
     def _scatter(self, ballForces, wallForces):
         """Pore forces as permanent forces: they act at every DEM step until the next update."""
@@ -289,6 +308,14 @@ class MeasurementSphereFlowEngine(PyRunner):
         d.update(mode=self._mode, every=self._every, drainageNumber=self._drainage, balls=len(self._bodies.ballIds),
                  walls=len(self._bodies.wallIds))
         return d
+
+    def timers(self):
+        """Wall time [s] spent since the last resetTimers() in gathering positions, in the fluid model and in
+        setting forces, with the number of updates."""
+        return dict(self._timers, updates=self._updates)
+
+    def resetTimers(self):
+        self.__dict__["_timers"] = dict.fromkeys(("gather", "core", "scatter"), 0.0)
 
     def criticalStep(self):
         """Largest stable explicit Darcy step [s] of the last update's sphere network."""

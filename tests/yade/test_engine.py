@@ -1,4 +1,4 @@
-"""MeasurementSphereFlowEngine inside YADE: wall forces, scene changes, bad attributes, save and reload. The scene is the paper's loose specimen in the box cell (185 balls of
+"""MeasurementSphereFlowEngine inside YADE: drainage, wall forces, scene changes, bad attributes, save and reload. The scene is the paper's loose specimen in the box cell (185 balls of
 10 mm between six walls at 20 kPa), prepared once and reloaded for each test."""
 import math
 import os
@@ -49,6 +49,31 @@ def face_areas(cell):
     lo, hi = cell.bounds()
     e = hi - lo
     return np.array([e[1] * e[2], e[1] * e[2], e[0] * e[2], e[0] * e[2], e[0] * e[1], e[0] * e[1]])
+
+
+def test_drained_top_wall_lets_the_pressure_decay_on_the_darcy_time_scale(scene):
+    # Darcy's law alone: the skeleton is held at rest (a free skeleton also deforms under the seepage
+    # forces, which is Biot's problem, not Terzaghi's with a rigid skeleton).
+    cell = scene.cell
+    hold_walls(cell)
+    for i in scene.ball_ids:
+        O.bodies[i].state.blockedDOFs = "xyzXYZ"
+        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=5)
+    O.run(1, True)
+    u0 = 1000.0
+    fluid.setPressures(u0)
+    height = cell.height()
+    c = 1e-3 * EW / (1000.0 * 9.81)
+    t0, half = O.time, None
+    while O.time - t0 < 3 * height**2 / c:
+        O.run(20, True)
+        if fluid.meanPressure() < 0.5 * u0:
+            half = O.time - t0
+            break
+    # Terzaghi, drained at the top, closed at the bottom: the mean excess pressure halves at T = 0.197.
+    assert half is not None
+    assert half / (0.197 * height**2 / c) == pytest.approx(1.0, rel=0.20)
 
 
 def test_uniform_pressure_puts_u_times_area_on_every_wall(scene):

@@ -1,0 +1,51 @@
+"""A dry box specimen for benchmarks: balls of the paper (radius 5 mm, kn = 5x10^6.5 N/m, ks = kn/2,
+density 2570 kg/m3) consolidated by six walls to 20 kPa, then given the paper's friction 0.6."""
+import math
+import time
+
+from yade import O, pack, utils
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat, Ig2_Box_Sphere_ScGeom,
+                          Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
+                          Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, TriaxialStressController)
+
+RADIUS, DENSITY, KN = 0.005, 2570.0, 5.0 * 10**6.5
+DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
+
+
+def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240):
+    """Build the box in a fresh scene; return (controller, ball count). The balls are placed as a cloud of
+    solid fraction 0.15, compacted without friction by the walls until the mean stress is within 1% of
+    20 kPa and the unbalanced force below 0.01 (or maxSeconds), then given friction 0.6 and 2,000 steps."""
+    O.reset()
+    side = (nBalls * 4 / 3 * math.pi * RADIUS**3 / 0.15) ** (1 / 3)
+    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=0.0, density=DENSITY))
+    O.bodies.append(utils.aabbWalls([(0, 0, 0), (side, side, side)], thickness=0, material=mat))
+    sp = pack.SpherePack()
+    sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=0, num=nBalls, seed=seed)
+    sp.toSimulation(material=mat)
+    triax = TriaxialStressController(thickness=0, stressMask=7, internalCompaction=False, goal1=-2e4, goal2=-2e4,
+                                     goal3=-2e4, max_vel=0.5, label="triax")
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()]),
+                 triax, NewtonIntegrator(damping=0.7)]
+    O.dt = DEM_DT
+    start = time.perf_counter()
+    while time.perf_counter() - start < maxSeconds:
+        O.run(1000, True)
+        if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and utils.unbalancedForce() < 0.01:
+            break
+    O.materials[mat].frictionAngle = math.atan(0.6)
+    utils.setContactFriction(math.atan(0.6))
+    O.run(2000, True)
+    return triax, len(sp)
+
+
+def startShear(triax, velocity=0.01):
+    """Axial (y) compression at ``velocity`` [m/s] of the top wall; the lateral walls keep 20 kPa."""
+    triax.stressMask = 5
+    triax.goal2 = -velocity / triax.height
+
+
+def contactsPerBall(nBalls):
+    return 2.0 * sum(1 for i in O.interactions if i.isReal) / nBalls

@@ -122,7 +122,8 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     }
 
     auto clock = std::chrono::steady_clock::now();
-    diag_.membershipRebuilds += membership_.update(pos, radius_, walls_, params_.sphereFactor, params_.skin * meanRadius_);
+    diag_.membershipRebuilds +=
+        membership_.update(pos, disp_, radius_, walls_, wallDisp_, params_.sphereFactor, params_.skin * meanRadius_);
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
     fitStrainIncrements(L, pos, disp_, wallDisp_, fit_);

@@ -56,8 +56,8 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
     valid_ = true;
 }
 
-bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
-                        double factor, double skinLength) {
+bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+                        const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double factor, double skinLength) {
     bool rebuilt = false;
     if (skinLength != skin_) valid_ = false;
     skin_ = skinLength;
@@ -75,10 +75,13 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>&
     for (Index a = 0; a < n; ++a) {
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
             const Index b = L.other[k];
-            const double d = (pos[a] - pos[b]).norm();
-            L.distance[k] = d;
-            L.link[k] = d < linkCutoff(radius[a], radius[b], factor);
-            L.member[k] = d < factor * radius[a] + radius[b];
+            L.distance[k] = (pos[a] - pos[b]).norm();
+            // Membership is judged half way through the increment: judged at its end, a ball moving in
+            // would count with its inward motion and one moving out would not count at all, so that
+            // jiggling balls ratchet the fitted strain towards compression.
+            const double mid = (pos[a] - pos[b] - 0.5 * (disp[a] - disp[b])).norm();
+            L.link[k] = mid < linkCutoff(radius[a], radius[b], factor);
+            L.member[k] = mid < factor * radius[a] + radius[b];
         }
     }
 
@@ -91,10 +94,13 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<double>&
         const double rho = factor * radius[a];
         for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
             const Wall& w = walls[candWall_[c]];
+            Wall halfway = w;
+            halfway.position -= 0.5 * wallDisp[candWall_[c]];
+            const Vec3 xMid = pos[a] - 0.5 * disp[a];
+            if ((halfway.closestPoint(xMid) - xMid).norm() >= rho) continue;
             const Vec3 foot = w.closestPoint(pos[a]);
             const Vec3 toWall = foot - pos[a];
             const double dist = toWall.norm();
-            if (dist >= rho) continue;
             Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
             L.wall.push_back(candWall_[c]);
             L.wallDistance.push_back(dist);

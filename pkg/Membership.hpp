@@ -26,9 +26,10 @@ struct SphereLinks {
 
 class Membership {
 public:
-    // Refreshes the candidates if needed, then the exact links. Returns true if the candidates were rebuilt.
-    bool update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
-                double sphereFactor, double skinLength);
+    // Refreshes the candidates if needed, then the exact links, judged at the middle of the increment
+    // (positions pos - disp/2, walls at position - wallDisp/2). Returns true if the candidates were rebuilt.
+    bool update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+                const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double sphereFactor, double skinLength);
     const SphereLinks& links() const { return links_; }
     // Forget the candidates (the balls or walls were replaced).
     void invalidate() { valid_ = false; }

@@ -34,7 +34,7 @@ Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std
         w.position += d;
     }
     Membership m;
-    m.update(pos, r, walls, 2.0, 0.5 * r[0]);
+    m.update(pos, disp, r, walls, wallDisp, 2.0, 0.5 * r[0]);
     Fitted f;
     f.links = m.links();
     fitStrainIncrements(f.links, pos, disp, wallDisp, f.fit);

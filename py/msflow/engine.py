@@ -83,7 +83,8 @@ class MeasurementSphereFlowEngine(PyRunner):
     def __setattr__(self, name, value):
         if name in spec.ATTRIBUTES:
             self._values[name] = spec.ATTRIBUTES[name][2](name, value)
-            self.__dict__["_core"] = None if name not in ("verbose", "lumpedBelow", "undrainedAbove") else self._core
+            if name not in ("verbose", "lumpedBelow", "undrainedAbove", "every"):
+                self.__dict__["_stale"] = True  # rebuilt at the next update, keeping the pressures
             if name == "every":
                 self.__dict__["_every"] = None
         else:
@@ -133,7 +134,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                       drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
@@ -145,7 +146,7 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     # -- the fluid update -------------------------------------------------------------------------------
     def _fluidStep(self):
-        if self._core is None:
+        if self._core is None or self.__dict__.get("_stale"):
             self._build()
         elif self._bodies.changed():
             self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")

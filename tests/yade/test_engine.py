@@ -186,3 +186,20 @@ def test_skempton_b_of_the_lumped_cell_follows_the_papers_pressure_law(box):
     O.loadTmp("msflow-engine-tests")
     _, u = _isotropic_step(box.cell, dict(mode="lumped"))
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)
+
+
+def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
+    cell = scene.cell
+    hold_walls(cell)
+    for i in scene.ball_ids:
+        O.bodies[i].state.blockedDOFs = "xyzXYZ"
+        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    fluid = add_engine(mode="coupled", every=1)
+    O.run(1, True)
+    fluid.setPressures(5000.0)
+    fluid.permeability = 2e-3
+    O.run(2, True)
+    assert fluid.meanPressure() == pytest.approx(5000.0, rel=1e-4)  # lost pressures would read 0
+    assert fluid.diagnostics()["networkCorrection"] > 1
+    with pytest.raises(ValueError, match="mode"):
+        fluid.mode = "fast"

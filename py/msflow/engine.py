@@ -134,7 +134,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                       drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
@@ -170,8 +170,11 @@ class MeasurementSphereFlowEngine(PyRunner):
         if self._mode == "lumped":
             ballForces, wallForces = None, self._lumpedForces(balls, wallPos)
         else:
+            before = self._core.pressures()
             self._core.step(balls, dt, wallPos)
             ballForces, wallForces = self._core.ballForces(), self._core.wallForces()
+            if self._constrained():
+                wallForces = self._followCellVolume(before, balls, wallPos, wallForces)
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
         timers = self._timers
@@ -216,6 +219,29 @@ class MeasurementSphereFlowEngine(PyRunner):
             pressures = self._core.pressures()
             self._build()
             self._core.setPressures(pressures)
+
+    def _constrained(self):
+        return (self.cellVolumeConstraint and not self.drainedWalls and self.forceModel == "consistent"
+                and self.pressureLaw == "paper" and self._core.wallCount() > 0)
+
+    def _followCellVolume(self, before, balls, wallPos, wallForces):
+        """Shift all pressures so that their volume-weighted mean changed by -Ew dV/V of the cell this update.
+
+        A uniform shift leaves every gradient, hence every ball force, as it was; the walls take shift x area."""
+        try:
+            areas, inward, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
+        except ValueError:  # an open cell has no volume to follow
+            return wallForces
+        previous = self.__dict__.get("_cellVolume")
+        self.__dict__["_cellVolume"] = volume
+        if previous is None:
+            return wallForces
+        weight = self._bodies.radii ** 3
+        after = self._core.pressures()
+        change = float(np.dot(weight, after - before) / weight.sum())
+        shift = -self.fluidModulus * (volume - previous) / previous - change
+        self._core.setPressures(after + shift)
+        return wallForces - (shift * areas)[:, None] * inward
 
     @staticmethod
     def _interior(balls, wallPos):
@@ -332,6 +358,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                  wallReference=core.referenceWallPositions(), disorder=np.array([core.disorderRatio()]),
                  meta=np.array([repr({"mode": self._mode, "every": self._every, "lastTime": self._lastTime,
                                       "updates": self._updates, "lumped": self._lumped,
+                                      "cellVolume": self.__dict__.get("_cellVolume"),
                                       "iterLast": self.iterLast, "nDone": self.nDone})]))
         return base64.b64encode(buf.getvalue()).decode("ascii")
 
@@ -346,7 +373,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         core.setDisorderRatio(float(data["disorder"][0]))
         meta = ast.literal_eval(str(data["meta"][0]))
         self.__dict__.update(_mode=meta["mode"], _every=meta["every"], _lastTime=meta["lastTime"],
-                             _updates=meta["updates"], _lumped=meta["lumped"])
+                             _updates=meta["updates"], _lumped=meta["lumped"], _cellVolume=meta["cellVolume"])
 
     def saveScene(self, path):
         """O.save(path) with the fluid state in the scene's tags; O.load(path) then O.run() carries on."""

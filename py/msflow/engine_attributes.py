@@ -77,6 +77,11 @@ ATTRIBUTES = {
                     "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
     "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
     "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
+    "cellVolumeConstraint": (True, "-", _flag,
+                             "In a closed cell (no drained walls, consistent forces, paper law), let the mean pore pressure "
+                             "follow the cell's volume from the walls, the spheres' strains only redistributing it: the mean of "
+                             "the spheres' strains is not a volume average when the skeleton deforms non-uniformly (see "
+                             "doc/method.md)."),
     "drainedWalls": ([], "body ids", _ids, "Walls at which the pore pressure is held at drainedPressure."),
     "drainedPressure": (0.0, "Pa", _number(), "Pore pressure held at the drained walls."),
     "ballIds": (None, "body ids", _ids, "Balls the fluid acts on; None: every Sphere in the scene."),

@@ -203,3 +203,12 @@ def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
     assert fluid.diagnostics()["networkCorrection"] > 1
     with pytest.raises(ValueError, match="mode"):
         fluid.mode = "fast"
+
+
+def test_skempton_b_of_the_coupled_method_with_the_cell_volume_constraint(box):
+    O.loadTmp("msflow-engine-tests")
+    strain, _ = _isotropic_step(box.cell)
+    k_skel = 2000.0 / strain
+    O.loadTmp("msflow-engine-tests")
+    _, u = _isotropic_step(box.cell, dict(mode="coupled", every=5))
+    assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)

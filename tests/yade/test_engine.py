@@ -45,6 +45,13 @@ def hold_walls(cell, rate=0.0):
     return tsc
 
 
+def hold_balls(scene):
+    """Hold the skeleton at rest: no ball moves, so only the fluid changes."""
+    for i in scene.ball_ids:
+        O.bodies[i].state.blockedDOFs = "xyzXYZ"
+        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+
+
 def face_areas(cell):
     lo, hi = cell.bounds()
     e = hi - lo
@@ -56,9 +63,7 @@ def test_drained_top_wall_lets_the_pressure_decay_on_the_darcy_time_scale(scene)
     # forces, which is Biot's problem, not Terzaghi's with a rigid skeleton).
     cell = scene.cell
     hold_walls(cell)
-    for i in scene.ball_ids:
-        O.bodies[i].state.blockedDOFs = "xyzXYZ"
-        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    hold_balls(scene)
     fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=5)
     O.run(1, True)
     u0 = 1000.0
@@ -191,9 +196,7 @@ def test_skempton_b_of_the_lumped_cell_follows_the_papers_pressure_law(box):
 def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
     cell = scene.cell
     hold_walls(cell)
-    for i in scene.ball_ids:
-        O.bodies[i].state.blockedDOFs = "xyzXYZ"
-        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    hold_balls(scene)
     fluid = add_engine(mode="coupled", every=1)
     O.run(1, True)
     fluid.setPressures(5000.0)

@@ -4,7 +4,7 @@
 
 A 2 kPa isotropic load step on the consolidated box (185 balls, six walls, 20 kPa) is applied three ways:
 without fluid, to measure the skeleton's bulk modulus K; with a lumped cell; and with the full coupled
-method at every = 1, 5 and 20. For each the script prints the box strain, the mean pore pressure and B
+method at every = 1, 5 and 20, with and without the cell-volume constraint. For each the script prints the box strain, the mean pore pressure and B
 against 1 / (1 + K / Ew), and the pressure history every 5,000 steps.
 """
 import sys
@@ -42,9 +42,12 @@ strain, _ = load_step(spec.cell)
 k = DSIG / strain
 expected = 1 / (1 + k / EW)
 print(f"drained: box strain {strain:.3g}, K_skel {k:.3g} Pa; expected B = 1/(1 + K/Ew) = {expected:.4f}")
-for label, kw in [("lumped", dict(mode="lumped")), ("coupled, every 1", dict(mode="coupled", every=1)),
-                  ("coupled, every 5", dict(mode="coupled", every=5)), ("coupled, every 20", dict(mode="coupled", every=20))]:
+runs = [("lumped", dict(mode="lumped"))]
+for every in (1, 5, 20):
+    runs.append((f"coupled, every {every}", dict(mode="coupled", every=every)))
+    runs.append((f"coupled, every {every}, no cell-volume constraint", dict(mode="coupled", every=every, cellVolumeConstraint=False)))
+for label, kw in runs:
     strain, history = load_step(spec.cell, **kw)
-    print(f"{label:>18}: box strain {strain:.3g}, u {history[-1]:.1f} Pa, B {history[-1] / DSIG:.4f} "
+    print(f"{label:>46}: box strain {strain:.3g}, u {history[-1]:.1f} Pa, B {history[-1] / DSIG:.4f} "
           f"({history[-1] / DSIG / expected:.2f} x expected); u every 5000 steps {history}")
 sys.exit(0)

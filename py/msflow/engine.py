@@ -148,9 +148,8 @@ class MeasurementSphereFlowEngine(PyRunner):
     def _fluidStep(self):
         if self._core is None or self.__dict__.get("_stale"):
             self._build()
-        elif self._bodies.changed():
-            self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")
-            self._build()
+        elif self._mode == "lumped" and self._bodies.changed():
+            self._rescan()
         if self._every is None:
             self.__dict__["_every"] = self._chooseEvery()
             self.iterPeriod = self._every
@@ -161,11 +160,11 @@ class MeasurementSphereFlowEngine(PyRunner):
         if self._mode == "lumped":  # one pressure: the walls are all it needs to read
             balls, wallPos = None, self._bodies.wallPositionsOnly()
         else:
-            balls, wallPos = self._bodies.gather()
+            balls, wallPos = self._gather()
         if self.mode == "auto":
             self._auto(balls, wallPos, dt)
             if balls is None and self._mode != "lumped":
-                balls, wallPos = self._bodies.gather()
+                balls, wallPos = self._gather()
         t1 = time.perf_counter()
         if self._mode == "lumped":
             ballForces, wallForces = None, self._lumpedForces(balls, wallPos)
@@ -182,6 +181,18 @@ class MeasurementSphereFlowEngine(PyRunner):
         timers["core"] += t2 - t1
         timers["scatter"] += time.perf_counter() - t2
         self.__dict__["_updates"] = self._updates + 1
+
+    def _rescan(self):
+        self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")
+        self._build()
+
+    def _gather(self):
+        """Ball and wall positions; the gather itself tells when bodies were erased or appended."""
+        gathered = self._bodies.gather()
+        if gathered is None:
+            self._rescan()
+            gathered = self._bodies.gather()
+        return gathered
 
     def _auto(self, balls, wallPos, dt):
         previous = self.__dict__.get("_previousWalls")

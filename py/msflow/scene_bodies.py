@@ -89,7 +89,8 @@ class SceneBodies:
         return (len(O.bodies), len(_utils.coordsAndDisplacements(0)[0]))
 
     def changed(self):
-        """True when bodies were erased or appended since the last scan."""
+        """True when bodies were erased or appended since the last scan (one axis read: for paths that do
+        not gather every position anyway)."""
         return self._signature() != self.signature
 
     # -- bulk gathers ---------------------------------------------------------------------------------
@@ -99,8 +100,11 @@ class SceneBodies:
         return np.column_stack(cols)
 
     def gather(self):
-        """Ball centres (n, 3) and the core's wall positions (planes' inner-face points, facets' bodies)."""
+        """Ball centres (n, 3) and the core's wall positions (planes' inner-face points, facets' bodies),
+        or None when bodies were erased or appended since the last scan (the rows no longer match)."""
         allPos = self.allPositions()
+        if allPos.shape[0] != len(self.existingIds) or len(O.bodies) != self.signature[0]:
+            return None
         return np.ascontiguousarray(allPos[self.ballRows]), self.coreWallPositions(allPos[self.wallRows])
 
     def wallPositionsOnly(self):

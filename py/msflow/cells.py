@@ -51,6 +51,7 @@ class Cell(object):
         self.bottom_id = self.top_id = None
         self.target = 0.0
         self.shearing = False
+        self.constant_volume = False
         self.shear_velocity = 0.0
         self.ref_height = self.ref_volume = None
         REGISTRY[label] = self
@@ -82,13 +83,16 @@ class Cell(object):
 
     # --- stresses -------------------------------------------------------------------------
     def extra_lateral_force(self):
-        """Extra normal force [N] on the whole lateral wall, outward positive, added to the contact
-        force when the lateral stress is measured.  0 here; a pore-fluid engine overrides it (or
-        assigns a callable to the instance attribute of the same name) to add its pore force."""
+        """Extra normal force [N] on the whole lateral wall, outward positive, added to the force
+        read from ``O.forces`` when the lateral stress is measured.  0 here.  ``O.forces`` already
+        includes YADE permanent forces, which is how :class:`msflow.MeasurementSphereFlowEngine`
+        puts its pore force on the walls, so that engine needs no hook; one that adds its wall
+        forces otherwise overrides this (or assigns a callable to the instance attribute)."""
         return 0.0
 
     def lateral_contact_force(self):
-        """Total outward normal contact force [N] on the lateral wall, from ``O.forces``."""
+        """Total outward normal force [N] on the lateral wall read from ``O.forces`` (contact forces and
+        any permanent forces, such as a pore-fluid engine's)."""
         raise NotImplementedError
 
     def lateral_stress(self):
@@ -131,6 +135,8 @@ class Cell(object):
         return {'kind': self.kind, 'label': self.label, 'wall_ids': list(self.wall_ids),
                 'thickness': getattr(self, 'thickness', 0.0),
                 'target': self.target, 'shearing': self.shearing,
+                'constant_volume': self.constant_volume,
+                'volume_target': getattr(self, 'volume_target', None),
                 'shear_velocity': self.shear_velocity,
                 'ref_height': self.ref_height, 'ref_volume': self.ref_volume}
 
@@ -177,12 +183,16 @@ class BoxCell(Cell):
         """The :yref:`TriaxialStressController` of this cell."""
         return [e for e in O.engines if e.label == self.label][0]
 
-    def start_shear(self, velocity=0.01):
-        """Move the top wall down at *velocity* [m/s]; the four side walls keep :attr:`target`.
+    def start_shear(self, velocity=0.01, constant_volume=False, period=4):
+        """Move the top wall down at *velocity* [m/s]; the four side walls keep :attr:`target`
+        or, with *constant_volume*, move so that the cell's volume stays at its current value
+        (the dry emulation of an undrained test).
 
         The controller's top and bottom walls are deactivated (it would otherwise reset their
         velocity) and a :yref:`TranslationEngine` labelled ``<label>_shear`` is inserted before
-        :yref:`NewtonIntegrator` to drive the top wall."""
+        :yref:`NewtonIntegrator` to drive the top wall.  At constant volume the side walls are
+        deactivated too and a :yref:`PyRunner` labelled ``<label>_volume`` (every *period*
+        steps) sets their speeds."""
         tsc = self.controller()
         tsc.stressMask = 5
         tsc.goal2 = 0.0
@@ -192,8 +202,32 @@ class BoxCell(Cell):
         k = [j for j, e in enumerate(eng) if isinstance(e, NewtonIntegrator)][0]
         eng.insert(k, TranslationEngine(ids=[self.top_id], translationAxis=(0, -1, 0),
                                         velocity=velocity, label=self.label + '_shear'))
+        if constant_volume:
+            tsc.wall_left_activated = tsc.wall_right_activated = False
+            tsc.wall_front_activated = tsc.wall_back_activated = False
+            self.volume_target, self.period = self.volume(), period
+            cmd = 'import sys; sys.modules[%r].REGISTRY[%r].volume_servo()' % (__name__, self.label)
+            eng.insert(k, PyRunner(command=cmd, iterPeriod=period, initRun=True,
+                                   label=self.label + '_volume'))
         O.engines = eng
         self.shearing, self.shear_velocity = True, velocity
+        self.constant_volume = constant_volume
+
+    def volume_servo(self):
+        """Constant-volume shear: give the side walls the speed that brings the cross-section to
+        volume / height at the next update (kinematic, self-correcting)."""
+        lo, hi = self._faces()
+        span = self.period * O.dt
+        h_next = (hi[1] - lo[1]) - self.shear_velocity * span
+        width = math.sqrt(self.volume_target / h_next * (hi[0] - lo[0]) / (hi[2] - lo[2]))
+        depth = self.volume_target / h_next / width
+        w = self.wall_ids
+        for axis, ids, size in ((0, (w[0], w[1]), width), (2, (w[4], w[5]), depth)):
+            v = 0.5 * (size - (hi[axis] - lo[axis])) / span
+            for i, sign in zip(ids, (-1.0, 1.0)):
+                vel = Vector3(0, 0, 0)
+                vel[axis] = sign * v
+                O.bodies[i].state.vel = vel
 
     def _faces(self):
         w = self.wall_ids
@@ -314,10 +348,12 @@ class CylinderCell(Cell):
         cmd = 'import sys; sys.modules[%r].REGISTRY[%r].servo()' % (__name__, self.label)
         return [PyRunner(command=cmd, iterPeriod=period, label=self.label)]
 
-    def start_shear(self, velocity=0.01):
+    def start_shear(self, velocity=0.01, constant_volume=False):
         """Move the top platen down at *velocity* [m/s] (the bottom one stops); the servo keeps
-        the lateral stress."""
+        the lateral stress or, with *constant_volume*, the cell's current volume (the dry
+        emulation of an undrained test)."""
         self.shearing, self.shear_velocity = True, velocity
+        self.constant_volume, self.volume_target = constant_volume, self.volume()
         O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
         O.bodies[self.top_id].state.vel = Vector3(0, -velocity, 0)
 
@@ -385,8 +421,15 @@ class CylinderCell(Cell):
     def servo(self):
         """One servo update (called by the PyRunner): set plate and platen velocities."""
         h, a = self.height(), self.cross_section()
-        v = self._speed(self.lateral_stress() - self.target, self.lateral_area(),
-                        self._stiffness(self.plate_ids), self.apothem())
+        if self.constant_volume:
+            # the apothem that gives volume_target at the next update, reached in one period
+            span = self.period * O.dt
+            h_next = h - self.shear_velocity * span
+            goal = math.sqrt(self.volume_target / (h_next * self.n_sides * self.tan))
+            v = (goal - self.apothem()) / span
+        else:
+            v = self._speed(self.lateral_stress() - self.target, self.lateral_area(),
+                            self._stiffness(self.plate_ids), self.apothem())
         states, normals = self._states()
         for st, n in zip(states, normals):
             st.vel = n * v
@@ -414,4 +457,6 @@ def restore(info):
         c.gain, c.max_rate, c.period = info['gain'], info['max_rate'], info['period']
     for k in ('target', 'shearing', 'shear_velocity', 'ref_height', 'ref_volume'):
         setattr(c, k, info[k])
+    c.constant_volume = info.get('constant_volume', False)
+    c.volume_target = info.get('volume_target')
     return c

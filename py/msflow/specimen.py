@@ -135,6 +135,24 @@ def set_friction(mu, wall_mu=None):
             i.phys.tangensOfFrictionAngle = min(mu, wall_mu) if w else mu
 
 
+def set_lateral_friction(cell, mu):
+    """Give the lateral wall of *cell* (everything but its two platens) its own friction *mu*: a copy of
+    the wall material labelled 'lateral walls', and the same coefficient on its existing contacts (the
+    platens keep theirs).  A rigid lateral wall with friction carries axial load by shear, as a silo
+    does; a laboratory membrane deforms with the soil and carries none."""
+    lateral = [i for i in cell.wall_ids if i not in (cell.top_id, cell.bottom_id)]
+    base = O.bodies[lateral[0]].material
+    m = O.materials.append(FrictMat(young=base.young, poisson=base.poisson, density=base.density,
+                                    frictionAngle=math.atan(mu), label='lateral walls'))
+    for i in lateral:
+        O.bodies[i].material = O.materials[m]
+    ids = set(lateral)
+    for i in O.interactions:
+        if i.isReal and (i.id1 in ids or i.id2 in ids):
+            i.phys.tangensOfFrictionAngle = min(mu, FRICTION)
+    return m
+
+
 def contact_stiffness_check():
     """(kn min, kn max, ks/kn min, ks/kn max) over the real contacts [N/m], [-]."""
     kn = [i.phys.kn for i in O.interactions if i.isReal]

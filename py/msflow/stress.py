@@ -15,7 +15,7 @@
 """
 
 import numpy as np
-from yade import O
+from yade import O, Vector3
 
 
 def _ball_mask(ball_ids):
@@ -109,3 +109,44 @@ def history_row(cell, ball_ids):
             'mean_effective_stress': mean_stress(lw),
             'volumetric_strain': ev, 'max_contact_force': max_normal_force(ball_ids),
             'coordination_number': coordination_number(ball_ids)}
+
+
+def _inner_face_point(body_id, centre):
+    """The point of the inner face plane of box wall *body_id* nearest to *centre*."""
+    b = O.bodies[body_id]
+    pos = np.array(b.state.pos)
+    ext = np.array(b.shape.extents)
+    axis = int(np.argmin(ext))
+    n = np.array(b.state.ori * Vector3.Unit(axis))
+    if np.dot(centre - pos, n) < 0:
+        n = -n
+    face = pos + n * ext[axis]
+    return centre + np.dot(face - centre, n) * n
+
+
+def boundary_mean_stress(cell, ball_ids, wall_forces=None):
+    """Mean total stress [Pa] of the specimen from what its boundary does to it (compression positive):
+    ``p = -1/(3V) sum f . (x - x0)`` over the forces *f* the walls put on the specimen at points *x*
+    (x0 the cell's centre): the wall-ball contact forces at their contact points, friction included, and
+    the reaction to each wall's pore force (*wall_forces*: body id -> force the fluid puts on the wall)
+    at the point of the wall's inner face nearest x0.
+
+    This is the boundary average of the stress, which holds whatever the wall friction does to the
+    platens (with the paper's wall friction the side walls of a cell five balls wide carry much of
+    the axial load, so one platen's stress is not the specimen's).  In static equilibrium and without
+    fluid it equals :func:`love_weber`'s mean with wall contacts; with fluid, their difference is what
+    Terzaghi's principle says is the pore pressure."""
+    lo, hi = cell.bounds()
+    x0 = 0.5 * (np.asarray(lo) + np.asarray(hi))
+    ball = _ball_mask(ball_ids)
+    total = 0.0
+    for i in O.interactions:
+        if not i.isReal or ball[i.id1] == ball[i.id2]:
+            continue
+        f = np.array(i.phys.normalForce + i.phys.shearForce)   # on id2, by id1
+        if ball[i.id1]:
+            f = -f                                             # on the ball id1, by the wall id2
+        total += np.dot(f, np.array(i.geom.contactPoint) - x0)
+    for wid, force in (wall_forces or {}).items():
+        total -= np.dot(np.asarray(force), _inner_face_point(wid, x0) - x0)
+    return -total / (3.0 * cell.volume())

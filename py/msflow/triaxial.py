@@ -1,0 +1,277 @@
+"""The reference paper's undrained (CU) triaxial test, as a user runs it::
+
+    yade -n -x scripts/triaxial_loose.py [--out DIR] [--seed 1] [--cell cylinder] [--mode coupled] ...
+
+A specimen is prepared (:func:`msflow.specimen.prepare`, or loaded with ``--specimen``), the pore fluid is
+added (:class:`msflow.MeasurementSphereFlowEngine`, closed boundaries) and the top platen moves down at
+``--velocity`` while the cell holds the total lateral stress, to ``--strain`` axial strain.
+
+``--mode`` chooses what models the pore fluid: the engine's modes ``coupled`` (the paper's method, the
+default), ``undrained``, ``lumped`` and ``auto``; or no fluid at all: ``dry`` (drained: lateral stress held)
+and ``constant-volume`` (the cell keeps its volume: the standard dry emulation of an undrained test; the pore
+pressure reported is then the equivalent one, confining stress minus the lateral wall stress).
+
+Writes to ``--out`` (default ``results/<state>``): history.csv, summary.json, contacts_final.csv, figures
+(stress_path.png, pore_pressure.png, deviator.png, terzaghi.png, contact_network.png), vtk/balls_*.vtk and
+specimen.yade.gz (the consolidated specimen, reusable with ``--specimen``).
+
+Walls: the platens have the paper's friction 0.6; the lateral wall is frictionless by default
+(``--lateral-friction``), standing for a membrane: with the paper's 0.6 on rigid lateral walls the side walls
+carry most of the axial load by friction and the loose specimen dilates (doc/validation.md).
+"""
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from yade import O
+from yade.wrapper import NewtonIntegrator
+
+from . import specimen as specimens
+from . import stress
+from . import triaxial_output as output
+from . import triaxial_plots as plots
+from . import vtk_output
+
+FLUID_MODES = ('coupled', 'undrained', 'lumped', 'auto')
+DRY_MODES = ('dry', 'constant-volume')
+
+#: The paper's results (its text and Figs. 5-7), for the summary and doc/validation.md.
+PAPER = {'loose': {'final_p_eff': 5e3, 'max_contact_force': 2.6},
+         'dense': {'final_p_eff': 130e3, 'max_contact_force': 87.7}}
+
+
+def parser(state):
+    ap = argparse.ArgumentParser(prog='triaxial_%s.py' % state,
+                                 description="Undrained triaxial test on the paper's %s specimen." % state)
+    ap.add_argument('--out', default=None, help='output directory (default results/%s)' % state)
+    ap.add_argument('--seed', type=int, default=1, help='packing seed (default 1)')
+    ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
+    ap.add_argument('--specimen', default=None, help='a specimen.yade.gz saved by an earlier run or by scripts/make_specimens.py '
+                                                       '(skips preparation; --cell and --seed are then its own)')
+    ap.add_argument('--mode', choices=FLUID_MODES + DRY_MODES, default='coupled')
+    ap.add_argument('--strain', type=float, default=0.20, help='axial strain to reach (default 0.20)')
+    ap.add_argument('--velocity', type=float, default=0.01, help='top platen speed [m/s] (default 0.01)')
+    ap.add_argument('--fluid-modulus', type=float, default=2.0 * 10**6.5, help='Ew [Pa] (default 2.0e6.5)')
+    ap.add_argument('--permeability', type=float, default=1e-3, help='k [m/s] (default 1e-3)')
+    ap.add_argument('--lateral-friction', type=float, default=0.0,
+                    help='friction coefficient between balls and the lateral wall while shearing (default 0: a '
+                         'membrane; the paper gives 0.6 for all walls, see doc/validation.md); platens keep 0.6')
+    ap.add_argument('--every', type=int, default=0, help='DEM steps between fluid updates (0: automatic)')
+    ap.add_argument('--record', type=float, default=0.001, help='axial strain between history rows')
+    ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')
+    ap.add_argument('--vtk', type=float, default=0.02, help='axial strain between VTK files (0: none)')
+    ap.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    return ap
+
+
+def _check(args):
+    for name in ('strain', 'velocity', 'fluid_modulus', 'record', 'progress'):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError('--%s: must be a positive number, got %r' % (name.replace('_', '-'), v))
+    if not (math.isfinite(args.lateral_friction) and args.lateral_friction >= 0):
+        raise ValueError('--lateral-friction: must be >= 0, got %r' % args.lateral_friction)
+    if not (math.isfinite(args.permeability) and args.permeability >= 0):
+        raise ValueError('--permeability: must be >= 0, got %r' % args.permeability)
+    if args.strain >= 0.5:
+        raise ValueError('--strain: %g would squeeze the specimen to less than half its height' % args.strain)
+    if args.every < 0:
+        raise ValueError('--every: must be >= 0 (0: automatic)')
+
+
+def _add_fluid(args):
+    from .engine import MeasurementSphereFlowEngine
+    fluid = MeasurementSphereFlowEngine(mode=args.mode, fluidModulus=args.fluid_modulus,
+                                        permeability=args.permeability, every=args.every, label='fluid')
+    engines = list(O.engines)
+    engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
+    O.engines = engines
+    return fluid
+
+
+def _contact_segments(ball_ids):
+    """End points and normal force of every real contact (ball centre to ball centre, or to the contact
+    point on a wall)."""
+    ball = set(ball_ids)
+    out = []
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        fn = i.phys.normalForce.norm()
+        a, b = i.id1 in ball, i.id2 in ball
+        if a and b:
+            p, q = O.bodies[i.id1].state.pos, O.bodies[i.id2].state.pos
+        elif a or b:
+            p, q = O.bodies[i.id1 if a else i.id2].state.pos, i.geom.contactPoint
+        else:
+            continue
+        out.append((p[0], p[1], p[2], q[0], q[1], q[2], fn, not (a and b)))
+    return out
+
+
+class Run(object):
+    """One triaxial test in the current YADE scene; :meth:`shear` runs it, :meth:`finish` writes it."""
+
+    def __init__(self, state, args):
+        self.state, self.args = state, args
+        self.out = args.out or os.path.join('results', state)
+        output.make_dirs(self.out)
+        t0 = time.time()
+        if args.specimen:
+            self.spec = specimens.load(args.specimen)
+            if self.spec.state != state:
+                raise ValueError('--specimen: %s holds a %s specimen, not a %s one' % (args.specimen, self.spec.state, state))
+        else:
+            self.spec = specimens.prepare(args.cell, state, seed=args.seed)
+            specimens.save(self.spec, os.path.join(self.out, 'specimen.yade.gz'))  # reusable with --specimen
+        self.prep_time = time.time() - t0
+        self.cell, self.ids = self.spec.cell, self.spec.ball_ids
+        if args.lateral_friction != specimens.FRICTION:
+            specimens.set_lateral_friction(self.cell, args.lateral_friction)
+        self.confining = self.cell.target
+        self.fluid = _add_fluid(args) if args.mode in FLUID_MODES else None
+        if self.fluid is not None:
+            self.fluid.verbose = True
+        self.history = output.History(os.path.join(self.out, 'history.csv'))
+        self.vtk_files = []
+
+    # -- measuring -----------------------------------------------------------------------------------
+    def row(self):
+        cell = self.cell
+        ea, ev = cell.strains()
+        sa, sl = cell.axial_stress(), cell.lateral_stress()
+        lw = stress.love_weber(cell.volume(), self.ids)
+        lateral_axes = [k for k in range(3) if k != cell.axis]
+        s_eff_a = float(lw[cell.axis, cell.axis])
+        s_eff_l = float(np.mean([lw[k, k] for k in lateral_axes]))
+        p_eff = stress.mean_stress(lw)
+        if self.fluid is not None:
+            u = self.fluid.meanPressure()
+        elif self.args.mode == 'constant-volume':
+            u = self.confining - sl  # the equivalent pore pressure of a constant-volume test
+        else:
+            u = 0.0
+        walls = self.cell.wall_stresses()
+        top, bottom = walls['top'], walls['bottom']
+        pore = {i: self.fluid.wallForce(i) for i in cell.wall_ids} if self.fluid is not None else None
+        p_boundary = stress.boundary_mean_stress(cell, self.ids, pore)
+        if self.args.mode == 'constant-volume':  # walls carry only effective stress; total = effective + u_eq
+            sa, sl, top, bottom, p_boundary = sa + u, sl + u, top + u, bottom + u, p_boundary + u
+        p_tot = (sa + 2.0 * sl) / 3.0
+        return {'axial_strain': ea, 'deviator_stress': sa - sl, 'mean_total_stress': p_tot,
+                'mean_effective_stress': p_eff, 'pore_pressure': u, 'volumetric_strain': ev,
+                'max_contact_force': stress.max_normal_force(self.ids),
+                'coordination_number': stress.coordination_number(self.ids),
+                'axial_total_stress': sa, 'lateral_total_stress': sl, 'top_stress': top, 'bottom_stress': bottom,
+                'axial_effective_stress': s_eff_a, 'lateral_effective_stress': s_eff_l,
+                'boundary_mean_stress': p_boundary, 'terzaghi_residual': (p_boundary - p_eff - u) / self.confining,
+                'time': O.time, 'steps': O.iter - self.start_iter, 'wall_time': time.time() - self.start_wall}
+
+    def write_vtk(self, tag):
+        pos = np.array([tuple(O.bodies[i].state.pos) for i in self.ids])
+        disp = np.array([tuple(O.bodies[i].state.displ()) for i in self.ids])
+        radii = np.array([O.bodies[i].shape.radius for i in self.ids])
+        fields = {'displacement': disp}
+        if self.fluid is not None:
+            fields['pore_pressure'] = self.fluid.pressures()[self.ids]
+        path = os.path.join(self.out, 'vtk', 'balls_%s.vtk' % tag)
+        vtk_output.write_balls(path, pos, radii, fields)
+        self.vtk_files.append(path)
+
+    # -- running -------------------------------------------------------------------------------------
+    def shear(self):
+        args, cell = self.args, self.cell
+        cell.start_shear(args.velocity, constant_volume=(args.mode == 'constant-volume'))
+        self.start_iter, self.start_wall = O.iter, time.time()
+        steps_per_row = max(1, int(math.ceil(args.record * cell.ref_height / (args.velocity * O.dt))))
+        label = '%s %s seed %d (%s)' % (self.state, cell.kind, self.spec.seed, args.mode)
+        progress = output.Progress(args.strain, args.progress, label)
+        first = self.row()
+        self.history.add(first)
+        progress.update(first, force=True)
+        next_vtk = 0.0
+        if args.vtk > 0:
+            self.write_vtk('%04d' % 0)
+            next_vtk = args.vtk
+        while True:
+            O.run(steps_per_row, True)
+            row = self.row()
+            self.history.add(row)
+            progress.update(row)
+            if args.vtk > 0 and row['axial_strain'] >= next_vtk - 1e-12:
+                self.write_vtk('%04d' % int(round(1000 * row['axial_strain'])))
+                next_vtk += args.vtk
+            if row['axial_strain'] >= args.strain:
+                break
+        progress.update(row, force=True)
+        self.shear_time = time.time() - self.start_wall
+
+    def finish(self):
+        args, h = self.args, self.history
+        segments = _contact_segments(self.ids)
+        output.write_contacts(os.path.join(self.out, 'contacts_final.csv'), segments)
+        if args.vtk > 0:
+            self.write_vtk('final')
+        final = dict(h.rows[-1])
+        u = h.column('pore_pressure')
+        ea = h.column('axial_strain')
+        steps = final['steps']
+        summary = {
+            'state': self.state, 'cell': self.cell.kind, 'seed': self.spec.seed, 'mode': args.mode,
+            'n_balls': self.spec.n_balls, 'e0_cell': self.spec.e0_cell, 'e0_inner': self.spec.e0_inner,
+            'confining_stress': self.confining, 'velocity': args.velocity, 'strain_goal': args.strain,
+            'lateral_friction': args.lateral_friction, 'platen_friction': specimens.FRICTION,
+            'fluid_modulus': args.fluid_modulus, 'permeability': args.permeability,
+            'final': final, 'peak_pore_pressure': float(u.max()),
+            'pore_pressure_at_2_percent': output.value_at({'axial_strain': ea, 'u': u}, 0.02, 'u'),
+            'min_pore_pressure_after_2_percent': float(u[ea >= 0.02].min()) if (ea >= 0.02).any() else None,
+            'max_abs_terzaghi_residual': float(np.abs(h.column('terzaghi_residual')).max()),
+            'wall_time_preparation_s': self.prep_time, 'wall_time_shear_s': self.shear_time,
+            'dem_steps': int(steps), 'dem_dt': O.dt,
+            'us_per_ball_step': 1e6 * self.shear_time / max(1, steps) / self.spec.n_balls,
+            'paper': PAPER.get(self.state, {}), 'vtk_files': [os.path.basename(p) for p in self.vtk_files],
+            'pore_pressure_definition': ('equivalent: confining - lateral wall stress' if args.mode == 'constant-volume'
+                                         else 'mean of the measurement spheres' if self.fluid is not None else 'none'),
+        }
+        if self.fluid is not None:
+            summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery,
+                           engine_drainage_number=self.fluid.drainageNumber, engine_updates=self.fluid.updates,
+                           engine_timers=self.fluid.timers())
+        output.write_summary(os.path.join(self.out, 'summary.json'), summary)
+        if not args.no_plots:
+            self.plot()
+        return summary
+
+    def plot(self):
+        h = output.read_history(os.path.join(self.out, 'history.csv'))
+        name = '%s (%s, e0 %.2f)' % (self.state, self.args.mode, self.spec.e0_cell)
+        plots.stress_path([(name, h)], os.path.join(self.out, 'stress_path.png'))
+        plots.pore_pressure([(name, h)], os.path.join(self.out, 'pore_pressure.png'), confining=self.confining)
+        plots.deviator([(name, h)], os.path.join(self.out, 'deviator.png'))
+        plots.terzaghi(h, os.path.join(self.out, 'terzaghi.png'), self.confining)
+        plots.contact_network(output.read_contacts(os.path.join(self.out, 'contacts_final.csv')),
+                              os.path.join(self.out, 'contact_network.png'),
+                              title='%s, %.0f %% axial strain' % (self.state, 100 * h['axial_strain'][-1]))
+
+
+def main(state, argv=None):
+    """Parse *argv* (default ``sys.argv[1:]``), run the test and return its summary dict."""
+    args = parser(state).parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        _check(args)
+    except ValueError as e:
+        parser(state).error(str(e))
+    run = Run(state, args)
+    run.shear()
+    summary = run.finish()
+    f = summary['final']
+    print('%s done: e0 %.3f, %d balls, final u %.2f kPa, p\' %.2f kPa, q %.2f kPa, max contact force %.3g N, '
+          '%d steps in %.0f s (+%.0f s preparation); results in %s'
+          % (state, summary['e0_cell'], summary['n_balls'], f['pore_pressure'] / 1e3,
+             f['mean_effective_stress'] / 1e3, f['deviator_stress'] / 1e3, f['max_contact_force'],
+             summary['dem_steps'], summary['wall_time_shear_s'], summary['wall_time_preparation_s'], run.out),
+          flush=True)
+    return summary

@@ -1,0 +1,297 @@
+"""Validation of the undrained triaxial tests against the reference paper; writes doc/validation.md.
+
+    /usr/bin/python3 scripts/validate_triaxial.py [--jobs 2] [--seeds 1,2,3] [--strain 0.2] [--out results/validation]
+                                                  [--doc doc/validation.md] [--report-only]
+
+Runs, each as its own ``yade -n -x scripts/triaxial_<state>.py`` process (``--jobs`` at a time):
+  * loose and dense, every seed, the full method (``--mode coupled``), cylindrical cell;
+  * seed 1 again with the paper's wall friction 0.6 on the lateral wall too;
+  * seed 1, the same specimens: constant volume without fluid, and the coupled method with the fluid
+    modulus x10 and x100 (the cross-check: the fluid-coupled path must approach the constant-volume one);
+  * seed 1 without the fluid engine (drained, lateral stress held), for the wall times.
+Then writes the tables, figures (doc/figures/validation/) and doc/validation.md from what the runs wrote.
+``--report-only`` redraws from existing results.
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from msflow import triaxial_output as output
+from msflow import triaxial_plots as plots
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+EW = 2.0 * 10**6.5
+CONFINING = 20e3
+
+
+def job_list(seeds, strain, cross_strain):
+    jobs = []  # (name, state, options, needs the specimen of)
+    for state in ('loose', 'dense'):
+        for seed in seeds:
+            jobs.append(('%s_seed%d' % (state, seed), state, ['--seed', str(seed), '--strain', str(strain)], None))
+    for state in ('loose', 'dense'):
+        base = '%s_seed%d' % (state, seeds[0])
+        common = ['--strain', str(cross_strain), '--vtk', '0']
+        jobs.append(('%s_paper_wall_friction' % state, state, ['--lateral-friction', '0.6', '--strain', str(strain),
+                                                               '--vtk', '0'], base))
+        jobs.append(('%s_constant_volume' % state, state, ['--mode', 'constant-volume'] + common, base))
+        for factor in (10, 100):
+            jobs.append(('%s_Ew_x%d' % (state, factor), state, ['--fluid-modulus', repr(EW * factor)] + common, base))
+        jobs.append(('%s_dry' % state, state, ['--mode', 'dry', '--strain', str(strain), '--vtk', '0'], base))
+    return jobs
+
+
+def run_job(out, job):
+    name, state, options, base = job
+    d = os.path.join(out, name)
+    os.makedirs(d, exist_ok=True)
+    cmd = ['yade', '-n', '-x', os.path.join(HERE, 'triaxial_%s.py' % state), '--out', d, '--progress', '0.05'] + options
+    if base:
+        cmd += ['--specimen', os.path.join(out, base, 'specimen.yade.gz')]
+    t0 = time.time()
+    with open(os.path.join(d, 'log.txt'), 'w') as log:
+        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+    print('validate_triaxial: %-28s %s in %.0f s' % (name, 'done' if rc == 0 else 'FAILED (rc %d)' % rc,
+                                                    time.time() - t0), flush=True)
+    return name, rc
+
+
+def run_all(out, jobs, workers):
+    first = [j for j in jobs if j[3] is None]
+    later = [j for j in jobs if j[3] is not None]
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        failed = [n for n, rc in pool.map(lambda j: run_job(out, j), first) if rc]
+        failed += [n for n, rc in pool.map(lambda j: run_job(out, j), later) if rc]
+    return failed
+
+
+# -- reading ---------------------------------------------------------------------------------------------
+def load(out, name):
+    d = os.path.join(out, name)
+    if not os.path.exists(os.path.join(d, 'summary.json')):
+        return None
+    with open(os.path.join(d, 'summary.json')) as f:
+        s = json.load(f)
+    return s, output.read_history(os.path.join(d, 'history.csv'))
+
+
+def metrics(s, h):
+    ea, u = h['axial_strain'], h['pore_pressure']
+    after = ea >= 0.02
+    return {'e0_cell': s['e0_cell'], 'e0_inner': s['e0_inner'], 'n_balls': s['n_balls'],
+            'u_2pct': output.value_at(h, 0.02, 'pore_pressure') / CONFINING,
+            'u_min_after_2pct': float(u[after].min()) / CONFINING if after.any() else float('nan'),
+            'u_final': float(u[-1]) / CONFINING, 'p_final': float(h['mean_effective_stress'][-1]),
+            'q_final': float(h['deviator_stress'][-1]), 'fmax_final': float(h['max_contact_force'][-1]),
+            'terzaghi': float(np.abs(h['terzaghi_residual']).max()), 'wall': s['wall_time_shear_s'],
+            'prep': s['wall_time_preparation_s'], 'steps': s['dem_steps'],
+            'every': s.get('engine_every'), 'strain': float(ea[-1])}
+
+
+def path_distance(a, b, upto):
+    """Distance between effective stress paths *a* and *b* compared at equal axial strain over [0, upto]:
+    (mean of sqrt(dp'^2 + dq^2) / confining, the same over the mean of sqrt(p'^2 + q^2) along *b*)."""
+    grid = np.linspace(0.0, upto, 201)
+
+    def at(h, k):
+        return np.interp(grid, h['axial_strain'], h[k])
+    d = np.hypot(at(a, 'mean_effective_stress') - at(b, 'mean_effective_stress'),
+                 at(a, 'deviator_stress') - at(b, 'deviator_stress'))
+    size = np.hypot(at(b, 'mean_effective_stress'), at(b, 'deviator_stress'))
+    return float(d.mean() / CONFINING), float(d.mean() / size.mean())
+
+
+# -- writing ---------------------------------------------------------------------------------------------
+def fmt(values, scale=1.0, digits=2):
+    v = np.array([x for x in values if x is not None and np.isfinite(x)]) * scale
+    if len(v) == 0:
+        return 'n/a'
+    if len(v) == 1:
+        return '%.*f' % (digits, v[0])
+    return '%.*f (%.*f..%.*f)' % (digits, v.mean(), digits, v.min(), digits, v.max())
+
+
+def verdict(ok):
+    return 'met' if ok else '**missed**'
+
+
+def report(out, doc, seeds, strain, cross_strain):
+    figdir = os.path.join(os.path.dirname(doc), 'figures', 'validation')
+    os.makedirs(figdir, exist_ok=True)
+    rel = os.path.relpath(figdir, os.path.dirname(doc))
+    lines = []
+    w = lines.append
+    runs = {st: [(k, load(out, '%s_seed%d' % (st, k))) for k in seeds] for st in ('loose', 'dense')}
+    runs = {st: [(k, r) for k, r in v if r is not None] for st, v in runs.items()}
+    m = {st: [metrics(*r) for _, r in v] for st, v in runs.items()}
+    for st in ('loose', 'dense'):
+        hs = [('seed %d, e0 %.2f' % (k, r[0]['e0_cell']), r[1]) for k, r in runs[st]]
+        if hs:
+            plots.stress_path(hs, os.path.join(figdir, '%s_stress_path.png' % st), title='%s: effective stress paths' % st)
+            plots.pore_pressure(hs, os.path.join(figdir, '%s_pore_pressure.png' % st), confining=CONFINING,
+                                title='%s: excess pore pressure' % st)
+    both = [('%s seed %d' % (st, k), r[1]) for st in ('loose', 'dense') for k, r in runs[st][:1]]
+    if len(both) == 2:
+        plots.stress_path(both, os.path.join(figdir, 'loose_dense_stress_path.png'), title='loose and dense (seed %d)' % seeds[0])
+        plots.pore_pressure(both, os.path.join(figdir, 'loose_dense_pore_pressure.png'), confining=CONFINING)
+        for st in ('loose', 'dense'):
+            k = runs[st][0][0]
+            plots.contact_network(output.read_contacts(os.path.join(out, '%s_seed%d' % (st, k), 'contacts_final.csv')),
+                                  os.path.join(figdir, '%s_contact_network.png' % st), title='%s seed %d, end' % (st, k))
+            plots.terzaghi(runs[st][0][1][1], os.path.join(figdir, '%s_terzaghi.png' % st), CONFINING)
+
+    w('# Validation: undrained triaxial tests against the reference paper\n')
+    w('Generated by `/usr/bin/python3 scripts/validate_triaxial.py` (%s); every number and figure below is what '
+      'that run measured, from the files it wrote under `%s/`. Cylindrical cell (24 plates, servo on the total lateral '
+      'stress), paper Table 1 materials, 20 kPa, top platen at 0.01 m/s, closed boundaries, fluid modulus 2.0x10^6.5 Pa '
+      '(Table 1; the paper\'s text says 2.3x10^6.5), k = 1e-3 m/s, `--mode coupled` (the engine picks `every` itself), '
+      'to %.0f %% axial strain. Void ratio: whole cell (`e0_cell`, the paper\'s definition for a specimen) and more than '
+      'one ball diameter from every wall (`e0_inner`); see doc/specimens.md.\n'
+      % (time.strftime('%Y-%m-%d'), os.path.relpath(out, ROOT), 100 * strain))
+    w('## Against the paper (seeds %s)\n' % ', '.join(str(k) for k, _ in runs['loose']))
+    w('Mean (min..max) over the seeds. Pore pressure u as a fraction of the confining pressure.\n')
+    w('| quantity | loose: measured | loose: paper | loose: target | dense: measured | dense: paper | dense: target |')
+    w('|---|---|---|---|---|---|---|')
+    L, D = m['loose'], m['dense']
+
+    def col(ms, key, scale=1.0, digits=2):
+        return fmt([x[key] for x in ms], scale, digits)
+    w('| e0 (whole cell) | %s | 1.03 | 1.03 +- 0.02 | %s | 0.80 | 0.80 +- 0.02 |' % (col(L, 'e0_cell', 1, 3), col(D, 'e0_cell', 1, 3)))
+    w('| e0 (inner) | %s | | | %s | | |' % (col(L, 'e0_inner', 1, 3), col(D, 'e0_inner', 1, 3)))
+    w('| balls | %s | | | %s | | |' % (col(L, 'n_balls', 1, 0), col(D, 'n_balls', 1, 0)))
+    w('| u / confining at 2 %% | %s | ~0.9 (Fig. 6) | >= 0.8 | %s | < 0 | |' % (col(L, 'u_2pct'), col(D, 'u_2pct')))
+    w('| min u / confining after 2 %% | %s | | >= 0.8 (stays) | %s | | |' % (col(L, 'u_min_after_2pct'), col(D, 'u_min_after_2pct')))
+    w('| u / confining, end | %s | | | %s | negative | < 0 |' % (col(L, 'u_final'), col(D, 'u_final')))
+    w('| final p\' [kPa] | %s | 5 | <= 10 | %s | 130 | 65..260 |' % (col(L, 'p_final', 1e-3, 1), col(D, 'p_final', 1e-3, 1)))
+    w('| final q [kPa] | %s | | | %s | | |' % (col(L, 'q_final', 1e-3, 1), col(D, 'q_final', 1e-3, 1)))
+    w('| final max contact force [N] | %s | 2.6 | 1..10 | %s | 87.7 | 40..180 |' % (col(L, 'fmax_final', 1, 2), col(D, 'fmax_final', 1, 1)))
+    w('| max abs Terzaghi residual / confining | %s | | < 0.10 | %s | | < 0.10 |' % (col(L, 'terzaghi', 1, 3), col(D, 'terzaghi', 1, 3)))
+    w('')
+    w('Per seed, against the targets of the issue:\n')
+    w('| run | e0_cell | u/conf at 2 % | min u/conf after 2 % | final p\' [kPa] | final max force [N] | Terzaghi | verdict |')
+    w('|---|---|---|---|---|---|---|---|')
+    for st, ms in (('loose', L), ('dense', D)):
+        for (k, _), x in zip(runs[st], ms):
+            if st == 'loose':
+                checks = {'e0': abs(x['e0_cell'] - 1.03) <= 0.02, 'u 2%': x['u_2pct'] >= 0.8,
+                          'u stays': x['u_min_after_2pct'] >= 0.8, "p'": x['p_final'] <= 10e3,
+                          'force': 1 <= x['fmax_final'] <= 10}
+            else:
+                checks = {'e0': abs(x['e0_cell'] - 0.80) <= 0.02, 'u<0': x['u_final'] < 0,
+                          "p'": 65e3 <= x['p_final'] <= 260e3, 'force': 40 <= x['fmax_final'] <= 180}
+            checks['Terzaghi'] = x['terzaghi'] < 0.10
+            missed = [c for c, ok in checks.items() if not ok]
+            w('| %s seed %d | %.3f | %.2f | %.2f | %.1f | %.2f | %.3f | %s |'
+              % (st, k, x['e0_cell'], x['u_2pct'], x['u_min_after_2pct'], x['p_final'] / 1e3, x['fmax_final'],
+                 x['terzaghi'], 'all met' if not missed else 'missed: ' + ', '.join(missed)))
+    w('')
+    for st in ('loose', 'dense'):
+        w('![%s stress paths](%s/%s_stress_path.png) ![%s pore pressure](%s/%s_pore_pressure.png)\n'
+          % (st, rel, st, st, rel, st))
+    w('Loose and dense on the same axes (the paper\'s Figs. 5 and 6), and the normal contact force networks at the '
+      'end (its Fig. 7; line width by force, ball-wall contacts in red):\n')
+    w('![both](%s/loose_dense_stress_path.png) ![both](%s/loose_dense_pore_pressure.png)\n' % (rel, rel))
+    w('![loose forces](%s/loose_contact_network.png) ![dense forces](%s/dense_contact_network.png)\n' % (rel, rel))
+
+    w('## Terzaghi\'s principle in the discrete model\n')
+    w('Each history row compares the mean total stress the walls put on the specimen (`boundary_mean_stress`: '
+      'the boundary average -1/(3V) sum f.(x - x0) of the wall-ball contact forces, friction included, and of the '
+      'reactions to the walls\' pore forces) with the contacts\' Love-Weber mean stress plus the mean pore pressure. '
+      'Their difference over the confining pressure is `terzaghi_residual`. The boundary average is used, not the '
+      'platen stress, because wall friction lets the side walls carry axial load: one platen\'s stress is not the '
+      'specimen\'s mean (with the paper\'s lateral wall friction the top platen read several times the bottom one in '
+      'our runs; see below).\n')
+    w('![loose](%s/loose_terzaghi.png) ![dense](%s/dense_terzaghi.png)\n' % (rel, rel))
+
+    w('## Lateral wall friction: the paper\'s 0.6 against a membrane\n')
+    w('The paper gives friction 0.6 for ball and wall elements. On rigid lateral walls that move only radially, '
+      'the balls slide down along them as the top platen descends, and the side walls carry axial load by '
+      'friction, as a silo does. A laboratory membrane moves with the soil and carries none. The scripts '
+      'therefore default to a frictionless lateral wall (`--lateral-friction 0`) and keep 0.6 on the platens; '
+      'the paper-literal setting is run here for seed %d:\n' % seeds[0])
+    w('| run | e0_cell | u/conf at 2 % | u/conf end | final p\' [kPa] | final max force [N] | top / bottom platen stress at the end [kPa] |')
+    w('|---|---|---|---|---|---|---|')
+    for st in ('loose', 'dense'):
+        for name, label in (('%s_seed%d' % (st, seeds[0]), 'lateral friction 0 (default)'),
+                            ('%s_paper_wall_friction' % st, 'lateral friction 0.6 (paper)')):
+            r = load(out, name)
+            if r is None:
+                continue
+            x = metrics(*r)
+            w('| %s, %s | %.3f | %.2f | %.2f | %.1f | %.2f | %.0f / %.0f |'
+              % (st, label, x['e0_cell'], x['u_2pct'], x['u_final'], x['p_final'] / 1e3, x['fmax_final'],
+                 r[1]['top_stress'][-1] / 1e3, r[1]['bottom_stress'][-1] / 1e3))
+    w('')
+
+    w('## Cross-check: constant-volume shearing without fluid\n')
+    w('The same specimens (seed %d) sheared at constant volume with no fluid (the standard DEM emulation of an '
+      'undrained test; its pore pressure is the equivalent one, confining minus lateral wall stress), against the '
+      'coupled method with the fluid modulus x1, x10 and x100. As Ew grows, the coupled path must approach the '
+      'constant-volume one. Distance: mean over axial strain 0..%.0f %% of sqrt(dp\'^2 + dq^2), at equal axial '
+      'strain, over the confining pressure, and (in brackets) over the mean size sqrt(p\'^2 + q^2) of the '
+      'constant-volume path.\n' % (seeds[0], 100 * cross_strain))
+    w('| state | Ew x1 | Ew x10 | Ew x100 | volumetric strain at the end, x1 / x10 / x100 | wall time x1 / x10 / x100 / constant volume [s] |')
+    w('|---|---|---|---|---|---|')
+    for st in ('loose', 'dense'):
+        cv = load(out, '%s_constant_volume' % st)
+        seq = [load(out, '%s_seed%d' % (st, seeds[0]))] + [load(out, '%s_Ew_x%d' % (st, f)) for f in (10, 100)]
+        if cv is None or any(r is None for r in seq):
+            continue
+        dist = [path_distance(r[1], cv[1], cross_strain) for r in seq]
+        evs = [output.value_at(r[1], cross_strain, 'volumetric_strain') for r in seq]
+        walls = [r[0]['wall_time_shear_s'] * min(1.0, cross_strain / r[1]['axial_strain'][-1]) for r in seq]
+        w('| %s | %s | %.2g / %.2g / %.2g | %.0f / %.0f / %.0f / %.0f |'
+          % ((st, ' | '.join('%.3g (%.2f)' % d for d in dist)) + tuple(evs) + tuple(walls) + (cv[0]['wall_time_shear_s'],)))
+        hs = [('Ew x1', seq[0][1]), ('Ew x10', seq[1][1]), ('Ew x100', seq[2][1]), ('constant volume, no fluid', cv[1])]
+        hs = [(lab, {k: v[v_ok] for k, v in h.items()}) for lab, h in hs
+              for v_ok in [h['axial_strain'] <= cross_strain + 1e-9]]
+        plots.stress_path(hs, os.path.join(figdir, '%s_constant_volume.png' % st), title='%s: towards constant volume' % st)
+    w('\n(wall times of the x1 runs are scaled to the cross-check\'s strain range.)\n')
+    w('![loose](%s/loose_constant_volume.png) ![dense](%s/dense_constant_volume.png)\n' % (rel, rel))
+
+    w('## Wall times (this machine, 2 cores, runs two at a time)\n')
+    w('| run | DEM steps | shear [s] | preparation [s] | fluid update every |')
+    w('|---|---|---|---|---|')
+    for st in ('loose', 'dense'):
+        for name in ('%s_seed%d' % (st, seeds[0]), '%s_dry' % st, '%s_constant_volume' % st):
+            r = load(out, name)
+            if r is not None:
+                w('| %s | %d | %.0f | %.0f | %s |' % (name, r[0]['dem_steps'], r[0]['wall_time_shear_s'],
+                                                     r[0]['wall_time_preparation_s'], r[0].get('engine_every', '-')))
+    w('')
+    notes = os.path.join(os.path.dirname(doc), 'validation-discussion.md')
+    if os.path.exists(notes):
+        with open(notes) as f:
+            w(f.read())
+    with open(doc, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    print('validate_triaxial: wrote %s and figures in %s' % (doc, figdir))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--jobs', type=int, default=2)
+    ap.add_argument('--seeds', default='1,2,3')
+    ap.add_argument('--strain', type=float, default=0.2)
+    ap.add_argument('--cross-strain', type=float, default=0.2)
+    ap.add_argument('--out', default=os.path.join(ROOT, 'results', 'validation'))
+    ap.add_argument('--doc', default=os.path.join(ROOT, 'doc', 'validation.md'))
+    ap.add_argument('--report-only', action='store_true')
+    args = ap.parse_args()
+    seeds = [int(s) for s in args.seeds.split(',')]
+    if not args.report_only:
+        t0 = time.time()
+        failed = run_all(args.out, job_list(seeds, args.strain, args.cross_strain), args.jobs)
+        print('validate_triaxial: all runs in %.0f s%s' % (time.time() - t0, '; FAILED: ' + ', '.join(failed) if failed else ''))
+    report(args.out, args.doc, seeds, args.strain, args.cross_strain)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,138 @@
+"""The triaxial scripts as a user runs them (``yade -n -x scripts/triaxial_loose.py ...``), shortened to 2% axial
+strain: the direction of the result (loose: pore pressure rises towards the confining pressure; dense: it falls
+below its peak), Terzaghi's principle in the discrete model, what the run writes, the constant-volume emulation
+and bad options."""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from msflow import triaxial_output, vtk_output
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCRIPTS = os.path.join(HERE, '..', '..', 'scripts')
+CONFINING = 20e3
+
+
+def run_script(state, out, *options):
+    cmd = ['yade', '-n', '-x', os.path.join(SCRIPTS, 'triaxial_%s.py' % state), '--out', str(out)] + list(options)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    return done
+
+
+@pytest.fixture(scope='module')
+def runs(tmp_path_factory):
+    out = {}
+    for state in ('loose', 'dense'):
+        d = tmp_path_factory.mktemp(state)
+        done = run_script(state, d, '--strain', '0.02', '--vtk', '0.01', '--progress', '0.005')
+        assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+        out[state] = (d, done.stdout)
+    return out
+
+
+def history(d):
+    return triaxial_output.read_history(os.path.join(d, 'history.csv'))
+
+
+def test_loose_pore_pressure_rises_towards_the_confining_pressure(runs):
+    h = history(runs['loose'][0])
+    u = h['pore_pressure']
+    # a contractive skeleton in a closed cell: u builds up. The paper's loose specimen reaches 0.8 of the
+    # confining pressure by 2 %; the direction check asks for more than a third of it, and for the rise to
+    # hold (the last quarter of the run above its first quarter).
+    assert u[-1] > CONFINING / 3
+    n = len(u) // 4
+    assert u[-n:].mean() > u[:n].mean()
+    assert h['mean_effective_stress'][-1] < 0.75 * h['mean_effective_stress'][0]
+
+
+def test_dense_pore_pressure_falls_below_its_peak(runs):
+    h = history(runs['dense'][0])
+    u = h['pore_pressure']
+    assert u[-1] < u.max() - 0.1 * CONFINING
+    assert u[-1] < 0
+    assert h['mean_effective_stress'][-1] > h['mean_effective_stress'][0]
+
+
+@pytest.mark.parametrize('state', ['loose', 'dense'])
+def test_contacts_plus_pore_pressure_carry_the_wall_stress(runs, state):
+    # Terzaghi's principle in the discrete model: the mean total stress from the walls (contacts with
+    # friction, and pore forces) equals the contacts' Love-Weber stress plus u, within 10 % of the confinement.
+    h = history(runs[state][0])
+    assert np.abs(h['terzaghi_residual']).max() < 0.10
+    recomputed = (h['boundary_mean_stress'] - h['mean_effective_stress'] - h['pore_pressure']) / CONFINING
+    assert recomputed == pytest.approx(h['terzaghi_residual'], abs=1e-6)
+
+
+@pytest.mark.parametrize('state', ['loose', 'dense'])
+def test_a_run_writes_history_summary_figures_and_vtk(runs, state):
+    d, stdout = runs[state]
+    with open(os.path.join(d, 'history.csv')) as f:
+        header = next(csv.reader(f))
+    for column in ('axial_strain', 'deviator_stress', 'mean_total_stress', 'mean_effective_stress', 'pore_pressure',
+                   'volumetric_strain', 'max_contact_force', 'coordination_number'):
+        assert column in header
+    h = history(d)
+    assert h['axial_strain'][0] == pytest.approx(0.0, abs=1e-9)
+    assert h['axial_strain'][-1] >= 0.02
+    assert np.all(np.diff(h['axial_strain']) > 0)
+    with open(os.path.join(d, 'summary.json')) as f:
+        s = json.load(f)
+    assert s['state'] == state and s['mode'] == 'coupled' and s['engine_mode'] == 'coupled'
+    assert s['engine_every'] >= 1 and s['dem_steps'] > 0 and s['n_balls'] > 100
+    assert s['final']['pore_pressure'] == pytest.approx(h['pore_pressure'][-1], rel=1e-6)
+    for name in ('stress_path', 'pore_pressure', 'deviator', 'terzaghi', 'contact_network'):
+        path = os.path.join(d, name + '.png')
+        assert os.path.getsize(path) > 10000
+        with open(path, 'rb') as f:
+            assert f.read(8) == b'\x89PNG\r\n\x1a\n'
+    pos, fields = vtk_output.read_balls(os.path.join(d, 'vtk', 'balls_final.vtk'))
+    assert len(pos) == s['n_balls']
+    # the mean of the balls' pressures in the VTK file is the engine's mean pressure of the last row
+    assert fields['pore_pressure'].mean() == pytest.approx(s['final']['pore_pressure'], rel=1e-6, abs=1e-6)
+    assert len(s['vtk_files']) >= 3
+    assert 'axial strain' in stdout and 'left ~' in stdout  # progress on the terminal
+
+
+def test_constant_volume_keeps_the_volume_and_reports_the_equivalent_pore_pressure(runs, tmp_path):
+    specimen = os.path.join(runs['loose'][0], 'specimen.yade.gz')
+    done = run_script('loose', tmp_path, '--specimen', specimen, '--mode', 'constant-volume', '--strain', '0.01',
+                      '--vtk', '0', '--no-plots')
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    h = history(tmp_path)
+    assert np.abs(h['volumetric_strain']).max() < 1e-4
+    # u_eq = confining - lateral wall stress, and total = effective + u_eq by construction
+    assert h['lateral_total_stress'] == pytest.approx(np.full(len(h['pore_pressure']), CONFINING), rel=1e-9)
+    assert h['pore_pressure'][-1] > 0  # the loose skeleton wants to contract: held at constant volume it unloads
+
+
+def test_bad_options_stop_with_a_message_naming_them(tmp_path):
+    for option, value in (('--strain', '-0.1'), ('--fluid-modulus', 'nan'), ('--lateral-friction', '-1')):
+        done = run_script('loose', tmp_path, option, value)
+        assert done.returncode != 0
+        assert option in done.stderr
+
+
+def test_the_batch_table_runs_under_yade_batch(tmp_path):
+    from yade.utils import TableParamReader
+    lines = TableParamReader(os.path.join(SCRIPTS, 'triaxial_batch.table')).paramDict()
+    assert len(lines) >= 6
+    for params in lines.values():
+        assert eval(params['state']) in ('loose', 'dense')
+        assert float(eval(params['fluid_modulus'])) > 0 and float(eval(params['permeability'])) >= 0
+    # one short job through yade-batch itself, as a user would run the table
+    table = tmp_path / 'one.table'
+    table.write_text("!SCRIPT description state seed strain cell\n"
+                     "%s quick 'loose' 1 0.002 'box'\n" % os.path.join(SCRIPTS, 'triaxial_batch.py'))
+    env = dict(os.environ, MSFLOW_BATCH_OUT=str(tmp_path / 'out'))
+    done = subprocess.run(['yade-batch', '-j', '1', '--disable-pynotify', str(table)], cwd=str(tmp_path), env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    with open(tmp_path / 'out' / 'quick' / 'summary.json') as f:
+        s = json.load(f)
+    assert s['cell'] == 'box' and s['final']['axial_strain'] >= 0.002

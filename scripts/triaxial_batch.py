@@ -1,10 +1,10 @@
 """One line of a yade-batch parameter table: an undrained triaxial test (see :mod:`msflow.triaxial`).
 
     yade-batch scripts/triaxial_batch.table            # every line, spread over the cores (-j N to choose)
-    yade-batch --job-threads 1 -j 2 scripts/triaxial_batch.table
+    yade-batch --job-threads 1 -j 2 --log 'results/batch/@.log' scripts/triaxial_batch.table
 
 Run it from the repository's top directory (the table names the script by that path); yade-batch writes one
-log per job in the current directory. MSFLOW_BATCH_OUT changes the output directory (default results/batch).
+log per job next to the script unless told otherwise (``--log 'results/batch/@.log'``). MSFLOW_BATCH_OUT changes the output directory (default results/batch).
 
 Columns (any can be omitted; defaults as in the table's header): state ('loose' or 'dense'), seed, mode,
 fluid_modulus [Pa], permeability [m/s], strain, cell, lateral_friction, description (names the output

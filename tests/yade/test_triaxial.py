@@ -130,7 +130,8 @@ def test_the_batch_table_runs_under_yade_batch(tmp_path):
     table.write_text("!SCRIPT description state seed strain cell\n"
                      "%s quick 'loose' 1 0.002 'box'\n" % os.path.join(SCRIPTS, 'triaxial_batch.py'))
     env = dict(os.environ, MSFLOW_BATCH_OUT=str(tmp_path / 'out'))
-    done = subprocess.run(['yade-batch', '-j', '1', '--disable-pynotify', str(table)], cwd=str(tmp_path), env=env,
+    done = subprocess.run(['yade-batch', '-j', '1', '--disable-pynotify', '--log', str(tmp_path / 'job.@.log'),
+                           str(table)], cwd=str(tmp_path), env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     with open(tmp_path / 'out' / 'quick' / 'summary.json') as f:

@@ -169,11 +169,14 @@ class MeasurementSphereFlowEngine(PyRunner):
         if self._mode == "lumped":
             ballForces, wallForces = None, self._lumpedForces(balls, wallPos)
         else:
-            before = self._core.pressures()
+            constrained = self._constrained()
+            if constrained:
+                strainsBefore = self._core.volumetricStrains()
             self._core.step(balls, dt, wallPos)
             ballForces, wallForces = self._core.ballForces(), self._core.wallForces()
-            if self._constrained():
-                wallForces = self._followCellVolume(before, balls, wallPos, wallForces)
+            if constrained:
+                wallForces = self._followCellVolume(self._core.volumetricStrains() - strainsBefore, balls, wallPos,
+                                                    wallForces)
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
         timers = self._timers
@@ -232,26 +235,39 @@ class MeasurementSphereFlowEngine(PyRunner):
             self._core.setPressures(pressures)
 
     def _constrained(self):
-        return (self.cellVolumeConstraint and not self.drainedWalls and self.forceModel == "consistent"
-                and self.pressureLaw == "paper" and self._core.wallCount() > 0)
+        return self.cellVolumeConstraint and self.forceModel == "consistent" and self._core.wallCount() > 0
 
-    def _followCellVolume(self, before, balls, wallPos, wallForces):
-        """Shift all pressures so that their volume-weighted mean changed by -Ew dV/V of the cell this update.
+    def _followCellVolume(self, strainIncrements, balls, wallPos, wallForces):
+        """Shift all pressures so that the strain term of this update changes the fluid content of the spheres
+        as the cell's volume change dV/V says, not as the mean of the spheres' strains does; Darcy's exchange
+        (and the fluid it lets out through drained walls) is kept as computed.
 
-        A uniform shift leaves every gradient, hence every ball force, as it was; the walls take shift x area."""
+        Paper law: the volume-weighted mean pressure moves by -Ew dV/V. Porosity law: the pore-volume-weighted
+        mean moves by -(Ew / n) dV/V, n the cell's porosity (ball volume over the walls' polyhedron). A uniform
+        shift leaves every gradient, hence every ball force, as it was; the closed walls take shift x area
+        (a drained wall's pressure is held)."""
         try:
             areas, inward, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
         except ValueError:  # an open cell has no volume to follow
             return wallForces
         previous = self.__dict__.get("_cellVolume")
         self.__dict__["_cellVolume"] = volume
-        if previous is None:
+        radii = self._bodies.radii
+        if previous is None or not len(radii):
             return wallForces
-        weight = self._bodies.radii ** 3
-        after = self._core.pressures()
-        change = float(np.dot(weight, after - before) / weight.sum())
-        shift = -self.fluidModulus * (volume - previous) / previous - change
-        self._core.setPressures(after + shift)
+        weight = radii ** 3
+        strain = (volume - previous) / previous
+        if self.pressureLaw == "paper":
+            shift = -self.fluidModulus * (strain - float(np.dot(weight, strainIncrements) / weight.sum()))
+        else:  # the strain term was -(Ew / n_A) de_A; the Darcy exchange conserves sum V_A n_A p_A
+            porosity = np.maximum(1.0 - self._core.solidFractions(), 0.01)
+            cellPorosity = max(1.0 - 4.0 / 3.0 * math.pi * float(weight.sum()) / volume, 0.01)
+            shift = -self.fluidModulus * (strain / cellPorosity
+                                          - float(np.dot(weight, strainIncrements) / np.dot(weight, porosity)))
+        self._core.setPressures(self._core.pressures() + shift)
+        if self.drainedWalls:
+            drained = set(self.drainedWalls)
+            areas = areas * np.array([int(i) not in drained for i in self._bodies.coreWallIds()], dtype=float)
         return wallForces - (shift * areas)[:, None] * inward
 
     @staticmethod

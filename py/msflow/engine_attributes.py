@@ -78,9 +78,10 @@ ATTRIBUTES = {
     "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
     "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
     "cellVolumeConstraint": (True, "-", _flag,
-                             "In a closed cell (no drained walls, consistent forces, paper law), let the mean pore pressure "
-                             "follow the cell's volume from the walls, the spheres' strains only redistributing it: the mean of "
-                             "the spheres' strains is not a volume average when the skeleton deforms non-uniformly (see "
+                             "In a cell closed by walls (consistent forces), let the strain term change the spheres' fluid "
+                             "content by the cell's volume change from the walls, the spheres' strains only redistributing it; "
+                             "Darcy's exchange, and the fluid it lets out through drained walls, is kept: the mean of the "
+                             "spheres' strains is not a volume average when the skeleton deforms non-uniformly (see "
                              "doc/method.md)."),
     "drainedWalls": ([], "body ids", _ids, "Walls at which the pore pressure is held at drainedPressure."),
     "drainedPressure": (0.0, "Pa", _number(), "Pore pressure held at the drained walls."),

@@ -1,0 +1,180 @@
+"""One measured run of ``scripts/compare_flowengine.py``, as the subprocess worker does it: a shear of a saved
+specimen with one method (curves, cost, and whether it stayed stable), or the cost per ball-step of each method
+on a box of N balls.  Each function returns a JSON-able dict; nothing here prints or plots.
+
+Cost is the wall time spent inside ``O.run`` only (stress sampling between chunks is excluded), divided by the
+DEM steps and the balls.
+"""
+import json
+import math
+import time
+
+import numpy as np
+from yade import O, utils
+
+from . import comparison_methods as cm
+from . import specimen as specimen_mod
+from . import stress
+
+#: A run is called diverged when a sample is non-finite, a ball moves faster than MAX_SPEED [m/s] (the walls
+#: move at 0.01 m/s) or |u| or p' exceeds MAX_STRESS_FACTOR x the confining stress.
+MAX_SPEED = 1.0
+MAX_STRESS_FACTOR = 50.0
+
+
+def _max_ball_speed(ball_ids):
+    return max(O.bodies[i].state.vel.norm() for i in ball_ids)
+
+
+def _sample(method, fluid, cell, ball_ids):
+    ea, ev = cell.strains()
+    lw = stress.love_weber(cell.volume(), ball_ids)
+    sa, sl = cell.axial_stress(), cell.lateral_stress()
+    return {'axial_strain': ea, 'volumetric_strain': ev, 'u': cm.mean_pressure(method, fluid, cell),
+            'p_eff': stress.mean_stress(lw), 'q': sa - sl, 'sigma_axial': sa, 'sigma_lateral': sl,
+            'speed': _max_ball_speed(ball_ids), 'iter': O.iter}
+
+
+def _wall_stiffness(cell, balls, method, multipliers):
+    """What a side wall's controller faces: the summed normal stiffness of its contacts [N/m] (the stiffness
+    :yref:`TriaxialStressController` estimates) and, for a closed cell of fluid modulus Ew, the fluid's spring on
+    that wall, Ew A^2 / V [N/m] (moving the wall by dx changes u by Ew A dx / V on area A)."""
+    side = [cell.wall_ids[k] for k in (0, 1, 4, 5)]
+    kn = []
+    for w in side:
+        kn.append(sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal))
+    lo, hi = cell.bounds()
+    d = hi - lo
+    area = d[0] * d[1]
+    ew = 0.0
+    if method['kind'] in ('msflow', 'flowengine'):
+        ew = method.get('fluidModulus', cm.EW_PAPER) * dict(multipliers or {}).get('modulus', 1.0)
+    return {'contacts': float(np.mean(kn)), 'fluid': ew * area ** 2 / cell.volume()}
+
+
+def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
+    vals = [row['u'], row['p_eff'], row['q'], row['speed']]
+    if not all(math.isfinite(v) for v in vals):
+        return 'non-finite sample'
+    if row['speed'] > MAX_SPEED:
+        return 'ball speed %.3g m/s > %g' % (row['speed'], MAX_SPEED)
+    if stress_factor is None:
+        return None
+    lim = stress_factor * confining
+    if abs(row['u']) > lim or abs(row['p_eff']) > lim:
+        return '|u| or p\' above %g x confining' % stress_factor
+    return None
+
+
+def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier=1.0, multipliers=None,
+          max_steps=None, stress_factor=MAX_STRESS_FACTOR):
+    """Shear the specimen saved at *specimen_path* with *method* to axial *strain* (or *max_steps* DEM steps),
+    sampling *points* times.  Returns status ('stable', 'diverged' or 'error'), the samples, and the cost.
+    *stress_factor*: |u| or p' above this times the confining stress counts as divergence (None: only non-finite
+    samples and fast balls do; a dilatant skeleton at constant volume legitimately reaches MPa)."""
+    spec = specimen_mod.load(specimen_path)
+    cell, balls = spec.cell, spec.ball_ids
+    O.dt *= dt_multiplier
+    fluid = cm.attach(method, cell, balls, velocity, multipliers)
+    stiff = _wall_stiffness(cell, balls, method, multipliers)
+    steps = int(math.ceil(strain * cell.height() / (velocity * O.dt)))
+    if max_steps:
+        steps = min(steps, int(max_steps))
+    chunk = max(1, steps // points)
+    out = {'method': method, 'label': cm.label(method), 'balls': len(balls), 'dt': O.dt,
+           'dt_multiplier': dt_multiplier, 'multipliers': dict(multipliers or {}), 'e0_cell': spec.e0_cell,
+           'state': spec.state, 'porosity0': cm.porosity(cell, balls), 'status': 'stable', 'message': '',
+           'rows': [], 'wall_stiffness': stiff}
+    first = _sample(method, fluid, cell, balls)
+    first['u'] = 0.0 if method['kind'] != 'cv' else first['u']  # excess pore pressure at shear start (FlowEngine: NaN until it ran)
+    out['rows'].append(first)
+    wall, done = 0.0, 0
+    if fluid is not None and method['kind'] == 'msflow':
+        fluid.resetTimers()
+    try:
+        while done < steps:
+            n = min(chunk, steps - done)
+            t0 = time.perf_counter()
+            O.run(n, True)
+            wall += time.perf_counter() - t0
+            done += n
+            row = _sample(method, fluid, cell, balls)
+            out['rows'].append(row)
+            why = _diverged(row, cell.target, stress_factor)
+            if why:
+                out.update(status='diverged', message='%s after %d steps' % (why, done))
+                break
+    except (FloatingPointError, RuntimeError, ValueError) as err:
+        out.update(status='error', message='%s: %s (after about %d steps)' % (type(err).__name__, err, done))
+    out.update(steps=done, wall_s=wall, ns_per_ball_step=1e9 * wall / max(done, 1) / len(balls))
+    lat = [abs(r['sigma_lateral'] / cell.target - 1.0) for r in out['rows'][1:] if math.isfinite(r['sigma_lateral'])]
+    out['lateral_error'] = max(lat) if lat else math.nan  # how well the total lateral stress was held (cv: not held)
+    if fluid is not None and method['kind'] == 'msflow':
+        out.update(msflow_info(fluid))
+    return out
+
+
+def msflow_info(fluid):
+    """What msflow's engine chose and where its time went."""
+    from .drainage import pickMode
+    info = {'chosen_mode': fluid.chosenMode, 'chosen_every': fluid.chosenEvery,
+            'drainage_number': fluid.drainageNumber, 'timers': dict(fluid.timers())}
+    if fluid.mode == 'auto' and fluid.drainageNumber == fluid.drainageNumber:
+        info['why'] = pickMode(fluid.drainageNumber, None, permeability=fluid.permeability,
+                               drained=bool(fluid.drainedWalls), closed=True, lumpedBelow=fluid.lumpedBelow,
+                               undrainedAbove=fluid.undrainedAbove)[1]
+    return info
+
+
+def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_path=None, seed=1):
+    """Cost per ball-step of each of *methods* on a dry box of *n_balls* (:mod:`msflow.benchmark_scene`) sheared
+    at 0.01 m/s, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
+    after each method (a crash keeps the ones before).  YADE's per-engine timing is on for every method."""
+    from yade.wrapper import NewtonIntegrator
+    from .benchmark_scene import consolidatedBox, startShear
+    t0 = time.perf_counter()
+    triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=consolidate_s)
+    res = {'balls': n, 'consolidate_s': time.perf_counter() - t0, 'steps': steps,
+           'mean_stress': -triax.meanStress, 'runs': []}
+    O.saveTmp('msflow-comparison-scaling')
+    for method in methods:
+        O.loadTmp('msflow-comparison-scaling')
+        triax = [e for e in O.engines if e.label == 'triax'][0]
+        startShear(triax)
+        O.run(1, True)
+        vb = sum(4.0 / 3.0 * math.pi * b.shape.radius ** 3 for b in O.bodies if b.shape.__class__.__name__ == 'Sphere')
+        n0 = 1.0 - vb / (triax.width * triax.height * triax.depth)
+        fluid = None
+        if method['kind'] != 'dry':
+            fluid = cm.attach_fluid(method, list(range(6)), 0.0, n0)
+        O.timingEnabled = True
+        O.run(warmup, True)
+        for e in O.engines:
+            e.execTime = 0
+        if fluid is not None and method['kind'] == 'msflow':
+            fluid.resetTimers()
+        t1 = time.perf_counter()
+        O.run(steps, True)
+        wall = time.perf_counter() - t1
+        O.timingEnabled = False
+        run = {'method': method, 'label': cm.label(method), 'wall_s': wall,
+               'ns_per_ball_step': 1e9 * wall / steps / n,
+               'engines_ns': {(e.label or type(e).__name__): int(e.execTime) for e in O.engines}}
+        if fluid is not None and method['kind'] == 'msflow':
+            run.update(msflow_info(fluid))
+        if fluid is not None and method['kind'] == 'flowengine':
+            run['u'] = fluid.averagePressure()
+        res['runs'].append(run)
+        if partial_path:
+            with open(partial_path, 'w') as f:
+                json.dump(res, f)
+    return res
+
+
+def prepare(state, seed, path):
+    """Prepare the paper's box specimen (*state* 'loose' or 'dense') and save it to *path*."""
+    t0 = time.perf_counter()
+    spec = specimen_mod.prepare('box', state, seed=seed)
+    specimen_mod.save(spec, path)
+    return {'state': state, 'seed': seed, 'path': path, 'n_balls': spec.n_balls, 'e0_cell': spec.e0_cell,
+            'e0_inner': spec.e0_inner, 'converged': bool(spec.converged), 'prepare_s': time.perf_counter() - t0}

@@ -1,0 +1,311 @@
+"""msflow against YADE's FlowEngine (DEM-PFV) and the constant-volume method: speed against accuracy,
+stability and scaling, on the paper's box specimen, in one command.
+
+    OMP_NUM_THREADS=1 yade -n -x scripts/compare_flowengine.py            # full: ~40 min on 2 cores
+    OMP_NUM_THREADS=1 yade -n -x scripts/compare_flowengine.py --quick    # smoke: ~2 min
+
+It writes ``<out>/comparison.md``, the figures ``<out>/figures/comparison/*.png`` and the raw results
+``<out>/figures/comparison/*.csv`` (``<out>`` defaults to the repository's ``doc/``; ``--quick`` writes to
+``/tmp/msflow-comparison-quick`` unless ``--out`` is given).  Every run is a separate YADE process (this script
+with ``--worker``), so that a segfault or an abort is recorded as 'crashed' and the comparison carries on.
+
+What is run (see the CONFIG table below for the numbers of each mode):
+  1. the loose and dense box specimens of the paper (msflow.specimen.prepare), saved once;
+  2. undrained shear at 0.01 m/s of each with every method: dry drained, constant volume, msflow auto and the
+     coupled method at several update intervals, FlowEngine at its default, a coarse and its finest settings;
+  3. stability maps: msflow (update interval x fluid modulus, with and without Darcy sub-stepping) and
+     FlowEngine (time step x fluid modulus), short runs of the loose specimen;
+  4. scaling: cost per ball-step on dry boxes of about 200, 2,000 and 20,000 balls (msflow.benchmark_scene).
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+# Under ``yade -x`` the script is exec'd with YADE's own globals, where __file__ is /usr/bin/yade: take this file's
+# path from the code object instead.
+SCRIPT = os.path.abspath((lambda: None).__code__.co_filename)
+HERE = os.path.dirname(SCRIPT)
+REPO = os.path.dirname(HERE)
+
+DRY, CV, AUTO = {'kind': 'dry'}, {'kind': 'cv'}, {'kind': 'msflow'}
+
+
+def coupled(every, **kw):
+    return dict({'kind': 'msflow', 'mode': 'coupled', 'every': every}, **kw)
+
+
+def flowengine(preset, **kw):
+    return dict({'kind': 'flowengine', 'preset': preset}, **kw)
+
+
+MSFLOW_REF, FLOWENGINE_REF = coupled(1), flowengine('finest')
+# The same lumped run with Ew changed by 0.1 %: its distance to auto is the floor below which two runs of this
+# chaotic system cannot be told apart; and the dry run again at the end, for the timing noise of the machine.
+NOISE = {'kind': 'msflow', 'fluidModulus': 2.0 * 10 ** 6.5 * 1.001, 'name': 'msflow auto, Ew x1.001 (noise floor)'}
+DRY_AGAIN = {'kind': 'dry', 'name': 'dry drained (repeat)'}
+
+CONFIG = {
+    'full': dict(
+        scenes=['loose', 'dense'], seed=1, strain=0.10, points=50,
+        methods=[DRY, CV, AUTO, NOISE, coupled(1), coupled(5), coupled(20), coupled(50), flowengine('default'),
+                 flowengine('finest'), DRY_AGAIN],
+        loose_extra_methods=[coupled(20, cellVolumeConstraint=False), flowengine('coarse')],
+        map_steps=4000, map_moduli=[1, 10, 100, 1000],
+        map_msflow=[AUTO, coupled(0), coupled(1), coupled(5), coupled(20), coupled(50)],
+        map_substepping=[True, False], map_dt=[0.5, 1.0, 2.0], map_multithread=True,
+        scaling=[(200, 3000), (2000, 1000), (20000, 150)], scaling_consolidate_s=120.0,
+        scaling_methods=[DRY, AUTO, coupled(1), coupled(20), flowengine('default')],
+        shear_timeout=1500, map_timeout=180, scaling_timeout=1500),
+    'quick': dict(
+        scenes=['loose'], seed=1, strain=0.01, points=20,
+        methods=[DRY, CV, AUTO, NOISE, coupled(1), coupled(20), flowengine('default'), flowengine('finest')],
+        map_steps=1000, map_moduli=[1, 1000], map_msflow=[AUTO, coupled(50)], map_substepping=[True],
+        map_dt=[1.0], scaling=[(200, 1000)], scaling_consolidate_s=30.0,
+        scaling_methods=[DRY, AUTO, coupled(1), flowengine('default')],
+        shear_timeout=300, map_timeout=120, scaling_timeout=300),
+}
+
+
+# --- worker side (inside a YADE process of its own) ----------------------------------------------
+def worker(job_path, result_path):
+    with open(job_path) as f:
+        job = json.load(f)
+    from msflow import comparison_runs as runs
+    kind = job.pop('type')
+    if kind == 'prepare':
+        res = runs.prepare(**job)
+    elif kind == 'shear':
+        res = runs.shear(**job)
+    elif kind == 'scaling':
+        res = runs.scaling(partial_path=result_path + '.partial', **job)
+    else:
+        raise ValueError(kind)
+    with open(result_path, 'w') as f:
+        json.dump(res, f)
+
+
+# --- driver side ---------------------------------------------------------------------------------
+class Driver(object):
+    """Runs jobs in YADE subprocesses and keeps a log of what happened."""
+
+    def __init__(self, work, yade):
+        self.work, self.yade, self.count = work, yade, 0
+        os.makedirs(work, exist_ok=True)
+
+    def run(self, job, timeout, name):
+        self.count += 1
+        base = os.path.join(self.work, '%03d-%s' % (self.count, name))
+        job_path, result_path, log_path = base + '.job.json', base + '.result.json', base + '.log'
+        for p in (result_path, result_path + '.partial'):
+            if os.path.exists(p):
+                os.remove(p)
+        with open(job_path, 'w') as f:
+            json.dump(job, f)
+        env = dict(os.environ)
+        env.setdefault('OMP_NUM_THREADS', '1')
+        t0 = time.time()
+        status, message = 'ok', ''
+        with open(log_path, 'w') as log:
+            try:
+                proc = subprocess.run([self.yade, '-n', '-x', SCRIPT, '--worker', job_path,
+                                       result_path], stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env, timeout=timeout)
+                if proc.returncode != 0 or not os.path.exists(result_path):
+                    status = 'crashed'
+                    message = 'process ended with code %d%s' % (proc.returncode, _tail(log_path))
+            except subprocess.TimeoutExpired:
+                status, message = 'timeout', 'no result within %d s' % timeout
+        elapsed = time.time() - t0
+        res = None
+        if os.path.exists(result_path):
+            with open(result_path) as f:
+                res = json.load(f)
+        elif os.path.exists(result_path + '.partial'):
+            with open(result_path + '.partial') as f:
+                res = json.load(f)
+        print('  [%6.1f s] %-60s %s %s' % (elapsed, name, status, message[:120]), flush=True)
+        return status, message, res, elapsed
+
+
+def _tail(path, n=3):
+    try:
+        with open(path) as f:
+            lines = [l.strip() for l in f.read().splitlines() if l.strip()]
+        return ': ' + ' | '.join(lines[-n:]) if lines else ''
+    except OSError:
+        return ''
+
+
+def _failed_run(method, status, message, extra=None):
+    from msflow.comparison_methods import label
+    out = {'method': method, 'label': label(method), 'status': status, 'message': message, 'rows': []}
+    out.update(extra or {})
+    return out
+
+
+def drive(args):
+    cfg = dict(CONFIG['quick' if args.quick else 'full'])
+    for key in ('strain', 'map_steps'):
+        if getattr(args, key) is not None:
+            cfg[key] = getattr(args, key)
+    if args.scenes:
+        cfg['scenes'] = args.scenes.split(',')
+    if args.scaling is not None:
+        cfg['scaling'] = [tuple(int(v) for v in s.split(':')) for s in args.scaling.split(',') if s]
+    out = os.path.abspath(args.out or (os.path.join(REPO, 'doc') if not args.quick else '/tmp/msflow-comparison-quick'))
+    work = os.path.abspath(args.work or os.path.join('/tmp', 'msflow-comparison-work-' + ('quick' if args.quick else 'full')))
+    yade = args.yade or os.environ.get('YADE') or shutil.which('yade') or 'yade'
+    drv = Driver(work, yade)
+    t_start = time.time()
+    results = {'mode': 'quick' if args.quick else 'full', 'config': cfg, 'command': args.command,
+               'specimens': {}, 'shear': {}, 'map_msflow': [], 'map_flowengine': [], 'scaling': [],
+               'timings': {}}
+    results['code_state'] = _code_state()
+    results['load_average'] = {'start': list(os.getloadavg())}
+    print('compare_flowengine: %s mode, work files in %s' % (results['mode'], work), flush=True)
+
+    # 1. specimens
+    t0 = time.time()
+    for state in cfg['scenes']:
+        path = os.path.join(work, '%s.yade.gz' % state)
+        st, msg, res, _ = drv.run({'type': 'prepare', 'state': state, 'seed': cfg['seed'], 'path': path}, 600,
+                                  'prepare-' + state)
+        if st != 'ok':
+            raise RuntimeError('could not prepare the %s specimen: %s' % (state, msg))
+        results['specimens'][state] = res
+    results['timings']['specimens_s'] = time.time() - t0
+
+    # 2. shear with every method
+    t0 = time.time()
+    for state in cfg['scenes']:
+        results['shear'][state] = []
+        for method in cfg['methods'] + (cfg.get('loose_extra_methods', []) if state == 'loose' else []):
+            job = {'type': 'shear', 'specimen_path': results['specimens'][state]['path'], 'method': method,
+                   'strain': cfg['strain'], 'points': cfg['points'], 'stress_factor': None}
+            st, msg, res, el = drv.run(job, cfg['shear_timeout'], 'shear-%s-%s' % (state, _slug(method)))
+            if st != 'ok':
+                res = _failed_run(method, st, msg)
+            res['process_s'] = el
+            results['shear'][state].append(res)
+    results['timings']['shear_s'] = time.time() - t0
+
+    # 3. stability maps (loose specimen, or the first scene)
+    t0 = time.time()
+    state = 'loose' if 'loose' in cfg['scenes'] else cfg['scenes'][0]
+    spec_path = results['specimens'][state]['path']
+    for sub in cfg['map_substepping']:
+        for method in cfg['map_msflow']:
+            for mult in cfg['map_moduli']:
+                m = dict(method, substepping=sub)
+                job = {'type': 'shear', 'specimen_path': spec_path, 'method': m, 'strain': 1.0, 'points': 10,
+                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}}
+                st, msg, res, el = drv.run(job, cfg['map_timeout'], 'map-%s-x%g' % (_slug(m), mult))
+                results['map_msflow'].append(_map_cell(m, st, msg, res, el, modulus=mult, dt=1.0, substepping=sub))
+    for dt in cfg['map_dt']:
+        extra = [(flowengine('default', multithread=True), [1])] if dt == 1.0 and cfg.get('map_multithread') else []
+        for method, moduli in [(DRY, [1]), (flowengine('default'), cfg['map_moduli'])] + extra:
+            for mult in moduli:
+                job = {'type': 'shear', 'specimen_path': spec_path, 'method': method, 'strain': 1.0, 'points': 10,
+                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}, 'dt_multiplier': dt}
+                st, msg, res, el = drv.run(job, cfg['map_timeout'], 'map-%s-dt%g-x%g' % (_slug(method), dt, mult))
+                results['map_flowengine'].append(_map_cell(method, st, msg, res, el, modulus=mult, dt=dt))
+    results['timings']['maps_s'] = time.time() - t0
+
+    # 4. scaling
+    t0 = time.time()
+    for n, steps in cfg['scaling']:
+        job = {'type': 'scaling', 'n_balls': n, 'methods': cfg['scaling_methods'], 'steps': steps,
+               'consolidate_s': cfg['scaling_consolidate_s']}
+        st, msg, res, el = drv.run(job, cfg['scaling_timeout'], 'scaling-%d' % n)
+        res = res or {'balls': n, 'runs': []}
+        done = len(res['runs'])
+        for method in cfg['scaling_methods'][done:]:
+            from msflow.comparison_methods import label
+            res['runs'].append({'method': method, 'label': label(method), 'status': st if st != 'ok' else 'missing',
+                                'message': msg})
+        for r in res['runs']:
+            r.setdefault('status', 'ok')
+        res['requested_balls'] = n
+        results['scaling'].append(res)
+    results['timings']['scaling_s'] = time.time() - t0
+    results['timings']['total_s'] = time.time() - t_start
+    results['load_average']['end'] = list(os.getloadavg())
+
+    with open(os.path.join(work, 'results.json'), 'w') as f:
+        json.dump(results, f)
+    from msflow import comparison_report
+    path = comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
+    print('compare_flowengine: wrote %s in %.0f s' % (path, time.time() - t_start), flush=True)
+    return results
+
+
+def _code_state():
+    """Commit and uncommitted files of the repository, and where msflow was imported from."""
+    def git(*a):
+        try:
+            return subprocess.run(['git', '-C', REPO] + list(a), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                  timeout=20).stdout.decode().strip()
+        except (OSError, subprocess.SubprocessError):
+            return ''
+    import msflow
+    return {'commit': git('rev-parse', '--short', 'HEAD'),
+            'modified': [l[3:] for l in git('status', '--porcelain', '--', 'py', 'pkg', 'scripts').splitlines()
+                         if l[:2].strip() == 'M'],
+            'msflow_from': os.path.dirname(os.path.abspath(msflow.__file__))}
+
+
+def _map_cell(method, st, msg, res, elapsed, **coords):
+    from msflow.comparison_methods import label
+    cell = dict(coords, label=label(method), method=method, process_s=elapsed)
+    if st != 'ok':
+        cell.update(status=st, message=msg)
+    else:
+        rows = res.get('rows') or []
+        cell.update(status=res['status'], message=res.get('message', ''), steps=res.get('steps'),
+                    chosen_mode=res.get('chosen_mode'), chosen_every=res.get('chosen_every'),
+                    max_abs_u=max((abs(r['u']) for r in rows), default=float('nan')),
+                    final_u=rows[-1]['u'] if rows else float('nan'),
+                    ns_per_ball_step=res.get('ns_per_ball_step'), lateral_error=res.get('lateral_error'),
+                    wall_stiffness=res.get('wall_stiffness'))
+    return cell
+
+
+def _slug(method):
+    from msflow.comparison_methods import label
+    return ''.join(c if c.isalnum() else '-' for c in label(method)).strip('-').lower()
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--quick', action='store_true', help='smoke mode: 1%% strain, loose only, tiny maps (< 5 min)')
+    ap.add_argument('--out', help='directory receiving comparison.md and figures/comparison/ (default: doc/)')
+    ap.add_argument('--work', help='directory for specimens, job files, logs and results.json (default: /tmp/msflow-comparison-work-<mode>)')
+    ap.add_argument('--yade', help='YADE executable for the worker processes (default: yade on PATH)')
+    ap.add_argument('--strain', type=float, help='override the axial strain of the shear runs')
+    ap.add_argument('--map-steps', dest='map_steps', type=int, help='override the DEM steps of a stability-map run')
+    ap.add_argument('--scenes', help="override the scenes, e.g. 'loose' or 'loose,dense'")
+    ap.add_argument('--scaling', help="override the scaling sizes, e.g. '200:3000,2000:1000' (balls:steps)")
+    ap.add_argument('--report-from', dest='report_from', metavar='RESULTS_JSON',
+                    help='only rewrite the report from a results.json of an earlier run (in its work directory)')
+    ap.add_argument('--worker', nargs=2, metavar=('JOB', 'RESULT'), help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        worker(*args.worker)
+        return None
+    if args.report_from:
+        with open(args.report_from) as f:
+            results = json.load(f)
+        from msflow import comparison_report
+        out = os.path.abspath(args.out or os.path.join(REPO, 'doc'))
+        print('compare_flowengine: wrote %s' % comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF))
+        return results
+    args.command = ' '.join(['yade -n -x scripts/compare_flowengine.py'] + list(argv))
+    return drive(args)
+
+
+if __name__ == '__main__':
+    main(sys.argv[1:])
+    sys.exit(0)

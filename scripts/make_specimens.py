@@ -3,11 +3,13 @@
 Run headless with YADE::
 
     yade -n -x scripts/make_specimens.py [--out DIR] [--seeds 1,2,3] [--cells cylinder,box]
-                                         [--states loose,dense]
+                                         [--states loose,dense] [--e-tolerance 0.02|none]
+                                         [--max-attempts 4]
 
 Prints, per specimen, the void ratio over the whole cell and over the inner region (more than one
 ball diameter from every wall), the ball count, the wall stresses and the preparation time; then
-mean and spread per cell and state.  With ``--out`` each specimen is saved with ``O.save`` as
+mean and spread per cell and state.  Each specimen is targeted at its protocol's e0 (see
+:func:`msflow.specimen.prepare`): the attempts (compaction friction -> e0_cell) are printed too.  With ``--out`` each specimen is saved with ``O.save`` as
 ``DIR/<state>_<cell>_seed<k>.yade.gz`` (reload it with :func:`msflow.specimen.load`).
 """
 import argparse
@@ -23,13 +25,22 @@ ap.add_argument('--out', default=None)
 ap.add_argument('--seeds', default='1,2,3')
 ap.add_argument('--cells', default='cylinder,box')
 ap.add_argument('--states', default='loose,dense')
+ap.add_argument('--e-tolerance', default=None,
+                help="tolerance on e0_cell of the targeting (default: the library's, 0.02); 'none' disables it")
+ap.add_argument('--max-attempts', type=int, default=None)
 args = ap.parse_args(sys.argv[1:])
+
+kw = {}
+if args.e_tolerance is not None:
+    kw['e_tolerance'] = None if args.e_tolerance.lower() == 'none' else float(args.e_tolerance)
+if args.max_attempts is not None:
+    kw['max_attempts'] = args.max_attempts
 
 rows = []
 for state in args.states.split(','):
     for cell in args.cells.split(','):
         for seed in [int(s) for s in args.seeds.split(',')]:
-            sp = specimen.prepare(cell, state, seed)
+            sp = specimen.prepare(cell, state, seed, **kw)
             st = sp.cell.wall_stresses()
             t = sp.timings
             print('%-5s %-8s seed %d  n %3d  e0_cell %.3f  e0_inner %.3f  axial %.0f lateral %.0f Pa'
@@ -38,12 +49,18 @@ for state in args.states.split(','):
                                                t['compaction_steps'], t['settle_steps'],
                                                t['total_s'], '' if sp.converged else ' NOT CONVERGED'),
                   flush=True)
-            rows.append((state, cell, sp.e0_cell, sp.e0_inner, t['total_s']))
+            tg = sp.params.get('targeting')
+            if tg:
+                print('      attempts: %s; kept %d (%s); %s; all attempts %.1f s'
+                      % (', '.join('mu %.4g%s -> %.3f' % (a['value'], '' if a['compaction_rate'] == sp.params['targeting']['attempts'][0]['compaction_rate'] else ' rate %.3g' % a['compaction_rate'], a['e0_cell']) for a in tg['attempts']),
+                         tg['chosen'], 'within tolerance' if tg['within_tolerance'] else 'OUT OF TOLERANCE',
+                         tg['stop_reason'], t['targeting_s']), flush=True)
+            rows.append((state, cell, sp.e0_cell, sp.e0_inner, t.get('targeting_s', t['total_s'])))
             if args.out:
                 os.makedirs(args.out, exist_ok=True)
                 specimen.save(sp, os.path.join(args.out, '%s_%s_seed%d.yade.gz' % (state, cell, seed)))
 
-print('\nstate cell      e0_cell mean (min..max)   e0_inner mean (min..max)   time mean [s]')
+print('\nstate cell      e0_cell mean (min..max)   e0_inner mean (min..max)   time mean [s] (all attempts)')
 for state in args.states.split(','):
     for cell in args.cells.split(','):
         r = np.array([x[2:] for x in rows if x[0] == state and x[1] == cell])

@@ -53,15 +53,24 @@ CELL_DIAMETER = 0.05
 CELL_HEIGHT = 0.1
 
 #: Preparation protocols: target void ratio (sets the ball count from the nominal cell volume)
-#: and the knobs of stages 2-3.  Values measured with scripts/make_specimens.py.
+#: and the knobs of stages 2-3, with the starting value of the targeted knob and its range.
+#: Values measured with scripts/make_specimens.py.
 PROTOCOLS = {
-    'loose': dict(e_target=1.03, compaction_friction=0.6, compaction_damping=0.7, size_spread=0.0),
-    'dense': dict(e_target=0.80, compaction_friction=0.02, compaction_damping=0.3, size_spread=0.0),
+    'loose': dict(e_target=1.03, compaction_friction=0.6, compaction_damping=0.7, size_spread=0.0,
+                  knob_range=(0.0, 1.0), fallback_rate_factor=3.0),
+    'dense': dict(e_target=0.80, compaction_friction=0.02, compaction_damping=0.3, size_spread=0.0,
+                  knob_range=(0.0, 0.6), fallback_rate_factor=1.0 / 3.0),
 }
-#: Parameters common to all protocols (see :func:`prepare`).
+#: Tolerance on e0_cell of the issue (+-0.02) and the default of *e_tolerance*.
+E_TOLERANCE = 0.02
+#: Parameters common to all protocols (see :func:`prepare`).  Targeting (see :func:`prepare`):
+#: *e_tolerance*, *max_attempts*, *target_knob* (the parameter varied), *knob_range* (its
+#: bounds), *knob_slope* (mean d e0_cell / d sqrt(knob), the first step's slope).
 DEFAULTS = dict(compaction_wall_friction=0.0, scale=None, initial_fraction=0.2, compaction_rate=2.0, tol_stress=0.01,
                 tol_unbalanced=0.01, max_steps=400000, dt_factor=0.5, gravity=0.0,
-                compaction_damping=0.3, servo_gain=1.0, servo_period=4)
+                compaction_damping=0.3, servo_gain=1.0, servo_period=4,
+                e_tolerance=E_TOLERANCE, max_attempts=4, target_knob='compaction_friction',
+                knob_range=(0.0, 1.0), knob_slope=0.25, fallback_rate_factor=None)
 
 
 class Specimen(object):
@@ -274,10 +283,163 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
         (``O.dt = dt_factor * PWaveTimeStep()``), *gravity* [m/s^2] along -y (0: the specimen is
         weightless, so the 20 kPa is uniform; the paper's self-weight would add ~1.5 kPa over the
         height).
+
+    Targeting the void ratio (see :func:`_target_knob`): with *e_tolerance* (default
+    :data:`E_TOLERANCE`; ``None`` disables targeting, and it is disabled by default when
+    *n_balls* is given, since the ball count then does not follow *e_target*) the specimen is
+    prepared up to *max_attempts* times from the *same* random cloud (same seed), only the
+    compaction friction changing, until ``|e0_cell - e_target| <= e_tolerance``; if the friction
+    reaches a bound of *knob_range* first, one more attempt is made there with *compaction_rate*
+    times *fallback_rate_factor* (loose x3, dense /3).  The attempt nearest the target is kept.  Every attempt is a deterministic function of (seed, the previous
+    attempts' results), so the whole sequence is reproducible from the seed.  The attempts, their
+    knob values and void ratios are in ``spec.params['targeting']``; ``spec.timings['attempts']``
+    and ``spec.timings['targeting_s']`` give their number and total time.
     """
     p = dict(DEFAULTS)
     p.update(PROTOCOLS[state])
     p.update(overrides)
+    if 'e_tolerance' not in overrides and n_balls is not None:
+        p['e_tolerance'] = None
+    tol, knob = p['e_tolerance'], p['target_knob']
+    if not tol or p['max_attempts'] <= 1:
+        spec = _prepare_once(cell, state, seed, n_balls, p)
+        spec.timings['attempts'] = 1
+        _finish(spec)
+        if verbose:
+            print(spec, spec.timings)
+        return spec
+    t0 = time.time()
+    lo, hi = p['knob_range']
+    attempts, tried = [], []
+    x = p[knob]
+    rate = p['compaction_rate']
+    fallback = False
+    reason = None
+    for k in range(p['max_attempts']):
+        q = dict(p)
+        q[knob] = x
+        q['compaction_rate'] = rate
+        spec = _prepare_once(cell, state, seed, n_balls, q)
+        e = void_ratio_cell(spec.cell, spec.ball_ids)
+        mark = 'msflow_attempt%d' % k
+        O.saveTmp(mark)
+        attempts.append(dict(attempt=k, knob=knob, value=x, compaction_rate=rate, e0_cell=e,
+                             converged=bool(spec.converged),
+                             total_s=spec.timings['total_s'], mark=mark, cell_info=spec.cell.info(),
+                             timings=dict(spec.timings)))
+        if verbose:
+            print('  attempt %d: %s = %.4g, compaction_rate %.3g -> e0_cell %.3f (%.1f s)%s'
+                  % (k, knob, x, rate, e, spec.timings['total_s'], '' if spec.converged else ' NOT CONVERGED'),
+                  flush=True)
+        if abs(e - p['e_target']) <= tol:
+            reason = 'within tolerance'
+            break
+        if not spec.converged:
+            reason = 'attempt did not converge; targeting stopped'
+            break
+        if fallback:
+            reason = 'out of reach: knob at its bound, also with compaction_rate %.3g' % rate
+            break
+        tried.append((x, e))
+        xn, why = _target_knob(tried, p['e_target'], lo, hi, p['knob_slope'])
+        if xn is None:
+            f = p['fallback_rate_factor'] if why.startswith('out of reach') else None
+            if not f:
+                reason = why
+                break
+            # the knob is at its bound: one more attempt there with the compaction rate scaled
+            # (faster compaction leaves a looser packing)
+            fallback = True
+            x = hi if e < p['e_target'] else lo
+            rate = p['compaction_rate'] * f
+        else:
+            x = xn
+    else:
+        reason = 'max_attempts (%d) reached' % p['max_attempts']
+    best = min(attempts, key=lambda a: abs(a['e0_cell'] - p['e_target']))
+    if best is not attempts[-1]:
+        O.loadTmp(best['mark'])
+        c = cells.restore(best['cell_info'])
+        spec = Specimen(c, spec.ball_ids, seed, state, dict(p, n_balls=spec.n_balls, cell=cell))
+        spec.converged = best['converged']
+        spec.timings = dict(best['timings'])
+        O.run(1, True)     # O.saveTmp keeps no forces: one step makes the wall stresses valid again
+    spec.params[knob] = best['value']
+    spec.params['compaction_rate'] = best['compaction_rate']
+    within = abs(best['e0_cell'] - p['e_target']) <= tol
+    spec.params['targeting'] = dict(
+        knob=knob, e_target=p['e_target'], e_tolerance=tol, knob_range=[lo, hi],
+        attempts=[dict((kk, a[kk]) for kk in ('attempt', 'value', 'compaction_rate', 'e0_cell', 'converged',
+                                               'total_s'))
+                  for a in attempts],
+        chosen=best['attempt'], within_tolerance=bool(within),
+        stop_reason=reason)
+    spec.timings.update(attempts=len(attempts), chosen_attempt=best['attempt'],
+                        targeting_s=time.time() - t0)
+    _finish(spec)
+    if verbose:
+        print(spec, spec.timings)
+    return spec
+
+
+def _target_knob(tried, e_target, lo, hi, slope):
+    """Next value of the knob (compaction friction mu), or (None, reason) if there is none.
+
+    e0_cell rises with mu, steeply near 0 and flattening above ~0.5 (doc/specimens.md), roughly
+    linearly in sqrt(mu).  So the search runs in u = sqrt(mu): with one attempt, a step of
+    (e_target - e) / *slope* (slope de/du measured over seeds); with more, a secant through the
+    two attempts nearest the target, or regula falsi inside a bracket (an attempt below and one
+    above the target), kept 10 % inside the bracket.  A knob at a bound of [*lo*, *hi*] whose
+    attempt is still on the wrong side means the target is out of reach with this knob."""
+    ulo, uhi = math.sqrt(lo), math.sqrt(hi)
+    pts = [(math.sqrt(x), e) for x, e in tried]
+    below = [pe for pe in pts if pe[1] < e_target]
+    above = [pe for pe in pts if pe[1] > e_target]
+    if below and above:
+        a = max(below, key=lambda pe: pe[1])    # nearest from below
+        b = min(above, key=lambda pe: pe[1])    # nearest from above
+        if abs(b[0] - a[0]) < 1e-3:
+            return None, 'bracket collapsed (knob %.4g): e0 is not a smooth function of the knob here' % (a[0] ** 2)
+        if b[1] - a[1] > 1e-9:
+            u = a[0] + (e_target - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        else:
+            u = 0.5 * (a[0] + b[0])
+        u0, u1 = sorted((a[0], b[0]))
+        u = min(max(u, u0 + 0.1 * (u1 - u0)), u1 - 0.1 * (u1 - u0))
+        return u * u, None
+    u_last, e_last = pts[-1]
+    if len(pts) >= 2:
+        (ua, ea), (ub, eb) = sorted(pts, key=lambda pe: abs(pe[1] - e_target))[:2]
+        s = (eb - ea) / (ub - ua) if abs(ub - ua) > 1e-9 else 0.0
+        if not s > 0.25 * slope:          # too flat, wrong sign or noise: fall back on the mean slope
+            s = slope
+        u = ua + (e_target - ea) / s
+    else:
+        u = u_last + (e_target - e_last) / slope
+    if e_last < e_target and max(pu for pu, _ in pts) >= uhi - 1e-9:
+        return None, ('out of reach: e0_cell %.3f < target %.3f at the largest knob value %.3g'
+                      % (max(pe[1] for pe in pts), e_target, hi))
+    if e_last > e_target and min(pu for pu, _ in pts) <= ulo + 1e-9:
+        return None, ('out of reach: e0_cell %.3f > target %.3f at the smallest knob value %.3g'
+                      % (min(pe[1] for pe in pts), e_target, lo))
+    u = min(max(u, ulo), uhi)
+    if any(abs(u - pu) < 1e-3 for pu, _ in pts):
+        # a repeat would give the same specimen (deterministic): e0 is not monotone in the knob
+        # here (noise of a few balls' rearrangements), so try the bound on the target's side
+        u = uhi if e_last < e_target else ulo
+        if any(abs(u - pu) < 1e-3 for pu, _ in pts):
+            return None, 'no untried knob value left towards the target'
+    return u * u, None
+
+
+def _finish(spec):
+    spec.measure()
+    spec.cell.set_reference()
+    O.tags['msflow_specimen'] = json.dumps(spec.as_dict())
+
+
+def _prepare_once(cell, state, seed, n_balls, p):
+    """One preparation with parameters *p* (stages 1-4 of the module docstring); no measuring."""
     t0 = time.time()
     O.reset()
     rng = np.random.default_rng(seed)
@@ -318,13 +480,10 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
     set_friction(FRICTION)
     n2, ok2 = run_until(c, p['tol_stress'], p['tol_unbalanced'], p['max_steps'])
     spec.timings.update(settle_steps=n2, settle_s=time.time() - t2, total_s=time.time() - t0)
-    spec.converged = ok1 and ok2
-    spec.measure()
-    spec.timings['total_s'] = time.time() - t0
-    c.set_reference()
-    O.tags['msflow_specimen'] = json.dumps(spec.as_dict())
-    if verbose:
-        print(spec, spec.timings)
+    # converged: the final state is at rest at the confining stress (stage 4's criteria); the
+    # compaction stage's looser criteria may run out of steps at high friction without harm
+    spec.converged = ok2
+    spec.timings['compaction_converged'] = ok1
     return spec
 
 

@@ -31,6 +31,24 @@ def test_reproducible_from_seed():
     assert not np.allclose(pa, pc)
 
 
+def test_target_knob_steps():
+    """The void-ratio search (no simulation): first step from the mean slope in sqrt(mu), regula
+    falsi inside a bracket, and 'out of reach' once the knob is at a bound on the wrong side."""
+    x, why = specimen._target_knob([(0.6, 0.93)], 1.03, 0.0, 2.0, 0.25)
+    assert why is None and x > 0.6
+    x, why = specimen._target_knob([(0.6, 0.93), (1.5, 1.10)], 1.03, 0.0, 2.0, 0.25)
+    assert why is None and 0.6 < x < 1.5
+    x, why = specimen._target_knob([(0.02, 0.86), (0.0, 0.85)], 0.80, 0.0, 0.6, 0.25)
+    assert x is None and 'out of reach' in why
+    x, why = specimen._target_knob([(0.02, 0.86)], 0.80, 0.0, 0.6, 0.25)
+    assert why is None and x == 0.0
+
+
+def test_explicit_n_balls_disables_targeting():
+    sp = specimen.prepare('box', 'loose', seed=1, n_balls=60, max_steps=500)
+    assert sp.timings['attempts'] == 1 and 'targeting' not in sp.params
+
+
 def test_contact_stiffness(box):
     kn_min, kn_max, r_min, r_max = specimen.contact_stiffness_check()
     assert kn_min == pytest.approx(5.0 * 10 ** 6.5, rel=1e-12)
@@ -48,6 +66,9 @@ def test_box_consolidated(box):
     for k in ('x', 'z', 'top', 'bottom'):
         assert s[k] == pytest.approx(20e3, rel=0.02)
     assert 0.9 < box.e0_cell < 1.2 and box.e0_inner < box.e0_cell
+    tg = box.params['targeting']
+    assert tg['attempts'][tg['chosen']]['e0_cell'] == pytest.approx(box.e0_cell, abs=1e-12)
+    assert tg['within_tolerance'] == (abs(box.e0_cell - 1.03) <= 0.02)
 
 
 def test_box_love_weber_matches_walls(box):
@@ -79,6 +100,8 @@ def test_cylinder_consolidate_shear_save_load(tmp_path):
     sp = specimen.prepare('cylinder', 'loose', seed=2)
     c = sp.cell
     assert sp.converged
+    tg = sp.params['targeting']
+    assert abs(sp.e0_cell - 1.03) <= 0.02 and tg['within_tolerance']
     s = c.wall_stresses()
     for k in ('lateral', 'top', 'bottom'):
         assert s[k] == pytest.approx(20e3, rel=0.02)

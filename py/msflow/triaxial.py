@@ -232,6 +232,7 @@ class Run(object):
             'wall_time_preparation_s': self.prep_time, 'wall_time_shear_s': self.shear_time,
             'dem_steps': int(steps), 'dem_dt': O.dt,
             'us_per_ball_step': 1e6 * self.shear_time / max(1, steps) / self.spec.n_balls,
+            'preparation': self.spec.params.get('targeting'), 'preparation_timings': self.spec.timings,
             'paper': PAPER.get(self.state, {}), 'vtk_files': [os.path.basename(p) for p in self.vtk_files],
             'pore_pressure_definition': ('equivalent: confining - lateral wall stress' if args.mode == 'constant-volume'
                                          else 'mean of the measurement spheres' if self.fluid is not None else 'none'),

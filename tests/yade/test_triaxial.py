@@ -29,7 +29,8 @@ def runs(tmp_path_factory):
     out = {}
     for state in ('loose', 'dense'):
         d = tmp_path_factory.mktemp(state)
-        done = run_script(state, d, '--strain', '0.02', '--vtk', '0.01', '--progress', '0.005')
+        # seed 2: its specimens reach their e0 in the fewest preparation attempts (doc/specimens.md)
+        done = run_script(state, d, '--seed', '2', '--strain', '0.02', '--vtk', '0.01', '--progress', '0.005')
         assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
         out[state] = (d, done.stdout)
     return out

@@ -7,10 +7,13 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     const SphereLinks& L = in.links;
     const Index n = Index(in.pos.size());
     ballForce.resize(n);
+    std::vector<Vec3>& gradient = gradient_;
+    gradient.resize(n);
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) {
         const double mixtureVolume = sphereVolume(in.radius[a]) / in.solidFraction[a];
-        ballForce[a] = -mixtureVolume * pressureGradient(in, a);
+        gradient[a] = pressureGradient(in, a);
+        ballForce[a] = -mixtureVolume * gradient[a];
     }
     const size_t nw = in.walls.size();
     // Each sphere's pressure is carried to the wall along its fitted gradient, so a linear field is exact.
@@ -18,7 +21,7 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     for (Index a = 0; a < n; ++a) {
         if (L.wallStart[a + 1] == L.wallStart[a]) continue;
         const double rho = in.sphereFactor * in.radius[a];
-        const Vec3 grad = pressureGradient(in, a);
+        const Vec3& grad = gradient[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const double l = L.wallDistance[k];
             const double disc = pi * (rho * rho - l * l);

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace msflow {
 
@@ -11,12 +14,6 @@ namespace {
 double conductanceLength(double d, double rA, double rB) { return std::max(d, 0.5 * (rA + rB)); }
 double pairWeight(double d, double rA, double rB) { return pi * rA * rB / conductanceLength(d, rA, rB); }
 
-bool sphereHasWall(const SphereLinks& L, Index a, Index w) {
-    for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k)
-        if (L.wall[k] == w) return true;
-    return false;
-}
-
 // y -> K y, the (positive semi-definite) operator of the explicit update p <- p - dt K p + held terms.
 void applyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& y, std::vector<double>& out) {
     const Index n = Index(y.size());
@@ -24,7 +21,10 @@ void applyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vec
     for (Index a = 0; a < n; ++a) {
         double s = 0;
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) s += net.conductance[k] * (y[a] - y[L.other[k]]);
-        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) s += net.ghostConductance[g] * (y[a] - net.ghostSign[g] * y[net.ghostOther[g]]);
+        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) {
+            const DarcyNetwork::Ghost& gh = net.ghost[g];
+            s += gh.conductance * (y[a] - gh.sign * y[gh.other]);
+        }
         out[a] = net.rate[a] * s;
     }
 }
@@ -43,55 +43,98 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
                        double disorderFactor, DarcyNetwork& net) {
     const Index n = Index(pos.size());
     const double factor = params.sphereFactor;
-    // Geometric weights w = pi r_A r_B / d of the links and of the wall images; conductances are
-    // k/(rho_w g) x correction x w once the correction is known.
-    std::vector<double>& weight = net.weight;
-    linkWeights(L, radius, weight);
+    // Geometric weights w = pi r_A r_B / d of the links (held in the conductance slots until the correction is
+    // known) and of the wall images; conductances are k/(rho_w g) x correction x w.
+    net.conductance.resize(L.other.size());
+    net.sphereMoment.resize(n);
+    double* c = net.conductance.data();
+    // One pass per sphere: the link weights, then the mirror images of the spheres that cut walls. Each thread
+    // takes a contiguous block of spheres and collects its images, so that joining the blocks in thread order
+    // gives the serial order whatever the thread count.
     net.ghostStart.assign(n + 1, 0);
-    net.ghostOther.clear();
-    net.ghostConductance.clear();
-    net.ghostHeld.clear();
-    net.ghostSign.clear();
+    const bool useMask = L.wallMaskValid;
+#pragma omp parallel
+    {
+#ifdef _OPENMP
+        const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+#else
+        const int t = 0, threads = 1;
+#endif
+#pragma omp single
+        net.threadGhosts.resize(threads);
+        std::vector<DarcyNetwork::Ghost>& mine = net.threadGhosts[t];
+        mine.clear();
+        const Index lo = n * t / threads, hi = n * (t + 1) / threads;
+        for (Index a = lo; a < hi; ++a) {
+            const Index before = Index(mine.size());
+            const Vec3 pa = pos[a];
+            const double ra = radius[a], rhoA = factor * ra;
+            double moment = 0;
+            for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
+                const double d = L.distance[k];
+                // Candidates that are no link carry nothing (w = 0), as in the exchange below.
+                const double w = L.link[k] ? pairWeight(d, ra, radius[L.other[k]]) : 0.0;
+                c[k] = w;
+                moment += w * d * d;
+            }
+            for (Index kw = L.wallStart[a]; kw < L.wallStart[a + 1]; ++kw) {
+                const Index wi = L.wall[kw];
+                const Wall& w = walls[wi];
+                const Vec3 nOut = L.wallOutward[kw];
+                const Vec3 onPlane = L.wallFoot[kw];
+                const double held = w.drained ? 2 * w.drainedPressure : 0.0, sign = w.drained ? -1.0 : 1.0;
+                auto addImage = [&](Index b) {
+                    const Vec3& pb = pos[b];
+                    const double rb = radius[b];
+                    const double lb = (onPlane - pb).dot(nOut);
+                    const double d = (pa - (pb + 2 * lb * nOut)).norm();
+                    if (d >= std::max(rhoA + rb, factor * rb + ra)) return;
+                    const double cw = pairWeight(d, ra, rb);
+                    moment += cw * d * d;
+                    // A closed wall reflects the field evenly: the self-image carries no flux.
+                    if (!w.drained && b == a) return;
+                    mine.push_back({b, cw, held, sign});
+                };
+                addImage(a);
+                if (useMask) {
+                    const unsigned long long bit = 1ull << wi;
+                    for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
+                        if (L.wallMask[L.other[k]] & bit) addImage(L.other[k]);
+                } else {
+                    for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
+                        if (L.cutsWall(L.other[k], wi)) addImage(L.other[k]);
+                }
+            }
+            net.sphereMoment[a] = moment;
+            net.ghostStart[a + 1] = Index(mine.size()) - before;  // a count until the prefix sum below
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            for (Index a = 0; a < n; ++a) net.ghostStart[a + 1] += net.ghostStart[a];
+            net.ghost.resize(size_t(net.ghostStart[n]));
+        }
+        std::copy(mine.begin(), mine.end(), net.ghost.begin() + net.ghostStart[lo]);
+    }
+    // The sums of the volumes and moments in sphere order, whatever the thread count.
     double volume = 0, moment = 0;
     for (Index a = 0; a < n; ++a) {
-        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) moment += weight[k] * L.distance[k] * L.distance[k];
-        for (Index kw = L.wallStart[a]; kw < L.wallStart[a + 1]; ++kw) {
-            const Wall& w = walls[L.wall[kw]];
-            const Vec3& nOut = L.wallOutward[kw];
-            const Vec3& onPlane = L.wallFoot[kw];
-            auto addImage = [&](Index b) {
-                const double lb = (onPlane - pos[b]).dot(nOut);
-                const double d = (pos[a] - (pos[b] + 2 * lb * nOut)).norm();
-                if (d >= std::max(factor * radius[a] + radius[b], factor * radius[b] + radius[a])) return;
-                const double c = pairWeight(d, radius[a], radius[b]);
-                moment += c * d * d;
-                // A closed wall reflects the field evenly: the self-image carries no flux.
-                if (!w.drained && b == a) return;
-                net.ghostOther.push_back(b);
-                net.ghostConductance.push_back(c);
-                net.ghostHeld.push_back(w.drained ? 2 * w.drainedPressure : 0.0);
-                net.ghostSign.push_back(w.drained ? -1.0 : 1.0);
-            };
-            addImage(a);
-            for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
-                if (sphereHasWall(L, L.other[k], L.wall[kw])) addImage(L.other[k]);
-        }
-        net.ghostStart[a + 1] = Index(net.ghostOther.size());
         volume += sphereVolume(factor * radius[a]);
+        moment += net.sphereMoment[a];
     }
     // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
     // only if sum_B w_AB d_AB^2 = 6 V_A; images make spheres at walls count like interior ones.
     net.meanFieldCorrection = (params.networkCorrection && moment > 0) ? 6 * volume / moment : 1.0;
     net.correction = net.meanFieldCorrection * (params.networkCorrection ? disorderFactor : 1.0);
     const double kappa = params.darcyMobility() * net.correction;
-    net.conductance.resize(L.other.size());
     net.rate.resize(n);
     double maxExtent = 0;
+#pragma omp parallel for schedule(static) reduction(max : maxExtent)
     for (Index a = 0; a < n; ++a) {
         net.rate[a] = modulus[a] / sphereVolume(factor * radius[a]);
         double sumC = 0;
-        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (net.conductance[k] = kappa * weight[k]);
-        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghostConductance[g] *= kappa);
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (c[k] *= kappa);
+        for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghost[g].conductance *= kappa);
         // Gershgorin: every eigenvalue of K lies below max_A 2 (M_A/V_A) sum of the sphere's conductances.
         maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
     }
@@ -112,8 +155,10 @@ long exchangeFluid(const DarcyNetwork& net, const SphereLinks& L, double dt, boo
         for (Index a = 0; a < n; ++a) {
             double flow = 0;
             for (Index k = L.start[a]; k < L.start[a + 1]; ++k) flow += net.conductance[k] * (p[L.other[k]] - p[a]);
-            for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g)
-                flow += net.ghostConductance[g] * (net.ghostHeld[g] + net.ghostSign[g] * p[net.ghostOther[g]] - p[a]);
+            for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) {
+                const DarcyNetwork::Ghost& gh = net.ghost[g];
+                flow += gh.conductance * (gh.held + gh.sign * p[gh.other] - p[a]);
+            }
             scratch[a] = p[a] + h * net.rate[a] * flow;
         }
         p.swap(scratch);

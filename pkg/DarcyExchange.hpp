@@ -13,14 +13,21 @@
 namespace msflow {
 
 struct DarcyNetwork {
-    std::vector<double> conductance;  // C_AB [m3/(Pa s)], aligned with the sphere links
+    std::vector<double> conductance;  // C_AB [m3/(Pa s)], aligned with the sphere candidates (0 for a candidate that is no link)
     std::vector<double> rate;         // M_A / V_A [Pa/m3]
     // Mirror images across the walls a sphere cuts, CSR over spheres. The pair (A, B'), B' the image of B,
     // contributes C' (held + sign p_B - p_A): a closed wall reflects the pressure evenly (sign +1, no flux
     // through it), a drained one oddly about its pressure p_D (sign -1, held = 2 p_D).
-    std::vector<Index> ghostStart, ghostOther;
-    std::vector<double> ghostConductance, ghostHeld, ghostSign;
-    std::vector<double> weight;       // geometric weight pi r_A r_B / d_AB of every link [m]
+    struct Ghost {
+        Index other;         // B
+        double conductance;  // C'
+        double held;         // 2 p_D for a drained wall, else 0
+        double sign;         // -1 drained, +1 closed
+    };
+    std::vector<Index> ghostStart;
+    std::vector<Ghost> ghost;
+    std::vector<std::vector<Ghost>> threadGhosts;  // scratch: each thread's images while the network is built
+    std::vector<double> sphereMoment; // scratch: sum of w d^2 over each sphere's links and images [m3]
     double meanFieldCorrection = 1;   // 6 sum V / sum (w d^2): the mean-field part of the correction
     double correction = 1;  // conductance scale that gives the network the input permeability (1: as written)
     double stableStep = 0;  // Gershgorin bound of the explicit step [s]; infinite if nothing flows

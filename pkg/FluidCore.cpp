@@ -114,7 +114,11 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
     const Index n = Index(pos.size());
     disp_.resize(n);
-    for (Index i = 0; i < n; ++i) disp_[i] = pos[i] - refPos_[i];
+    refX_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+        disp_[i] = pos[i] - refPos_[i];
+        refX_[i] = pos[i] - disp_[i];  // the reference position as every stage computes it (pos - disp)
+    }
     wallDisp_.resize(walls_.size());
     for (size_t w = 0; w < walls_.size(); ++w) {
         wallDisp_[w] = wallPos[w] - refWallPos_[w];
@@ -126,7 +130,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         membership_.update(pos, disp_, radius_, walls_, wallDisp_, params_.sphereFactor, params_.skin * meanRadius_);
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
-    fitStrainIncrements(L, pos, disp_, wallDisp_, fit_);
+    fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
     diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, params_.sphereFactor, solidFraction_);
     law_->moduli(params_.fluidModulus, solidFraction_, modulus_);
@@ -151,7 +155,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 
     wallInward_ = wallInwardNormals(L, pos, walls_);
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
-    const PoreForceInput in{L, pos, disp_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, params_.sphereFactor};
+    const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, params_.sphereFactor};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
     diag_.timeForces = secondsSince(clock);
 
@@ -166,11 +170,8 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     diag_.meanFieldCorrection = haveNetwork_ ? network_.meanFieldCorrection : 1;
     diag_.disorderRatio = homogenization_.ratio;
     diag_.lastDt = dt;
-    long members = 0, links = 0;
-    for (unsigned char m : L.member) members += m;
-    for (unsigned char l : L.link) links += l;
-    diag_.meanLinks = n ? double(links) / double(n) : 0;
-    diag_.meanMembers = n ? 1.0 + double(members) / double(n) : 0;
+    diag_.meanLinks = n ? double(L.linkCount) / double(n) : 0;
+    diag_.meanMembers = n ? 1.0 + double(L.memberCount) / double(n) : 0;
     diag_.meanWallMembers = n ? double(L.wall.size()) / double(n) : 0;
     checkFinite();
 }

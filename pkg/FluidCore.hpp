@@ -96,7 +96,7 @@ private:
     std::unique_ptr<PoreForceModel> forceModel_;
     std::vector<double> radius_;
     double meanRadius_ = 0;
-    std::vector<Vec3> refPos_, disp_;
+    std::vector<Vec3> refPos_, disp_, refX_;
     std::vector<Wall> walls_;
     std::vector<Vec3> refWallPos_, wallDisp_, wallInward_;
     std::vector<double> pressure_, scratch_, cumulativeStrain_, solidFraction_, modulus_, wettedArea_;

@@ -7,6 +7,7 @@ namespace msflow {
 
 namespace {
 double linkCutoff(double rA, double rB, double factor) { return std::max(factor * rA + rB, factor * rB + rA); }
+
 }  // namespace
 
 bool Membership::candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const {
@@ -71,41 +72,67 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
     L.distance.resize(m);
     L.link.resize(m);
     L.member.resize(m);
-#pragma omp parallel for schedule(static)
+    long members = 0, links = 0;
+    const Index* start = L.start.data();
+    const Index* other = L.other.data();
+    double* distance = L.distance.data();
+    unsigned char* linkFlag = L.link.data();
+    unsigned char* memberFlag = L.member.data();
+#pragma omp parallel for schedule(static) reduction(+ : members, links)
     for (Index a = 0; a < n; ++a) {
-        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
-            const Index b = L.other[k];
-            L.distance[k] = (pos[a] - pos[b]).norm();
+        const Vec3 pa = pos[a], da = disp[a];
+        const double ra = radius[a], rhoA = factor * ra;
+        long nl = 0, nm = 0;
+        for (Index k = start[a]; k < start[a + 1]; ++k) {
+            const Index b = other[k];
+            const double rb = radius[b];
+            const Vec3 rel = pa - pos[b];
+            distance[k] = rel.norm();
             // Membership is judged half way through the increment: judged at its end, a ball moving in
             // would count with its inward motion and one moving out would not count at all, so that
             // jiggling balls ratchet the fitted strain towards compression.
-            const double mid = (pos[a] - pos[b] - 0.5 * (disp[a] - disp[b])).norm();
-            L.link[k] = mid < linkCutoff(radius[a], radius[b], factor);
-            L.member[k] = mid < factor * radius[a] + radius[b];
+            const double mid = (rel - 0.5 * (da - disp[b])).norm();
+            const bool isLink = mid < std::max(rhoA + rb, factor * rb + ra);
+            const bool isMember = mid < rhoA + rb;
+            linkFlag[k] = isLink;
+            memberFlag[k] = isMember;
+            nl += isLink;
+            nm += isMember;
         }
+        links += nl;
+        members += nm;
     }
+    L.linkCount = links;
+    L.memberCount = members;
 
+    const size_t nw = walls.size();
+    L.wallMaskValid = nw <= 64;
+    L.wallMask.assign(L.wallMaskValid ? n : 0, 0ull);
     L.wallStart.assign(n + 1, 0);
     L.wall.clear();
     L.wallDistance.clear();
     L.wallFoot.clear();
     L.wallOutward.clear();
+    halfwayWallPos_.resize(nw);
+    for (size_t w = 0; w < nw; ++w) halfwayWallPos_[w] = walls[w].position - 0.5 * wallDisp[w];
     for (Index a = 0; a < n; ++a) {
-        const double rho = factor * radius[a];
-        for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
-            const Wall& w = walls[candWall_[c]];
-            Wall halfway = w;
-            halfway.position -= 0.5 * wallDisp[candWall_[c]];
+        if (candWallStart_[a + 1] > candWallStart_[a]) {
+            const double rho = factor * radius[a];
             const Vec3 xMid = pos[a] - 0.5 * disp[a];
-            if ((halfway.closestPoint(xMid) - xMid).norm() >= rho) continue;
-            const Vec3 foot = w.closestPoint(pos[a]);
-            const Vec3 toWall = foot - pos[a];
-            const double dist = toWall.norm();
-            Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
-            L.wall.push_back(candWall_[c]);
-            L.wallDistance.push_back(dist);
-            L.wallFoot.push_back(foot);
-            L.wallOutward.push_back(out);
+            for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
+                const Index wi = candWall_[c];
+                const Wall& w = walls[wi];
+                if ((w.closestPointAt(xMid, halfwayWallPos_[wi]) - xMid).norm() >= rho) continue;
+                const Vec3 foot = w.closestPoint(pos[a]);
+                const Vec3 toWall = foot - pos[a];
+                const double dist = toWall.norm();
+                Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
+                L.wall.push_back(wi);
+                L.wallDistance.push_back(dist);
+                L.wallFoot.push_back(foot);
+                L.wallOutward.push_back(out);
+                if (L.wallMaskValid) L.wallMask[a] |= 1ull << wi;
+            }
         }
         L.wallStart[a + 1] = Index(L.wall.size());
     }

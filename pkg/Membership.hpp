@@ -17,11 +17,21 @@ struct SphereLinks {
     std::vector<Index> start, other;
     std::vector<double> distance;
     std::vector<unsigned char> link, member;
+    long memberCount = 0, linkCount = 0;  // totals over all spheres
     // Walls intersecting sphere A, CSR: wallStart[A] .. wallStart[A+1].
     std::vector<Index> wallStart, wall;
     std::vector<double> wallDistance;  // from the sphere centre to the wall's closest point
     std::vector<Vec3> wallFoot;        // that closest point
     std::vector<Vec3> wallOutward;     // unit normal pointing out of the fluid, away from the sphere centre
+    // Bit w set if sphere A cuts wall w (only kept when there are at most 64 walls: wallMaskValid).
+    std::vector<unsigned long long> wallMask;
+    bool wallMaskValid = false;
+    bool cutsWall(Index a, Index w) const {
+        if (wallMaskValid) return (wallMask[a] >> w) & 1ull;
+        for (Index k = wallStart[a]; k < wallStart[a + 1]; ++k)
+            if (wall[k] == w) return true;
+        return false;
+    }
 };
 
 class Membership {
@@ -41,7 +51,7 @@ private:
     bool valid_ = false;
     double skin_ = 0;
     CellGrid grid_;
-    std::vector<Vec3> builtPos_, builtWallPos_;
+    std::vector<Vec3> builtPos_, builtWallPos_, halfwayWallPos_;
     std::vector<Index> candWallStart_, candWall_;
     SphereLinks links_;
 };

@@ -13,6 +13,7 @@ struct PoreForceInput {
     const SphereLinks& links;
     const std::vector<Vec3>& pos;
     const std::vector<Vec3>& disp;  // since the last update: pos - disp is the reference configuration
+    const std::vector<Vec3>& refPos;  // pos - disp, computed once
     const std::vector<double>& radius;
     const std::vector<Wall>& walls;
     const std::vector<Vec3>& wallInward;
@@ -52,11 +53,26 @@ public:
     bool needsWettedAreas() const override { return true; }
     void compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
                  std::vector<Vec3>& wallForce) const override;
+
+private:
+    mutable std::vector<Vec3> gradient_;  // scratch: every sphere's pressure gradient, reused for the walls
 };
 
 std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);
 
 // Pressure gradient of sphere a fitted to its member balls' pressures (reuses the strain fit's inverse).
-Vec3 pressureGradient(const PoreForceInput& in, Index a);
+// Inline, so that the force models' loops inline it.
+inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
+    const SphereLinks& L = in.links;
+    const Vec3& origin = in.refPos[a];
+    const Vec3& centroid = in.fit.ballCentroid[a];
+    Vec3 moment = in.pressure[a] * (-centroid);
+    for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
+        if (!L.member[k]) continue;
+        const Index b = L.other[k];
+        moment += in.pressure[b] * (in.refPos[b] - origin - centroid);
+    }
+    return in.fit.ballInverse[a] * moment;
+}
 
 }  // namespace msflow

@@ -5,12 +5,17 @@
 
 namespace msflow {
 
-double lensVolume(double r1, double r2, double d) {
+namespace {
+// Inlined into the loop below (lensVolume is its public face).
+inline double lens(double r1, double r2, double d) {
     if (d >= r1 + r2) return 0;
     if (d <= std::abs(r1 - r2)) return sphereVolume(std::min(r1, r2));
     const double s = r1 + r2 - d;
     return pi * s * s * (d * d + 2 * d * (r1 + r2) - 3 * (r1 - r2) * (r1 - r2)) / (12 * d);
 }
+}  // namespace
+
+double lensVolume(double r1, double r2, double d) { return lens(r1, r2, d); }
 
 double capVolume(double r, double d) {
     if (d >= r) return 0;
@@ -27,7 +32,7 @@ void computeSolidFractions(const SphereLinks& L, const std::vector<double>& radi
         const double rho = factor * radius[a];
         double solid = sphereVolume(radius[a]);
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
-            if (L.member[k]) solid += lensVolume(rho, radius[L.other[k]], L.distance[k]);
+            if (L.member[k]) solid += lens(rho, radius[L.other[k]], L.distance[k]);
         // Corners make caps overlap; never let the wetted volume fall below the ball's own.
         double wet = sphereVolume(rho);
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) wet -= capVolume(rho, L.wallDistance[k]);

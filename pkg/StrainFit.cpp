@@ -2,45 +2,140 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstring>
 
 namespace msflow {
 
 namespace {
 constexpr double kDegenerateTol = 1e-6;
 
-// Running sums of a member set in coordinates local to the sphere's reference centre.
+// Running sums of a member set in coordinates local to the sphere's reference centre. The scatter sum
+// x x^T is symmetric: only its upper triangle is accumulated (x_i x_j = x_j x_i exactly, so the full
+// matrix is the same to the last bit).
 struct MomentSums {
     double n = 0;
-    Vec3 sx = Vec3::Zero(), su = Vec3::Zero();
-    Mat3 sxx = Mat3::Zero(), sux = Mat3::Zero();
-    void add(const Vec3& x, const Vec3& u) {
+    double sx0 = 0, sx1 = 0, sx2 = 0, su0 = 0, su1 = 0, su2 = 0;
+    double xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
+    double ux[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // row-major u_i x_j
+    void add(const Vec3& x, const Vec3& u) { add(x[0], x[1], x[2], u[0], u[1], u[2]); }
+    void add(double x0, double x1, double x2, double u0, double u1, double u2) {
         n += 1;
-        sx += x;
-        su += u;
-        sxx.noalias() += x * x.transpose();
-        sux.noalias() += u * x.transpose();
+        sx0 += x0;
+        sx1 += x1;
+        sx2 += x2;
+        su0 += u0;
+        su1 += u1;
+        su2 += u2;
+        xx00 += x0 * x0;
+        xx01 += x0 * x1;
+        xx02 += x0 * x2;
+        xx11 += x1 * x1;
+        xx12 += x1 * x2;
+        xx22 += x2 * x2;
+        ux[0] += u0 * x0;
+        ux[1] += u0 * x1;
+        ux[2] += u0 * x2;
+        ux[3] += u1 * x0;
+        ux[4] += u1 * x1;
+        ux[5] += u1 * x2;
+        ux[6] += u2 * x0;
+        ux[7] += u2 * x1;
+        ux[8] += u2 * x2;
+    }
+    Vec3 sx() const { return Vec3(sx0, sx1, sx2); }
+    Vec3 su() const { return Vec3(su0, su1, su2); }
+    Mat3 sxx() const {
+        Mat3 m;
+        m << xx00, xx01, xx02, xx01, xx11, xx12, xx02, xx12, xx22;
+        return m;
+    }
+    Mat3 sux() const {
+        Mat3 m;
+        m << ux[0], ux[1], ux[2], ux[3], ux[4], ux[5], ux[6], ux[7], ux[8];
+        return m;
     }
 };
 
-// Gradient G minimising sum |u~ - G x~|^2 about the centroids; returns the scatter inverse used.
-Mat3 solveGradient(const MomentSums& s, Mat3& gradient, Vec3& centroid, Vec3& meanDisp, bool& degenerate) {
-    centroid = s.sx / s.n;
-    meanDisp = s.su / s.n;
-    const Mat3 scatter = s.sxx - s.n * centroid * centroid.transpose();
-    const Mat3 cross = s.sux - s.n * meanDisp * centroid.transpose();
-    const Mat3 inv = scatterInverse(scatter, kDegenerateTol, degenerate);
-    gradient.noalias() = cross * inv;
-    return inv;
+// Adds the member balls of sphere a to s (which holds the sphere's own ball). The 22 running sums are kept
+// in pairs (GCC/Clang vector extensions: SSE2 on x86-64, scalar code elsewhere) so that they stay in
+// registers; every lane does the scalar code's multiplications and additions in the scalar order, so the
+// sums are the same to the last bit.
+typedef double Pair __attribute__((vector_size(16)));
+inline Pair pairOf(double a, double b) { return Pair{a, b}; }
+inline Pair loadPair(const double* p) {
+    Pair v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
 }
-}  // namespace
 
-Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) {
+void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& ref, const std::vector<Vec3>& disp, MomentSums& s) {
+    const Index* other = L.other.data();
+    const unsigned char* member = L.member.data();
+    const Index k0 = L.start[a], k1 = L.start[a + 1];
+    if (k1 == k0) return;
+    const double* o = ref[a].data();
+    const Pair o01 = loadPair(o);
+    const double o2 = o[2];
+    Pair sx01 = pairOf(s.sx0, s.sx1), sx2u0 = pairOf(s.sx2, s.su0), su12 = pairOf(s.su1, s.su2);
+    Pair xx0 = pairOf(s.xx00, s.xx01), xx1 = pairOf(s.xx02, s.xx11), xx2 = pairOf(s.xx12, s.xx22);
+    Pair ux0 = pairOf(s.ux[0], s.ux[1]), ux1 = pairOf(s.ux[3], s.ux[4]), ux2 = pairOf(s.ux[6], s.ux[7]);
+    Pair ux3 = pairOf(s.ux[2], s.ux[5]), ux4 = pairOf(s.ux[8], 0.0);
+    long count = 0;
+    for (Index k = k0; k < k1; ++k) {
+        // A candidate that is no member adds exact zeros (x and u scaled by 0): no branch to mispredict.
+        const double m = member[k] ? 1.0 : 0.0;
+        count += member[k];
+        const Index b = other[k];
+        const double* r = ref[b].data();
+        const double* u = disp[b].data();
+        const Pair x01 = m * (loadPair(r) - o01);  // (x0, x1)
+        const double x2 = m * (r[2] - o2);
+        const double u0 = m * u[0];
+        const Pair u12 = m * loadPair(u + 1);  // (u1, u2)
+        const double u1 = u12[0], u2 = u12[1];
+        const double x0 = x01[0], x1 = x01[1];
+        sx01 += x01;
+        sx2u0 += pairOf(x2, u0);
+        su12 += u12;
+        xx0 += x0 * x01;                         // x0 x0, x0 x1
+        xx1 += pairOf(x0, x1) * pairOf(x2, x1);  // x0 x2, x1 x1
+        xx2 += x2 * pairOf(x1, x2);              // x1 x2, x2 x2
+        ux0 += u0 * x01;                         // u0 x0, u0 x1
+        ux1 += u1 * x01;                         // u1 x0, u1 x1
+        ux2 += u2 * x01;                         // u2 x0, u2 x1
+        ux3 += pairOf(u0, u1) * x2;              // u0 x2, u1 x2
+        ux4 += pairOf(u2 * x2, 0.0);             // u2 x2
+    }
+    s.n += double(count);
+    s.sx0 = sx01[0], s.sx1 = sx01[1], s.sx2 = sx2u0[0], s.su0 = sx2u0[1], s.su1 = su12[0], s.su2 = su12[1];
+    s.xx00 = xx0[0], s.xx01 = xx0[1], s.xx02 = xx1[0], s.xx11 = xx1[1], s.xx12 = xx2[0], s.xx22 = xx2[1];
+    s.ux[0] = ux0[0], s.ux[1] = ux0[1], s.ux[3] = ux1[0], s.ux[4] = ux1[1], s.ux[6] = ux2[0], s.ux[7] = ux2[1];
+    s.ux[2] = ux3[0], s.ux[5] = ux3[1], s.ux[8] = ux4[0];
+}
+
+// scatterInverse, with internal linkage so that it is inlined in the loop below (an exported function of a
+// position-independent build may be interposed, so the compiler calls it through the PLT instead).
+inline Mat3 scatterInverseInternal(const Mat3& m, double relTol, bool& degenerate) {
     const double tr = m.trace();
     degenerate = true;
     if (!(tr > 0)) return Mat3::Zero();
     const double tol = relTol * tr;
     // Cholesky pivots: all above tol means the set spans 3D comfortably.
     const double p0 = m(0, 0);
+    // Fast path, the same pivots without the square roots (q1 = p1, q2 = p2 up to round-off of order
+    // 1e-16 tr / q1 <= 1e-10 tr): clearly above tol, they decide as the exact test below would.
+    if (p0 > tol) {
+        const double margin = tol + 1e-8 * tr;
+        const double q1 = m(1, 1) - m(1, 0) * m(1, 0) / p0;
+        if (q1 > margin) {
+            const double x = m(2, 1) - m(2, 0) * m(1, 0) / p0;
+            const double q2 = m(2, 2) - m(2, 0) * m(2, 0) / p0 - x * x / q1;
+            if (q2 > margin) {
+                degenerate = false;
+                return m.inverse();
+            }
+        }
+    }
     if (p0 > tol) {
         const double l10 = m(1, 0) / std::sqrt(p0), l20 = m(2, 0) / std::sqrt(p0);
         const double p1 = m(1, 1) - l10 * l10;
@@ -63,9 +158,30 @@ Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) {
     return inv;
 }
 
+// Gradient G minimising sum |u~ - G x~|^2 about the centroids; returns the scatter inverse used.
+Mat3 solveGradient(const MomentSums& s, Mat3& gradient, Vec3& centroid, Vec3& meanDisp, bool& degenerate) {
+    centroid = s.sx() / s.n;
+    meanDisp = s.su() / s.n;
+    const Mat3 scatter = s.sxx() - s.n * centroid * centroid.transpose();
+    const Mat3 cross = s.sux() - s.n * meanDisp * centroid.transpose();
+    const Mat3 inv = scatterInverseInternal(scatter, kDegenerateTol, degenerate);
+    gradient.noalias() = cross * inv;
+    return inv;
+}
+}  // namespace
+
+Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) { return scatterInverseInternal(m, relTol, degenerate); }
+
 void fitStrainIncrements(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out) {
-    const Index n = Index(pos.size());
+    std::vector<Vec3> ref(pos.size());
+    for (size_t i = 0; i < pos.size(); ++i) ref[i] = pos[i] - disp[i];
+    fitStrainIncrementsFromReference(L, ref, disp, wallDisp, out);
+}
+
+void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Vec3>& ref, const std::vector<Vec3>& disp,
+                                      const std::vector<Vec3>& wallDisp, StrainFitResult& out) {
+    const Index n = Index(ref.size());
     out.gradient.resize(n);
     out.volumetricIncrement.resize(n);
     out.ballInverse.resize(n);
@@ -74,14 +190,10 @@ void fitStrainIncrements(const SphereLinks& L, const std::vector<Vec3>& pos, con
     long degenerateCount = 0;
 #pragma omp parallel for schedule(static) reduction(+ : degenerateCount)
     for (Index a = 0; a < n; ++a) {
-        const Vec3 origin = pos[a] - disp[a];  // reference centre of the sphere
+        const Vec3 origin = ref[a];  // reference centre of the sphere
         MomentSums s;
         s.add(Vec3::Zero(), disp[a]);
-        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
-            if (!L.member[k]) continue;
-            const Index b = L.other[k];
-            s.add(pos[b] - disp[b] - origin, disp[b]);
-        }
+        accumulateMembers(L, a, ref, disp, s);
         Mat3 g;
         Vec3 centroid, meanDisp;
         bool degenerate;

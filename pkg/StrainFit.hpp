@@ -29,5 +29,8 @@ Mat3 scatterInverse(const Mat3& scatter, double relTol, bool& degenerate);
 
 void fitStrainIncrements(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out);
+// The same with the reference positions refPos[i] = pos[i] - disp[i] already computed (FluidCore keeps them).
+void fitStrainIncrementsFromReference(const SphereLinks& links, const std::vector<Vec3>& refPos, const std::vector<Vec3>& disp,
+                                      const std::vector<Vec3>& wallDisp, StrainFitResult& out);
 
 }  // namespace msflow

@@ -31,12 +31,12 @@ Wall makeFacet(const Vec3& bodyPosition, const std::array<Vec3, 3>& v) {
     return w;
 }
 
-Vec3 Wall::closestPoint(const Vec3& x) const {
+Vec3 Wall::closestPointAt(const Vec3& x, const Vec3& body) const {
     if (shape == Shape::Plane) {
-        const Vec3 p = planePoint();
+        const Vec3 p = body + planeOffset;
         return x - (x - p).dot(normal) * normal;
     }
-    return closestPointOnTriangle(x, vertex(0), vertex(1), vertex(2));
+    return closestPointOnTriangle(x, Vec3(body + vertices[0]), Vec3(body + vertices[1]), Vec3(body + vertices[2]));
 }
 
 // Regions of the triangle by barycentric sign tests: a vertex, an edge, or the interior.

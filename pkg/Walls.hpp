@@ -23,7 +23,9 @@ struct Wall {
     Vec3 planePoint() const { return shape == Shape::Plane ? Vec3(position + planeOffset) : Vec3(position + vertices[0]); }
     Vec3 vertex(int i) const { return position + vertices[i]; }
     // Closest point of the wall to x (the foot of the perpendicular for a plane).
-    Vec3 closestPoint(const Vec3& x) const;
+    Vec3 closestPoint(const Vec3& x) const { return closestPointAt(x, position); }
+    // The same with the body at bodyPosition instead of position (no copy of the wall needed).
+    Vec3 closestPointAt(const Vec3& x, const Vec3& bodyPosition) const;
 };
 
 Wall makePlane(const Vec3& point, const Vec3& normal);

@@ -4,7 +4,7 @@ Run single-threaded on an idle machine:
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_core.py [--sizes 1000,10000,100000] [--updates 20]
 
-Prints, for each size, the median wall time of one coupled fluid update (membership, strain fit, pressure,
+Prints, for each size, the median (and the minimum: on a shared machine the least disturbed figure) wall time of one coupled fluid update (membership, strain fit, pressure,
 Darcy, forces) per sphere at a sand-like packing (relaxed random packing, solid fraction 0.58, radius 5 mm,
 six walls, the paper's fluid parameters, one DEM step per update); then the cost of one dry DEM step per
 ball of a consolidated 2,000-ball box under triaxial shear in this same process, and the ratios.
@@ -56,7 +56,9 @@ def core_cost(n, updates, seed=1):
             stages.append([d["timeMembership"], d["timeStrainFit"], d["timePressure"], d["timeDarcy"], d["timeForces"]])
     d = core.diagnostics()
     share = np.median(np.array(stages), axis=0)
+    best = np.min(np.array(stages), axis=0)
     return {"n": n, "perSphere_us": 1e6 * float(np.median(times)) / n, "stages_us": (1e6 * share / n).tolist(),
+            "minPerSphere_us": 1e6 * float(np.min(times)) / n, "minStages_us": (1e6 * best / n).tolist(),
             "meanLinks": d["meanLinks"], "substeps": d["substeps"], "rebuilds": d["membershipRebuilds"]}
 
 
@@ -79,7 +81,11 @@ def main(argv):
     ap.add_argument("--sizes", default="1000,10000,100000")
     ap.add_argument("--updates", type=int, default=20)
     ap.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    ap.add_argument("--threads", type=int, default=None, help="OpenMP threads of the core (default: OMP_NUM_THREADS)")
+    ap.add_argument("--no-dem", action="store_true", help="skip the dry DEM step (the core alone, no YADE needed)")
     args = ap.parse_args(argv)
+    if args.threads:
+        _core.setThreads(args.threads)
     print(f"msflow {msflow.__version__}: core threads {_core.threads()}, DEM step {DEM_DT:.3g} s", flush=True)
     rows = []
     for n in [int(s) for s in args.sizes.split(",")]:
@@ -89,8 +95,16 @@ def main(argv):
         print(f"  {n:>7} spheres: {r['perSphere_us']:.3f} us per sphere per update (membership {st[0]:.3f}, fit {st[1]:.3f}, "
               f"pressure {st[2]:.3f}, Darcy {st[3]:.3f} in {r['substeps']} sub-steps, forces {st[4]:.3f}); "
               f"{r['meanLinks']:.1f} links per sphere", flush=True)
+        mt = r["minStages_us"]
+        print(f"           minimum: {r['minPerSphere_us']:.3f} us (membership {mt[0]:.3f}, fit {mt[1]:.3f}, pressure {mt[2]:.3f}, "
+              f"Darcy {mt[3]:.3f}, forces {mt[4]:.3f})", flush=True)
     costs = [r["perSphere_us"] for r in rows]
     print(f"  per-sphere cost, largest / smallest across sizes: {max(costs) / min(costs):.2f} (linear if <= 1.5)")
+    if args.no_dem:
+        if args.json:
+            with open(args.json, "w") as f:
+                json.dump({"core": rows}, f, indent=1)
+        return
     dem = dry_dem_cost()
     print(f"dry YADE DEM step, consolidated {dem['n']}-ball box under triaxial shear: {dem['perBallStep_us']:.3f} us per ball "
           f"(consolidated to {-dem['consolidatedStress']:.0f} Pa, {dem['contactsPerBall']:.2f} contacts per ball)")

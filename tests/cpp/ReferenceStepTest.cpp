@@ -1,0 +1,277 @@
+// Regression check of the optimised fluid update: FluidCore::step against a straightforward (slow) version of
+// the same update written out here, stage by stage, the way the core computed it before it was optimised
+// (flag tests in every loop, one pass per stage, serial sums). The two must agree to round-off over many
+// updates of a moving packing, with a drained wall (mirror images with held pressures) and both pressure laws.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "Scenes.hpp"
+#include "SolidFraction.hpp"
+#include "StrainFit.hpp"
+#include "WettedArea.hpp"
+
+using namespace msflow;
+using namespace msflow::test;
+
+namespace {
+
+struct Reference {
+    std::vector<double> pressure, increment, phi;
+    std::vector<Vec3> ballForce, wallForce;
+    long substeps = 0;
+};
+
+Mat3 referenceSolve(double n, const Vec3& sx, const Vec3& su, const Mat3& sxx, const Mat3& sux, Mat3& g, Vec3& c, Vec3& m) {
+    c = sx / n;
+    m = su / n;
+    const Mat3 scatter = sxx - n * c * c.transpose();
+    const Mat3 cross = sux - n * m * c.transpose();
+    bool degenerate;
+    const Mat3 inv = scatterInverse(scatter, 1e-6, degenerate);
+    g = cross * inv;
+    return inv;
+}
+
+// One update from refPos to pos, on the candidate lists the core used (links().start / other), with pressures p.
+Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, const std::vector<Vec3>& pos,
+                        const std::vector<Vec3>& refWallPos, const std::vector<Vec3>& wallPos, std::vector<double> p, double dt) {
+    const Parameters& P = core.parameters();
+    const double f = P.sphereFactor;
+    const std::vector<double>& r = core.radii();
+    std::vector<Wall> walls = core.walls();
+    const SphereLinks& C = core.links();
+    const Index n = Index(pos.size());
+    const size_t nw = walls.size();
+    std::vector<Vec3> disp(n), wd(nw);
+    for (Index i = 0; i < n; ++i) disp[i] = pos[i] - refPos[i];
+    for (size_t w = 0; w < nw; ++w) {
+        wd[w] = wallPos[w] - refWallPos[w];
+        walls[w].position = wallPos[w];
+    }
+    // Membership.
+    const size_t m = C.other.size();
+    std::vector<double> dist(m);
+    std::vector<char> link(m), member(m);
+    for (Index a = 0; a < n; ++a)
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k) {
+            const Index b = C.other[k];
+            dist[k] = (pos[a] - pos[b]).norm();
+            const double mid = (pos[a] - pos[b] - 0.5 * (disp[a] - disp[b])).norm();
+            link[k] = mid < std::max(f * r[a] + r[b], f * r[b] + r[a]);
+            member[k] = mid < f * r[a] + r[b];
+        }
+    std::vector<std::vector<Index>> wallOf(n);
+    std::vector<std::vector<double>> wallDist(n);
+    std::vector<std::vector<Vec3>> foot(n), outward(n);
+    for (Index a = 0; a < n; ++a)
+        for (size_t w = 0; w < nw; ++w) {
+            Wall half = walls[w];
+            half.position -= 0.5 * wd[w];
+            const Vec3 xMid = pos[a] - 0.5 * disp[a];
+            if ((half.closestPoint(xMid) - xMid).norm() >= f * r[a]) continue;
+            const Vec3 ft = walls[w].closestPoint(pos[a]);
+            wallOf[a].push_back(Index(w));
+            wallDist[a].push_back((ft - pos[a]).norm());
+            foot[a].push_back(ft);
+            outward[a].push_back(-walls[w].normal);  // planes only in this test
+        }
+    auto cuts = [&](Index b, Index w) { return std::find(wallOf[b].begin(), wallOf[b].end(), w) != wallOf[b].end(); };
+    // Strain fit.
+    Reference out;
+    out.increment.resize(n);
+    std::vector<Mat3> inverse(n);
+    std::vector<Vec3> centroid(n);
+    for (Index a = 0; a < n; ++a) {
+        const Vec3 origin = pos[a] - disp[a];
+        double cnt = 1;
+        Vec3 sx = Vec3::Zero(), su = disp[a];
+        Mat3 sxx = Mat3::Zero(), sux = Mat3::Zero();
+        auto add = [&](const Vec3& x, const Vec3& u) {
+            cnt += 1;
+            sx += x;
+            su += u;
+            sxx.noalias() += x * x.transpose();
+            sux.noalias() += u * x.transpose();
+        };
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
+            if (member[k]) add(pos[C.other[k]] - disp[C.other[k]] - origin, disp[C.other[k]]);
+        Mat3 g;
+        Vec3 c, md;
+        inverse[a] = referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
+        centroid[a] = c;
+        if (!wallOf[a].empty()) {
+            for (size_t j = 0; j < wallOf[a].size(); ++j) {
+                const Vec3& nrm = outward[a][j];
+                const Vec3& dw = wd[wallOf[a][j]];
+                const Vec3 x = foot[a][j] - dw - origin;
+                const Vec3 fitted = md + g * (x - c);
+                add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm);
+            }
+            referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
+        }
+        out.increment[a] = g.trace();
+    }
+    // Solid fraction, pressure law, undrained term.
+    out.phi.resize(n);
+    std::vector<double> modulus(n);
+    for (Index a = 0; a < n; ++a) {
+        const double rho = f * r[a];
+        double solid = sphereVolume(r[a]);
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
+            if (member[k]) solid += lensVolume(rho, r[C.other[k]], dist[k]);
+        double wet = sphereVolume(rho);
+        for (double l : wallDist[a]) wet -= capVolume(rho, l);
+        out.phi[a] = std::clamp(solid / std::max(wet, solid), 1e-3, 1.0);
+        modulus[a] = P.pressureLaw == PressureLawKind::Porosity ? P.fluidModulus / std::max(1.0 - out.phi[a], 0.01) : P.fluidModulus;
+        p[a] -= modulus[a] * out.increment[a];
+    }
+    // Darcy exchange.
+    auto weightOf = [](double d, double ra, double rb) { return pi * ra * rb / std::max(d, 0.5 * (ra + rb)); };
+    std::vector<double> cond(m);
+    struct Image {
+        Index a, b;
+        double c, held, sign;
+    };
+    std::vector<Image> images;
+    double volume = 0, moment = 0;
+    for (Index a = 0; a < n; ++a) {
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k) {
+            cond[k] = link[k] ? weightOf(dist[k], r[a], r[C.other[k]]) : 0.0;
+            moment += cond[k] * dist[k] * dist[k];
+        }
+        for (size_t j = 0; j < wallOf[a].size(); ++j) {
+            const Wall& w = walls[wallOf[a][j]];
+            auto image = [&](Index b) {
+                const double lb = (foot[a][j] - pos[b]).dot(outward[a][j]);
+                const double d = (pos[a] - (pos[b] + 2 * lb * outward[a][j])).norm();
+                if (d >= std::max(f * r[a] + r[b], f * r[b] + r[a])) return;
+                const double c = weightOf(d, r[a], r[b]);
+                moment += c * d * d;
+                if (!w.drained && b == a) return;
+                images.push_back({a, b, c, w.drained ? 2 * w.drainedPressure : 0.0, w.drained ? -1.0 : 1.0});
+            };
+            image(a);
+            for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
+                if (cuts(C.other[k], wallOf[a][j])) image(C.other[k]);
+        }
+        volume += sphereVolume(f * r[a]);
+    }
+    const double kappa = P.darcyMobility() * (6 * volume / moment) / core.disorderRatio();
+    std::vector<double> rate(n), sumC(n, 0.0);
+    double extent = 0;
+    for (Index a = 0; a < n; ++a) {
+        rate[a] = modulus[a] / sphereVolume(f * r[a]);
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k) sumC[a] += (cond[k] *= kappa);
+    }
+    for (auto& im : images) sumC[im.a] += (im.c *= kappa);
+    for (Index a = 0; a < n; ++a) extent = std::max(extent, 2 * rate[a] * sumC[a]);
+    out.substeps = std::max<long>(1, long(std::ceil(dt / (0.5 * (2 / extent)))));
+    const double h = dt / double(out.substeps);
+    for (long s = 0; s < out.substeps; ++s) {
+        std::vector<double> flow(n, 0.0), next(n);
+        for (Index a = 0; a < n; ++a)
+            for (Index k = C.start[a]; k < C.start[a + 1]; ++k) flow[a] += cond[k] * (p[C.other[k]] - p[a]);
+        for (const auto& im : images) flow[im.a] += im.c * (im.held + im.sign * p[im.b] - p[im.a]);
+        for (Index a = 0; a < n; ++a) next[a] = p[a] + h * rate[a] * flow[a];
+        p = next;
+    }
+    out.pressure = p;
+    // Pore forces (consistent model).
+    std::vector<Vec3> grad(n);
+    out.ballForce.resize(n);
+    for (Index a = 0; a < n; ++a) {
+        const Vec3 origin = pos[a] - disp[a];
+        Vec3 mom = p[a] * (-centroid[a]);
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
+            if (member[k]) mom += p[C.other[k]] * (pos[C.other[k]] - disp[C.other[k]] - origin - centroid[a]);
+        grad[a] = inverse[a] * mom;
+        out.ballForce[a] = -(sphereVolume(r[a]) / out.phi[a]) * grad[a];
+    }
+    std::vector<Vec3> inward(nw);
+    for (size_t w = 0; w < nw; ++w) inward[w] = walls[w].normal;
+    std::vector<double> area;
+    computeWettedAreas(walls, inward, pos, r, area);
+    std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
+    for (Index a = 0; a < n; ++a)
+        for (size_t j = 0; j < wallOf[a].size(); ++j) {
+            const double rho = f * r[a], l = wallDist[a][j], disc = pi * (rho * rho - l * l);
+            weighted[wallOf[a][j]] += disc * (p[a] + grad[a].dot(foot[a][j] - pos[a]));
+            weight[wallOf[a][j]] += disc;
+        }
+    out.wallForce.assign(nw, Vec3::Zero());
+    for (size_t w = 0; w < nw; ++w)
+        if (weight[w] > 0) out.wallForce[w] = -((walls[w].drained ? walls[w].drainedPressure : weighted[w] / weight[w]) * area[w]) * inward[w];
+    return out;
+}
+
+double maxRelative(const std::vector<double>& a, const std::vector<double>& b) {
+    double scale = 0, diff = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        scale = std::max(scale, std::abs(b[i]));
+        diff = std::max(diff, std::abs(a[i] - b[i]));
+    }
+    return scale > 0 ? diff / scale : diff;
+}
+double maxRelative(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double scale = 0, diff = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        scale = std::max(scale, b[i].norm());
+        diff = std::max(diff, (a[i] - b[i]).norm());
+    }
+    return scale > 0 ? diff / scale : diff;
+}
+
+class ReferenceStep : public ::testing::TestWithParam<PressureLawKind> {};
+
+}  // namespace
+
+TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
+    BoxScene s = boxScene(700, 0.005, 0.58, Vec3(1, 1, 1.5), 11);
+    s.walls[5].drained = true;  // the top: mirror images with held pressures
+    s.walls[5].drainedPressure = 500;
+    Parameters params = paperParameters();
+    params.pressureLaw = GetParam();
+    FluidCore core(params);
+    core.setBalls(s.packing.positions, s.packing.radii);
+    core.setWalls(s.walls);
+    std::vector<Vec3> pos = s.packing.positions, wallPos = wallPositions(s.walls);
+    std::mt19937_64 gen(5);
+    std::normal_distribution<double> noise(0, 2e-4 * 0.005);
+    const Vec3 centre = 0.5 * (s.lo + s.hi);
+    const double dt = 5e-5;  // several Darcy sub-steps per update
+    double worstP = 0, worstF = 0, worstW = 0, worstE = 0, worstPhi = 0;
+    long substeps = 0;
+    for (int update = 0; update < 12; ++update) {
+        const std::vector<Vec3> refPos = core.referencePositions(), refWallPos = core.referenceWallPositions();
+        const std::vector<double> before = core.pressures();
+        for (auto& x : pos) {
+            x = centre + (1 - 2e-5) * (x - centre);
+            for (int c = 0; c < 3; ++c) x[c] += noise(gen);
+        }
+        for (auto& x : wallPos) x = centre + (1 - 2e-5) * (x - centre);
+        core.step(pos, wallPos, dt);
+        const Reference ref = referenceStep(core, refPos, pos, refWallPos, wallPos, before, dt);
+        EXPECT_EQ(core.diagnostics().substeps, ref.substeps);
+        substeps = ref.substeps;
+        worstP = std::max(worstP, maxRelative(core.pressures(), ref.pressure));
+        worstF = std::max(worstF, maxRelative(core.ballForces(), ref.ballForce));
+        worstW = std::max(worstW, maxRelative(core.wallForces(), ref.wallForce));
+        worstE = std::max(worstE, maxRelative(core.volumetricIncrements(), ref.increment));
+        worstPhi = std::max(worstPhi, maxRelative(core.solidFractions(), ref.phi));
+    }
+    std::printf("max relative difference over 12 updates (%ld Darcy sub-steps each): pressure %.2e, ball force %.2e, "
+                "wall force %.2e, strain %.2e, solid fraction %.2e\n",
+                substeps, worstP, worstF, worstW, worstE, worstPhi);
+    EXPECT_GT(substeps, 1);
+    EXPECT_LT(worstP, 1e-12);
+    EXPECT_LT(worstF, 1e-12);
+    EXPECT_LT(worstW, 1e-12);
+    EXPECT_LT(worstE, 1e-12);
+    EXPECT_LT(worstPhi, 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(PressureLaws, ReferenceStep, ::testing::Values(PressureLawKind::Paper, PressureLawKind::Porosity));

@@ -10,7 +10,7 @@ import math
 import time
 
 import numpy as np
-from yade import O, utils
+from yade import O
 
 from . import comparison_methods as cm
 from . import specimen as specimen_mod
@@ -130,7 +130,6 @@ def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_pa
     """Cost per ball-step of each of *methods* on a dry box of *n_balls* (:mod:`msflow.benchmark_scene`) sheared
     at 0.01 m/s, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
     after each method (a crash keeps the ones before).  YADE's per-engine timing is on for every method."""
-    from yade.wrapper import NewtonIntegrator
     from .benchmark_scene import consolidatedBox, startShear
     t0 = time.perf_counter()
     triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=consolidate_s)

@@ -9,6 +9,7 @@ from yade import O, utils
 from yade.wrapper import ForceResetter, NewtonIntegrator
 
 from msflow import MeasurementSphereFlowEngine, specimen
+from engine_scene import add_engine, isotropic_step
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 EW = 2.0 * 10**6.5
@@ -27,14 +28,6 @@ def scene(box):
     return box
 
 
-def add_engine(**kw):
-    """The engine goes between the interactions and NewtonIntegrator, like YADE's FlowEngine."""
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
-    engines = list(O.engines)
-    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
-    engines.insert(k, fluid)
-    O.engines = engines
-    return fluid
 
 
 def hold_walls(cell, rate=0.0):
@@ -171,25 +164,16 @@ def test_auto_picks_lumped_for_the_papers_shear_and_loads_walls_with_u_times_are
     assert forces / (abs(u) * face_areas(cell)) == pytest.approx(np.ones(6), rel=0.02)
 
 
-def _isotropic_step(cell, fluid_kw=None, dsig=2000.0, steps=30000):
-    """Raise the total stress on all six walls by dsig; return the box's volumetric strain and the mean u."""
-    tsc = cell.controller()
-    fluid = add_engine(**fluid_kw) if fluid_kw is not None else None
-    O.run(1, True)
-    v0 = cell.volume()
-    tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - dsig
-    O.run(steps, True)
-    return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
 
 
 def test_skempton_b_of_the_lumped_cell_follows_the_papers_pressure_law(box):
     # Drained: the skeleton's bulk modulus on this very box; undrained (closed, one pressure): the share of
     # the load the fluid takes, B = du/dsigma = 1 / (1 + K_skel / Ew) for u = Ew eps_v.
     O.loadTmp("msflow-engine-tests")
-    strain, _ = _isotropic_step(box.cell)
+    strain, _ = isotropic_step(box.cell)
     k_skel = 2000.0 / strain
     O.loadTmp("msflow-engine-tests")
-    _, u = _isotropic_step(box.cell, dict(mode="lumped"))
+    _, u = isotropic_step(box.cell, dict(mode="lumped"))
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)
 
 
@@ -210,8 +194,8 @@ def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
 
 def test_skempton_b_of_the_coupled_method_with_the_cell_volume_constraint(box):
     O.loadTmp("msflow-engine-tests")
-    strain, _ = _isotropic_step(box.cell)
+    strain, _ = isotropic_step(box.cell)
     k_skel = 2000.0 / strain
     O.loadTmp("msflow-engine-tests")
-    _, u = _isotropic_step(box.cell, dict(mode="coupled", every=5))
+    _, u = isotropic_step(box.cell, dict(mode="coupled", every=5))
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)

@@ -8,12 +8,11 @@ stops, and their free flight through the measurement spheres is read as strain (
 """
 import math
 
-import numpy as np
 import pytest
 from yade import O
-from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, specimen
+from msflow import specimen
+from engine_scene import add_engine, isotropic_step
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 EW = 2.0 * 10**6.5
@@ -36,13 +35,6 @@ def scene(box):
     return box
 
 
-def add_engine(**kw):
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
-    engines = list(O.engines)
-    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
-    engines.insert(k, fluid)
-    O.engines = engines
-    return fluid
 
 
 def ball_volume(spec):
@@ -128,14 +120,6 @@ def test_drained_top_wall_consolidates_the_free_skeleton_as_terzaghi_says(scene)
 
 
 # -- 3. Skempton's B with the porosity law ---------------------------------------------------------------------
-def _isotropic_step(cell, fluid_kw=None, dsig=2000.0, steps=30000):
-    tsc = cell.controller()
-    fluid = add_engine(**fluid_kw) if fluid_kw is not None else None
-    O.run(1, True)
-    v0 = cell.volume()
-    tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - dsig
-    O.run(steps, True)
-    return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
 
 
 def hold_rattlers(spec):
@@ -154,11 +138,11 @@ def test_skempton_b_of_the_porosity_law(box):
     O.loadTmp(TMP)
     n = 1 - ball_volume(box) / box.cell.volume()
     rattlers = hold_rattlers(box)
-    strain, _ = _isotropic_step(box.cell)
+    strain, _ = isotropic_step(box.cell)
     k_skel = 2000.0 / strain
     O.loadTmp(TMP)
     hold_rattlers(box)
-    _, u = _isotropic_step(box.cell, dict(mode="coupled", pressureLaw="porosity"))
+    _, u = isotropic_step(box.cell, dict(mode="coupled", pressureLaw="porosity"))
     expected = 1 / (1 + n * k_skel / EW)
     print(f"\n{len(rattlers)} rattlers held; n {n:.3f}, K_skel {k_skel:.3g} Pa: B {u / 2000:.4f}, expected {expected:.4f} "
           f"({u / 2000 / expected:.3f} x)")

@@ -1,0 +1,26 @@
+"""What the engine tests share: putting the engine into a scene, and an isotropic load step."""
+from yade import O
+from yade.wrapper import NewtonIntegrator
+
+from msflow import MeasurementSphereFlowEngine
+
+
+def add_engine(**kw):
+    """The engine goes between the interactions and NewtonIntegrator, like YADE's FlowEngine."""
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
+    engines = list(O.engines)
+    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    engines.insert(k, fluid)
+    O.engines = engines
+    return fluid
+
+
+def isotropic_step(cell, fluid_kw=None, dsig=2000.0, steps=30000):
+    """Raise the total stress on all six walls by dsig; return the box's volumetric strain and the mean u."""
+    tsc = cell.controller()
+    fluid = add_engine(**fluid_kw) if fluid_kw is not None else None
+    O.run(1, True)
+    v0 = cell.volume()
+    tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - dsig
+    O.run(steps, True)
+    return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0

@@ -314,6 +314,8 @@ class CylinderCell(Cell):
         self.normals = np.column_stack([np.cos(ang), np.zeros(n_sides), np.sin(ang)])
         self.kn = kn
         self.gain, self.max_rate, self.period = 1.0, 2.0, 4
+        #: Modulus [Pa] of a closed cell's pore fluid that the servo counts in the walls' stiffness (0: none).
+        self.fluid_modulus = 0.0
         if build:
             a0 = 0.5 * diameter * math.sqrt(math.pi / (n_sides * self.tan)) * scale
             h0 = height * scale
@@ -339,7 +341,7 @@ class CylinderCell(Cell):
         d = Cell.info(self)
         d.update(n_sides=self.n_sides, plate_ids=self.plate_ids,
                  bottom_id=self.bottom_id, top_id=self.top_id, kn=self.kn, gain=self.gain,
-                 max_rate=self.max_rate, period=self.period)
+                 max_rate=self.max_rate, period=self.period, fluid_modulus=self.fluid_modulus)
         return d
 
     def engines(self, target, gain=1.0, max_rate=2.0, period=4):
@@ -399,11 +401,17 @@ class CylinderCell(Cell):
                            [Vector3(*n) for n in self.normals])
         return self._cache[1], self._cache[2]
 
-    def _stiffness(self, ids):
+    def _stiffness(self, ids, fluid_area=0.0):
+        """Stiffness [N/m] of the wall made of bodies *ids*: kn per contact, plus the pore fluid's
+        ``fluid_modulus * fluid_area**2 / volume`` when a closed cell's fluid of modulus
+        :attr:`fluid_modulus` pushes on it over *fluid_area* (moving the wall by dx changes the cell's
+        volume by area dx, hence the pore pressure by -Ew area dx / V).  Without the fluid term the servo
+        overshoots once Ew A^2/V approaches the contacts' stiffness (measured: at 10 and 100 times the
+        paper's Ew the lateral stress swung between 0 and 29, and -13 and 59 kPa)."""
         n = 0
         for i in ids:
             n += len(O.interactions.withBody(i))
-        return n * self.kn
+        return n * self.kn + self.fluid_modulus * fluid_area ** 2 / self.volume()
 
     def _speed(self, stress_error, area, stiffness, size):
         """Servo law: wall speed [m/s] (positive = outward) for a stress error [Pa] on a wall of
@@ -428,8 +436,9 @@ class CylinderCell(Cell):
             goal = math.sqrt(self.volume_target / (h_next * self.n_sides * self.tan))
             v = (goal - self.apothem()) / span
         else:
-            v = self._speed(self.lateral_stress() - self.target, self.lateral_area(),
-                            self._stiffness(self.plate_ids), self.apothem())
+            area = self.lateral_area()
+            v = self._speed(self.lateral_stress() - self.target, area, self._stiffness(self.plate_ids, area),
+                            self.apothem())
         states, normals = self._states()
         for st, n in zip(states, normals):
             st.vel = n * v
@@ -438,7 +447,7 @@ class CylinderCell(Cell):
         extra = self.extra_axial_force()
         for i, sign in ((self.top_id, 1.0), (self.bottom_id, -1.0)):
             s = (sign * O.forces.f(i)[1] + extra) / a
-            vt = self._speed(s - self.target, a, self._stiffness([i]), 0.5 * h)
+            vt = self._speed(s - self.target, a, self._stiffness([i], a), 0.5 * h)
             O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
 
 
@@ -455,6 +464,7 @@ def restore(info):
         c.plate_ids, c.bottom_id, c.top_id = info['plate_ids'], info['bottom_id'], info['top_id']
         c.wall_ids = list(info['wall_ids'])
         c.gain, c.max_rate, c.period = info['gain'], info['max_rate'], info['period']
+        c.fluid_modulus = info.get('fluid_modulus', 0.0)
     for k in ('target', 'shearing', 'shear_velocity', 'ref_height', 'ref_volume'):
         setattr(c, k, info[k])
     c.constant_volume = info.get('constant_volume', False)

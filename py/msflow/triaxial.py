@@ -135,6 +135,8 @@ class Run(object):
         self.fluid = _add_fluid(args) if args.mode in FLUID_MODES else None
         if self.fluid is not None:
             self.fluid.verbose = True
+            if hasattr(self.cell, 'fluid_modulus'):  # the cylinder's servo counts the closed cell's fluid
+                self.cell.fluid_modulus = args.fluid_modulus
         self.history = output.History(os.path.join(self.out, 'history.csv'))
         self.vtk_files = []
 
@@ -185,6 +187,7 @@ class Run(object):
     def shear(self):
         args, cell = self.args, self.cell
         cell.start_shear(args.velocity, constant_volume=(args.mode == 'constant-volume'))
+        O.run(1, True)  # a loaded scene has no forces until it steps; the first row needs them
         self.start_iter, self.start_wall = O.iter, time.time()
         steps_per_row = max(1, int(math.ceil(args.record * cell.ref_height / (args.velocity * O.dt))))
         label = '%s %s seed %d (%s)' % (self.state, cell.kind, self.spec.seed, args.mode)

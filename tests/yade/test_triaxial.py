@@ -78,7 +78,9 @@ def test_a_run_writes_history_summary_figures_and_vtk(runs, state):
                    'volumetric_strain', 'max_contact_force', 'coordination_number'):
         assert column in header
     h = history(d)
-    assert h['axial_strain'][0] == pytest.approx(0.0, abs=1e-9)
+    # the first row is one DEM step into the shear (a loaded scene needs one step to have its forces):
+    # v dt / H = 0.01 x 2.3e-6 / 0.1 = 2.3e-7
+    assert h['axial_strain'][0] == pytest.approx(0.0, abs=1e-6)
     assert h['axial_strain'][-1] >= 0.02
     assert np.all(np.diff(h['axial_strain']) > 0)
     with open(os.path.join(d, 'summary.json')) as f:

@@ -118,10 +118,7 @@ def fig_curves(results, figdir):
         ax[2].set(xlabel="p' [kPa]", ylabel='deviator q [kPa] (walls)')
         ax[0].legend(fontsize=7, loc='lower left')
         fig.suptitle('%s box specimen, undrained shear at 0.01 m/s' % state)
-        fig.tight_layout()
-        p = os.path.join(figdir, 'curves_%s.png' % state)
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
+        p = _save(fig, figdir, 'curves_%s.png' % state)
         paths.append(p)
     return paths
 
@@ -170,14 +167,20 @@ def fig_speed_accuracy(results, figdir):
             a.grid(True, which='both', alpha=0.3)
     ax[0, 0].legend(fontsize=7, title='o loose, ^ dense; dotted: dry cost', title_fontsize=7)
     fig.suptitle('Speed against accuracy (d floored at 1e-3 on the log scale: a reference against itself)')
-    fig.tight_layout()
-    p = os.path.join(figdir, 'speed_accuracy.png')
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    p = _save(fig, figdir, 'speed_accuracy.png')
     return p
 
 
 BC_LOST = 0.10  # a stable run whose total lateral stress left 20 kPa by more than this is marked 'BC lost'
+
+
+def _save(fig, figdir, name):
+    """Lay out, write figdir/name at the report's resolution, close; return the path."""
+    fig.tight_layout()
+    path = os.path.join(figdir, name)
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return path
 
 
 def _grid(ax, cells, rows, cols, rowkey, colkey, title):
@@ -229,10 +232,7 @@ def fig_maps(results, figdir):
             _grid(ax, sel, rows, mods, row_of, lambda x: x['modulus'], 'msflow, substepping=%s' % sub)
             ax.set_xticklabels(['Ew x%g' % m for m in mods])
             ax.set_yticklabels(rows, fontsize=7)
-        fig.tight_layout()
-        p = os.path.join(figdir, 'stability_msflow.png')
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
+        p = _save(fig, figdir, 'stability_msflow.png')
         paths.append(p)
     cells = results['map_flowengine']
     if cells:
@@ -255,10 +255,7 @@ def fig_maps(results, figdir):
         _grid(ax, cells, rowsf, cols, rk, ck, 'FlowEngine (default settings) and the dry control')
         ax.set_xticklabels(['dry'] + ['K_f x%g' % m for m in mods])
         ax.set_yticklabels(rowsf, fontsize=7)
-        fig.tight_layout()
-        p = os.path.join(figdir, 'stability_flowengine.png')
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
+        p = _save(fig, figdir, 'stability_flowengine.png')
         paths.append(p)
     return paths
 
@@ -280,10 +277,7 @@ def fig_scaling(results, figdir):
            title='Scaling on the dry benchmark box (1 thread)')
     ax.grid(True, which='both', alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    p = os.path.join(figdir, 'scaling.png')
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
+    p = _save(fig, figdir, 'scaling.png')
     return p
 
 

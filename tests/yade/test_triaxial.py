@@ -139,3 +139,12 @@ def test_the_batch_table_runs_under_yade_batch(tmp_path):
     with open(tmp_path / 'out' / 'quick' / 'summary.json') as f:
         s = json.load(f)
     assert s['cell'] == 'box' and s['final']['axial_strain'] >= 0.002
+
+
+def test_loose_and_dense_go_on_one_set_of_axes(runs, tmp_path):
+    done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'plot_loose_dense.py'), '--loose',
+                           str(runs['loose'][0]), '--dense', str(runs['dense'][0]), '--out', str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    for name in ('stress_path', 'pore_pressure', 'deviator'):
+        assert os.path.getsize(tmp_path / ('loose_dense_%s.png' % name)) > 10000

@@ -144,7 +144,8 @@ class Run(object):
     def row(self):
         cell = self.cell
         ea, ev = cell.strains()
-        sa, sl = cell.axial_stress(), cell.lateral_stress()
+        walls = cell.wall_stresses()  # one read of the walls: axial, lateral, top, bottom
+        sa, sl, top, bottom = walls['axial'], walls['lateral'], walls['top'], walls['bottom']
         lw = stress.love_weber(cell.volume(), self.ids)
         lateral_axes = [k for k in range(3) if k != cell.axis]
         s_eff_a = float(lw[cell.axis, cell.axis])
@@ -156,8 +157,6 @@ class Run(object):
             u = self.confining - sl  # the equivalent pore pressure of a constant-volume test
         else:
             u = 0.0
-        walls = self.cell.wall_stresses()
-        top, bottom = walls['top'], walls['bottom']
         pore = {i: self.fluid.wallForce(i) for i in cell.wall_ids} if self.fluid is not None else None
         p_boundary = stress.boundary_mean_stress(cell, self.ids, pore)
         if self.args.mode == 'constant-volume':  # walls carry only effective stress; total = effective + u_eq

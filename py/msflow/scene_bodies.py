@@ -16,6 +16,17 @@ def _vec(v):
     return np.array([v[0], v[1], v[2]], dtype=float)
 
 
+def boxInnerFace(body, centre):
+    """A Box wall's inner face: its unit normal (across the box's thinnest extent, towards *centre*) and the
+    offset from the box's centre to the face."""
+    ext = _vec(body.shape.extents)
+    axis = int(np.argmin(ext))
+    n = _vec(body.state.ori * Vector3.Unit(axis))
+    if np.dot(centre - _vec(body.state.pos), n) < 0:
+        n = -n
+    return n, n * ext[axis]
+
+
 class SceneBodies:
     """Balls and walls of the current scene: ids, radii, wall geometry, and bulk position gathers."""
 
@@ -67,14 +78,10 @@ class SceneBodies:
         for k, b in enumerate(walls):
             pos, ori = _vec(b.state.pos), b.state.ori
             if isinstance(b.shape, Box):
-                ext = _vec(b.shape.extents)
-                axis = int(np.argmin(ext))
-                n = _vec(ori * Vector3.Unit(axis))
-                if np.dot(centre - pos, n) < 0:
-                    n = -n
+                n, offset = boxInnerFace(b, centre)
                 self.planeIndex.append(k)
                 self.planeNormals.append(n)
-                self.planeOffsets.append(n * ext[axis])
+                self.planeOffsets.append(offset)
             else:
                 v = np.array([pos + _vec(ori * x) for x in b.shape.vertices])
                 self.facetIndex.append(k)

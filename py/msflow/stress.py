@@ -15,7 +15,9 @@
 """
 
 import numpy as np
-from yade import O, Vector3
+from yade import O
+
+from .scene_bodies import boxInnerFace
 
 
 def _ball_mask(ball_ids):
@@ -114,13 +116,8 @@ def history_row(cell, ball_ids):
 def _inner_face_point(body_id, centre):
     """The point of the inner face plane of box wall *body_id* nearest to *centre*."""
     b = O.bodies[body_id]
-    pos = np.array(b.state.pos)
-    ext = np.array(b.shape.extents)
-    axis = int(np.argmin(ext))
-    n = np.array(b.state.ori * Vector3.Unit(axis))
-    if np.dot(centre - pos, n) < 0:
-        n = -n
-    face = pos + n * ext[axis]
+    n, offset = boxInnerFace(b, centre)
+    face = np.array(b.state.pos) + offset
     return centre + np.dot(face - centre, n) * n
 
 

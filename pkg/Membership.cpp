@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace msflow {
 
 namespace {
@@ -105,38 +109,75 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
     L.linkCount = links;
     L.memberCount = members;
 
+    refreshWalls(pos, disp, radius, walls, wallDisp, factor);
+    return rebuilt;
+}
+
+void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+                              const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double factor) {
+    const Index n = Index(pos.size());
+    SphereLinks& L = links_;
     const size_t nw = walls.size();
     L.wallMaskValid = nw <= 64;
     L.wallMask.assign(L.wallMaskValid ? n : 0, 0ull);
     L.wallStart.assign(n + 1, 0);
-    L.wall.clear();
-    L.wallDistance.clear();
-    L.wallFoot.clear();
-    L.wallOutward.clear();
     halfwayWallPos_.resize(nw);
     for (size_t w = 0; w < nw; ++w) halfwayWallPos_[w] = walls[w].position - 0.5 * wallDisp[w];
-    for (Index a = 0; a < n; ++a) {
-        if (candWallStart_[a + 1] > candWallStart_[a]) {
-            const double rho = factor * radius[a];
-            const Vec3 xMid = pos[a] - 0.5 * disp[a];
-            for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
-                const Index wi = candWall_[c];
-                const Wall& w = walls[wi];
-                if ((w.closestPointAt(xMid, halfwayWallPos_[wi]) - xMid).norm() >= rho) continue;
-                const Vec3 foot = w.closestPoint(pos[a]);
-                const Vec3 toWall = foot - pos[a];
-                const double dist = toWall.norm();
-                Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
-                L.wall.push_back(wi);
-                L.wallDistance.push_back(dist);
-                L.wallFoot.push_back(foot);
-                L.wallOutward.push_back(out);
-                if (L.wallMaskValid) L.wallMask[a] |= 1ull << wi;
+    // Each thread takes a contiguous block of spheres and collects its wall entries; joining the blocks in
+    // thread order gives the serial order whatever the thread count (as the Darcy network's images do).
+#pragma omp parallel
+    {
+#ifdef _OPENMP
+        const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+#else
+        const int t = 0, threads = 1;
+#endif
+#pragma omp single
+        threadWalls_.resize(threads);
+        WallEntries& mine = threadWalls_[t];
+        mine.wall.clear();
+        mine.distance.clear();
+        mine.foot.clear();
+        mine.outward.clear();
+        const Index lo = n * t / threads, hi = n * (t + 1) / threads;
+        for (Index a = lo; a < hi; ++a) {
+            const Index before = Index(mine.wall.size());
+            if (candWallStart_[a + 1] > candWallStart_[a]) {
+                const double rho = factor * radius[a];
+                const Vec3 xMid = pos[a] - 0.5 * disp[a];
+                for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
+                    const Index wi = candWall_[c];
+                    const Wall& w = walls[wi];
+                    if ((w.closestPointAt(xMid, halfwayWallPos_[wi]) - xMid).norm() >= rho) continue;
+                    const Vec3 foot = w.closestPoint(pos[a]);
+                    const Vec3 toWall = foot - pos[a];
+                    const double dist = toWall.norm();
+                    Vec3 out = (w.shape == Wall::Shape::Plane) ? Vec3(-w.normal) : Vec3(dist > 1e-12 * rho ? Vec3(toWall / dist) : Vec3(-w.normal));
+                    mine.wall.push_back(wi);
+                    mine.distance.push_back(dist);
+                    mine.foot.push_back(foot);
+                    mine.outward.push_back(out);
+                    if (L.wallMaskValid) L.wallMask[a] |= 1ull << wi;
+                }
             }
+            L.wallStart[a + 1] = Index(mine.wall.size()) - before;  // a count until the prefix sum below
         }
-        L.wallStart[a + 1] = Index(L.wall.size());
+#pragma omp barrier
+#pragma omp single
+        {
+            for (Index a = 0; a < n; ++a) L.wallStart[a + 1] += L.wallStart[a];
+            const size_t total = size_t(L.wallStart[n]);
+            L.wall.resize(total);
+            L.wallDistance.resize(total);
+            L.wallFoot.resize(total);
+            L.wallOutward.resize(total);
+        }
+        const Index at = L.wallStart[lo];
+        std::copy(mine.wall.begin(), mine.wall.end(), L.wall.begin() + at);
+        std::copy(mine.distance.begin(), mine.distance.end(), L.wallDistance.begin() + at);
+        std::copy(mine.foot.begin(), mine.foot.end(), L.wallFoot.begin() + at);
+        std::copy(mine.outward.begin(), mine.outward.end(), L.wallOutward.begin() + at);
     }
-    return rebuilt;
 }
 
 std::vector<Vec3> wallInwardNormals(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Wall>& walls) {

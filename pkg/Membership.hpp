@@ -48,6 +48,15 @@ private:
     bool candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const;
     void rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
                            double sphereFactor);
+    void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+                      const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double sphereFactor);
+    // One thread's wall entries while refreshWalls runs (scratch, kept to reuse its memory).
+    struct WallEntries {
+        std::vector<Index> wall;
+        std::vector<double> distance;
+        std::vector<Vec3> foot, outward;
+    };
+    std::vector<WallEntries> threadWalls_;
     bool valid_ = false;
     double skin_ = 0;
     CellGrid grid_;

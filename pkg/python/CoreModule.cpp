@@ -130,6 +130,21 @@ void setWalls(FluidCore& c, const np::ndarray& planePoints, const np::ndarray& p
 void step(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt) {
     c.step(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt);
 }
+
+// step() on `threads` OpenMP threads, then the caller's setting back: in YADE the caller is the simulation
+// thread, whose OpenMP setting YADE's own parallel loops share, and YADE is idle while the core runs.
+void stepOnThreads(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt, int threads) {
+    if (threads < 1) throw std::invalid_argument("threads: must be >= 1, got " + std::to_string(threads));
+    const int callers = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    try {
+        step(c, pos, wallPos, dt);
+    } catch (...) {
+        omp_set_num_threads(callers);
+        throw;
+    }
+    omp_set_num_threads(callers);
+}
 void setPressures(FluidCore& c, const np::ndarray& p) { c.setPressures(toScalars(p, "pressures")); }
 void setVolumetricStrains(FluidCore& c, const np::ndarray& e) { c.setVolumetricStrains(toScalars(e, "volumetricStrains")); }
 void setReference(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos) {
@@ -196,6 +211,39 @@ void setThreads(int n) {
 }
 int threads() { return omp_get_max_threads(); }
 
+// -- Crossing into YADE (its Python API only: YADE 2023.02a ships no C++ headers) --------------------------
+
+// (n, 3) positions from the three per-axis lists of yade._utils.coordsAndDisplacements: reading the floats
+// here costs a few ns each, where numpy's conversion of a list costs about 20.
+np::ndarray stackAxes(const bp::object& x, const bp::object& y, const bp::object& z) {
+    const bp::list axes[3] = {bp::list(x), bp::list(y), bp::list(z)};  // YADE gives lists
+    const Py_ssize_t n = PyList_GET_SIZE(axes[0].ptr());
+    if (PyList_GET_SIZE(axes[1].ptr()) != n || PyList_GET_SIZE(axes[2].ptr()) != n)
+        throw std::invalid_argument("stackAxes: the three axes differ in length");
+    np::ndarray a = np::empty(bp::make_tuple(n, 3), np::dtype::get_builtin<double>());
+    double* d = reinterpret_cast<double*>(a.get_data());
+    for (int k = 0; k < 3; ++k)
+        for (Py_ssize_t i = 0; i < n; ++i) {
+            d[3 * i + k] = PyFloat_AsDouble(PyList_GET_ITEM(axes[k].ptr(), i));
+            if (d[3 * i + k] == -1.0 && PyErr_Occurred()) bp::throw_error_already_set();
+        }
+    return a;
+}
+
+// Writes row i of forces into vectors[i], YADE's own Vector3 objects (minieigen's Eigen::Vector3d, reached
+// through the converter YADE registered with Boost.Python): setPermF takes a Vector3 as it is, where a
+// tuple or list goes through a sequence converter at about 0.15 us a call.
+void fillVector3s(const bp::list& vectors, const np::ndarray& forces) {
+    long rows;
+    const double* f = checkedData(forces, 3, "forces", rows);
+    if (bp::len(vectors) != rows) throw std::invalid_argument("forces: expected one row per vector");
+    for (long i = 0; i < rows; ++i) {
+        bp::extract<Vec3&> v(vectors[i]);
+        if (!v.check()) throw std::invalid_argument("vectors: expected YADE Vector3 objects");
+        v() = Vec3(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+    }
+}
+
 void translateInvalid(const std::invalid_argument& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
 void translateRuntime(const std::runtime_error& e) { PyErr_SetString(PyExc_RuntimeError, e.what()); }
 void translateNumerical(const NumericalFailure& e) { PyErr_SetString(PyExc_FloatingPointError, e.what()); }
@@ -210,6 +258,8 @@ BOOST_PYTHON_MODULE(_core) {
     bp::def("relaxedPacking", &relaxedPackingPy,
             "relaxedPacking(n, lo, hi, radius, spread, seed, iterations) -> (positions, radii, maxOverlap): a random packing made "
             "without a DEM run (balls pushed apart until their overlaps are small), for tests and benchmarks.");
+    bp::def("stackAxes", &stackAxes, "stackAxes(x, y, z) -> (n, 3) array from three sequences of floats.");
+    bp::def("fillVector3s", &fillVector3s, "fillVector3s(vectors, forces): writes row i of forces into the YADE Vector3 vectors[i].");
     bp::def("setThreads", &setThreads, "setThreads(n): OpenMP threads used by the core.");
     bp::def("threads", &threads, "threads() -> OpenMP threads used by the core.");
     bp::class_<FluidCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
@@ -217,6 +267,7 @@ BOOST_PYTHON_MODULE(_core) {
         .def("setBalls", &setBalls)
         .def("setWalls", &setWalls)
         .def("step", &step)
+        .def("stepOnThreads", &stepOnThreads)
         .def("exchange", &FluidCore::exchange)
         .def("pressures", &pressures)
         .def("setPressures", &setPressures)

@@ -1,4 +1,6 @@
 """Python face of the msflow C++ core: keyword parameters, numpy arrays, errors that name the argument."""
+import os
+
 import numpy as np
 
 from . import _core
@@ -21,6 +23,12 @@ CORE_PARAMETERS = {
                    "'paper' (the paper's area formulas)"),
     "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
 }
+
+
+def _autoThreads(spheres):
+    """Threads worth giving the core beside a single-threaded DEM that waits for it: two from 1,000 spheres
+    when the machine has two cores (below that, waking the second thread costs about what it saves)."""
+    return 2 if spheres >= 1000 and (os.cpu_count() or 1) >= 2 else 1
 
 
 def _doc_table():
@@ -90,6 +98,20 @@ class FluidCore(_core.CoreImpl):
         object.__setattr__(self, "_values", values)
         self._apply(values)
         object.__setattr__(self, "_wallCount", 0)
+        object.__setattr__(self, "_threads", None)
+
+    @property
+    def threads(self):
+        """OpenMP threads of :meth:`step`: None (default) runs it on the process's setting (OMP_NUM_THREADS,
+        ``_core.setThreads``); n >= 1 on n threads, 0 on two from 1,000 spheres up when the machine has two
+        cores, else one; the caller's setting is restored afterwards. Results are the same for any count."""
+        return self._threads
+
+    @threads.setter
+    def threads(self, n):
+        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0):
+            raise ValueError(f"threads: expected an integer >= 0 or None, got {n!r}")
+        object.__setattr__(self, "_threads", None if n is None else int(n))
 
     def _apply(self, values):
         for name in ("darcy", "substepping", "networkCorrection"):
@@ -187,7 +209,16 @@ class FluidCore(_core.CoreImpl):
             dt = float(dt)
         except (TypeError, ValueError):
             raise ValueError(f"dt: expected a number, got {dt!r}") from None
-        super().step(pos, wp, dt)
+        if self._threads is None:
+            super().step(pos, wp, dt)
+        else:
+            super().stepOnThreads(pos, wp, dt, self.stepThreads())
+
+    def stepThreads(self):
+        """The OpenMP threads :meth:`step` runs on (see :attr:`threads`)."""
+        if self._threads is None:
+            return _core.threads()
+        return self._threads or _autoThreads(self.ballCount())
 
     def setPressures(self, pressures):
         """Impose the pore pressure of every sphere [Pa]."""

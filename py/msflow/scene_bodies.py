@@ -1,15 +1,21 @@
 """The bodies of a YADE scene as the fluid sees them, and the bulk paths that read their positions.
 
 Per-body Python attribute access is the cost trap of a Python adapter (about 0.2-6 us a body). Positions
-come from ``yade._utils.coordsAndDisplacements`` (one C++ call per axis, about 0.13 us a body for all
-three into numpy); it lists existing bodies in id order and skips erased ones, so rows are mapped to
-ids, and the map is rebuilt when the scene's body count changes. Radii and wall shapes are read once
-per scan (balls do not change size during a test).
+come from ``yade._utils.coordsAndDisplacements`` (one C++ call per axis, which builds Python lists; the
+core's ``stackAxes`` reads them into numpy: about 0.07-0.09 us a body for all three axes); it lists existing
+bodies in id order and skips erased ones, so rows are mapped to ids, and the map is rebuilt when the
+scene's body count changes. Radii and wall shapes are read once per scan (balls do not change size
+during a test). Forces go back through ``O.forces.setPermF``, one call per body (YADE 2023.02a has no
+bulk setter), with YADE's own Vector3 objects (see :class:`PermanentForces`).
 """
+import collections
+
 import numpy as np
 from yade import O, Vector3
 from yade import _utils
 from yade.wrapper import Box, Facet, Sphere
+
+from . import _core
 
 
 def _vec(v):
@@ -25,6 +31,43 @@ def boxInnerFace(body, centre):
     if np.dot(centre - _vec(body.state.pos), n) < 0:
         n = -n
     return n, n * ext[axis]
+
+
+class PermanentForces:
+    """Sets YADE permanent forces on a fixed list of bodies, from an (n, 3) array.
+
+    setPermF converts a tuple or list to a Vector3 through a Boost.Python sequence converter, about 0.15 us
+    a call, while a Vector3 passes as it is. So the forces are written (by the core's ``fillVector3s``)
+    into Vector3 objects kept for the purpose, and those are passed: about 0.09 us a body in all, against
+    0.23 us for a loop over ``forces.tolist()``. A YADE whose Vector3 is not an Eigen::Vector3d underneath
+    (a high-precision build) falls back to tuples.
+    """
+
+    def __init__(self, ids):
+        self.ids = [int(i) for i in ids]
+        self.vectors = [Vector3() for _ in self.ids]
+        self.direct = self._canFill()
+
+    def _canFill(self):
+        try:
+            _core.fillVector3s(self.vectors[:1], np.zeros((min(len(self.vectors), 1), 3)))
+            return True
+        except ValueError:
+            return False
+
+    def set(self, forces):
+        forces = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
+        if len(forces) != len(self.ids):
+            raise ValueError(f"forces: expected {len(self.ids)} rows, got {len(forces)}")
+        setPermF = O.forces.setPermF
+        if self.direct:
+            _core.fillVector3s(self.vectors, forces)
+            collections.deque(map(setPermF, self.ids, self.vectors), maxlen=0)  # the calls, without a Python loop
+        else:
+            collections.deque(map(setPermF, self.ids, forces.tolist()), maxlen=0)
+
+    def clear(self):
+        self.set(np.zeros((len(self.ids), 3)))
 
 
 class SceneBodies:
@@ -66,6 +109,7 @@ class SceneBodies:
         self.wallRows = np.array([row[int(i)] for i in self.wallIds], dtype=int)
         centre = np.array([_vec(b.state.pos) for b in balls]).mean(axis=0) if balls else np.zeros(3)
         self._describeWalls(walls, centre)
+        self.ballForces, self.wallForces = PermanentForces(self.ballIds), PermanentForces(self.coreWallIds())
         if ignored and self.warn:
             self.warn(f"MeasurementSphereFlowEngine: ignoring {len(ignored)} bodies that are neither balls nor walls "
                       f"(ids {ignored[:5]}{'...' if len(ignored) > 5 else ''})")
@@ -103,8 +147,8 @@ class SceneBodies:
     # -- bulk gathers ---------------------------------------------------------------------------------
     def allPositions(self):
         """(n_existing, 3) positions of every existing body, rows in id order."""
-        cols = [np.asarray(_utils.coordsAndDisplacements(a)[0]) for a in range(3)]
-        return np.column_stack(cols)
+        axis = _utils.coordsAndDisplacements  # (coordinates, displacements) along one axis
+        return _core.stackAxes(axis(0)[0], axis(1)[0], axis(2)[0])
 
     def gather(self):
         """Ball centres (n, 3) and the core's wall positions (planes' inner-face points, facets' bodies),

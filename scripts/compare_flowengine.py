@@ -1,7 +1,7 @@
 """msflow against YADE's FlowEngine (DEM-PFV) and the constant-volume method: speed against accuracy,
 stability and scaling, on the paper's box specimen, in one command.
 
-    OMP_NUM_THREADS=1 yade -n -x scripts/compare_flowengine.py            # full: ~40 min on 2 cores
+    OMP_NUM_THREADS=1 yade -n -x scripts/compare_flowengine.py            # full: under an hour on 2 cores
     OMP_NUM_THREADS=1 yade -n -x scripts/compare_flowengine.py --quick    # smoke: ~2 min
 
 It writes ``<out>/comparison.md``, the figures ``<out>/figures/comparison/*.png`` and the raw results
@@ -54,19 +54,19 @@ CONFIG = {
         methods=[DRY, CV, AUTO, NOISE, coupled(1), coupled(5), coupled(20), coupled(50), flowengine('default'),
                  flowengine('finest'), DRY_AGAIN],
         loose_extra_methods=[coupled(20, cellVolumeConstraint=False), flowengine('coarse')],
-        map_steps=4000, map_moduli=[1, 10, 100, 1000],
+        map_steps=4000, map_moduli=[1, 10, 30, 100, 1000],
         map_msflow=[AUTO, coupled(0), coupled(1), coupled(5), coupled(20), coupled(50)],
         map_substepping=[True, False], map_dt=[0.5, 1.0, 2.0], map_multithread=True,
         scaling=[(200, 3000), (2000, 1000), (20000, 150)], scaling_consolidate_s=120.0,
         scaling_methods=[DRY, AUTO, coupled(1), coupled(20), flowengine('default')],
-        shear_timeout=1500, map_timeout=180, scaling_timeout=1500),
+        shear_timeout=1500, map_timeout=180, scaling_timeout=1500, lateral_friction=0.0, jobs=2),
     'quick': dict(
         scenes=['loose'], seed=1, strain=0.01, points=20,
         methods=[DRY, CV, AUTO, NOISE, coupled(1), coupled(20), flowengine('default'), flowengine('finest')],
         map_steps=1000, map_moduli=[1, 1000], map_msflow=[AUTO, coupled(50)], map_substepping=[True],
         map_dt=[1.0], scaling=[(200, 1000)], scaling_consolidate_s=30.0,
         scaling_methods=[DRY, AUTO, coupled(1), flowengine('default')],
-        shear_timeout=300, map_timeout=120, scaling_timeout=300),
+        shear_timeout=300, map_timeout=120, scaling_timeout=300, lateral_friction=0.0, jobs=2),
 }
 
 
@@ -98,7 +98,22 @@ class Driver(object):
 
     def run(self, job, timeout, name):
         self.count += 1
-        base = os.path.join(self.work, '%03d-%s' % (self.count, name))
+        return self._run(self.count, job, timeout, name)
+
+    def run_all(self, tasks, jobs):
+        """Run (job, timeout, name) *tasks* on *jobs* worker processes at a time; results in task order."""
+        numbered = []
+        for task in tasks:
+            self.count += 1
+            numbered.append((self.count,) + tuple(task))
+        if jobs <= 1:
+            return [self._run(*t) for t in numbered]
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
+            return list(pool.map(lambda t: self._run(*t), numbered))
+
+    def _run(self, number, job, timeout, name):
+        base = os.path.join(self.work, '%03d-%s' % (number, name))
         job_path, result_path, log_path = base + '.job.json', base + '.result.json', base + '.log'
         for p in (result_path, result_path + '.partial'):
             if os.path.exists(p):
@@ -148,7 +163,7 @@ def _failed_run(method, status, message, extra=None):
 
 def drive(args):
     cfg = dict(CONFIG['quick' if args.quick else 'full'])
-    for key in ('strain', 'map_steps'):
+    for key in ('strain', 'map_steps', 'jobs', 'lateral_friction'):
         if getattr(args, key) is not None:
             cfg[key] = getattr(args, key)
     if args.scenes:
@@ -180,38 +195,47 @@ def drive(args):
 
     # 2. shear with every method
     t0 = time.time()
+    tasks, owners = [], []
     for state in cfg['scenes']:
         results['shear'][state] = []
         for method in cfg['methods'] + (cfg.get('loose_extra_methods', []) if state == 'loose' else []):
             job = {'type': 'shear', 'specimen_path': results['specimens'][state]['path'], 'method': method,
-                   'strain': cfg['strain'], 'points': cfg['points'], 'stress_factor': None}
-            st, msg, res, el = drv.run(job, cfg['shear_timeout'], 'shear-%s-%s' % (state, _slug(method)))
-            if st != 'ok':
-                res = _failed_run(method, st, msg)
-            res['process_s'] = el
-            results['shear'][state].append(res)
+                   'strain': cfg['strain'], 'points': cfg['points'], 'stress_factor': None,
+                   'lateral_friction': cfg['lateral_friction']}
+            tasks.append((job, cfg['shear_timeout'], 'shear-%s-%s' % (state, _slug(method))))
+            owners.append((state, method))
+    for (state, method), (st, msg, res, el) in zip(owners, drv.run_all(tasks, cfg['jobs'])):
+        if st != 'ok':
+            res = _failed_run(method, st, msg)
+        res['process_s'] = el
+        results['shear'][state].append(res)
     results['timings']['shear_s'] = time.time() - t0
 
     # 3. stability maps (loose specimen, or the first scene)
     t0 = time.time()
     state = 'loose' if 'loose' in cfg['scenes'] else cfg['scenes'][0]
     spec_path = results['specimens'][state]['path']
+    tasks, cells = [], []
     for sub in cfg['map_substepping']:
         for method in cfg['map_msflow']:
             for mult in cfg['map_moduli']:
                 m = dict(method, substepping=sub)
                 job = {'type': 'shear', 'specimen_path': spec_path, 'method': m, 'strain': 1.0, 'points': 10,
-                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}}
-                st, msg, res, el = drv.run(job, cfg['map_timeout'], 'map-%s-x%g' % (_slug(m), mult))
-                results['map_msflow'].append(_map_cell(m, st, msg, res, el, modulus=mult, dt=1.0, substepping=sub))
+                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult},
+                       'lateral_friction': cfg['lateral_friction']}
+                tasks.append((job, cfg['map_timeout'], 'map-%s-x%g' % (_slug(m), mult)))
+                cells.append(('map_msflow', m, dict(modulus=mult, dt=1.0, substepping=sub)))
     for dt in cfg['map_dt']:
         extra = [(flowengine('default', multithread=True), [1])] if dt == 1.0 and cfg.get('map_multithread') else []
         for method, moduli in [(DRY, [1]), (flowengine('default'), cfg['map_moduli'])] + extra:
             for mult in moduli:
                 job = {'type': 'shear', 'specimen_path': spec_path, 'method': method, 'strain': 1.0, 'points': 10,
-                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}, 'dt_multiplier': dt}
-                st, msg, res, el = drv.run(job, cfg['map_timeout'], 'map-%s-dt%g-x%g' % (_slug(method), dt, mult))
-                results['map_flowengine'].append(_map_cell(method, st, msg, res, el, modulus=mult, dt=dt))
+                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}, 'dt_multiplier': dt,
+                       'lateral_friction': cfg['lateral_friction']}
+                tasks.append((job, cfg['map_timeout'], 'map-%s-dt%g-x%g' % (_slug(method), dt, mult)))
+                cells.append(('map_flowengine', method, dict(modulus=mult, dt=dt)))
+    for (key, method, coords), (st, msg, res, el) in zip(cells, drv.run_all(tasks, cfg['jobs'])):
+        results[key].append(_map_cell(method, st, msg, res, el, **coords))
     results['timings']['maps_s'] = time.time() - t0
 
     # 4. scaling
@@ -286,6 +310,10 @@ def main(argv):
     ap.add_argument('--yade', help='YADE executable for the worker processes (default: yade on PATH)')
     ap.add_argument('--strain', type=float, help='override the axial strain of the shear runs')
     ap.add_argument('--map-steps', dest='map_steps', type=int, help='override the DEM steps of a stability-map run')
+    ap.add_argument('--jobs', type=int, help='worker processes at a time for the shear runs and the maps (default 2; '
+                    'the scaling runs always run alone)')
+    ap.add_argument('--lateral-friction', dest='lateral_friction', type=float,
+                    help='friction of the four side walls during shear (default 0: a membrane; the platens keep 0.6)')
     ap.add_argument('--scenes', help="override the scenes, e.g. 'loose' or 'loose,dense'")
     ap.add_argument('--scaling', help="override the scaling sizes, e.g. '200:3000,2000:1000' (balls:steps)")
     ap.add_argument('--report-from', dest='report_from', metavar='RESULTS_JSON',

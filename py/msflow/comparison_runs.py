@@ -36,20 +36,19 @@ def _sample(method, fluid, cell, ball_ids):
 
 
 def _wall_stiffness(cell, balls, method, multipliers):
-    """What a side wall's controller faces: the summed normal stiffness of its contacts [N/m] (the stiffness
-    :yref:`TriaxialStressController` estimates) and, for a closed cell of fluid modulus Ew, the fluid's spring on
-    that wall, Ew A^2 / V [N/m] (moving the wall by dx changes u by Ew A dx / V on area A)."""
+    """What a side wall's controller faces (see :mod:`msflow.servo_check`): the summed normal stiffness of its
+    loaded contacts [N/m] (the controller's own estimate, mean over the four side walls) and, for a closed cell of
+    fluid modulus Ew, the fluid's spring on it when the four move together, Ew A (4 A) / V [N/m]."""
+    from .servo_check import contactStiffness
     side = [cell.wall_ids[k] for k in (0, 1, 4, 5)]
-    kn = []
-    for w in side:
-        kn.append(sum(i.phys.kn for i in O.interactions.withBody(w) if i.isReal))
     lo, hi = cell.bounds()
     d = hi - lo
     area = d[0] * d[1]
     ew = 0.0
     if method['kind'] in ('msflow', 'flowengine'):
         ew = method.get('fluidModulus', cm.EW_PAPER) * dict(multipliers or {}).get('modulus', 1.0)
-    return {'contacts': float(np.mean(kn)), 'fluid': ew * area ** 2 / cell.volume()}
+    return {'contacts': float(np.mean([contactStiffness(w) for w in side])),
+            'fluid': ew * area * 4 * area / cell.volume()}
 
 
 def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
@@ -67,13 +66,16 @@ def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
 
 
 def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier=1.0, multipliers=None,
-          max_steps=None, stress_factor=MAX_STRESS_FACTOR):
+          max_steps=None, stress_factor=MAX_STRESS_FACTOR, lateral_friction=None):
     """Shear the specimen saved at *specimen_path* with *method* to axial *strain* (or *max_steps* DEM steps),
     sampling *points* times.  Returns status ('stable', 'diverged' or 'error'), the samples, and the cost.
     *stress_factor*: |u| or p' above this times the confining stress counts as divergence (None: only non-finite
-    samples and fast balls do; a dilatant skeleton at constant volume legitimately reaches MPa)."""
+    samples and fast balls do; a dilatant skeleton at constant volume legitimately reaches MPa).
+    *lateral_friction*: friction of the side walls during shear (None: as prepared)."""
     spec = specimen_mod.load(specimen_path)
     cell, balls = spec.cell, spec.ball_ids
+    if lateral_friction is not None:
+        specimen_mod.set_lateral_friction(cell, lateral_friction)
     O.dt *= dt_multiplier
     fluid = cm.attach(method, cell, balls, velocity, multipliers)
     stiff = _wall_stiffness(cell, balls, method, multipliers)
@@ -84,7 +86,7 @@ def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier
     out = {'method': method, 'label': cm.label(method), 'balls': len(balls), 'dt': O.dt,
            'dt_multiplier': dt_multiplier, 'multipliers': dict(multipliers or {}), 'e0_cell': spec.e0_cell,
            'state': spec.state, 'porosity0': cm.porosity(cell, balls), 'status': 'stable', 'message': '',
-           'rows': [], 'wall_stiffness': stiff}
+           'rows': [], 'wall_stiffness': stiff, 'lateral_friction': lateral_friction}
     first = _sample(method, fluid, cell, balls)
     first['u'] = 0.0 if method['kind'] != 'cv' else first['u']  # excess pore pressure at shear start (FlowEngine: NaN until it ran)
     out['rows'].append(first)
@@ -105,6 +107,7 @@ def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier
                 out.update(status='diverged', message='%s after %d steps' % (why, done))
                 break
     except (FloatingPointError, RuntimeError, ValueError) as err:
+        err = getattr(fluid, 'lastError', None) or err  # YADE reports a PyRunner's exception as 'PyRunner error.'
         out.update(status='error', message='%s: %s (after about %d steps)' % (type(err).__name__, err, done))
     out.update(steps=done, wall_s=wall, ns_per_ball_step=1e9 * wall / max(done, 1) / len(balls))
     lat = [abs(r['sigma_lateral'] / cell.target - 1.0) for r in out['rows'][1:] if math.isfinite(r['sigma_lateral'])]

@@ -22,6 +22,7 @@ from . import engine_attributes as spec
 from .core import FluidCore
 from .drainage import drainageNumber, pickMode, stableEvery
 from .scene_bodies import SceneBodies
+from .servo_check import check as checkServo
 
 _engines = weakref.WeakValueDictionary()
 _TAG = "msflow:"
@@ -32,7 +33,11 @@ def _run(key):
     eng = _engines.get(key)
     if eng is None or not any(e is eng for e in O.engines):
         eng = _restore(key)
-    eng._fluidStep()
+    try:
+        eng._fluidStep()
+    except Exception as err:  # YADE reports it as 'PyRunner error.': keep what it was
+        eng.__dict__["_lastError"] = err
+        raise
 
 
 def _restore(key):
@@ -83,7 +88,7 @@ class MeasurementSphereFlowEngine(PyRunner):
     def __setattr__(self, name, value):
         if name in spec.ATTRIBUTES:
             self._values[name] = spec.ATTRIBUTES[name][2](name, value)
-            if name not in ("verbose", "lumpedBelow", "undrainedAbove", "every"):
+            if name not in ("verbose", "lumpedBelow", "undrainedAbove", "every", "servoLimit", "threads"):
                 self.__dict__["_stale"] = True  # rebuilt at the next update, keeping the pressures
             if name == "every":
                 self.__dict__["_every"] = None
@@ -105,6 +110,10 @@ class MeasurementSphereFlowEngine(PyRunner):
     @property
     def updates(self):
         return self._updates
+
+    @property
+    def lastError(self):
+        return self.__dict__.get("_lastError")
 
     # -- set-up ---------------------------------------------------------------------------------------------
     def _log(self, text):
@@ -134,7 +143,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                       drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _servoChecked=False)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
@@ -150,6 +159,9 @@ class MeasurementSphereFlowEngine(PyRunner):
             self._build()
         elif self._mode == "lumped" and self._bodies.changed():
             self._rescan()
+        if not self.__dict__.get("_servoChecked"):  # until it passes, at every step: a stopped run stops again
+            self._checkServo()
+            self.__dict__["_servoChecked"] = True
         if self._every is None:
             self.__dict__["_every"] = self._chooseEvery()
             self.iterPeriod = self._every
@@ -172,6 +184,7 @@ class MeasurementSphereFlowEngine(PyRunner):
             constrained = self._constrained()
             if constrained:
                 strainsBefore = self._core.volumetricStrains()
+            self._core.threads = self._coreThreads()  # the core may have been rebuilt since the last update
             self._core.step(balls, dt, wallPos)
             ballForces, wallForces = self._core.ballForces(), self._core.wallForces()
             if constrained:
@@ -185,6 +198,21 @@ class MeasurementSphereFlowEngine(PyRunner):
         timers["scatter"] += time.perf_counter() - t2
         self.__dict__["_updates"] = self._updates + 1
 
+    def _checkServo(self):
+        """Stop before a TriaxialStressController that ignores the fluid's stiffness starts swinging its walls."""
+        if self.drainedWalls or not self._core.wallCount() or not self.servoLimit:
+            return
+        balls, wallPos = self._bodies.gather() or (None, self._bodies.wallPositionsOnly())
+        try:
+            areas, _, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
+        except ValueError:  # an open cell: its fluid is no spring on the walls
+            return
+        modulus = self.fluidModulus
+        if self.pressureLaw == "porosity":
+            solid = 4.0 / 3.0 * math.pi * float(np.sum(self._bodies.radii ** 3))
+            modulus /= max(1.0 - solid / volume, 0.01)
+        checkServo(self._bodies.coreWallIds(), areas, volume, modulus, self.servoLimit)
+
     def _rescan(self):
         self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")
         self._build()
@@ -196,6 +224,11 @@ class MeasurementSphereFlowEngine(PyRunner):
             self._rescan()
             gathered = self._bodies.gather()
         return gathered
+
+    def _coreThreads(self):
+        """By default a second thread only when updates come at most 5 steps apart (measured: it saves 15% of
+        the core's time at every = 1; 20 steps apart, waking the idle thread costs more than it saves)."""
+        return self.threads or (0 if self._every is not None and self._every <= 5 else 1)
 
     def _auto(self, balls, wallPos, dt):
         previous = self.__dict__.get("_previousWalls")
@@ -289,15 +322,12 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     def _scatter(self, ballForces, wallForces):
         """Pore forces as permanent forces: they act at every DEM step until the next update."""
-        setPermF = O.forces.setPermF
+        bodies = self._bodies
         if ballForces is not None:
-            for i, f in zip(self._bodies.ballIds.tolist(), ballForces.tolist()):
-                setPermF(i, f)
+            bodies.ballForces.set(ballForces)
         elif self._ballForces is not None:  # coming from a per-ball mode: clear the balls' old forces
-            for i in self._bodies.ballIds.tolist():
-                setPermF(i, (0.0, 0.0, 0.0))
-        for i, f in zip(self._bodies.coreWallIds().tolist(), wallForces.tolist()):
-            setPermF(i, f)
+            bodies.ballForces.clear()
+        bodies.wallForces.set(wallForces)
         self.__dict__.update(_ballForces=ballForces, _wallForces=wallForces)
 
     # -- queries ------------------------------------------------------------------------------------------

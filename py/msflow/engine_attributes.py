@@ -40,6 +40,9 @@ def _every(name, value):
     return value
 
 
+_threads = _every  # the same check: an integer >= 0, 0 automatic
+
+
 def _ids(name, value):
     if value is None:
         return None
@@ -89,6 +92,17 @@ ATTRIBUTES = {
     "wallIds": (None, "body ids", _ids, "Walls the fluid acts on; None: every Box and Facet in the scene."),
     "lumpedBelow": (1.0, "-", _number(0, low_open=True), "auto picks 'lumped' when the drainageNumber is below this."),
     "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this."),
+    "servoLimit": (0.3, "-", _number(0),
+                   "Largest ratio of the closed fluid's stiffness on a wall that a TriaxialStressController servoes "
+                   "(Ew A x the servoed walls' area / V) to the wall's contact stiffness, checked at the first "
+                   "update: that controller ignores the fluid, and its walls swing above about 0.3 "
+                   "(doc/comparison.md); above the limit the run stops with a RuntimeError. 0: no check."),
+    "threads": (0, "-", _threads,
+                "OpenMP threads of the fluid core during an update: YADE waits for the update, so they need not "
+                "come out of its -j. 0 chooses: 2 when updates come at most 5 DEM steps apart, for 1,000 balls or "
+                "more, on a machine with 2 cores or more; else 1 (fewer balls, or rarer updates, gain nothing: "
+                "see doc/performance.md). Results do not depend on it; use 1 when other runs keep every core busy "
+                "(an idle OpenMP thread spins a while before it sleeps)."),
     "verbose": (True, "-", _flag, "Print what auto picked and why, and rescans of the scene."),
 }
 
@@ -99,6 +113,7 @@ RESULTS = {
     "drainageNumber": "Drainage time L^2/c over loading time (the time for 1% strain at the walls' current rate); "
                       "c = k Ew / (rho_w g), L the cell's largest extent.",
     "updates": "Fluid updates done.",
+    "lastError": "The exception that stopped the last run (YADE reports it as 'PyRunner error.'), or None.",
 }
 
 

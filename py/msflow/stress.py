@@ -10,8 +10,8 @@
   platen stress because the side walls carry vertical shear (tests/yade/test_specimen.py).  With ``include_walls=False`` only ball-ball
   contacts count, with branch vectors centre to centre: the classical Love-Weber sum, which
   misses the half-balls cut by the boundary and under-reads by the wall fraction.
-* :func:`coordination_number`, :func:`max_normal_force`;
-* :func:`history_row`: one row of history.csv.
+* :func:`coordination_number`, :func:`max_normal_force`, :func:`boundary_mean_stress` (the stress the
+  boundary puts on the specimen, pore forces and wall friction included).
 """
 
 import numpy as np
@@ -90,29 +90,6 @@ def max_normal_force(ball_ids=None, include_walls=True):
 
 
 #: Column names of history.csv, in order.
-HISTORY_COLUMNS = ('axial_strain', 'deviator_stress', 'mean_total_stress', 'mean_effective_stress',
-                   'volumetric_strain', 'max_contact_force', 'coordination_number')
-
-
-def history_row(cell, ball_ids):
-    """One row of history.csv as a dict keyed by :data:`HISTORY_COLUMNS`.
-
-    Total stresses come from the walls (:meth:`Cell.axial_stress`, :meth:`Cell.lateral_stress`,
-    which include the cells' extra-force hooks, so a fluid engine's wall forces show up here);
-    the mean effective stress is the contact stress of :func:`love_weber` over the cell volume
-    (dry: equal to the mean total stress).  Strains are since :meth:`Cell.set_reference` (called
-    at the end of :func:`msflow.specimen.prepare`), compression positive.
-    """
-    ea, ev = cell.strains()
-    sa, sl = cell.axial_stress(), cell.lateral_stress()
-    lw = love_weber(cell.volume(), ball_ids)
-    return {'axial_strain': ea, 'deviator_stress': sa - sl,
-            'mean_total_stress': (sa + 2.0 * sl) / 3.0,
-            'mean_effective_stress': mean_stress(lw),
-            'volumetric_strain': ev, 'max_contact_force': max_normal_force(ball_ids),
-            'coordination_number': coordination_number(ball_ids)}
-
-
 def _inner_face_point(body_id, centre):
     """The point of the inner face plane of box wall *body_id* nearest to *centre*."""
     b = O.bodies[body_id]

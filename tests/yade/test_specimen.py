@@ -92,8 +92,7 @@ def test_box_shear_holds_lateral(box):
     O.run(n, True)
     assert h0 - box.cell.height() == pytest.approx(0.01 * n * O.dt, rel=1e-6)
     assert box.cell.wall_stresses()['x'] == pytest.approx(20e3, rel=0.05)
-    row = stress.history_row(box.cell, box.ball_ids)
-    assert set(row) == set(stress.HISTORY_COLUMNS) and row['axial_strain'] > 0
+    assert box.cell.strains()[0] > 0
 
 
 def test_cylinder_consolidate_shear_save_load(tmp_path):

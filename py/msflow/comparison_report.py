@@ -401,8 +401,12 @@ def targets(results, msflow_ref, fe_ref):
         ratios = [(r['x_dry'] - 1) / (f['x_dry'] - 1) for runs in results['shear'].values()
                   for r, f in [(_find(runs, {'kind': 'msflow'}), _find(runs, flowengine_default()))] if r and f and
                   r.get('x_dry') and f.get('x_dry')]
+        text = '; '.join(long_runs)
+        if any(x < 0 for x in ratios):  # cheaper than dry: inside the timing noise, and below 1/10 all the same
+            text += ('; a negative ratio means auto ran faster than the dry run, which is timing noise (see the dry '
+                     'repeat above): what auto adds is then below what the machine resolves')
         out.append(('auto adds <= 1/10 of FlowEngine\'s added cost (the long shear runs)',
-                    all(0 <= x <= 0.1 for x in ratios) if ratios else None, '; '.join(long_runs)))
+                    all(x <= 0.1 for x in ratios) if ratios else None, text))
     for state, runs in results['shear'].items():
         auto, fe = _find(runs, {'kind': 'msflow'}), _find(runs, flowengine_default())
         if auto and fe and auto.get('rows') and fe.get('rows'):
@@ -599,6 +603,10 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
                          'final strain [%]',
                          'final u [kPa]', 'final p\' [kPa]', 'to msflow ref d_u / d_p\' / d',
                          'to FE ref d_u / d_p\' / d'], rows) + '\n')
+        spikes = _lateral_spikes(runs)
+        if spikes:
+            L.append('Samples whose total lateral stress is more than 5 %% off 20 kPa (a sample every %.1f %% of '
+                     'strain): %s.\n' % (100 * cfg['strain'] / cfg['points'], '; '.join(spikes)))
     L.append('![](%s)\n' % _rel(figs['speed'], out))
     L.append(_references_text(results))
 
@@ -634,7 +642,7 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
              'from its loaded contacts only (sum of kn, measured at the start of each run; YADE 2023.02a\'s controller '
              'has no fluid term). Its servo step then overshoots, and when the skeleton liquefies the contact '
              'stiffness collapses and the walls swing. msflow checks this ratio at its first update and stops with a '
-             'RuntimeError above `servoLimit` (default 0.3, `msflow.servo_check`).\n')
+             'RuntimeError above `servoLimit` (default 0.15, `msflow.servo_check`).\n')
 
     L.append('## Scaling\n')
     L.append('Dry benchmark boxes (`msflow.benchmark_scene.consolidatedBox`, consolidated for at most %.0f s, then '
@@ -685,6 +693,20 @@ def _ratio(c):
     return _f(w['fluid'] / w['contacts'], '%.3g')
 
 
+def _lateral_spikes(runs, tolerance=0.05):
+    """For each fluid run that lost the lateral stress at some sample: how many samples, and where."""
+    out = []
+    for r in runs:
+        if r['method']['kind'] not in ('msflow', 'flowengine') or not r.get('rows'):
+            continue
+        off = [row for row in r['rows'][1:] if abs(row['sigma_lateral'] / CONFINING - 1.0) > tolerance]
+        if off:
+            out.append('%s: %d of %d (%s)' % (r['label'], len(off), len(r['rows']) - 1, ', '.join(
+                '%.1f %% strain: %.1f kPa' % (100 * row['axial_strain'], row['sigma_lateral'] / 1e3) for row in off[:4])
+                + (' ...' if len(off) > 4 else '')))
+    return out
+
+
 def _lat(r):
     if r['method']['kind'] == 'cv' or r.get('lateral_error') is None:
         return '-'
@@ -705,9 +727,10 @@ def _references_text(results):
         if a and nz and a.get('rows') and nz[0].get('rows'):
             dn = metrics.distance(nz[0], a, CONFINING)
             L.append('  Noise floor: msflow auto with Ew changed by 0.1 %% is d = %s (d_u %s, d_p\' %s) from msflow auto. '
-                     'The undrained DEM is chaotic (a suction raises p\', which makes the skeleton stiffer and more '
-                     'dilatant, which raises the suction), so distances of this order separate runs that differ by '
-                     'nothing physical.' % (_f(dn['d']), _f(dn['d_u']), _f(dn['d_p'])))
+                     'The undrained DEM is chaotic (the skeleton\'s volume change sets u, u sets p\', and p\' the '
+                     'skeleton\'s stiffness and its volume change: a suction makes a dilatant skeleton stiffer and '
+                     'more dilatant, and a contractive one near zero p\' liquefies at a moment small differences '
+                     'decide), so distances of this order separate runs that differ by nothing physical.' % (_f(dn['d']), _f(dn['d_u']), _f(dn['d_p'])))
         rep = [r for r in runs if r.get('label') == 'dry drained (repeat)']
         dry = _find(runs, {'kind': 'dry'})
         if rep and dry and rep[0].get('ns_per_ball_step') and dry.get('ns_per_ball_step'):

@@ -92,10 +92,10 @@ ATTRIBUTES = {
     "wallIds": (None, "body ids", _ids, "Walls the fluid acts on; None: every Box and Facet in the scene."),
     "lumpedBelow": (1.0, "-", _number(0, low_open=True), "auto picks 'lumped' when the drainageNumber is below this."),
     "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this."),
-    "servoLimit": (0.3, "-", _number(0),
+    "servoLimit": (0.15, "-", _number(0),
                    "Largest ratio of the closed fluid's stiffness on a wall that a TriaxialStressController servoes "
                    "(Ew A x the servoed walls' area / V) to the wall's contact stiffness, checked at the first "
-                   "update: that controller ignores the fluid, and its walls swing above about 0.3 "
+                   "update: that controller ignores the fluid, and it lost the wall stress from 0.23 on "
                    "(doc/comparison.md); above the limit the run stops with a RuntimeError. 0: no check."),
     "threads": (0, "-", _threads,
                 "OpenMP threads of the fluid core during an update: YADE waits for the update, so they need not "

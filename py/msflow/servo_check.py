@@ -8,15 +8,18 @@ ignores. Once k_f is a fair part of k_c the walls overshoot, and when the skelet
 (only loaded contacts count) and the walls swing at the controller's maximum speed: the pressures swing by
 hundreds of kPa. (Later YADE versions add such a term to the controller, ``fluidStiffness``; 2023.02a has none.)
 
-Measured on the loose box specimen of ``scripts/compare_flowengine.py`` (frictionless side walls, lumped, auto
-interval): stable at k_f / k_c = 0.23 (Ew x30), swinging from 0.39 (Ew x50) up; see doc/comparison.md. The
-engine stops the run before its first update above :data:`DEFAULT_LIMIT` rather than let that happen silently.
+Measured on the loose box specimen of ``scripts/compare_flowengine.py`` (185 balls, frictionless side walls,
+4,000 steps of shear; doc/comparison.md): at k_f / k_c = 0.078 (Ew x10) every mode held the lateral stress; at
+0.23 (Ew x30) the lumped mode held it but the per-ball modes lost it by 200-1,600 % at most update intervals; the
+lumped mode swung from 0.39 (Ew x50) up (one-off runs with the check off). The engine stops the run before its
+first update above :data:`DEFAULT_LIMIT` rather than let that happen silently.
 """
 from yade import O
 from yade.wrapper import TriaxialStressController
 
-#: Largest k_f / k_c accepted by default (between the stable 0.23 and the unstable 0.39 measured).
-DEFAULT_LIMIT = 0.3
+#: Largest k_f / k_c accepted by default: between 0.078, where every mode held, and 0.23, where the per-ball
+#: modes did not.
+DEFAULT_LIMIT = 0.15
 
 _SIDES = (("left", 0), ("right", 0), ("bottom", 1), ("top", 1), ("back", 2), ("front", 2))
 
@@ -65,6 +68,6 @@ def check(wallIds, areas, volume, modulus, limit):
     raise RuntimeError(
         f"MeasurementSphereFlowEngine: the closed pore fluid is a spring of {kf:.3g} N/m on wall {wall}, "
         f"{ratio:.2g} x the {kc:.3g} N/m of contact stiffness that {label} servoes it with; its servo ignores "
-        f"the fluid and becomes unstable above about {DEFAULT_LIMIT} x (the walls overshoot, the pressures swing). "
+        f"the fluid and loses the wall stress above about {DEFAULT_LIMIT} x (the walls overshoot, the pressures swing). "
         f"Lower fluidModulus below {modulus * limit / ratio:.3g} Pa, hold those walls at fixed velocity, or set "
         f"servoLimit=0 to run anyway.")

@@ -1,11 +1,9 @@
 #include "DarcyExchange.hpp"
+#include "ThreadBlock.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace msflow {
 
@@ -55,16 +53,12 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
     const bool useMask = L.wallMaskValid;
 #pragma omp parallel
     {
-#ifdef _OPENMP
-        const int t = omp_get_thread_num(), threads = omp_get_num_threads();
-#else
-        const int t = 0, threads = 1;
-#endif
+        const ThreadBlock block = threadBlock(n);
+        const Index lo = block.lo, hi = block.hi;
 #pragma omp single
-        net.threadGhosts.resize(threads);
-        std::vector<DarcyNetwork::Ghost>& mine = net.threadGhosts[t];
+        net.threadGhosts.resize(block.threads);
+        std::vector<DarcyNetwork::Ghost>& mine = net.threadGhosts[block.thread];
         mine.clear();
-        const Index lo = n * t / threads, hi = n * (t + 1) / threads;
         for (Index a = lo; a < hi; ++a) {
             const Index before = Index(mine.size());
             const Vec3 pa = pos[a];

@@ -1,11 +1,8 @@
 #include "Membership.hpp"
+#include "ThreadBlock.hpp"
 
 #include <algorithm>
 #include <cmath>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace msflow {
 
@@ -127,19 +124,15 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
     // thread order gives the serial order whatever the thread count (as the Darcy network's images do).
 #pragma omp parallel
     {
-#ifdef _OPENMP
-        const int t = omp_get_thread_num(), threads = omp_get_num_threads();
-#else
-        const int t = 0, threads = 1;
-#endif
+        const ThreadBlock block = threadBlock(n);
+        const Index lo = block.lo, hi = block.hi;
 #pragma omp single
-        threadWalls_.resize(threads);
-        WallEntries& mine = threadWalls_[t];
+        threadWalls_.resize(block.threads);
+        WallEntries& mine = threadWalls_[block.thread];
         mine.wall.clear();
         mine.distance.clear();
         mine.foot.clear();
         mine.outward.clear();
-        const Index lo = n * t / threads, hi = n * (t + 1) / threads;
         for (Index a = lo; a < hi; ++a) {
             const Index before = Index(mine.wall.size());
             if (candWallStart_[a + 1] > candWallStart_[a]) {

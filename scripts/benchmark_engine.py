@@ -32,13 +32,11 @@ def timed_run(steps, engine_kw):
         O.engines = engines
     startShear(triax)
     O.run(200, True)  # the first fluid update scans the scene and measures the network
-    updatesBefore = 0
     if fluid is not None:
-        fluid.resetTimers()
-        updatesBefore = fluid.updates  # resetTimers() leaves the count of updates as it is
+        fluid.resetTimers()  # the timers and their count of updates start here
     t0 = time.perf_counter()
     O.run(steps, True)
-    return time.perf_counter() - t0, fluid, (fluid.updates - updatesBefore if fluid is not None else 0)
+    return time.perf_counter() - t0, fluid
 
 
 def main(argv):
@@ -52,13 +50,14 @@ def main(argv):
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa, {contactsPerBall(n):.2f} contacts per ball; "
           f"YADE threads {_core.threads()}", flush=True)
     O.saveTmp("msflow-benchmark")
-    dry, _, _ = timed_run(args.steps, None)
+    dry, _ = timed_run(args.steps, None)
     print(f"  dry: {1e6 * dry / args.steps / n:.3f} us per ball-step", flush=True)
     rows = []
     for label, kw in [("coupled, every 1", dict(mode="coupled", every=1)), ("coupled, every 5", dict(mode="coupled", every=5)),
                       ("coupled, every 20", dict(mode="coupled", every=20)), ("auto", dict())]:
-        wall, fluid, updates = timed_run(args.steps, dict(kw, threads=args.threads))
+        wall, fluid = timed_run(args.steps, dict(kw, threads=args.threads))
         t = fluid.timers()
+        updates = t["updates"]
         spent = t["gather"] + t["core"] + t["scatter"]
         row = {"run": label, "ratio": wall / dry, "mode": fluid.chosenMode, "every": fluid.chosenEvery,
                "shares": {k: t[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},

@@ -647,7 +647,11 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
     L.append('## Scaling\n')
     L.append('Dry benchmark boxes (`msflow.benchmark_scene.consolidatedBox`, consolidated for at most %.0f s, then '
              'sheared at 0.01 m/s with the side walls at 20 kPa); the cost is measured over the steps given after a '
-             '200-step warm-up, with YADE\'s engine timing on for every method.\n' % cfg['scaling_consolidate_s'])
+             '200-step warm-up, with YADE\'s engine timing on for every method. These are cost measurements: msflow runs '
+             'with its servo check off (`servoLimit=0`), because a box consolidated for a bounded wall time can stop '
+             'with few loaded wall contacts (one 20,000-ball box had 0.57 x fluid over contact stiffness on a side '
+             'wall at the paper\'s Ew and was stopped by the check), and a swinging servo then agitates the packing '
+             '(see the collider and rebuild columns).\n' % cfg['scaling_consolidate_s'])
     L.append('![](%s)\n' % _rel(figs['scaling'], out))
     rows = []
     for s in results['scaling']:
@@ -659,6 +663,8 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
             sh = ''
             if t and s.get('steps'):
                 sh = ', '.join('%s %.0f' % (k, 1e9 * t[k] / s['steps'] / s['balls']) for k in ('gather', 'core', 'scatter'))
+            if r.get('core_updates'):  # the core's membership lists rebuilt, over its updates
+                sh += '; rebuilds %d of %d updates' % (r['membership_rebuilds'], r['core_updates'])
             eng = r.get('engines_ns') or {}
             per = (s.get('steps') or 1) * s['balls']
             rows.append([s['balls'], s.get('steps', ''), _f(s.get('mean_stress', math.nan) / 1e3, '%.1f'), r['label'],
@@ -671,7 +677,9 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
                      'FlowEngine [ns/ball-step]'], rows) + '\n')
     L.append('*p at start*: mean wall stress when the consolidation stopped (20 kPa is the target). The collider column is '
              'YADE\'s `InsertionSortCollider` time: it rises when balls move far enough to need a new sort, so a large '
-             'value in a fluid run against the dry one means the fluid forces are agitating the packing.\n')
+             'value in a fluid run against the dry one means the fluid forces are agitating the packing; *rebuilds* '
+             'counts the timed updates at which the core rebuilt its neighbour lists (a ball had moved 0.05 radii since '
+             'the last build).\n')
 
     L.append('## Targets\n')
     rows = [[n, {True: 'met', False: '**missed**', None: 'undecided'}[m], t] for n, m, t in targets(results, msflow_ref, fe_ref)]

@@ -148,13 +148,18 @@ def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_pa
         n0 = 1.0 - vb / (triax.width * triax.height * triax.depth)
         fluid = None
         if method['kind'] != 'dry':
-            fluid = cm.attach_fluid(method, list(range(6)), 0.0, n0)
+            # a cost measurement on a box consolidated for a bounded wall time: the servo check is off (its
+            # wall contacts may be too few for it), and the report says so
+            fluid = cm.attach_fluid(dict(method, servoLimit=0.0) if method['kind'] == 'msflow' else method,
+                                    list(range(6)), 0.0, n0)
         O.timingEnabled = True
         O.run(warmup, True)
         for e in O.engines:
             e.execTime = 0
+        before = None
         if fluid is not None and method['kind'] == 'msflow':
             fluid.resetTimers()
+            before = fluid.diagnostics()
         t1 = time.perf_counter()
         O.run(steps, True)
         wall = time.perf_counter() - t1
@@ -162,8 +167,11 @@ def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_pa
         run = {'method': method, 'label': cm.label(method), 'wall_s': wall,
                'ns_per_ball_step': 1e9 * wall / steps / n,
                'engines_ns': {(e.label or type(e).__name__): int(e.execTime) for e in O.engines}}
-        if fluid is not None and method['kind'] == 'msflow':
+        if before is not None:
             run.update(msflow_info(fluid))
+            after = fluid.diagnostics()
+            run['core_updates'], run['membership_rebuilds'] = (
+                after.get(k, 0) - before.get(k, 0) for k in ('updates', 'membershipRebuilds'))
         if fluid is not None and method['kind'] == 'flowengine':
             run['u'] = fluid.averagePressure()
         res['runs'].append(run)

@@ -395,11 +395,11 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     def timers(self):
         """Wall time [s] spent since the last resetTimers() in gathering positions, in the fluid model and in
-        setting forces, with the number of updates."""
-        return dict(self._timers, updates=self._updates)
+        setting forces, with the number of updates since then."""
+        return dict(self._timers, updates=self._updates - self.__dict__.get("_updatesAtReset", 0))
 
     def resetTimers(self):
-        self.__dict__["_timers"] = dict.fromkeys(("gather", "core", "scatter"), 0.0)
+        self.__dict__.update(_timers=dict.fromkeys(("gather", "core", "scatter"), 0.0), _updatesAtReset=self._updates)
 
     def criticalStep(self):
         """Largest stable explicit Darcy step [s] of the last update's sphere network."""

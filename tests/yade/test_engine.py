@@ -192,6 +192,16 @@ def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
         fluid.mode = "fast"
 
 
+def test_timers_count_the_updates_since_they_were_reset(scene):
+    fluid = add_engine(mode="coupled", every=2)
+    O.run(10, True)
+    fluid.resetTimers()
+    assert fluid.timers() == {"gather": 0.0, "core": 0.0, "scatter": 0.0, "updates": 0}
+    O.run(10, True)
+    t = fluid.timers()
+    assert t["updates"] == 5 and fluid.updates == 10 and t["core"] > 0
+
+
 def test_skempton_b_of_the_coupled_method_with_the_cell_volume_constraint(box):
     O.loadTmp("msflow-engine-tests")
     strain, _ = isotropic_step(box.cell)

@@ -663,7 +663,7 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
             sh = ''
             if t and s.get('steps'):
                 sh = ', '.join('%s %.0f' % (k, 1e9 * t[k] / s['steps'] / s['balls']) for k in ('gather', 'core', 'scatter'))
-            if r.get('core_updates'):  # the core's membership lists rebuilt, over its updates
+            if (r.get('core_updates') or 0) > 0:  # rebuilds over the core's updates (a mode switch restarts its count)
                 sh += '; rebuilds %d of %d updates' % (r['membership_rebuilds'], r['core_updates'])
             eng = r.get('engines_ns') or {}
             per = (s.get('steps') or 1) * s['balls']

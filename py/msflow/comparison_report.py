@@ -649,9 +649,8 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
              'sheared at 0.01 m/s with the side walls at 20 kPa); the cost is measured over the steps given after a '
              '200-step warm-up, with YADE\'s engine timing on for every method. These are cost measurements: msflow runs '
              'with its servo check off (`servoLimit=0`), because a box consolidated for a bounded wall time can stop '
-             'with few loaded wall contacts (one 20,000-ball box had 0.57 x fluid over contact stiffness on a side '
-             'wall at the paper\'s Ew and was stopped by the check), and a swinging servo then agitates the packing '
-             '(see the collider and rebuild columns).\n' % cfg['scaling_consolidate_s'])
+             'with few loaded wall contacts, which the check counts against it, and a swinging servo then agitates '
+             'the packing (see the collider and rebuild columns).\n' % cfg['scaling_consolidate_s'])
     L.append('![](%s)\n' % _rel(figs['scaling'], out))
     rows = []
     for s in results['scaling']:

@@ -209,8 +209,7 @@ class MeasurementSphereFlowEngine(PyRunner):
             return
         modulus = self.fluidModulus
         if self.pressureLaw == "porosity":
-            solid = 4.0 / 3.0 * math.pi * float(np.sum(self._bodies.radii ** 3))
-            modulus /= max(1.0 - solid / volume, 0.01)
+            modulus /= self._cellPorosity(volume)
         checkServo(self._bodies.coreWallIds(), areas, volume, modulus, self.servoLimit)
 
     def _rescan(self):
@@ -294,14 +293,17 @@ class MeasurementSphereFlowEngine(PyRunner):
             shift = -self.fluidModulus * (strain - float(np.dot(weight, strainIncrements) / weight.sum()))
         else:  # the strain term was -(Ew / n_A) de_A; the Darcy exchange conserves sum V_A n_A p_A
             porosity = np.maximum(1.0 - self._core.solidFractions(), 0.01)
-            cellPorosity = max(1.0 - 4.0 / 3.0 * math.pi * float(weight.sum()) / volume, 0.01)
-            shift = -self.fluidModulus * (strain / cellPorosity
+            shift = -self.fluidModulus * (strain / self._cellPorosity(volume)
                                           - float(np.dot(weight, strainIncrements) / np.dot(weight, porosity)))
         self._core.setPressures(self._core.pressures() + shift)
         if self.drainedWalls:
             drained = set(self.drainedWalls)
             areas = areas * np.array([int(i) not in drained for i in self._bodies.coreWallIds()], dtype=float)
         return wallForces - (shift * areas)[:, None] * inward
+
+    def _cellPorosity(self, volume):
+        """1 - ball volume / cell volume, floored at 0.01."""
+        return max(1.0 - 4.0 / 3.0 * math.pi * float(np.sum(self._bodies.radii ** 3)) / volume, 0.01)
 
     @staticmethod
     def _interior(balls, wallPos):

@@ -10,9 +10,8 @@ hundreds of kPa. (Later YADE versions add such a term to the controller, ``fluid
 
 Measured on the loose box specimen of ``scripts/compare_flowengine.py`` (185 balls, frictionless side walls,
 4,000 steps of shear; doc/comparison.md): at k_f / k_c = 0.078 (Ew x10) every mode held the lateral stress; at
-0.23 (Ew x30) the lumped mode held it but the per-ball modes lost it by 200-1,600 % at most update intervals; the
-lumped mode swung from 0.39 (Ew x50) up (one-off runs with the check off). The engine stops the run before its
-first update above :data:`DEFAULT_LIMIT` rather than let that happen silently.
+0.23 (Ew x30) the lumped mode held it but the per-ball modes lost it by 200-1,600 % at most update intervals. The
+engine stops the run before its first update above :data:`DEFAULT_LIMIT` rather than let that happen silently.
 """
 from yade import O
 from yade.wrapper import TriaxialStressController
@@ -36,6 +35,12 @@ def contactStiffness(wallId):
                if i.isReal and i.phys.normalForce.norm() > 0)
 
 
+def fluidSpring(modulus, area, servoedArea, volume):
+    """Stiffness [N/m] of a closed cell's fluid (modulus [Pa], volume [m3]) on a wall of *area* [m2] when the
+    servoed walls, of total *servoedArea*, move together."""
+    return modulus * area * servoedArea / volume
+
+
 def worstRatio(wallIds, areas, volume, modulus):
     """(k_f / k_c, wall id, controller label, k_f, k_c) for the servoed wall of any controller in O.engines
     that fares worst, or None when no controller servoes a wall of *wallIds* (the engine's walls, whose
@@ -48,7 +53,7 @@ def worstRatio(wallIds, areas, volume, modulus):
         walls = [w for w in servoedWalls(controller) if w in area]
         total = sum(area[w] for w in walls)
         for w in walls:
-            kf = modulus * area[w] * total / volume
+            kf = fluidSpring(modulus, area[w], total, volume)
             kc = contactStiffness(w)
             ratio = kf / kc if kc > 0 else float("inf")
             if worst is None or ratio > worst[0]:

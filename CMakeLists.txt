@@ -14,6 +14,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the interpreter YADE runs")
 find_package(Python3 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(Boost 1.74 REQUIRED COMPONENTS python311 numpy311)
@@ -22,9 +23,9 @@ add_library(msflow_core STATIC
   pkg/Parameters.cpp pkg/Walls.cpp pkg/CellGrid.cpp pkg/Membership.cpp pkg/StrainFit.cpp
   pkg/SolidFraction.cpp pkg/PressureLaw.cpp pkg/DarcyExchange.cpp pkg/WettedArea.cpp
   pkg/PoreForce.cpp pkg/PaperPoreForce.cpp pkg/ConsistentPoreForce.cpp pkg/FluidCore.cpp
-  pkg/RandomPacking.cpp pkg/NetworkHomogenization.cpp)
+  pkg/RandomPacking.cpp pkg/NetworkHomogenization.cpp pkg/BackgroundStep.cpp)
 target_include_directories(msflow_core PUBLIC pkg)
-target_link_libraries(msflow_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(msflow_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads)
 
 # The Python package is assembled in the build tree (build/python/msflow) so tests run before installing.
 set(MSFLOW_PY_BUILD ${CMAKE_BINARY_DIR}/python/msflow)

@@ -1,27 +1,43 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
-    OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--steps 1000] [--threads 0]
+    OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--steps 1000] [--threads 0] [--repeats 5]
+                     [--chunk 25] [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, 20 kPa, friction 0.6) is sheared at 0.01 m/s
-with its lateral walls at 20 kPa. The same stretch of the run is timed without the fluid, and with it
-for `coupled` at every = 1, 5 and 20, and for `auto`. For each run the script prints the wall-time
-ratio to the dry run and the share of the fluid's time spent gathering positions, in the fluid model
-(the core, or the lumped cell) and in setting forces. YADE runs on one thread; the fluid core on the
-engine's `threads` (--threads; 0, the default, lets the engine choose) while YADE waits for it.
+with its lateral walls at 20 kPa. It is consolidated until its criterion is met or for 400,000 steps (no
+wall-time bound; the 2,000-ball box takes all the steps, about 15 minutes here), so it is the same box
+on every machine, and kept in --scene for the next
+run. The same stretch of the run is timed without and with the fluid, for `coupled` at every = 1 (with
+and without `overlap`), 5 and 20, and for `auto`: the two runs go in turns of --chunk steps in two YADE
+scenes (O.addScene), and each pair is run --repeats times. A control row runs the dry scene against
+itself. For each run the script prints the ratio of
+the summed wall times (fluid / dry), the range of the pairs' ratios, and the share of the fluid's time spent gathering
+positions, in the fluid model (the core, or the lumped cell; with overlap, the time YADE waited for the
+core) and in setting forces. Running the two in turns of a few tens of milliseconds keeps the ratio honest
+on a machine whose speed drifts (measured here: one loop's time varies by 1.5x from one second to the
+next, and whole dry runs of 1,000 steps by 2.5x, so that pairs of whole runs gave ratios of 0.6-2.5 for
+the same configuration). Shorter turns follow the drift better but each switch of scene costs about
+1 ms, added to both runs, which pulls every ratio towards 1: turns of 2 steps read 1.00 for everything.
+The control row shows the noise that is left.
 """
 import argparse
 import json
+import math
+import os
 import sys
 import time
 
 from yade import O
-from yade.wrapper import NewtonIntegrator
+from yade.wrapper import NewtonIntegrator, Sphere
 
 from msflow import MeasurementSphereFlowEngine, _core
 from msflow.benchmark_scene import consolidatedBox, contactsPerBall, startShear
 
 
-def timed_run(steps, engine_kw):
+def prepared(scene, engine_kw):
+    """The saved box in YADE scene *scene*, with the fluid engine if *engine_kw* is not None, sheared for
+    200 steps (the first fluid update scans the scene and measures the network)."""
+    O.switchToScene(scene)
     O.loadTmp("msflow-benchmark")
     triax = [e for e in O.engines if e.label == "triax"][0]
     fluid = None
@@ -31,12 +47,27 @@ def timed_run(steps, engine_kw):
         engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
         O.engines = engines
     startShear(triax)
-    O.run(200, True)  # the first fluid update scans the scene and measures the network
+    O.run(200, True)
     if fluid is not None:
         fluid.resetTimers()  # the timers and their count of updates start here
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    return time.perf_counter() - t0, fluid
+    return fluid
+
+
+def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
+    """Wall times of the same *steps* without and with the fluid, run in turns of *chunk* steps in two
+    scenes, so that both see the same drifts of the machine's speed, and first in every other turn."""
+    prepared(dryScene, None)
+    fluid = prepared(wetScene, engine_kw)
+    spent = {dryScene: 0.0, wetScene: 0.0}
+    for turn, start in enumerate(range(0, steps, chunk)):
+        k = min(chunk, steps - start)
+        for scene in ((dryScene, wetScene) if turn % 2 == 0 else (wetScene, dryScene)):  # neither always goes first
+            O.switchToScene(scene)
+            t0 = time.perf_counter()
+            for _ in range(k):  # O.step, not O.run: each O.run costs some 30 ms of waiting here
+                O.step()
+            spent[scene] += time.perf_counter() - t0
+    return spent[dryScene], spent[wetScene], fluid
 
 
 def main(argv):
@@ -44,36 +75,71 @@ def main(argv):
     ap.add_argument("--balls", type=int, default=2000)
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--threads", type=int, default=0, help="the engine's threads attribute (0: its choice)")
+    ap.add_argument("--repeats", type=int, default=5, help="dry / fluid pairs timed per run (at least 1)")
+    ap.add_argument("--chunk", type=int, default=25, help="steps run in one scene before switching to the other")
+    ap.add_argument("--scene", default=None, help="the consolidated box: read if it exists, else built and saved "
+                    "(default results/benchmark-box-<balls>.yade.gz)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
-    triax, n = consolidatedBox(args.balls)
-    print(f"box of {n} balls at {-triax.meanStress:.0f} Pa, {contactsPerBall(n):.2f} contacts per ball; "
-          f"YADE threads {_core.threads()}", flush=True)
+    if min(args.repeats, args.steps, args.chunk) < 1:
+        ap.error("--repeats, --steps and --chunk must be at least 1")
+    scene = args.scene or f"results/benchmark-box-{args.balls}.yade.gz"
+    if os.path.exists(scene):
+        O.load(scene)
+        triax = [e for e in O.engines if e.label == "triax"][0]
+        n = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
+        print(f"box read from {scene}", flush=True)
+    else:
+        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=400000)
+        os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
+        O.save(scene)
+    print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "
+          f"per ball; YADE threads {_core.threads()}", flush=True)
     O.saveTmp("msflow-benchmark")
-    dry, _ = timed_run(args.steps, None)
-    print(f"  dry: {1e6 * dry / args.steps / n:.3f} us per ball-step", flush=True)
-    rows = []
-    for label, kw in [("coupled, every 1", dict(mode="coupled", every=1)), ("coupled, every 5", dict(mode="coupled", every=5)),
-                      ("coupled, every 20", dict(mode="coupled", every=20)), ("auto", dict())]:
-        wall, fluid = timed_run(args.steps, dict(kw, threads=args.threads))
-        t = fluid.timers()
-        updates = t["updates"]
-        spent = t["gather"] + t["core"] + t["scatter"]
-        row = {"run": label, "ratio": wall / dry, "mode": fluid.chosenMode, "every": fluid.chosenEvery,
-               "shares": {k: t[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},
+    dryScene, wetScene = O.thisScene, O.addScene()
+    rows, dryAll = [], []
+    # The control runs the dry scene against itself: what the method of measuring alone makes of no change.
+    runs = [("control: dry against dry", None), ("coupled, every 1", dict(mode="coupled", every=1)),
+            ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
+            ("coupled, every 5", dict(mode="coupled", every=5)), ("coupled, every 20", dict(mode="coupled", every=20)),
+            ("auto", dict())]
+    for label, kw in runs:
+        ratios, dries, walls, timers = [], [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
+        for _ in range(args.repeats):
+            wet_kw = None if kw is None else dict(kw, threads=args.threads)
+            dry, wall, fluid = timed_pair(args.steps, wet_kw, dryScene, wetScene, args.chunk)
+            ratios.append(wall / dry)
+            dries.append(dry)
+            walls.append(wall)
+            dryAll.append(1e6 * dry / args.steps / n)
+            for k, v in (fluid.timers().items() if fluid is not None else ()):
+                timers[k] += v
+        if fluid is None:
+            rows.append({"run": label, "ratio": sum(walls) / sum(dries), "pairRatios": ratios})
+            print(f"  {label:>28}: {rows[-1]['ratio']:.3f} x (pairs {min(ratios):.3f}-{max(ratios):.3f})", flush=True)
+            continue
+        updates = timers["updates"]
+        spent = timers["gather"] + timers["core"] + timers["scatter"]
+        row = {"run": label, "ratio": sum(walls) / sum(dries), "pairRatios": ratios, "mode": fluid.chosenMode,
+               "every": fluid.chosenEvery,
+               "shares": {k: timers[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},
                "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
-               "perBallPerUpdate_us": {k: 1e6 * t[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")}}
+               "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
+               "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")}}
         rows.append(row)
         sh = row["shares"]
-        print(f"  {label:>18}: {row['ratio']:.3f} x dry (mode {row['mode']}, every {row['every']}); fluid update "
-              f"{row['fluidPerUpdate_us']:.0f} us: gather {sh.get('gather', 0):.0%}, model {sh.get('core', 0):.0%}, "
-              f"scatter {sh.get('scatter', 0):.0%}; core on {row['coreThreads']} thread(s)", flush=True)
+        print(f"  {label:>28}: {row['ratio']:.3f} x dry (pairs {min(ratios):.3f}-{max(ratios):.3f}; "
+              f"mode {row['mode']}, every {row['every']}); fluid update {row['fluidPerUpdate_us']:.0f} us: gather "
+              f"{sh.get('gather', 0):.0%}, model {sh.get('core', 0):.0%}, scatter {sh.get('scatter', 0):.0%}; core on "
+              f"{row['coreThreads']} thread(s), {row['overlapped']:.0%} of updates overlapped", flush=True)
         pb = row["perBallPerUpdate_us"]
-        print(f"  {'':>18}  per ball per update: gather {pb['gather']:.3f} us, model {pb['core']:.3f} us, "
-              f"scatter {pb['scatter']:.3f} us", flush=True)
+        print(f"  {'':>28}  per ball per update: gather {pb['gather']:.3f} us, model {pb['core']:.3f} us "
+              f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us", flush=True)
+    print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
+          flush=True)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"balls": n, "dryPerBallStep_us": 1e6 * dry / args.steps / n, "runs": rows}, f, indent=1)
+            json.dump({"balls": n, "dryPerBallStep_us": dryAll, "runs": rows}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../BackgroundStep.hpp"
 #include "../FluidCore.hpp"
 #include "../RandomPacking.hpp"
 
@@ -17,6 +18,26 @@ namespace np = boost::python::numpy;
 using namespace msflow;
 
 namespace {
+
+// The core as Python holds it: with the worker that can run its update in the background. Every binding
+// below waits for that update first (ready()), so Python never reads the core while the worker writes it.
+struct BoundCore : FluidCore {
+    BackgroundStep background{*this};
+};
+
+FluidCore& ready(BoundCore& c) {
+    if (c.background.pending()) {  // not running(): an update that failed before this call still owes its error
+        PyThreadState* saved = PyEval_SaveThread();  // let other Python threads run while the worker finishes
+        try {
+            c.background.finish();
+        } catch (...) {
+            PyEval_RestoreThread(saved);
+            throw;
+        }
+        PyEval_RestoreThread(saved);
+    }
+    return c;
+}
 
 // A C-contiguous float64 array of shape (n, cols), or cols == 0 for shape (n,).
 const double* checkedData(const np::ndarray& a, long cols, const char* name, long& rows) {
@@ -65,7 +86,7 @@ np::ndarray fromIntegers(const std::vector<T>& v) {
     return a;
 }
 
-void setParameters(FluidCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
+void setParameters(BoundCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
                    double skin, bool darcy, bool substepping, bool networkCorrection, const std::string& forceModel,
                    const std::string& pressureLaw) {
     Parameters p;
@@ -80,14 +101,14 @@ void setParameters(FluidCore& c, double fluidModulus, double permeability, doubl
     p.networkCorrection = networkCorrection;
     p.forceModel = forceModelFromName(forceModel);
     p.pressureLaw = pressureLawFromName(pressureLaw);
-    c.setParameters(p);
+    ready(c).setParameters(p);
 }
 
-void setBalls(FluidCore& c, const np::ndarray& pos, const np::ndarray& radii) { c.setBalls(toVec3(pos, "positions"), toScalars(radii, "radii")); }
+void setBalls(BoundCore& c, const np::ndarray& pos, const np::ndarray& radii) { ready(c).setBalls(toVec3(pos, "positions"), toScalars(radii, "radii")); }
 
 // Planes first, then facets. facetVertices is (F, 9): three absolute vertices per facet; facetPositions
 // (F, 3) are the facets' body positions. areas, drained and drainedPressures have one entry per wall.
-void setWalls(FluidCore& c, const np::ndarray& planePoints, const np::ndarray& planeNormals, const np::ndarray& facetVertices,
+void setWalls(BoundCore& c, const np::ndarray& planePoints, const np::ndarray& planeNormals, const np::ndarray& facetVertices,
               const np::ndarray& facetPositions, const np::ndarray& areas, const np::ndarray& drained, const np::ndarray& drainedPressures) {
     const auto points = toVec3(planePoints, "planePoints"), normals = toVec3(planeNormals, "planeNormals");
     if (points.size() != normals.size()) throw std::invalid_argument("planeNormals: expected one normal per plane point");
@@ -124,16 +145,16 @@ void setWalls(FluidCore& c, const np::ndarray& planePoints, const np::ndarray& p
         walls[w].drained = isDrained[w] != 0;
         walls[w].drainedPressure = held[w];
     }
-    c.setWalls(walls);
+    ready(c).setWalls(walls);
 }
 
-void step(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt) {
-    c.step(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt);
+void step(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt) {
+    ready(c).step(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt);
 }
 
 // step() on `threads` OpenMP threads, then the caller's setting back: in YADE the caller is the simulation
 // thread, whose OpenMP setting YADE's own parallel loops share, and YADE is idle while the core runs.
-void stepOnThreads(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt, int threads) {
+void stepOnThreads(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt, int threads) {
     if (threads < 1) throw std::invalid_argument("threads: must be >= 1, got " + std::to_string(threads));
     const int callers = omp_get_max_threads();
     omp_set_num_threads(threads);
@@ -145,37 +166,46 @@ void stepOnThreads(FluidCore& c, const np::ndarray& pos, const np::ndarray& wall
     }
     omp_set_num_threads(callers);
 }
-void setPressures(FluidCore& c, const np::ndarray& p) { c.setPressures(toScalars(p, "pressures")); }
-void setVolumetricStrains(FluidCore& c, const np::ndarray& e) { c.setVolumetricStrains(toScalars(e, "volumetricStrains")); }
-void setReference(FluidCore& c, const np::ndarray& pos, const np::ndarray& wallPos) {
-    c.setReference(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"));
+// The update of step(), started on the core's worker thread (threads: its OpenMP threads); any later call
+// waits for it, finishStep() explicitly, and raises what it raised.
+void startStep(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt, int threads) {
+    ready(c);
+    c.background.start(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt, threads);
+}
+void finishStep(BoundCore& c) { ready(c); }
+bool stepRunning(BoundCore& c) { return c.background.running(); }
+
+void setPressures(BoundCore& c, const np::ndarray& p) { ready(c).setPressures(toScalars(p, "pressures")); }
+void setVolumetricStrains(BoundCore& c, const np::ndarray& e) { ready(c).setVolumetricStrains(toScalars(e, "volumetricStrains")); }
+void setReference(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos) {
+    ready(c).setReference(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"));
 }
 
-np::ndarray pressures(const FluidCore& c) { return fromScalars(c.pressures()); }
-np::ndarray ballForces(const FluidCore& c) { return fromVec3(c.ballForces()); }
-np::ndarray wallForces(const FluidCore& c) { return fromVec3(c.wallForces()); }
-np::ndarray volumetricIncrements(const FluidCore& c) { return fromScalars(c.volumetricIncrements()); }
-np::ndarray volumetricStrains(const FluidCore& c) { return fromScalars(c.volumetricStrains()); }
-np::ndarray solidFractions(const FluidCore& c) { return fromScalars(c.solidFractions()); }
-np::ndarray wettedAreas(const FluidCore& c) { return fromScalars(c.wettedAreas()); }
-np::ndarray degenerate(const FluidCore& c) { return fromIntegers(c.degenerate()); }
-np::ndarray referencePositions(const FluidCore& c) { return fromVec3(c.referencePositions()); }
-np::ndarray referenceWallPositions(const FluidCore& c) { return fromVec3(c.referenceWallPositions()); }
+np::ndarray pressures(BoundCore& c) { return fromScalars(ready(c).pressures()); }
+np::ndarray ballForces(BoundCore& c) { return fromVec3(ready(c).ballForces()); }
+np::ndarray wallForces(BoundCore& c) { return fromVec3(ready(c).wallForces()); }
+np::ndarray volumetricIncrements(BoundCore& c) { return fromScalars(ready(c).volumetricIncrements()); }
+np::ndarray volumetricStrains(BoundCore& c) { return fromScalars(ready(c).volumetricStrains()); }
+np::ndarray solidFractions(BoundCore& c) { return fromScalars(ready(c).solidFractions()); }
+np::ndarray wettedAreas(BoundCore& c) { return fromScalars(ready(c).wettedAreas()); }
+np::ndarray degenerate(BoundCore& c) { return fromIntegers(ready(c).degenerate()); }
+np::ndarray referencePositions(BoundCore& c) { return fromVec3(ready(c).referencePositions()); }
+np::ndarray referenceWallPositions(BoundCore& c) { return fromVec3(ready(c).referenceWallPositions()); }
 
-bp::tuple cellGeometry(const FluidCore& c, const np::ndarray& wallPos, const np::ndarray& point) {
+bp::tuple cellGeometry(BoundCore& c, const np::ndarray& wallPos, const np::ndarray& point) {
     const auto x0 = toVec3(point.reshape(bp::make_tuple(1, 3)), "interiorPoint");
-    const CellGeometry g = c.cellGeometry(toVec3(wallPos, "wallPositions"), x0[0]);
+    const CellGeometry g = ready(c).cellGeometry(toVec3(wallPos, "wallPositions"), x0[0]);
     return bp::make_tuple(fromScalars(g.area), fromVec3(g.inward), g.volume);
 }
 
-bp::tuple links(const FluidCore& c) {
-    const SphereLinks& L = c.links();
+bp::tuple links(BoundCore& c) {
+    const SphereLinks& L = ready(c).links();
     return bp::make_tuple(fromIntegers(L.start), fromIntegers(L.other), fromScalars(L.distance), fromIntegers(L.link), fromIntegers(L.member),
                           fromIntegers(L.wallStart), fromIntegers(L.wall));
 }
 
-bp::dict diagnostics(const FluidCore& c) {
-    const Diagnostics& d = c.diagnostics();
+bp::dict diagnostics(BoundCore& c) {
+    const Diagnostics& d = ready(c).diagnostics();
     bp::dict out;
     out["updates"] = d.updates;
     out["membershipRebuilds"] = d.membershipRebuilds;
@@ -262,13 +292,16 @@ BOOST_PYTHON_MODULE(_core) {
     bp::def("fillVector3s", &fillVector3s, "fillVector3s(vectors, forces): writes row i of forces into the YADE Vector3 vectors[i].");
     bp::def("setThreads", &setThreads, "setThreads(n): OpenMP threads used by the core.");
     bp::def("threads", &threads, "threads() -> OpenMP threads used by the core.");
-    bp::class_<FluidCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
+    bp::class_<BoundCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
         .def("setParameters", &setParameters)
         .def("setBalls", &setBalls)
         .def("setWalls", &setWalls)
         .def("step", &step)
         .def("stepOnThreads", &stepOnThreads)
-        .def("exchange", &FluidCore::exchange)
+        .def("startStep", &startStep)
+        .def("finishStep", &finishStep)
+        .def("stepRunning", &stepRunning)
+        .def("exchange", +[](BoundCore& c, double dt) { ready(c).exchange(dt); })
         .def("pressures", &pressures)
         .def("setPressures", &setPressures)
         .def("ballForces", &ballForces)
@@ -285,11 +318,11 @@ BOOST_PYTHON_MODULE(_core) {
         .def("links", &links)
         .def("cellGeometry", &cellGeometry)
         .def("diagnostics", &diagnostics)
-        .def("criticalStep", &FluidCore::criticalStep)
-        .def("disorderRatio", &FluidCore::disorderRatio)
-        .def("setDisorderRatio", &FluidCore::setDisorderRatio)
-        .def("recalibrate", &FluidCore::recalibrate)
-        .def("fluidContent", &FluidCore::fluidContent)
-        .def("ballCount", &FluidCore::ballCount)
-        .def("wallCount", &FluidCore::wallCount);
+        .def("criticalStep", +[](BoundCore& c) { return ready(c).criticalStep(); })
+        .def("disorderRatio", +[](BoundCore& c) { return ready(c).disorderRatio(); })
+        .def("setDisorderRatio", +[](BoundCore& c, double r) { ready(c).setDisorderRatio(r); })
+        .def("recalibrate", +[](BoundCore& c) { ready(c).recalibrate(); })
+        .def("fluidContent", +[](BoundCore& c) { return ready(c).fluidContent(); })
+        .def("ballCount", +[](BoundCore& c) { return ready(c).ballCount(); })
+        .def("wallCount", +[](BoundCore& c) { return ready(c).wallCount(); });
 }

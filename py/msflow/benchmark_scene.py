@@ -12,10 +12,12 @@ RADIUS, DENSITY, KN = 0.005, 2570.0, 5.0 * 10**6.5
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
 
 
-def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240):
+def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None):
     """Build the box in a fresh scene; return (controller, ball count). The balls are placed as a cloud of
     solid fraction 0.15, compacted without friction by the walls until the mean stress is within 1% of
-    20 kPa and the unbalanced force below 0.01 (or maxSeconds), then given friction 0.6 and 2,000 steps."""
+    20 kPa and the unbalanced force below 0.01 (or maxSeconds of wall time, or maxSteps steps, whichever
+    comes first), then given friction 0.6 and 2,000 steps. With maxSeconds=math.inf the box is the same
+    on every machine; a wall-time bound makes it depend on the machine's speed."""
     O.reset()
     side = (nBalls * 4 / 3 * math.pi * RADIUS**3 / 0.15) ** (1 / 3)
     mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=0.0, density=DENSITY))
@@ -31,7 +33,7 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240):
                  triax, NewtonIntegrator(damping=0.7)]
     O.dt = DEM_DT
     start = time.perf_counter()
-    while time.perf_counter() - start < maxSeconds:
+    while time.perf_counter() - start < maxSeconds and (maxSteps is None or O.iter < maxSteps):
         O.run(1000, True)
         if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and utils.unbalancedForce() < 0.01:
             break

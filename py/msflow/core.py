@@ -200,19 +200,30 @@ class FluidCore(_core.CoreImpl):
         super().setWalls(points, normals, verts, fpos, areas, drainedArr, held)
         object.__setattr__(self, "_wallCount", nw)
 
-    def step(self, positions, dt, wallPositions=None):
-        """One fluid update covering ``dt`` [s], from the last configuration to ``positions`` (n, 3) and
-        ``wallPositions`` (w, 3) (default: walls where they were)."""
+    def _stepInput(self, positions, dt, wallPositions):
         pos = as_points(positions, "positions", self.ballCount())
         wp = self.referenceWallPositions() if wallPositions is None else as_points(wallPositions, "wallPositions", self.wallCount())
         try:
             dt = float(dt)
         except (TypeError, ValueError):
             raise ValueError(f"dt: expected a number, got {dt!r}") from None
+        return pos, wp, dt
+
+    def step(self, positions, dt, wallPositions=None):
+        """One fluid update covering ``dt`` [s], from the last configuration to ``positions`` (n, 3) and
+        ``wallPositions`` (w, 3) (default: walls where they were)."""
+        pos, wp, dt = self._stepInput(positions, dt, wallPositions)
         if self._threads is None:
             super().step(pos, wp, dt)
         else:
             super().stepOnThreads(pos, wp, dt, self.stepThreads())
+
+    def startStep(self, positions, dt, wallPositions=None):
+        """:meth:`step` on a worker thread of the core, on :attr:`threads` threads (None: one): returns at
+        once, so the caller can go on with its own work. The next call of any method waits for the update
+        (:meth:`finishStep` only waits) and raises what it raised. The results are those of :meth:`step`."""
+        pos, wp, dt = self._stepInput(positions, dt, wallPositions)
+        super().startStep(pos, wp, dt, 1 if self._threads is None else self.stepThreads())
 
     def stepThreads(self):
         """The OpenMP threads :meth:`step` runs on (see :attr:`threads`)."""

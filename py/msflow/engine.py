@@ -10,6 +10,7 @@ import ast
 import base64
 import io
 import math
+import os
 import time
 import uuid
 import weakref
@@ -19,6 +20,7 @@ from yade import O
 from yade.wrapper import PyRunner
 
 from . import engine_attributes as spec
+from . import _core
 from .core import FluidCore
 from .drainage import drainageNumber, pickMode, stableEvery
 from .scene_bodies import SceneBodies
@@ -26,6 +28,7 @@ from .servo_check import check as checkServo
 
 _engines = weakref.WeakValueDictionary()
 _TAG = "msflow:"
+_CORES = os.cpu_count() or 1
 
 
 def _run(key):
@@ -33,8 +36,19 @@ def _run(key):
     eng = _engines.get(key)
     if eng is None or not any(e is eng for e in O.engines):
         eng = _restore(key)
+    _reporting(eng, eng._fluidStep)
+
+
+def _launch(key):
+    """Entry point of the PyRunner that starts an overlapped update at the beginning of a DEM step."""
+    eng = _engines.get(key)
+    if eng is not None:  # after O.load the engine is restored by its own first call, which runs in step
+        _reporting(eng, eng._launch)
+
+
+def _reporting(eng, action):
     try:
-        eng._fluidStep()
+        action()
     except Exception as err:  # YADE reports it as 'PyRunner error.': keep what it was
         eng.__dict__["_lastError"] = err
         raise
@@ -43,7 +57,7 @@ def _run(key):
 def _restore(key):
     """After O.load the engine comes back as a plain PyRunner: rebuild it and its state from O.tags."""
     for k, e in enumerate(O.engines):
-        if isinstance(e, PyRunner) and key in e.command:
+        if isinstance(e, PyRunner) and f"_run('{key}')" in e.command:
             state = O.tags[_TAG + key] if (_TAG + key) in O.tags.keys() else None
             if state is None:
                 raise RuntimeError("MeasurementSphereFlowEngine: its state is not in the scene; save scenes with "
@@ -75,7 +89,8 @@ class MeasurementSphereFlowEngine(PyRunner):
                           iterPeriod=1, initRun=True, **kwargs)
         self.__dict__.update(_values=values, _key=key, _core=None, _bodies=None, _lastTime=None, _mode=None,
                              _every=None, _drainage=float("nan"), _updates=0, _lumped=None, _ballForces=None,
-                             _wallForces=None, _pendingState=None, _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
+                             _wallForces=None, _pendingState=None, _pending=None, _launchedAt=None,
+                             _launcher=None, _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
         _engines[key] = self
 
     # -- attributes ---------------------------------------------------------------------------------------
@@ -88,7 +103,7 @@ class MeasurementSphereFlowEngine(PyRunner):
     def __setattr__(self, name, value):
         if name in spec.ATTRIBUTES:
             self._values[name] = spec.ATTRIBUTES[name][2](name, value)
-            if name not in ("verbose", "lumpedBelow", "undrainedAbove", "every", "servoLimit", "threads"):
+            if name not in ("verbose", "lumpedBelow", "undrainedAbove", "every", "servoLimit", "threads", "overlap"):
                 self.__dict__["_stale"] = True  # rebuilt at the next update, keeping the pressures
             if name == "every":
                 self.__dict__["_every"] = None
@@ -155,6 +170,24 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     # -- the fluid update -------------------------------------------------------------------------------
     def _fluidStep(self):
+        if self._pending is not None:
+            self._complete()
+        if self._launchedAt == O.iter:  # this step's update was started with the step and is now complete
+            return
+        self._begin(background=False)
+        self._complete()
+
+    def _launch(self):
+        """At the start of a DEM step in which the engine will run: start the core's update in the background."""
+        if (self._pending is not None or self._core is None or not self._overlapping() or self.dead
+                or self.iterPeriod <= 0 or O.iter - self.iterLast < self.iterPeriod or 0 <= self.nDo <= self.nDone
+                or not any(e is self for e in O.engines)):  # (after O.load: an engine of the scene before)
+            return
+        self._begin(background=True)
+        self.__dict__["_launchedAt"] = O.iter
+
+    def _begin(self, background):
+        """Everything up to the core's update, which runs in the background (see overlap) or here."""
         if self._core is None or self.__dict__.get("_stale"):
             self._build()
         elif self._mode == "lumped" and self._bodies.changed():
@@ -178,25 +211,79 @@ class MeasurementSphereFlowEngine(PyRunner):
             if balls is None and self._mode != "lumped":
                 balls, wallPos = self._gather()
         t1 = time.perf_counter()
+        pending = dict(balls=balls, wallPos=wallPos, gather=t1 - t0, forces=None, background=False)
         if self._mode == "lumped":
-            ballForces, wallForces = None, self._lumpedForces(balls, wallPos)
+            pending["forces"] = (None, self._lumpedForces(balls, wallPos))
         else:
-            constrained = self._constrained()
-            if constrained:
-                strainsBefore = self._core.volumetricStrains()
-            self._core.threads = self._coreThreads()  # the core may have been rebuilt since the last update
-            self._core.step(balls, dt, wallPos)
-            ballForces, wallForces = self._core.ballForces(), self._core.wallForces()
-            if constrained:
-                wallForces = self._followCellVolume(self._core.volumetricStrains() - strainsBefore, balls, wallPos,
-                                                    wallForces)
+            pending["constrained"] = self._constrained()
+            pending["background"] = background and self._overlapping()
+            self._core.threads = self._coreThreads(pending["background"])  # the core may be new since last time
+            if pending["background"]:
+                self._core.startStep(balls, dt, wallPos)
+            else:
+                self._core.step(balls, dt, wallPos)
+        pending["core"] = time.perf_counter() - t1
+        self.__dict__["_pending"] = pending
+
+    def _complete(self):
+        """Collect the update begun by _begin (waiting for the core if it ran in the background) and set the forces."""
+        pending = self._pending
+        self.__dict__["_pending"] = None
+        t1 = time.perf_counter()
+        if pending["forces"] is None:
+            ballForces, wallForces = self._core.ballForces(), self._core.wallForces()  # waits for the core
+            if pending["constrained"]:
+                wallForces = self._followCellVolume(self._core.volumetricIncrements(), pending["balls"],
+                                                    pending["wallPos"], wallForces)
+        else:
+            ballForces, wallForces = pending["forces"]
+        if pending["background"]:
+            self._checkWallsStill(pending["wallPos"])
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
         timers = self._timers
-        timers["gather"] += t1 - t0
-        timers["core"] += t2 - t1
+        timers["gather"] += pending["gather"]
+        timers["core"] += pending["core"] + t2 - t1
         timers["scatter"] += time.perf_counter() - t2
         self.__dict__["_updates"] = self._updates + 1
+        self.__dict__["_overlapped"] = self.__dict__.get("_overlapped", 0) + pending["background"]
+        if not pending["background"]:  # the launcher started this update, so it is in place and on time
+            self._keepLauncher()
+
+    def _overlapping(self):
+        """Overlap pays only for the per-sphere modes, and only on a core that YADE's threads leave free."""
+        return (self.overlap and self._mode in ("coupled", "undrained") and not self.__dict__.get("_positionsSet")
+                and _CORES > _core.threads())
+
+    def _keepLauncher(self):
+        """A PyRunner first in O.engines, on the engine's own schedule, starts each update with the step."""
+        launcher = self._launcher
+        if not self._overlapping():
+            if launcher is not None:
+                launcher.dead = True
+            return
+        if launcher is None or not any(e is launcher for e in O.engines):
+            command = f"__import__('msflow.engine', fromlist=['_launch'])._launch('{self._key}')"
+            engines = list(O.engines)
+            launcher = next((e for e in engines if isinstance(e, PyRunner) and e.command == command), None)
+            if launcher is None:  # not there after an O.load either: put one first (from the next step on)
+                # nDone 1: a PeriodicEngine that never ran takes its first check as its start, a step late
+                launcher = PyRunner(command=command, iterPeriod=self.iterPeriod, nDone=1)
+                O.engines = [launcher] + engines
+            self.__dict__["_launcher"] = launcher
+        launcher.dead = False
+        launcher.iterPeriod, launcher.iterLast = self.iterPeriod, self.iterLast
+
+    def _checkWallsStill(self, wallPos):
+        """The update read the walls at the start of the step: stop overlapping if an engine moved them since."""
+        now = self._bodies.wallPositionsOnly()
+        if now.shape == wallPos.shape and np.array_equal(now, wallPos):
+            return
+        self.__dict__["_positionsSet"] = True
+        moved = int(np.argmax(np.abs(now - wallPos).max(axis=1))) if now.shape == wallPos.shape else 0
+        print(f"MeasurementSphereFlowEngine: wall {int(self._bodies.coreWallIds()[moved])} moved between the start of "
+              "the step and this engine (an engine sets positions itself): this update used the positions at the "
+              "start of the step; overlap is off from now on", flush=True)
 
     def _checkServo(self):
         """Stop before a TriaxialStressController that ignores the fluid's stiffness starts swinging its walls."""
@@ -224,10 +311,13 @@ class MeasurementSphereFlowEngine(PyRunner):
             gathered = self._bodies.gather()
         return gathered
 
-    def _coreThreads(self):
-        """By default a second thread only when updates come at most 5 steps apart (measured: it saves 15% of
-        the core's time at every = 1; 20 steps apart, waking the idle thread costs more than it saves)."""
-        return self.threads or (0 if self._every is not None and self._every <= 5 else 1)
+    def _coreThreads(self, background):
+        """By default one thread in the background (YADE has the other core); else a second thread only when
+        updates come at most 5 steps apart (measured: it saves 15% of the core's time at every = 1; 20 steps
+        apart, waking the idle thread costs more than it saves)."""
+        if self.threads or background:
+            return self.threads or 1
+        return 0 if self._every is not None and self._every <= 5 else 1
 
     def _auto(self, balls, wallPos, dt):
         previous = self.__dict__.get("_previousWalls")
@@ -284,31 +374,48 @@ class MeasurementSphereFlowEngine(PyRunner):
             return wallForces
         previous = self.__dict__.get("_cellVolume")
         self.__dict__["_cellVolume"] = volume
-        radii = self._bodies.radii
-        if previous is None or not len(radii):
+        weight = self._bodies.volumeWeights
+        if previous is None or not len(weight):
             return wallForces
-        weight = radii ** 3
         strain = (volume - previous) / previous
         if self.pressureLaw == "paper":
-            shift = -self.fluidModulus * (strain - float(np.dot(weight, strainIncrements) / weight.sum()))
+            shift = -self.fluidModulus * (strain - float(np.dot(weight, strainIncrements)) / self._bodies.volumeWeightSum)
         else:  # the strain term was -(Ew / n_A) de_A; the Darcy exchange conserves sum V_A n_A p_A
             porosity = np.maximum(1.0 - self._core.solidFractions(), 0.01)
             shift = -self.fluidModulus * (strain / self._cellPorosity(volume)
                                           - float(np.dot(weight, strainIncrements) / np.dot(weight, porosity)))
-        self._core.setPressures(self._core.pressures() + shift)
+        shifted = self._core.pressures() + shift
+        if not (math.isfinite(shift) and np.isfinite(shifted).all()):
+            raise FloatingPointError(self._divergence("the cell-volume constraint", f"the cell's volume went from "
+                                                      f"{previous:.4g} to {volume:.4g} m3"))
+        self._core.setPressures(shifted)
         if self.drainedWalls:
             drained = set(self.drainedWalls)
             areas = areas * np.array([int(i) not in drained for i in self._bodies.coreWallIds()], dtype=float)
         return wallForces - (shift * areas)[:, None] * inward
 
+    def _divergence(self, where, what):
+        """The message for a run whose pressures grew without bound before the core saw a non-finite one."""
+        u = np.abs(self._core.pressures())
+        k = int(np.argmax(u)) if len(u) else 0
+        d = self._core.diagnostics()
+        cause = (f"the Darcy step ({d['darcyStep']:.3g} s) exceeds its stability bound ({d['stableStep']:.3g} s): turn "
+                 "substepping on or lower every" if d["darcyStep"] > d["stableStep"] else
+                 "a diverging DEM state (check O.dt and the walls' servo)")
+        return (f"MeasurementSphereFlowEngine: non-finite pressure in {where} after update {self._updates + 1}: {what}, "
+                f"and the largest pore pressure is {u[k] if len(u) else 0.0:.3g} Pa, in the sphere of ball "
+                f"{int(self._bodies.ballIds[k]) if len(u) else -1}. Likely cause: {cause}")
+
     def _cellPorosity(self, volume):
         """1 - ball volume / cell volume, floored at 0.01."""
-        return max(1.0 - 4.0 / 3.0 * math.pi * float(np.sum(self._bodies.radii ** 3)) / volume, 0.01)
+        return max(1.0 - 4.0 / 3.0 * math.pi * self._bodies.volumeWeightSum / volume, 0.01)
 
     @staticmethod
     def _interior(balls, wallPos):
         """A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too)."""
-        return balls.mean(axis=0) if balls is not None and len(balls) else wallPos.mean(axis=0)
+        if balls is not None and len(balls):
+            return np.full(len(balls), 1.0 / len(balls)) @ balls  # a product: a third of mean(axis=0)'s time
+        return wallPos.mean(axis=0)
 
     def _lumpedForces(self, balls, wallPos, initial=None):
         """One pressure for the closed cell: du = -Ew dV/V, walls loaded by u x area, balls by nothing."""
@@ -334,6 +441,8 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     # -- queries ------------------------------------------------------------------------------------------
     def _ready(self):
+        if self._pending is not None:  # a query between the start of the step and the engine: finish the update
+            self._complete()
         if self._core is None:
             self._build()
 
@@ -392,7 +501,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         self._ready()
         d = dict(self._core.diagnostics())
         d.update(mode=self._mode, every=self._every, drainageNumber=self._drainage, balls=len(self._bodies.ballIds),
-                 walls=len(self._bodies.wallIds))
+                 walls=len(self._bodies.wallIds), overlappedUpdates=self.__dict__.get("_overlapped", 0))
         return d
 
     def timers(self):

@@ -98,11 +98,19 @@ ATTRIBUTES = {
                    "update: that controller ignores the fluid, and it lost the wall stress from 0.23 on "
                    "(doc/comparison.md); above the limit the run stops with a RuntimeError. 0: no check."),
     "threads": (0, "-", _threads,
-                "OpenMP threads of the fluid core during an update: YADE waits for the update, so they need not "
-                "come out of its -j. 0 chooses: 2 when updates come at most 5 DEM steps apart, for 1,000 balls or "
-                "more, on a machine with 2 cores or more; else 1 (fewer balls, or rarer updates, gain nothing: "
-                "see doc/performance.md). Results do not depend on it; use 1 when other runs keep every core busy "
-                "(an idle OpenMP thread spins a while before it sleeps)."),
+                "OpenMP threads of the fluid core during an update. 0 chooses: with overlap, 1 (YADE keeps its own "
+                "core busy meanwhile); without, 2 when updates come at most 5 DEM steps apart, for 1,000 balls or "
+                "more, on a machine with 2 cores or more, else 1 (fewer balls, or rarer updates, gain nothing: see "
+                "doc/performance.md). Results do not depend on it; use 1 when other runs keep every core busy (an "
+                "idle OpenMP thread spins a while before it sleeps)."),
+    "overlap": (True, "-", _flag,
+                "Run the core's update (coupled and undrained) on a thread of its own while YADE computes the "
+                "contacts of the same DEM step, when the machine has a core YADE's threads (-j) leave free. The "
+                "positions are read at the start of the step, where they are the same as at this engine (YADE's "
+                "engines move bodies through velocities, which NewtonIntegrator integrates), so the results are the "
+                "same bit for bit. For this a PyRunner is put first in O.engines. An engine that sets positions "
+                "itself before this one would make the update read the old ones: the engine checks the walls, warns "
+                "and stops overlapping; for balls set it False."),
     "verbose": (True, "-", _flag, "Print what auto picked and why, and rescans of the scene."),
 }
 

@@ -103,7 +103,10 @@ class SceneBodies:
         self.ballIds = np.array([b.id for b in balls], dtype=int)
         self.radii = np.array([b.shape.radius for b in balls], dtype=float)
         self.masses = np.array([b.state.mass for b in balls], dtype=float)
+        self.volumeWeights = self.radii ** 3  # ball volume / (4 pi / 3)
+        self.volumeWeightSum = float(self.volumeWeights.sum())
         self.wallIds = np.array([b.id for b in walls], dtype=int)
+        self.wallStates = [b.state for b in walls]  # kept: looking a body up by id costs more than reading it
         row = {int(i): k for k, i in enumerate(self.existingIds)}
         self.ballRows = np.array([row[int(i)] for i in self.ballIds], dtype=int)
         self.wallRows = np.array([row[int(i)] for i in self.wallIds], dtype=int)
@@ -160,8 +163,11 @@ class SceneBodies:
 
     def wallPositionsOnly(self):
         """The core's wall positions, read body by body (cheaper than a full gather for a few walls)."""
-        pos = np.array([_vec(O.bodies[int(i)].state.pos) for i in self.wallIds]).reshape(-1, 3)
-        return self.coreWallPositions(pos)
+        flat = []
+        for state in self.wallStates:
+            p = state.pos
+            flat += (p[0], p[1], p[2])
+        return self.coreWallPositions(np.array(flat).reshape(-1, 3))
 
     def coreWallPositions(self, wallBodyPos):
         """Body positions of the walls (scene order) -> positions in the core's order (planes, then facets)."""

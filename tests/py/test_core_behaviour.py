@@ -1,4 +1,6 @@
 """The core through its Python face: undrained compression, edge cases, the stop on non-finite results."""
+import time
+
 import numpy as np
 import pytest
 
@@ -105,3 +107,36 @@ def test_one_and_two_threads_give_the_same_pressures(lattice_box):
     msflow._core.setThreads(2)
     for a, b in zip(*results):
         assert np.array_equal(a, b)
+
+
+def test_an_update_in_the_background_gives_the_results_of_step(lattice_box):
+    pos, r, lo, hi = lattice_box
+    points, normals = box_planes(lo, hi)
+    rng = np.random.default_rng(11)
+    moves = [pos + rng.normal(0, 1e-5, pos.shape) * k for k in range(1, 4)]
+    cores = [msflow.FluidCore() for _ in range(2)]
+    for core in cores:
+        core.setBalls(pos, r)
+        core.setWalls(planes=(points, normals), drained=[0, 0, 0, 0, 0, 1])
+    for m in moves:
+        cores[0].step(m, 1e-4)
+        cores[1].startStep(m, 1e-4)
+        assert cores[1].pressures().shape == (len(pos),)  # any call waits for the update
+    for name in ("pressures", "ballForces", "wallForces", "volumetricStrains"):
+        assert np.array_equal(getattr(cores[0], name)(), getattr(cores[1], name)())
+
+
+def test_a_failing_background_update_raises_once_at_the_next_call(lattice_box):
+    pos, r, lo, hi = lattice_box
+    core = msflow.FluidCore()
+    core.setBalls(pos, r)
+    bad = pos.copy()
+    bad[7, 1] = np.nan  # past FluidCore.startStep's own check, as a caller of the binding could send
+    msflow._core.CoreImpl.startStep(core, bad, np.zeros((0, 3)), 1e-5, 1)
+    while core.stepRunning():  # the worker is done before the next call: its error still comes back
+        time.sleep(0.001)
+    with pytest.raises(ValueError, match="positions: entry 7 is not finite"):
+        core.pressures()
+    core.finishStep()  # raised once; the core is usable
+    core.startStep(pos, 1e-5)
+    assert np.all(np.isfinite(core.pressures()))

@@ -24,3 +24,14 @@ def isotropic_step(cell, fluid_kw=None, dsig=2000.0, steps=30000):
     tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - dsig
     O.run(steps, True)
     return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
+
+
+def hold_rattlers(spec):
+    """Hold still the balls that touch nothing. They carry no load, but free they make a load step on a loose
+    box path-dependent: their impacts set off collapses of the skeleton even dry, and with the fluid they
+    feed the pressure noise until the skeleton creeps (doc/method.md, sections 7 and 8)."""
+    rattlers = [i for i in spec.ball_ids if not any(j.isReal for j in O.bodies[i].intrs())]
+    for i in rattlers:
+        O.bodies[i].state.blockedDOFs = "xyzXYZ"
+        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    return rattlers

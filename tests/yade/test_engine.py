@@ -9,7 +9,7 @@ from yade import O, utils
 from yade.wrapper import ForceResetter, NewtonIntegrator
 
 from msflow import MeasurementSphereFlowEngine, specimen
-from engine_scene import add_engine, isotropic_step
+from engine_scene import add_engine, hold_rattlers, isotropic_step
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 EW = 2.0 * 10**6.5
@@ -168,11 +168,14 @@ def test_auto_picks_lumped_for_the_papers_shear_and_loads_walls_with_u_times_are
 
 def test_skempton_b_of_the_lumped_cell_follows_the_papers_pressure_law(box):
     # Drained: the skeleton's bulk modulus on this very box; undrained (closed, one pressure): the share of
-    # the load the fluid takes, B = du/dsigma = 1 / (1 + K_skel / Ew) for u = Ew eps_v.
+    # the load the fluid takes, B = du/dsigma = 1 / (1 + K_skel / Ew) for u = Ew eps_v. The rattlers are
+    # held in both steps: free, they make the step's strain depend on the run's history (doc/method.md, 7).
     O.loadTmp("msflow-engine-tests")
+    hold_rattlers(box)
     strain, _ = isotropic_step(box.cell)
     k_skel = 2000.0 / strain
     O.loadTmp("msflow-engine-tests")
+    hold_rattlers(box)
     _, u = isotropic_step(box.cell, dict(mode="lumped"))
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)
 
@@ -202,10 +205,13 @@ def test_timers_count_the_updates_since_they_were_reset(scene):
     assert t["updates"] == 5 and fluid.updates == 10 and t["core"] > 0
 
 
-def test_skempton_b_of_the_coupled_method_with_the_cell_volume_constraint(box):
+@pytest.mark.parametrize("every", [1, 5])
+def test_skempton_b_of_the_coupled_method_with_the_cell_volume_constraint(box, every):
     O.loadTmp("msflow-engine-tests")
+    hold_rattlers(box)
     strain, _ = isotropic_step(box.cell)
     k_skel = 2000.0 / strain
     O.loadTmp("msflow-engine-tests")
-    _, u = isotropic_step(box.cell, dict(mode="coupled", every=5))
+    hold_rattlers(box)
+    _, u = isotropic_step(box.cell, dict(mode="coupled", every=every))
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)

@@ -12,7 +12,7 @@ import pytest
 from yade import O
 
 from msflow import specimen
-from engine_scene import add_engine, isotropic_step
+from engine_scene import add_engine, hold_rattlers, isotropic_step
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 EW = 2.0 * 10**6.5
@@ -120,16 +120,6 @@ def test_drained_top_wall_consolidates_the_free_skeleton_as_terzaghi_says(scene)
 
 
 # -- 3. Skempton's B with the porosity law ---------------------------------------------------------------------
-
-
-def hold_rattlers(spec):
-    """Hold still the balls that touch nothing: they carry no load, and free they feed the fluid's pressure
-    noise until the skeleton creeps (doc/method.md, section 8)."""
-    rattlers = [i for i in spec.ball_ids if not any(j.isReal for j in O.bodies[i].intrs())]
-    for i in rattlers:
-        O.bodies[i].state.blockedDOFs = "xyzXYZ"
-        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
-    return rattlers
 
 
 def test_skempton_b_of_the_porosity_law(box):

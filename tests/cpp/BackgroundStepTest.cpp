@@ -52,14 +52,22 @@ TEST(BackgroundStep, GivesTheResultsOfStepBitForBit) {
     }
 }
 
-TEST(BackgroundStep, RethrowsTheUpdatesErrorOnceAndRefusesASecondStart) {
+// A small box, and its positions with a NaN that the core's step rejects.
+class BackgroundStepError : public ::testing::Test {
+protected:
+    void SetUp() override {
+        core.setBalls(s.packing.positions, s.packing.radii);
+        core.setWalls(s.walls);
+        bad = s.packing.positions;
+        bad[3][0] = std::nan("");
+    }
     const BoxScene s = boxScene(200, 0.005, 0.55, Vec3(1, 1, 1), 4);
-    FluidCore core(paperParameters());
-    core.setBalls(s.packing.positions, s.packing.radii);
-    core.setWalls(s.walls);
-    BackgroundStep worker(core);
-    std::vector<Vec3> bad = s.packing.positions;
-    bad[3][0] = std::nan("");
+    FluidCore core{paperParameters()};
+    BackgroundStep worker{core};
+    std::vector<Vec3> bad;
+};
+
+TEST_F(BackgroundStepError, RethrowsTheUpdatesErrorOnceAndRefusesASecondStart) {
     worker.start(bad, wallPositions(s.walls), 1e-5, 1);
     EXPECT_THROW(worker.finish(), std::invalid_argument);
     EXPECT_NO_THROW(worker.finish());
@@ -76,14 +84,7 @@ TEST(BackgroundStep, RethrowsTheUpdatesErrorOnceAndRefusesASecondStart) {
     EXPECT_THROW(worker.start(s.packing.positions, wallPositions(s.walls), 1e-5, 0), std::invalid_argument);
 }
 
-TEST(BackgroundStep, KeepsTheErrorOfAnUpdateThatEndedBeforeItWasCollected) {
-    const BoxScene s = boxScene(200, 0.005, 0.55, Vec3(1, 1, 1), 4);
-    FluidCore core(paperParameters());
-    core.setBalls(s.packing.positions, s.packing.radii);
-    core.setWalls(s.walls);
-    BackgroundStep worker(core);
-    std::vector<Vec3> bad = s.packing.positions;
-    bad[3][0] = std::nan("");
+TEST_F(BackgroundStepError, KeepsTheErrorOfAnUpdateThatEndedBeforeItWasCollected) {
     worker.start(bad, wallPositions(s.walls), 1e-5, 1);
     while (worker.running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     EXPECT_TRUE(worker.pending());

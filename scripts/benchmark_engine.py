@@ -14,11 +14,9 @@ itself. For each run the script prints the ratio of
 the summed wall times (fluid / dry), the range of the pairs' ratios, and the share of the fluid's time spent gathering
 positions, in the fluid model (the core, or the lumped cell; with overlap, the time YADE waited for the
 core) and in setting forces. Running the two in turns of a few tens of milliseconds keeps the ratio honest
-on a machine whose speed drifts (measured here: one loop's time varies by 1.5x from one second to the
-next, and whole dry runs of 1,000 steps by 2.5x, so that pairs of whole runs gave ratios of 0.6-2.5 for
-the same configuration). Shorter turns follow the drift better but each switch of scene costs about
-1 ms, added to both runs, which pulls every ratio towards 1: turns of 2 steps read 1.00 for everything.
-The control row shows the noise that is left.
+on a machine whose speed drifts (--chunk 1000 times whole runs one after the other, for comparison).
+Shorter turns follow the drift better, but each switch of scene costs some time, added to both runs,
+which pulls every ratio towards 1. The control row shows the noise that is left.
 """
 import argparse
 import json
@@ -64,7 +62,7 @@ def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
         for scene in ((dryScene, wetScene) if turn % 2 == 0 else (wetScene, dryScene)):  # neither always goes first
             O.switchToScene(scene)
             t0 = time.perf_counter()
-            for _ in range(k):  # O.step, not O.run: each O.run costs some 30 ms of waiting here
+            for _ in range(k):  # O.step, not O.run: an O.run call waits far longer than a step
                 O.step()
             spent[scene] += time.perf_counter() - t0
     return spent[dryScene], spent[wetScene], fluid

@@ -2,7 +2,14 @@
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine
+from msflow import MeasurementSphereFlowEngine, specimen
+
+
+def saved_loose_box(tmp):
+    """The paper's loose specimen in the box cell (185 balls, seed 1), kept in memory as *tmp* for O.loadTmp."""
+    spec = specimen.prepare("box", "loose", seed=1)
+    O.saveTmp(tmp)
+    return spec
 
 
 def add_engine(**kw):

@@ -8,8 +8,8 @@ import pytest
 from yade import O, utils
 from yade.wrapper import ForceResetter, NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, specimen
-from engine_scene import add_engine, hold_rattlers, isotropic_step
+from msflow import MeasurementSphereFlowEngine
+from engine_scene import add_engine, hold_rattlers, isotropic_step, saved_loose_box
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 EW = 2.0 * 10**6.5
@@ -17,9 +17,7 @@ EW = 2.0 * 10**6.5
 
 @pytest.fixture(scope="module")
 def box():
-    spec = specimen.prepare("box", "loose", seed=1)
-    O.saveTmp("msflow-engine-tests")
-    return spec
+    return saved_loose_box("msflow-engine-tests")
 
 
 @pytest.fixture

@@ -8,8 +8,7 @@ import pytest
 from yade import O, Vector3
 from yade.wrapper import PyRunner
 
-from msflow import specimen
-from engine_scene import add_engine
+from engine_scene import add_engine, saved_loose_box
 
 pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning"),
               pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="overlap needs a core that YADE leaves free")]
@@ -17,9 +16,7 @@ pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning"),
 
 @pytest.fixture(scope="module")
 def box():
-    spec = specimen.prepare("box", "loose", seed=1)
-    O.saveTmp("msflow-overlap-tests")
-    return spec
+    return saved_loose_box("msflow-overlap-tests")
 
 
 @pytest.fixture

@@ -10,17 +10,16 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     std::vector<Vec3>& gradient = gradient_;
     gradient.resize(n);
 #pragma omp parallel for schedule(static)
-    for (Index a = 0; a < n; ++a) {
-        const double mixtureVolume = sphereVolume(in.radius[a]) / in.solidFraction[a];
-        gradient[a] = pressureGradient(in, a);
-        ballForce[a] = -mixtureVolume * gradient[a];
-    }
+    for (Index a = 0; a < n; ++a) gradient[a] = pressureGradient(in, a);
+    if (in.fit.sparseCount) borrowFromNeighbours(L, in.fit.sparse, gradient, borrowed_);
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) ballForce[a] = -(sphereVolume(in.radius[a]) / in.solidFraction[a]) * gradient[a];
     const size_t nw = in.walls.size();
     // Each sphere's pressure is carried to the wall along its fitted gradient, so a linear field is exact.
     std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
     for (Index a = 0; a < n; ++a) {
         if (L.wallStart[a + 1] == L.wallStart[a]) continue;
-        const double rho = in.sphereFactor * in.radius[a];
+        const double rho = in.sphereRadius[a];
         const Vec3& grad = gradient[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const double l = L.wallDistance[k];

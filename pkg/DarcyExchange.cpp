@@ -37,10 +37,9 @@ void linkWeights(const SphereLinks& L, const std::vector<double>& radius, std::v
 }
 
 void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                       const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
+                       const std::vector<double>& rho, const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
                        double disorderFactor, DarcyNetwork& net) {
     const Index n = Index(pos.size());
-    const double factor = params.sphereFactor;
     // Geometric weights w = pi r_A r_B / d of the links (held in the conductance slots until the correction is
     // known) and of the wall images; conductances are k/(rho_w g) x correction x w.
     net.conductance.resize(L.other.size());
@@ -62,7 +61,7 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         for (Index a = lo; a < hi; ++a) {
             const Index before = Index(mine.size());
             const Vec3 pa = pos[a];
-            const double ra = radius[a], rhoA = factor * ra;
+            const double ra = radius[a], rhoA = rho[a];
             double moment = 0;
             for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
                 const double d = L.distance[k];
@@ -82,7 +81,7 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
                     const double rb = radius[b];
                     const double lb = (onPlane - pb).dot(nOut);
                     const double d = (pa - (pb + 2 * lb * nOut)).norm();
-                    if (d >= std::max(rhoA + rb, factor * rb + ra)) return;
+                    if (d >= std::max(rhoA + rb, rho[b] + ra)) return;
                     const double cw = pairWeight(d, ra, rb);
                     moment += cw * d * d;
                     // A closed wall reflects the field evenly: the self-image carries no flux.
@@ -113,7 +112,7 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
     // The sums of the volumes and moments in sphere order, whatever the thread count.
     double volume = 0, moment = 0;
     for (Index a = 0; a < n; ++a) {
-        volume += sphereVolume(factor * radius[a]);
+        volume += sphereVolume(rho[a]);
         moment += net.sphereMoment[a];
     }
     // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
@@ -125,7 +124,7 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
     double maxExtent = 0;
 #pragma omp parallel for schedule(static) reduction(max : maxExtent)
     for (Index a = 0; a < n; ++a) {
-        net.rate[a] = modulus[a] / sphereVolume(factor * radius[a]);
+        net.rate[a] = modulus[a] / sphereVolume(rho[a]);
         double sumC = 0;
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (c[k] *= kappa);
         for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghost[g].conductance *= kappa);

@@ -37,7 +37,7 @@ struct DarcyNetwork {
 // (w d^2): the condition for the network operator to be k/(rho_w g) div grad p on smooth fields; the
 // disorderFactor (1 / the homogenized ratio of NetworkHomogenization) makes up for what disorder loses.
 void buildDarcyNetwork(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                       const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
+                       const std::vector<double>& sphereRadius, const std::vector<Wall>& walls, const std::vector<double>& modulus, const Parameters& params,
                        double disorderFactor, DarcyNetwork& net);
 
 // w_AB = pi r_A r_B / d_AB for every link (d clamped at half the radii's sum), 0 for candidates that are no link.

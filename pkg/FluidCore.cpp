@@ -36,8 +36,10 @@ FluidCore::FluidCore(const Parameters& params) { setParameters(params); }
 
 void FluidCore::setParameters(const Parameters& params) {
     params.validate();
-    if (params.sphereFactor != params_.sphereFactor || params.skin != params_.skin) membership_.invalidate();
+    if (params.sphereFactor != params_.sphereFactor || params.sphereRadius != params_.sphereRadius || params.skin != params_.skin)
+        membership_.invalidate();
     params_ = params;
+    measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
     law_ = makePressureLaw(params.pressureLaw);
     forceModel_ = makePoreForceModel(params.forceModel);
     haveNetwork_ = false;
@@ -54,6 +56,7 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     }
     radius_ = radius;
     meanRadius_ = radius.empty() ? 0 : sum / double(radius.size());
+    measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
     refPos_ = pos;
     const size_t n = pos.size();
     pressure_.assign(n, 0.0);
@@ -127,12 +130,12 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 
     auto clock = std::chrono::steady_clock::now();
     diag_.membershipRebuilds +=
-        membership_.update(pos, disp_, radius_, walls_, wallDisp_, params_.sphereFactor, params_.skin * meanRadius_);
+        membership_.update(pos, disp_, radius_, sphereRadius_, walls_, wallDisp_, params_.skin * meanRadius_);
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
     fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
     diag_.timeStrainFit = secondsSince(clock);
-    computeSolidFractions(L, radius_, params_.sphereFactor, solidFraction_);
+    computeSolidFractions(L, radius_, sphereRadius_, solidFraction_);
     law_->moduli(params_.fluidModulus, solidFraction_, modulus_);
     applyUndrainedTerm(modulus_, fit_.volumetricIncrement, pressure_);
     diag_.timePressure = secondsSince(clock);
@@ -147,7 +150,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
             homogenization_ = homogenizeNetwork(L, w, pos, radius_, walls_);
             homogenized_ = true;
         }
-        buildDarcyNetwork(L, pos, radius_, walls_, modulus_, params_, 1.0 / homogenization_.ratio, network_);
+        buildDarcyNetwork(L, pos, radius_, sphereRadius_, walls_, modulus_, params_, 1.0 / homogenization_.ratio, network_);
         diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
     }
     diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
@@ -155,7 +158,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 
     wallInward_ = wallInwardNormals(L, pos, walls_);
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
-    const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, params_.sphereFactor};
+    const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
     diag_.timeForces = secondsSince(clock);
 
@@ -165,6 +168,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 
     ++diag_.updates;
     diag_.degenerateSpheres = fit_.degenerateCount;
+    diag_.sparseSpheres = fit_.sparseCount;
     diag_.stableStep = haveNetwork_ ? network_.stableStep : 0;
     diag_.networkCorrection = haveNetwork_ ? network_.correction : 1;
     diag_.meanFieldCorrection = haveNetwork_ ? network_.meanFieldCorrection : 1;

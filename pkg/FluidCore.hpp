@@ -26,6 +26,7 @@ struct Diagnostics {
     long membershipRebuilds = 0;    // cell-grid rebuilds of the candidate lists
     long substeps = 0;              // Darcy sub-steps in the last update
     long degenerateSpheres = 0;     // spheres whose member set did not span 3D in the last update
+    long sparseSpheres = 0;         // spheres that took their neighbours' strain in the last update (StrainFit.hpp)
     double stableStep = 0;          // bound of the explicit Darcy step in the last update [s]
     double networkCorrection = 1;   // conductance factor that gives the network the input permeability
     double meanFieldCorrection = 1; // its mean-field part
@@ -66,11 +67,13 @@ public:
     const std::vector<double>& solidFractions() const { return solidFraction_; }
     const std::vector<double>& wettedAreas() const { return wettedArea_; }
     const std::vector<unsigned char>& degenerate() const { return fit_.degenerate; }
+    const std::vector<unsigned char>& sparse() const { return fit_.sparse; }
     const std::vector<Vec3>& referencePositions() const { return refPos_; }
     const std::vector<Vec3>& referenceWallPositions() const { return refWallPos_; }
     // Restores the reference configuration saved with a scene (for save / reload).
     void setReference(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos);
     const std::vector<double>& radii() const { return radius_; }
+    const std::vector<double>& sphereRadii() const { return sphereRadius_; }
     const std::vector<Wall>& walls() const { return walls_; }
     const SphereLinks& links() const { return membership_.links(); }
 
@@ -94,7 +97,7 @@ private:
     Parameters params_;
     std::unique_ptr<PressureLaw> law_;
     std::unique_ptr<PoreForceModel> forceModel_;
-    std::vector<double> radius_;
+    std::vector<double> radius_, sphereRadius_;
     double meanRadius_ = 0;
     std::vector<Vec3> refPos_, disp_, refX_;
     std::vector<Wall> walls_;

@@ -7,7 +7,8 @@
 namespace msflow {
 
 namespace {
-double linkCutoff(double rA, double rB, double factor) { return std::max(factor * rA + rB, factor * rB + rA); }
+// Either ball cuts the other's sphere.
+double linkCutoff(double rA, double rhoA, double rB, double rhoB) { return std::max(rhoA + rB, rhoB + rA); }
 
 }  // namespace
 
@@ -22,10 +23,11 @@ bool Membership::candidatesStale(const std::vector<Vec3>& pos, const std::vector
 }
 
 void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                                   const std::vector<Wall>& walls, double factor) {
+                                   const std::vector<double>& rho, const std::vector<Wall>& walls) {
     const Index n = Index(pos.size());
     const double rMax = n ? *std::max_element(radius.begin(), radius.end()) : 0;
-    grid_.build(pos, (factor + 1) * rMax + skin_);
+    const double rhoMax = n ? *std::max_element(rho.begin(), rho.end()) : 0;
+    grid_.build(pos, rhoMax + rMax + skin_);
     std::vector<Index>& start = links_.start;
     std::vector<Index>& cand = links_.other;
     start.assign(n + 1, 0);
@@ -35,7 +37,7 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
         auto& list = found[a];
         grid_.forEachNear(pos[a], [&](Index b) {
             if (b == a) return;
-            const double cut = linkCutoff(radius[a], radius[b], factor) + skin_;
+            const double cut = linkCutoff(radius[a], rho[a], radius[b], rho[b]) + skin_;
             if ((pos[a] - pos[b]).squaredNorm() < cut * cut) list.push_back(b);
         });
         std::sort(list.begin(), list.end());
@@ -47,7 +49,7 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
     candWallStart_.assign(n + 1, 0);
     candWall_.clear();
     for (Index a = 0; a < n; ++a) {
-        const double reach = factor * radius[a] + skin_;
+        const double reach = rho[a] + skin_;
         for (Index w = 0; w < Index(walls.size()); ++w)
             if ((walls[w].closestPoint(pos[a]) - pos[a]).squaredNorm() < reach * reach) candWall_.push_back(w);
         candWallStart_[a + 1] = Index(candWall_.size());
@@ -59,12 +61,13 @@ void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vect
 }
 
 bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
-                        const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double factor, double skinLength) {
+                        const std::vector<double>& rho, const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp,
+                        double skinLength) {
     bool rebuilt = false;
     if (skinLength != skin_) valid_ = false;
     skin_ = skinLength;
     if (candidatesStale(pos, walls)) {
-        rebuildCandidates(pos, radius, walls, factor);
+        rebuildCandidates(pos, radius, rho, walls);
         rebuilt = true;
     }
     const Index n = Index(pos.size());
@@ -82,7 +85,7 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
 #pragma omp parallel for schedule(static) reduction(+ : members, links)
     for (Index a = 0; a < n; ++a) {
         const Vec3 pa = pos[a], da = disp[a];
-        const double ra = radius[a], rhoA = factor * ra;
+        const double ra = radius[a], rhoA = rho[a];
         long nl = 0, nm = 0;
         for (Index k = start[a]; k < start[a + 1]; ++k) {
             const Index b = other[k];
@@ -93,7 +96,7 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
             // would count with its inward motion and one moving out would not count at all, so that
             // jiggling balls ratchet the fitted strain towards compression.
             const double mid = (rel - 0.5 * (da - disp[b])).norm();
-            const bool isLink = mid < std::max(rhoA + rb, factor * rb + ra);
+            const bool isLink = mid < linkCutoff(ra, rhoA, rb, rho[b]);
             const bool isMember = mid < rhoA + rb;
             linkFlag[k] = isLink;
             memberFlag[k] = isMember;
@@ -106,12 +109,12 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
     L.linkCount = links;
     L.memberCount = members;
 
-    refreshWalls(pos, disp, radius, walls, wallDisp, factor);
+    refreshWalls(pos, disp, rho, walls, wallDisp);
     return rebuilt;
 }
 
-void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
-                              const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double factor) {
+void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,
+                              const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp) {
     const Index n = Index(pos.size());
     SphereLinks& L = links_;
     const size_t nw = walls.size();
@@ -136,7 +139,7 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
         for (Index a = lo; a < hi; ++a) {
             const Index before = Index(mine.wall.size());
             if (candWallStart_[a + 1] > candWallStart_[a]) {
-                const double rho = factor * radius[a];
+                const double rho = sphereRadius[a];
                 const Vec3 xMid = pos[a] - 0.5 * disp[a];
                 for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
                     const Index wi = candWall_[c];

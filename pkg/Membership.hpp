@@ -1,5 +1,5 @@
 // Measurement-sphere membership: for every ball A, the balls and walls that intersect its measurement
-// sphere (radius rho_A = sphereFactor * r_A). Candidates come from a cell grid and are kept while nothing has
+// sphere (radius rho_A, see SphereRadius.hpp). Candidates come from a cell grid and are kept while nothing has
 // moved more than half the skin; the exact lists are refreshed from the candidates at every fluid update.
 #pragma once
 #include <vector>
@@ -39,17 +39,18 @@ public:
     // Refreshes the candidates if needed, then the exact links, judged at the middle of the increment
     // (positions pos - disp/2, walls at position - wallDisp/2). Returns true if the candidates were rebuilt.
     bool update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
-                const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double sphereFactor, double skinLength);
+                const std::vector<double>& sphereRadius, const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp,
+                double skinLength);
     const SphereLinks& links() const { return links_; }
     // Forget the candidates (the balls or walls were replaced).
     void invalidate() { valid_ = false; }
 
 private:
     bool candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const;
-    void rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<Wall>& walls,
-                           double sphereFactor);
-    void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
-                      const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp, double sphereFactor);
+    void rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& sphereRadius,
+                           const std::vector<Wall>& walls);
+    void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,
+                      const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp);
     // One thread's wall entries while refreshWalls runs (scratch, kept to reuse its memory).
     struct WallEntries {
         std::vector<Index> wall;

@@ -16,13 +16,13 @@ void PaperPoreForce::compute(const PoreForceInput& in, const std::vector<double>
         for (Index k = L.start[b]; k < L.start[b + 1]; ++k) {
             const Index a = L.other[k];
             const double d = L.distance[k];
-            if (d >= in.sphereFactor * in.radius[a] + in.radius[b] || d <= 0) continue;
+            if (d >= in.sphereRadius[a] + in.radius[b] || d <= 0) continue;
             f += (in.pressure[a] * area / d) * (in.pos[b] - in.pos[a]);
         }
         ballForce[b] = f;
     }
     for (Index a = 0; a < n; ++a) {
-        const double rho = in.sphereFactor * in.radius[a];
+        const double rho = in.sphereRadius[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const double l = L.wallDistance[k];
             wallForce[L.wall[k]] += in.pressure[a] * pi * (rho * rho - l * l) * L.wallOutward[k];

@@ -3,6 +3,8 @@
 #pragma once
 #include <string>
 
+#include "SphereRadius.hpp"
+
 namespace msflow {
 
 enum class ForceModel { Consistent, Paper };
@@ -13,7 +15,8 @@ struct Parameters {
     double permeability = 1e-3;                       // bulk (hydraulic) permeability k [m/s]
     double fluidDensity = 1000.0;                     // rho_w [kg/m3]
     double gravity = 9.81;                            // g [m/s2], converts k [m/s] into k/(rho_w g)
-    double sphereFactor = 2.0;                        // measurement-sphere radius / ball radius
+    double sphereFactor = 2.0;                        // measurement-sphere radius / ball radius (the paper's 2)
+    SphereRadiusRule sphereRadius = SphereRadiusRule::Packing;  // how f sizes each sphere (SphereRadius.hpp)
     double skin = 0.1;                                // neighbour-list skin, in units of the mean ball radius
     bool darcy = true;                                // exchange fluid between spheres (false: undrained spheres)
     bool substepping = true;                          // split the Darcy step below its stability limit

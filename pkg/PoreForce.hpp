@@ -20,7 +20,7 @@ struct PoreForceInput {
     const std::vector<double>& pressure;
     const StrainFitResult& fit;
     const std::vector<double>& solidFraction;
-    double sphereFactor;
+    const std::vector<double>& sphereRadius;
 };
 
 class PoreForceModel {
@@ -46,7 +46,7 @@ public:
 // cut-disc-weighted mean over the spheres it cuts of their pressure carried to the wall along their fitted
 // gradient, or its drained pressure); ball A feels the seepage force
 // -(V_A / phi_A) grad u, its share of the mixture volume times the least-squares pressure gradient of its
-// sphere. A uniform pressure thus loads every wall with u x area and leaves every ball unloaded.
+// sphere (a sparse sphere's, StrainFit.hpp, is its neighbours' mean). A uniform pressure thus loads every wall with u x area and leaves every ball unloaded.
 class ConsistentPoreForce : public PoreForceModel {
 public:
     std::string name() const override { return "consistent"; }
@@ -56,6 +56,7 @@ public:
 
 private:
     mutable std::vector<Vec3> gradient_;  // scratch: every sphere's pressure gradient, reused for the walls
+    mutable std::vector<Vec3> borrowed_;  // scratch of the sparse spheres' gradients
 };
 
 std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);

@@ -23,13 +23,13 @@ double capVolume(double r, double d) {
     return pi * h * h * (3 * r - h) / 3;
 }
 
-void computeSolidFractions(const SphereLinks& L, const std::vector<double>& radius, double factor,
+void computeSolidFractions(const SphereLinks& L, const std::vector<double>& radius, const std::vector<double>& sphereRadius,
                            std::vector<double>& phi) {
     const Index n = Index(radius.size());
     phi.resize(n);
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) {
-        const double rho = factor * radius[a];
+        const double rho = sphereRadius[a];
         double solid = sphereVolume(radius[a]);
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
             if (L.member[k]) solid += lens(rho, radius[L.other[k]], L.distance[k]);

@@ -13,7 +13,7 @@ double lensVolume(double r1, double r2, double d);
 // Volume of the cap cut from a sphere of radius r by a plane at distance d from its centre.
 double capVolume(double r, double d);
 
-void computeSolidFractions(const SphereLinks& links, const std::vector<double>& radius, double sphereFactor,
+void computeSolidFractions(const SphereLinks& links, const std::vector<double>& radius, const std::vector<double>& sphereRadius,
                            std::vector<double>& solidFraction);
 
 }  // namespace msflow

@@ -8,6 +8,18 @@ namespace msflow {
 
 namespace {
 constexpr double kDegenerateTol = 1e-6;
+// Fewest points (balls, walls, the sphere's own ball) for a fit of its own: the twelve unknowns of a
+// displacement gradient and a translation need four points, six give them a 50% redundancy.
+constexpr double kMinFitPoints = 6;
+// Least shape factor det S / (tr S / 3)^3 of a set that fits on its own (1 for points spread alike in
+// every direction, 0 for a flat set): below it the thinnest direction is resolved by so few or so
+// close-to-planar points that a fitted gradient along it amplifies their noise ~ (tr S / 3) / lambda_min.
+constexpr double kMinShape = 0.01;
+
+double shapeFactor(const Mat3& scatter) {
+    const double third = scatter.trace() / 3;
+    return third > 0 ? scatter.determinant() / (third * third * third) : 0.0;
+}
 
 // Running sums of a member set in coordinates local to the sphere's reference centre. The scatter sum
 // x x^T is symmetric: only its upper triangle is accumulated (x_i x_j = x_j x_i exactly, so the full
@@ -17,6 +29,7 @@ struct MomentSums {
     double sx0 = 0, sx1 = 0, sx2 = 0, su0 = 0, su1 = 0, su2 = 0;
     double xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
     double ux[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // row-major u_i x_j
+    double uu00 = 0, uu01 = 0, uu02 = 0, uu11 = 0, uu12 = 0, uu22 = 0;
     void add(const Vec3& x, const Vec3& u) { add(x[0], x[1], x[2], u[0], u[1], u[2]); }
     void add(double x0, double x1, double x2, double u0, double u1, double u2) {
         n += 1;
@@ -41,6 +54,12 @@ struct MomentSums {
         ux[6] += u2 * x0;
         ux[7] += u2 * x1;
         ux[8] += u2 * x2;
+        uu00 += u0 * u0;
+        uu01 += u0 * u1;
+        uu02 += u0 * u2;
+        uu11 += u1 * u1;
+        uu12 += u1 * u2;
+        uu22 += u2 * u2;
     }
     Vec3 sx() const { return Vec3(sx0, sx1, sx2); }
     Vec3 su() const { return Vec3(su0, su1, su2); }
@@ -52,6 +71,11 @@ struct MomentSums {
     Mat3 sux() const {
         Mat3 m;
         m << ux[0], ux[1], ux[2], ux[3], ux[4], ux[5], ux[6], ux[7], ux[8];
+        return m;
+    }
+    Mat3 suu() const {
+        Mat3 m;
+        m << uu00, uu01, uu02, uu01, uu11, uu12, uu02, uu12, uu22;
         return m;
     }
 };
@@ -80,6 +104,7 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
     Pair xx0 = pairOf(s.xx00, s.xx01), xx1 = pairOf(s.xx02, s.xx11), xx2 = pairOf(s.xx12, s.xx22);
     Pair ux0 = pairOf(s.ux[0], s.ux[1]), ux1 = pairOf(s.ux[3], s.ux[4]), ux2 = pairOf(s.ux[6], s.ux[7]);
     Pair ux3 = pairOf(s.ux[2], s.ux[5]), ux4 = pairOf(s.ux[8], 0.0);
+    Pair uu0 = pairOf(s.uu00, s.uu01), uu1 = pairOf(s.uu02, s.uu11), uu2 = pairOf(s.uu12, s.uu22);
     long count = 0;
     for (Index k = k0; k < k1; ++k) {
         // A candidate that is no member adds exact zeros (x and u scaled by 0): no branch to mispredict.
@@ -105,12 +130,16 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
         ux2 += u2 * x01;                         // u2 x0, u2 x1
         ux3 += pairOf(u0, u1) * x2;              // u0 x2, u1 x2
         ux4 += pairOf(u2 * x2, 0.0);             // u2 x2
+        uu0 += u0 * pairOf(u0, u1);              // u0 u0, u0 u1
+        uu1 += pairOf(u0, u1) * pairOf(u2, u1);  // u0 u2, u1 u1
+        uu2 += u2 * u12;                         // u1 u2, u2 u2
     }
     s.n += double(count);
     s.sx0 = sx01[0], s.sx1 = sx01[1], s.sx2 = sx2u0[0], s.su0 = sx2u0[1], s.su1 = su12[0], s.su2 = su12[1];
     s.xx00 = xx0[0], s.xx01 = xx0[1], s.xx02 = xx1[0], s.xx11 = xx1[1], s.xx12 = xx2[0], s.xx22 = xx2[1];
     s.ux[0] = ux0[0], s.ux[1] = ux0[1], s.ux[3] = ux1[0], s.ux[4] = ux1[1], s.ux[6] = ux2[0], s.ux[7] = ux2[1];
     s.ux[2] = ux3[0], s.ux[5] = ux3[1], s.ux[8] = ux4[0];
+    s.uu00 = uu0[0], s.uu01 = uu0[1], s.uu02 = uu1[0], s.uu11 = uu1[1], s.uu12 = uu2[0], s.uu22 = uu2[1];
 }
 
 // scatterInverse, with internal linkage so that it is inlined in the loop below (an exported function of a
@@ -168,6 +197,27 @@ Mat3 solveGradient(const MomentSums& s, Mat3& gradient, Vec3& centroid, Vec3& me
     gradient.noalias() = cross * inv;
     return inv;
 }
+
+// Volumetric strain of the increment: half the change of log det of the members' scatter matrix, i.e. of
+// the log of the volume of their inertia ellipsoid. S1 = S0 + C + C^T + U (C = sum u~ x~^T, U = sum u~ u~^T),
+// so det S1 / det S0 = det(I + S0^-1 (C + C^T + U)); its excess over 1 is summed as invariants (trace, second
+// invariant, determinant) so that a small increment keeps its digits. An affine motion F gives log det F
+// exactly, and, unlike the trace of the fitted gradient, the measure is a function of the members'
+// positions alone: while a sphere keeps its members, its increments add up to the change between the first
+// and the last configuration, so a rattler jiggling in its cage returns the strain to where it was instead
+// of ratcheting it (doc/method.md). A degenerate set has no volume: the trace of its gradient is used.
+double volumetricIncrement(const MomentSums& s, const Mat3& inv, const Mat3& gradient, const Vec3& centroid, const Vec3& meanDisp,
+                           bool degenerate) {
+    if (degenerate) return gradient.trace();
+    const Mat3 cross = s.sux() - s.n * meanDisp * centroid.transpose();
+    const Mat3 spread = s.suu() - s.n * meanDisp * meanDisp.transpose();
+    const Mat3 m = inv * (cross + cross.transpose() + spread);
+    const double tr = m.trace();
+    const double excess = tr + 0.5 * (tr * tr - (m * m).trace()) + m.determinant();
+    // A set that lost most of its volume in one increment (members collapsing onto a plane) has no
+    // meaningful log: its gradient's trace stands in.
+    return excess > -0.5 ? 0.5 * std::log1p(excess) : gradient.trace();
+}
 }  // namespace
 
 Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) { return scatterInverseInternal(m, relTol, degenerate); }
@@ -187,8 +237,9 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
     out.ballInverse.resize(n);
     out.ballCentroid.resize(n);
     out.degenerate.resize(n);
-    long degenerateCount = 0;
-#pragma omp parallel for schedule(static) reduction(+ : degenerateCount)
+    out.sparse.resize(n);
+    long degenerateCount = 0, sparseCount = 0;
+#pragma omp parallel for schedule(static) reduction(+ : degenerateCount, sparseCount)
     for (Index a = 0; a < n; ++a) {
         const Vec3 origin = ref[a];  // reference centre of the sphere
         MomentSums s;
@@ -197,7 +248,8 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         Mat3 g;
         Vec3 centroid, meanDisp;
         bool degenerate;
-        out.ballInverse[a] = solveGradient(s, g, centroid, meanDisp, degenerate);
+        Mat3 inv = solveGradient(s, g, centroid, meanDisp, degenerate);
+        out.ballInverse[a] = inv;
         out.ballCentroid[a] = centroid;
         if (L.wallStart[a + 1] > L.wallStart[a]) {
             for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
@@ -207,14 +259,22 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
                 const Vec3 fitted = meanDisp + g * (x - centroid);
                 s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm);
             }
-            solveGradient(s, g, centroid, meanDisp, degenerate);
+            inv = solveGradient(s, g, centroid, meanDisp, degenerate);
         }
         out.degenerate[a] = degenerate;
         degenerateCount += degenerate ? 1 : 0;
+        out.sparse[a] = degenerate || s.n < kMinFitPoints || shapeFactor(s.sxx() - s.n * centroid * centroid.transpose()) < kMinShape;
+        sparseCount += out.sparse[a];
         out.gradient[a] = g;
-        out.volumetricIncrement[a] = g.trace();
+        out.volumetricIncrement[a] = volumetricIncrement(s, inv, g, centroid, meanDisp, degenerate);
     }
     out.degenerateCount = degenerateCount;
+    out.sparseCount = sparseCount;
+    if (sparseCount) borrowSparseIncrements(L, out);
+}
+
+void borrowSparseIncrements(const SphereLinks& L, StrainFitResult& out) {
+    borrowFromNeighbours(L, out.sparse, out.volumetricIncrement, out.borrowed);
 }
 
 }  // namespace msflow

@@ -15,11 +15,18 @@ namespace msflow {
 
 struct StrainFitResult {
     std::vector<Mat3> gradient;               // fitted displacement gradient du_i/dX_j of the increment
-    std::vector<double> volumetricIncrement;  // its trace (> 0: expansion)
+    std::vector<double> volumetricIncrement;  // log of the members' volume ratio (> 0: expansion; see StrainFit.cpp)
     std::vector<Mat3> ballInverse;            // (pseudo-)inverse of the balls' scatter matrix, reused by the gradient fit
     std::vector<Vec3> ballCentroid;           // balls' reference centroid, relative to the sphere's reference centre
     std::vector<unsigned char> degenerate;    // the member set did not span 3D: pseudo-inverse fallback used
-    long degenerateCount = 0;
+    // Sparse: degenerate, fewer than six points (balls and walls, its own ball included), or a set so flat
+    // that det S < 0.01 (tr S / 3)^3. Such a sphere's own fit rests on its own ball's motion and two or three
+    // others, so a rattler of a graded packing reads its flight as strain and its neighbours' pressures as
+    // a steep gradient; it takes instead the mean volumetric increment of its linked spheres that are not
+    // sparse (its own when none is), and the force models take its pressure gradient the same way.
+    std::vector<unsigned char> sparse;
+    std::vector<double> borrowed;             // scratch of the sparse spheres' pass
+    long degenerateCount = 0, sparseCount = 0;
 };
 
 // (Pseudo-)inverse of a symmetric positive semi-definite 3x3 scatter matrix. A pivot below
@@ -29,6 +36,34 @@ Mat3 scatterInverse(const Mat3& scatter, double relTol, bool& degenerate);
 
 void fitStrainIncrements(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out);
+// Gives every sparse sphere the mean volumetric increment of its linked spheres that are not sparse.
+void borrowSparseIncrements(const SphereLinks& links, StrainFitResult& out);
+
+// value[a] of every sparse sphere a becomes the mean of value[b] over its linked spheres b that are not
+// sparse (kept when it has none); scratch is reused memory. For scalars (strain increments) and vectors
+// (pressure gradients).
+template <class T>
+void borrowFromNeighbours(const SphereLinks& L, const std::vector<unsigned char>& sparse, std::vector<T>& value,
+                          std::vector<T>& scratch) {
+    const Index n = Index(sparse.size());
+    scratch.resize(n);
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        scratch[a] = value[a];
+        if (!sparse[a]) continue;
+        T sum = value[a] * 0.0;
+        long count = 0;
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
+            const Index b = L.other[k];
+            if (!L.link[k] || sparse[b]) continue;
+            sum += value[b];
+            ++count;
+        }
+        if (count) scratch[a] = sum / double(count);
+    }
+    for (Index a = 0; a < n; ++a)
+        if (sparse[a]) value[a] = scratch[a];
+}
 // The same with the reference positions refPos[i] = pos[i] - disp[i] already computed (FluidCore keeps them).
 void fitStrainIncrementsFromReference(const SphereLinks& links, const std::vector<Vec3>& refPos, const std::vector<Vec3>& disp,
                                       const std::vector<Vec3>& wallDisp, StrainFitResult& out);

@@ -88,7 +88,7 @@ np::ndarray fromIntegers(const std::vector<T>& v) {
 
 void setParameters(BoundCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
                    double skin, bool darcy, bool substepping, bool networkCorrection, const std::string& forceModel,
-                   const std::string& pressureLaw) {
+                   const std::string& pressureLaw, const std::string& sphereRadius) {
     Parameters p;
     p.fluidModulus = fluidModulus;
     p.permeability = permeability;
@@ -101,6 +101,7 @@ void setParameters(BoundCore& c, double fluidModulus, double permeability, doubl
     p.networkCorrection = networkCorrection;
     p.forceModel = forceModelFromName(forceModel);
     p.pressureLaw = pressureLawFromName(pressureLaw);
+    p.sphereRadius = sphereRadiusRuleFromName(sphereRadius);
     ready(c).setParameters(p);
 }
 
@@ -187,8 +188,10 @@ np::ndarray wallForces(BoundCore& c) { return fromVec3(ready(c).wallForces()); }
 np::ndarray volumetricIncrements(BoundCore& c) { return fromScalars(ready(c).volumetricIncrements()); }
 np::ndarray volumetricStrains(BoundCore& c) { return fromScalars(ready(c).volumetricStrains()); }
 np::ndarray solidFractions(BoundCore& c) { return fromScalars(ready(c).solidFractions()); }
+np::ndarray sphereRadii(BoundCore& c) { return fromScalars(ready(c).sphereRadii()); }
 np::ndarray wettedAreas(BoundCore& c) { return fromScalars(ready(c).wettedAreas()); }
 np::ndarray degenerate(BoundCore& c) { return fromIntegers(ready(c).degenerate()); }
+np::ndarray sparse(BoundCore& c) { return fromIntegers(ready(c).sparse()); }
 np::ndarray referencePositions(BoundCore& c) { return fromVec3(ready(c).referencePositions()); }
 np::ndarray referenceWallPositions(BoundCore& c) { return fromVec3(ready(c).referenceWallPositions()); }
 
@@ -211,6 +214,7 @@ bp::dict diagnostics(BoundCore& c) {
     out["membershipRebuilds"] = d.membershipRebuilds;
     out["substeps"] = d.substeps;
     out["degenerateSpheres"] = d.degenerateSpheres;
+    out["sparseSpheres"] = d.sparseSpheres;
     out["stableStep"] = d.stableStep;
     out["networkCorrection"] = d.networkCorrection;
     out["lastDt"] = d.lastDt;
@@ -310,8 +314,10 @@ BOOST_PYTHON_MODULE(_core) {
         .def("volumetricStrains", &volumetricStrains)
         .def("setVolumetricStrains", &setVolumetricStrains)
         .def("solidFractions", &solidFractions)
+        .def("sphereRadii", &sphereRadii)
         .def("wettedAreas", &wettedAreas)
         .def("degenerate", &degenerate)
+        .def("sparse", &sparse)
         .def("referencePositions", &referencePositions)
         .def("referenceWallPositions", &referenceWallPositions)
         .def("setReference", &setReference)

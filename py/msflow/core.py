@@ -12,7 +12,9 @@ CORE_PARAMETERS = {
     "permeability": (1e-3, "m/s", "bulk (hydraulic) permeability k of Darcy's law; 0 closes every sphere"),
     "fluidDensity": (1000.0, "kg/m3", "fluid density rho_w (converts k into k/(rho_w g))"),
     "gravity": (9.81, "m/s2", "gravitational acceleration g in k/(rho_w g)"),
-    "sphereFactor": (2.0, "-", "measurement-sphere radius over ball radius"),
+    "sphereFactor": (2.0, "-", "f: a ball's measurement sphere reaches (f - 1) radii beyond it (the paper: radius 2R)"),
+    "sphereRadius": ("packing", "-", "how f sizes each sphere: 'packing' r + (f - 1) r_mean (the shell measured in the "
+                     "packing's mean radius), 'ball' f r (the paper's rule as written); the same for equal radii"),
     "skin": (0.1, "mean radii", "neighbour-list skin: candidates are kept while nothing moved more than half of it "
              "(small: every candidate is visited at every update; rebuilding costs ~5 updates)"),
     "darcy": (True, "-", "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
@@ -117,7 +119,7 @@ class FluidCore(_core.CoreImpl):
         for name in ("darcy", "substepping", "networkCorrection"):
             if not isinstance(values[name], (bool, np.bool_)):
                 raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
-        for name in ("forceModel", "pressureLaw"):
+        for name in ("forceModel", "pressureLaw", "sphereRadius"):
             if not isinstance(values[name], str):
                 raise ValueError(f"{name}: expected a string, got {values[name]!r}")
         numbers = {}
@@ -128,7 +130,7 @@ class FluidCore(_core.CoreImpl):
                 raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
         self.setParameters(numbers["fluidModulus"], numbers["permeability"], numbers["fluidDensity"], numbers["gravity"],
                            numbers["sphereFactor"], numbers["skin"], bool(values["darcy"]), bool(values["substepping"]),
-                           bool(values["networkCorrection"]), values["forceModel"], values["pressureLaw"])
+                           bool(values["networkCorrection"]), values["forceModel"], values["pressureLaw"], values["sphereRadius"])
 
     def __getattr__(self, name):
         values = self.__dict__.get("_values", {})

@@ -73,7 +73,7 @@ def _restore(key):
 class MeasurementSphereFlowEngine(PyRunner):
     __doc__ = spec.docstring(
         "Pore fluid by the measurement-sphere method: every ball has a measurement sphere of radius "
-        "sphereFactor x its radius; its strain is fitted to the motion of the balls and walls that cut it, "
+        "sphereFactor x its radius (see sphereRadius); its strain is fitted to the motion of the balls and walls that cut it, "
         "its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between neighbouring "
         "spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
         "compression positive.\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
@@ -147,7 +147,8 @@ class MeasurementSphereFlowEngine(PyRunner):
             raise ValueError(f"drainedWalls: {sorted(unknown)} are not walls the engine sees")
         mode = self.mode if self.mode != "auto" else (self._mode or "coupled")
         core = FluidCore(fluidModulus=self.fluidModulus, permeability=self.permeability, fluidDensity=self.fluidDensity,
-                         gravity=self.gravity, sphereFactor=self.sphereFactor, darcy=(mode != "undrained"),
+                         gravity=self.gravity, sphereFactor=self.sphereFactor, sphereRadius=self.sphereRadius,
+                         darcy=(mode != "undrained"),
                          substepping=self.substepping, networkCorrection=self.networkCorrection,
                          forceModel=self.forceModel, pressureLaw=self.pressureLaw)
         balls, wallPos = bodies.gather()
@@ -166,7 +167,7 @@ class MeasurementSphereFlowEngine(PyRunner):
     def _chooseEvery(self):
         if self.every > 0:
             return self.every
-        return stableEvery(self._bodies.radii, self._bodies.masses, self.fluidModulus, self.sphereFactor, O.dt)
+        return stableEvery(self._bodies.radii, self._bodies.masses, self.fluidModulus, self._core.sphereRadii(), O.dt)
 
     # -- the fluid update -------------------------------------------------------------------------------
     def _fluidStep(self):
@@ -464,10 +465,17 @@ class MeasurementSphereFlowEngine(PyRunner):
         return float(p[id])
 
     def meanPressure(self):
-        """Mean pore pressure [Pa] over the balls."""
-        p = self.pressures()
-        p = p[np.isfinite(p)]
-        return float(p.mean()) if len(p) else 0.0
+        """Mean pore pressure [Pa] over the balls, each weighted by its volume (r^3): a ball's share of the
+        mixture volume, and the mean that the cell-volume constraint holds at -Ew dV/V (paper law). For equal
+        balls it is the plain mean; in a graded packing the plain mean would count a fine ball's sphere, a
+        fraction of a coarse one's volume, as much as the coarse one."""
+        self._ready()
+        if self._mode == "lumped" and self._lumped is not None:
+            return float(self._lumped["u"])
+        weight = self._bodies.volumeWeights
+        if not len(weight):
+            return 0.0
+        return float(np.dot(weight, self._core.pressures()) / self._bodies.volumeWeightSum)
 
     def wallForce(self, id):
         """Pore force [N] the fluid puts on wall ``id`` at the last update."""

@@ -65,7 +65,13 @@ ATTRIBUTES = {
                      "Bulk (hydraulic) permeability k of Darcy's law between measurement spheres; 0: no flow."),
     "fluidDensity": (1000.0, "kg/m3", _number(0, low_open=True), "Fluid density rho_w, converting k into k/(rho_w g)."),
     "gravity": (9.81, "m/s2", _number(0, low_open=True), "g in k/(rho_w g) (the fluid carries no weight: pressures are excess)."),
-    "sphereFactor": (2.0, "-", _number(1), "Measurement-sphere radius over ball radius (the paper: 2)."),
+    "sphereFactor": (2.0, "-", _number(1),
+                     "f: a ball's measurement sphere reaches (f - 1) radii beyond the ball (the paper: radius 2R)."),
+    "sphereRadius": ("packing", "-", _choice(("packing", "ball")),
+                     "How sphereFactor sizes each sphere: 'packing', r + (f - 1) r_mean (the shell around the ball measured "
+                     "in the packing's mean radius, so that a fine ball's sphere holds as many neighbours as any), or "
+                     "'ball', f r (the paper's rule as written, which leaves a fine ball of a graded packing a sphere of "
+                     "2-5 members: doc/method.md). Equal radii: the same spheres."),
     "mode": ("auto", "-", _choice(MODES),
              "What to model: 'coupled' (per-sphere pressures and Darcy flow, the paper's method), 'undrained' "
              "(per-sphere pressures, no flow), 'lumped' (one pressure for a closed cell whose drainage time is far "

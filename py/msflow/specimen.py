@@ -38,7 +38,7 @@ from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb,
                           Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack,
                           NewtonIntegrator, FrictMat)
 
-from . import cells
+from . import cells, grading
 
 #: Ball diameter [m], density [kg/m^3], contact stiffnesses [N/m], friction, confinement [Pa]
 #: of the paper's Table 1 and triaxial section.
@@ -66,7 +66,7 @@ E_TOLERANCE = 0.02
 #: Parameters common to all protocols (see :func:`prepare`).  Targeting (see :func:`prepare`):
 #: *e_tolerance*, *max_attempts*, *target_knob* (the parameter varied), *knob_range* (its
 #: bounds), *knob_slope* (mean d e0_cell / d sqrt(knob), the first step's slope).
-DEFAULTS = dict(compaction_wall_friction=0.0, scale=None, initial_fraction=0.2, compaction_rate=2.0, tol_stress=0.01,
+DEFAULTS = dict(compaction_wall_friction=0.0, psd=None, scale=None, initial_fraction=0.2, compaction_rate=2.0, tol_stress=0.01,
                 tol_unbalanced=0.01, max_steps=400000, dt_factor=0.5, gravity=0.0,
                 compaction_damping=0.3, servo_gain=1.0, servo_period=4,
                 e_tolerance=E_TOLERANCE, max_attempts=4, target_knob='compaction_friction',
@@ -277,7 +277,8 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
         *e_target*, *compaction_friction*, *compaction_wall_friction* (default 0: frictionless
         walls while compacting, so that the platens see the same stress; with friction the ring
         carries part of the axial load, as in a silo), *size_spread* (relative half-width of a uniform radius
-        distribution), *scale* (initial cell size / nominal; default from *initial_fraction*, the
+        distribution, as makeCloud's rRelFuzz), *psd* (a grading curve instead: (sieve diameters [m],
+        passing mass fractions), as makeCloud's psdSizes and psdCumm; :mod:`msflow.grading`), *scale* (initial cell size / nominal; default from *initial_fraction*, the
         solid fraction of the initial cloud), *compaction_rate* [1/s] (strain-rate limit of the walls while
         compacting), *tol_stress*, *tol_unbalanced*, *max_steps* (per stage), *dt_factor*
         (``O.dt = dt_factor * PWaveTimeStep()``), *gravity* [m/s^2] along -y (0: the specimen is
@@ -298,6 +299,8 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
     p = dict(DEFAULTS)
     p.update(PROTOCOLS[state])
     p.update(overrides)
+    if p['psd'] is not None:  # plain lists: the parameters are saved with the scene as JSON
+        p['psd'] = [[float(x) for x in row] for row in grading.check_psd(*p['psd'])]
     if 'e_tolerance' not in overrides and n_balls is not None:
         p['e_tolerance'] = None
     tol, knob = p['e_tolerance'], p['target_knob']
@@ -444,10 +447,12 @@ def _prepare_once(cell, state, seed, n_balls, p):
     O.reset()
     rng = np.random.default_rng(seed)
     r0 = 0.5 * BALL_DIAMETER
-    s = p['size_spread']
+    s, psd = p['size_spread'], p['psd']
     if n_balls is None:
-        n_balls = _n_balls(p['e_target'], 4.0 / 3.0 * math.pi * r0 ** 3 * (1.0 + s * s))
-    radii = r0 * (1.0 + s * (2.0 * rng.random(n_balls) - 1.0)) if s > 0 else np.full(n_balls, r0)
+        n_balls = _n_balls(p['e_target'], grading.mean_ball_volume(r0, s, psd))
+    radii = grading.sample_radii(rng, n_balls, r0, s, psd)
+    if psd is not None:  # the walls' stiffness is exact for the mean radius (module docstring)
+        r0 = float(np.mean(radii))
     scale = p['scale'] or ((1.0 / (1.0 + p['e_target'])) / p['initial_fraction']) ** (1.0 / 3.0)
     mu = p['compaction_friction']
     wmat = wall_material(r0, p['compaction_wall_friction'])
@@ -462,7 +467,7 @@ def _prepare_once(cell, state, seed, n_balls, p):
     else:
         raise ValueError("cell must be 'cylinder' or 'box'")
     pos = random_cloud(c, radii, rng)
-    if s > 0:
+    if s > 0 or psd is not None:
         mats = [ball_material(r, mu) for r in radii]
     else:
         mats = [ball_material(r0, mu)] * n_balls

@@ -29,6 +29,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
+from . import grading
 from . import specimen as specimens
 from . import stress
 from . import triaxial_output as output
@@ -51,6 +52,11 @@ def parser(state):
     ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
     ap.add_argument('--specimen', default=None, help='a specimen.yade.gz saved by an earlier run or by scripts/make_specimens.py '
                                                        '(skips preparation; --cell and --seed are then its own)')
+    ap.add_argument('--rRelFuzz', type=float, default=0.0,
+                    help="graded balls: radii uniform in r (1 +- rRelFuzz), as YADE's makeCloud (default 0: the paper's equal balls)")
+    ap.add_argument('--psd', default=None, metavar='D1,D2,...:F1,F2,...',
+                    help="graded balls from a grading curve: sieve diameters [m] and passing mass fractions, as makeCloud's "
+                         "psdSizes:psdCumm, e.g. 0.006,0.01,0.014:0,0.5,1")
     ap.add_argument('--mode', choices=FLUID_MODES + DRY_MODES, default='coupled')
     ap.add_argument('--strain', type=float, default=0.20, help='axial strain to reach (default 0.20)')
     ap.add_argument('--velocity', type=float, default=0.01, help='top platen speed [m/s] (default 0.01)')
@@ -80,6 +86,18 @@ def _check(args):
         raise ValueError('--strain: %g would squeeze the specimen to less than half its height' % args.strain)
     if args.every < 0:
         raise ValueError('--every: must be >= 0 (0: automatic)')
+    if not (math.isfinite(args.rRelFuzz) and 0 <= args.rRelFuzz < 1):
+        raise ValueError('--rRelFuzz: must be in [0, 1), got %r' % args.rRelFuzz)
+    if args.psd is not None and args.rRelFuzz:
+        raise ValueError('--psd and --rRelFuzz: give one grading, not both')
+    grading_of(args)  # a malformed --psd stops here, before the specimen is made
+
+
+def grading_of(args):
+    """The specimen's grading options from --rRelFuzz / --psd (empty: the paper's equal balls)."""
+    if args.psd is not None:
+        return {'psd': grading.parse_psd(args.psd)}
+    return {'size_spread': args.rRelFuzz} if args.rRelFuzz else {}
 
 
 def _add_fluid(args):
@@ -125,7 +143,7 @@ class Run(object):
             if self.spec.state != state:
                 raise ValueError('--specimen: %s holds a %s specimen, not a %s one' % (args.specimen, self.spec.state, state))
         else:
-            self.spec = specimens.prepare(args.cell, state, seed=args.seed)
+            self.spec = specimens.prepare(args.cell, state, seed=args.seed, **grading_of(args))
             specimens.save(self.spec, os.path.join(self.out, 'specimen.yade.gz'))  # reusable with --specimen
         self.prep_time = time.time() - t0
         self.cell, self.ids = self.spec.cell, self.spec.ball_ids

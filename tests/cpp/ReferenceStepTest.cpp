@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "Scenes.hpp"
 #include "SolidFraction.hpp"
@@ -36,12 +37,41 @@ Mat3 referenceSolve(double n, const Vec3& sx, const Vec3& su, const Mat3& sxx, c
     return inv;
 }
 
+// Half the change of log det of the points' scatter from x to x + u, point by point about the centroids:
+// the scatter grows by D = sum (x~ u~^T + u~ x~^T + u~ u~^T); with S0 = L L^T, log det(S1 / S0) is the sum of
+// log1p of the eigenvalues of L^-1 D L^-T (a route of its own to the core's invariants).
+double logVolumeChange(const std::vector<Vec3>& x, const std::vector<Vec3>& u) {
+    Vec3 cx = Vec3::Zero(), cu = Vec3::Zero();
+    for (size_t i = 0; i < x.size(); ++i) {
+        cx += x[i] / double(x.size());
+        cu += u[i] / double(x.size());
+    }
+    Mat3 s0 = Mat3::Zero(), d = Mat3::Zero();
+    for (size_t i = 0; i < x.size(); ++i) {
+        const Vec3 xt = x[i] - cx, ut = u[i] - cu;
+        s0 += xt * xt.transpose();
+        d += xt * ut.transpose() + ut * xt.transpose() + ut * ut.transpose();
+    }
+    const Eigen::LLT<Mat3> llt(s0);
+    const Mat3 linv = llt.matrixL().solve(Mat3::Identity());
+    const Mat3 m = linv * d * linv.transpose();
+    Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (m + m.transpose()));
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) sum += std::log1p(eig.eigenvalues()[k]);
+    return 0.5 * sum;
+}
+
 // One update from refPos to pos, on the candidate lists the core used (links().start / other), with pressures p.
 Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, const std::vector<Vec3>& pos,
                         const std::vector<Vec3>& refWallPos, const std::vector<Vec3>& wallPos, std::vector<double> p, double dt) {
     const Parameters& P = core.parameters();
-    const double f = P.sphereFactor;
     const std::vector<double>& r = core.radii();
+    // The sphere radii as SphereRadius.hpp defines them, computed here on their own.
+    std::vector<double> rho(r.size());
+    double meanR = 0;
+    for (double ri : r) meanR += ri / double(r.size());
+    for (size_t i = 0; i < r.size(); ++i)
+        rho[i] = P.sphereRadius == SphereRadiusRule::Ball ? P.sphereFactor * r[i] : r[i] + (P.sphereFactor - 1) * meanR;
     std::vector<Wall> walls = core.walls();
     const SphereLinks& C = core.links();
     const Index n = Index(pos.size());
@@ -61,8 +91,8 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             const Index b = C.other[k];
             dist[k] = (pos[a] - pos[b]).norm();
             const double mid = (pos[a] - pos[b] - 0.5 * (disp[a] - disp[b])).norm();
-            link[k] = mid < std::max(f * r[a] + r[b], f * r[b] + r[a]);
-            member[k] = mid < f * r[a] + r[b];
+            link[k] = mid < std::max(rho[a] + r[b], rho[b] + r[a]);
+            member[k] = mid < rho[a] + r[b];
         }
     std::vector<std::vector<Index>> wallOf(n);
     std::vector<std::vector<double>> wallDist(n);
@@ -72,7 +102,7 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             Wall half = walls[w];
             half.position -= 0.5 * wd[w];
             const Vec3 xMid = pos[a] - 0.5 * disp[a];
-            if ((half.closestPoint(xMid) - xMid).norm() >= f * r[a]) continue;
+            if ((half.closestPoint(xMid) - xMid).norm() >= rho[a]) continue;
             const Vec3 ft = walls[w].closestPoint(pos[a]);
             wallOf[a].push_back(Index(w));
             wallDist[a].push_back((ft - pos[a]).norm());
@@ -90,12 +120,15 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
         double cnt = 1;
         Vec3 sx = Vec3::Zero(), su = disp[a];
         Mat3 sxx = Mat3::Zero(), sux = Mat3::Zero();
+        std::vector<Vec3> xs{Vec3::Zero()}, us{disp[a]};
         auto add = [&](const Vec3& x, const Vec3& u) {
             cnt += 1;
             sx += x;
             su += u;
             sxx.noalias() += x * x.transpose();
             sux.noalias() += u * x.transpose();
+            xs.push_back(x);
+            us.push_back(u);
         };
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
             if (member[k]) add(pos[C.other[k]] - disp[C.other[k]] - origin, disp[C.other[k]]);
@@ -113,18 +146,17 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             }
             referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
         }
-        out.increment[a] = g.trace();
+        out.increment[a] = logVolumeChange(xs, us);
     }
     // Solid fraction, pressure law, undrained term.
     out.phi.resize(n);
     std::vector<double> modulus(n);
     for (Index a = 0; a < n; ++a) {
-        const double rho = f * r[a];
         double solid = sphereVolume(r[a]);
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
-            if (member[k]) solid += lensVolume(rho, r[C.other[k]], dist[k]);
-        double wet = sphereVolume(rho);
-        for (double l : wallDist[a]) wet -= capVolume(rho, l);
+            if (member[k]) solid += lensVolume(rho[a], r[C.other[k]], dist[k]);
+        double wet = sphereVolume(rho[a]);
+        for (double l : wallDist[a]) wet -= capVolume(rho[a], l);
         out.phi[a] = std::clamp(solid / std::max(wet, solid), 1e-3, 1.0);
         modulus[a] = P.pressureLaw == PressureLawKind::Porosity ? P.fluidModulus / std::max(1.0 - out.phi[a], 0.01) : P.fluidModulus;
         p[a] -= modulus[a] * out.increment[a];
@@ -148,7 +180,7 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             auto image = [&](Index b) {
                 const double lb = (foot[a][j] - pos[b]).dot(outward[a][j]);
                 const double d = (pos[a] - (pos[b] + 2 * lb * outward[a][j])).norm();
-                if (d >= std::max(f * r[a] + r[b], f * r[b] + r[a])) return;
+                if (d >= std::max(rho[a] + r[b], rho[b] + r[a])) return;
                 const double c = weightOf(d, r[a], r[b]);
                 moment += c * d * d;
                 if (!w.drained && b == a) return;
@@ -158,13 +190,13 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
                 if (cuts(C.other[k], wallOf[a][j])) image(C.other[k]);
         }
-        volume += sphereVolume(f * r[a]);
+        volume += sphereVolume(rho[a]);
     }
     const double kappa = P.darcyMobility() * (6 * volume / moment) / core.disorderRatio();
     std::vector<double> rate(n), sumC(n, 0.0);
     double extent = 0;
     for (Index a = 0; a < n; ++a) {
-        rate[a] = modulus[a] / sphereVolume(f * r[a]);
+        rate[a] = modulus[a] / sphereVolume(rho[a]);
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k) sumC[a] += (cond[k] *= kappa);
     }
     for (auto& im : images) sumC[im.a] += (im.c *= kappa);
@@ -198,7 +230,7 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
     for (Index a = 0; a < n; ++a)
         for (size_t j = 0; j < wallOf[a].size(); ++j) {
-            const double rho = f * r[a], l = wallDist[a][j], disc = pi * (rho * rho - l * l);
+            const double l = wallDist[a][j], disc = pi * (rho[a] * rho[a] - l * l);
             weighted[wallOf[a][j]] += disc * (p[a] + grad[a].dot(foot[a][j] - pos[a]));
             weight[wallOf[a][j]] += disc;
         }
@@ -225,16 +257,18 @@ double maxRelative(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
     return scale > 0 ? diff / scale : diff;
 }
 
-class ReferenceStep : public ::testing::TestWithParam<PressureLawKind> {};
+// (pressure law, sphere-radius rule, relative spread of the radii)
+class ReferenceStep : public ::testing::TestWithParam<std::tuple<PressureLawKind, SphereRadiusRule, double>> {};
 
 }  // namespace
 
 TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
-    BoxScene s = boxScene(700, 0.005, 0.58, Vec3(1, 1, 1.5), 11);
+    BoxScene s = boxScene(700, 0.005, 0.58, Vec3(1, 1, 1.5), 11, std::get<2>(GetParam()));
     s.walls[5].drained = true;  // the top: mirror images with held pressures
     s.walls[5].drainedPressure = 500;
     Parameters params = paperParameters();
-    params.pressureLaw = GetParam();
+    params.pressureLaw = std::get<0>(GetParam());
+    params.sphereRadius = std::get<1>(GetParam());
     FluidCore core(params);
     core.setBalls(s.packing.positions, s.packing.radii);
     core.setWalls(s.walls);
@@ -274,4 +308,7 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
     EXPECT_LT(worstPhi, 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(PressureLaws, ReferenceStep, ::testing::Values(PressureLawKind::Paper, PressureLawKind::Porosity));
+INSTANTIATE_TEST_SUITE_P(PressureLawsAndGradings, ReferenceStep,
+                         ::testing::Combine(::testing::Values(PressureLawKind::Paper, PressureLawKind::Porosity),
+                                            ::testing::Values(SphereRadiusRule::Packing, SphereRadiusRule::Ball),
+                                            ::testing::Values(0.0, 0.4)));

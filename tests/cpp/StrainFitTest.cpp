@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "Scenes.hpp"
+#include "SphereRadius.hpp"
 #include "StrainFit.hpp"
 
 using namespace msflow;
@@ -34,7 +35,9 @@ Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std
         w.position += d;
     }
     Membership m;
-    m.update(pos, disp, r, walls, wallDisp, 2.0, 0.5 * r[0]);
+    std::vector<double> rho;
+    measurementRadii(r, 2.0, SphereRadiusRule::Packing, rho);
+    m.update(pos, disp, r, rho, walls, wallDisp, 0.5 * r[0]);
     Fitted f;
     f.links = m.links();
     fitStrainIncrements(f.links, pos, disp, wallDisp, f.fit);
@@ -115,4 +118,52 @@ TEST(StrainFit, BallWithoutNeighboursHasZeroStrain) {
         EXPECT_TRUE(f.fit.degenerate[a]);
         EXPECT_EQ(f.fit.gradient[a].norm(), 0.0);
     }
+}
+
+// A fine ball in a lattice void, under the paper's rule (sphere 2 r): its sphere holds no other ball, so it
+// cannot fit a strain of its own and takes its linked neighbours' mean (StrainFit.hpp, "sparse").
+TEST(StrainFit, SparseSphereTakesItsNeighboursMeanStrain) {
+    const double r = 0.01, fine = 0.1 * r;
+    std::vector<Vec3> ref;
+    std::vector<double> radius;
+    Index centre = -1;
+    for (int i = 0; i < 7; ++i)
+        for (int j = 0; j < 7; ++j)
+            for (int k = 0; k < 7; ++k) {
+                if (i == 3 && j == 3 && k == 3) centre = Index(ref.size());
+                ref.push_back(2 * r * Vec3(i, j, k));
+                radius.push_back(i == 3 && j == 3 && k == 3 ? fine : r);
+            }
+    std::vector<double> rho;
+    measurementRadii(radius, 2.0, SphereRadiusRule::Ball, rho);
+    auto fit = [&](const std::vector<Vec3>& disp, Fitted& f) {
+        std::vector<Vec3> pos(ref.size());
+        for (size_t i = 0; i < ref.size(); ++i) pos[i] = ref[i] + disp[i];
+        Membership m;
+        m.update(pos, disp, radius, rho, {}, {}, 0.1 * r);
+        f.links = m.links();
+        fitStrainIncrements(f.links, pos, disp, {}, f.fit);
+    };
+    // Affine compression: the sparse sphere gets the exact strain from its neighbours.
+    const double eps = 1e-4;
+    std::vector<Vec3> disp(ref.size());
+    for (size_t i = 0; i < ref.size(); ++i) disp[i] = -eps * (ref[i] - ref[centre]);
+    Fitted f;
+    fit(disp, f);
+    ASSERT_TRUE(f.fit.sparse[centre]);
+    EXPECT_NEAR(f.fit.volumetricIncrement[centre], 3 * std::log1p(-eps), 1e-12);
+    // The fine ball alone moves (a rattler): its increment is its neighbours' mean, not its own flight.
+    std::fill(disp.begin(), disp.end(), Vec3::Zero());
+    disp[centre] = Vec3(0.3 * r, -0.2 * r, 0.1 * r);
+    fit(disp, f);
+    double sum = 0;
+    long count = 0;
+    for (Index k = f.links.start[centre]; k < f.links.start[centre + 1]; ++k)
+        if (f.links.link[k] && !f.fit.sparse[f.links.other[k]]) {
+            sum += f.fit.volumetricIncrement[f.links.other[k]];
+            ++count;
+        }
+    ASSERT_GE(count, 3);
+    EXPECT_DOUBLE_EQ(f.fit.volumetricIncrement[centre], sum / double(count));
+    EXPECT_EQ(f.fit.sparseCount, 1);
 }

@@ -1,5 +1,8 @@
-// Undrained pressure term: an isotropic compression raises every sphere's pressure by Ew x its volumetric strain.
+// Undrained pressure term: an isotropic compression raises every sphere's pressure by Ew x its volumetric strain,
+// the log of its volume ratio.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "Scenes.hpp"
 
@@ -7,8 +10,8 @@ using namespace msflow;
 using namespace msflow::test;
 
 namespace {
-// Scales the scene about the box centre by (1 - eps) on every axis: a small-strain volumetric strain of
-// tr(grad u) = -3 eps exactly (the box volume changes by (1 - eps)^3 - 1, equal to it to first order).
+// Scales the scene about the box centre by (1 - eps) on every axis: every volume, the box's and each
+// measurement sphere's member set's, changes by (1 - eps)^3, a volumetric strain of 3 log(1 - eps).
 void compress(const BoxScene& s, double eps, std::vector<Vec3>& pos, std::vector<Vec3>& wallPos) {
     const Vec3 c = 0.5 * (s.lo + s.hi);
     pos = s.packing.positions;
@@ -31,7 +34,7 @@ TEST_P(UndrainedCompression, PressureRiseIsFluidModulusTimesVolumetricStrain) {
     std::vector<Vec3> pos, wallPos;
     compress(s, eps, pos, wallPos);
     core.step(pos, wallPos, 1e-5);
-    const double expected = p.fluidModulus * 3 * eps;
+    const double expected = -p.fluidModulus * 3 * std::log1p(-eps);
     double worst = 0;
     for (size_t a = 0; a < pos.size(); ++a) {
         ASSERT_FALSE(core.degenerate()[a]);
@@ -57,7 +60,8 @@ TEST(Undrained, PorosityLawDividesTheModulusByTheSpherePorosity) {
     double meanPorosity = 0;
     for (size_t a = 0; a < pos.size(); ++a) {
         const double n = 1 - core.solidFractions()[a];
-        EXPECT_NEAR(core.pressures()[a], p.fluidModulus / n * 3 * eps, 1e-8 * p.fluidModulus / n * 3 * eps);
+        const double expected = -p.fluidModulus / n * 3 * std::log1p(-eps);
+        EXPECT_NEAR(core.pressures()[a], expected, 1e-8 * expected);
         meanPorosity += n / double(pos.size());
     }
     // The spheres' porosity estimate agrees with the box's own (lens volumes against the known solid fraction).

@@ -16,9 +16,9 @@ def test_isotropic_compression_raises_pressure_by_modulus_times_strain(lattice_b
     core.setWalls(planes=(points, normals))
     eps, centre = 2e-5, 0.5 * (lo + hi)
     core.step(centre + (1 - eps) * (pos - centre), 1e-5, centre + (1 - eps) * (points - centre))
-    expected = core.fluidModulus * 3 * eps  # small-strain volumetric strain tr(grad u) = -3 eps
-    assert np.allclose(core.pressures(), expected, rtol=1e-8, atol=0)
-    assert np.allclose(core.volumetricStrains(), -3 * eps, rtol=1e-8)
+    strain = 3 * np.log1p(-eps)  # every volume changes by (1 - eps)^3
+    assert np.allclose(core.pressures(), -core.fluidModulus * strain, rtol=1e-8, atol=0)
+    assert np.allclose(core.volumetricStrains(), strain, rtol=1e-8)
 
 
 def test_uniform_pressure_loads_walls_with_u_times_area(lattice_box):
@@ -140,3 +140,20 @@ def test_a_failing_background_update_raises_once_at_the_next_call(lattice_box):
     core.finishStep()  # raised once; the core is usable
     core.startStep(pos, 1e-5)
     assert np.all(np.isfinite(core.pressures()))
+
+
+def test_sphere_radius_rules():
+    """'packing': r + (f - 1) r_mean; 'ball': f r; equal radii give f r under both, to the last bit."""
+    rng = np.random.default_rng(3)
+    pos = rng.random((50, 3))
+    r = 0.01 * (1 + 0.5 * (2 * rng.random(50) - 1))
+    core = msflow.FluidCore(sphereFactor=2.5)
+    core.setBalls(pos, r)
+    assert np.allclose(core.sphereRadii(), r + 1.5 * r.mean(), rtol=1e-14)
+    core.sphereRadius = "ball"
+    assert np.array_equal(core.sphereRadii(), 2.5 * r)
+    equal = np.full(50, 0.0123)
+    for rule in ("packing", "ball"):
+        core = msflow.FluidCore(sphereRadius=rule)
+        core.setBalls(pos, equal)
+        assert np.array_equal(core.sphereRadii(), 2.0 * equal)

@@ -17,6 +17,7 @@ def good_core(**kw):
     ("fluidModulus", -1.0), ("fluidModulus", float("nan")), ("fluidModulus", float("inf")), ("fluidModulus", 0.0),
     ("permeability", -1e-3), ("permeability", float("nan")), ("fluidDensity", 0.0), ("gravity", -9.81),
     ("sphereFactor", 0.5), ("skin", -1.0), ("forceModel", "exact"), ("pressureLaw", "ideal"), ("darcy", "yes"),
+    ("sphereRadius", "own"), ("sphereRadius", 2.0),
 ])
 def test_bad_parameter_names_the_parameter(name, value):
     with pytest.raises(ValueError, match=name):
@@ -94,6 +95,6 @@ def test_cpp_layer_refuses_bad_arrays_without_crashing():
     with pytest.raises(ValueError, match="radii"):
         raw.setBalls(np.zeros((2, 3)), np.array([1.0, -1.0]))
     with pytest.raises(ValueError, match="fluidModulus"):
-        raw.setParameters(-1.0, 1e-3, 1000.0, 9.81, 2.0, 0.5, True, True, True, "consistent", "paper")
+        raw.setParameters(-1.0, 1e-3, 1000.0, 9.81, 2.0, 0.5, True, True, True, "consistent", "paper", "packing")
     with pytest.raises(RuntimeError, match="step"):
         raw.criticalStep()

@@ -1,0 +1,88 @@
+"""Undrained isotropic compression of a graded box, as a YADE user builds it (issue 11's scene).
+
+    yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3] [--modes auto,undrained,coupled1,coupled5]
+        [--law paper] [--permeability 0] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
+
+The box is :mod:`msflow.graded_scene`'s: ``makeCloud(rMean=2.5 mm, rRelFuzz=fuzz)`` in six ``aabbWalls``,
+grown to 20 kPa by ``TriaxialStressController(internalCompaction=True)`` and left as the growth leaves it
+(agitated); then the walls move in to a volumetric strain of 0.59 % while the fluid engine runs. The
+expected pore pressure is M ev: Ew ev with the paper law, (Ew / n) ev with the porosity law (n the box's
+porosity). One line per mode: the volume-weighted mean pressure (``meanPressure()``) over M ev, the plain
+mean over it, the sphere pressures' range and spread (their largest distance from M ev, in units of it),
+the share of spheres within 50 % of M ev, the spheres that took their neighbours' strain (``sparseSpheres``)
+and the wall time, also over that of the same compression dry (timed first; one run each, so a few per
+cent of the machine's drift are in the ratio). ``--dense`` grows the balls without friction. A packing is grown once per fuzz, seed and
+state, kept in ``--cache``, and reused for every mode and run.
+"""
+import argparse
+import ast
+import os
+import time
+
+from yade import O
+
+from msflow import MeasurementSphereFlowEngine, graded_scene
+
+
+def packing(fuzz, seed, dense, cache):
+    """Load the grown box from the cache, or grow it and keep it there; returns the ball ids."""
+    path = os.path.join(cache, f"graded-{fuzz:g}-{seed}-{'dense' if dense else 'loose'}.yade.gz")
+    if os.path.exists(path):
+        O.load(path)
+        return graded_scene.ball_ids()
+    ids = graded_scene.build(fuzz, seed, dense=dense)
+    os.makedirs(cache, exist_ok=True)
+    O.save(path)
+    return ids
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fuzz", type=float, default=0.3, help="makeCloud's rRelFuzz (0: equal balls)")
+    ap.add_argument("--modes", default="auto,undrained,coupled1,coupled5",
+                    help="comma-separated: auto, undrained, lumped, coupledN (coupled every N steps)")
+    ap.add_argument("--law", default="paper", choices=("paper", "porosity"))
+    ap.add_argument("--permeability", type=float, default=0.0)
+    ap.add_argument("--seeds", default="1")
+    ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
+    ap.add_argument("--rest", action="store_true", help="stop every ball before the compression (the repo's tests do)")
+    ap.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
+                    help="any other engine attribute (a Python literal), e.g. --engine sphereRadius=\"'ball'\"")
+    ap.add_argument("--cache", default="results/graded", help="folder keeping the grown packings")
+    args = ap.parse_args()
+    extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
+    for seed in [int(s) for s in args.seeds.split(",")]:
+        ids = packing(args.fuzz, seed, args.dense, args.cache)
+        if args.rest:
+            for i in ids:
+                O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+        n = graded_scene.porosity(ids)
+        print(f"seed {seed}: {len(ids)} balls, rRelFuzz {args.fuzz:g}, porosity {n:.3f}, "
+              f"{'dense' if args.dense else 'loose'}{', at rest' if args.rest else ''}, engine {extra or 'defaults'}", flush=True)
+        O.saveTmp("graded")
+        O.loadTmp("graded")
+        t0 = time.time()
+        graded_scene.compress(None)
+        dry = time.time() - t0
+        print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps", flush=True)
+        for m in args.modes.split(","):
+            O.loadTmp("graded")
+            kw = dict(mode=m.rstrip("0123456789"), pressureLaw=args.law, permeability=args.permeability, verbose=False)
+            if m.startswith("coupled"):
+                kw["every"] = int(m[len("coupled"):] or 1)
+            kw.update(extra)
+            fluid = MeasurementSphereFlowEngine(label="fluid", **kw)
+            t0 = time.time()
+            ev = graded_scene.compress(fluid)
+            wall = time.time() - t0
+            d = fluid.diagnostics()
+            s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))
+            print(f"  {m:10s} {d['mode']:9s} every {d['every']:3d}: ev {100 * ev:.3f}%, mean / M ev {s['mean']:.3f} "
+                  f"(plain {s['plainMean']:.3f}), pressures {s['minimum'] / 1e3:.0f}..{s['maximum'] / 1e3:.0f} kPa, "
+                  f"spread {s['spread']:.1f} x M ev, within 50%: {100 * s['within']:.0f}%, "
+                  f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry)",
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""Graded packings (issue 11): a user's makeCloud(rRelFuzz) box, grown by TriaxialStressController and left
+agitated, compressed undrained with permeability 0. Every sphere is then on its own (no Darcy exchange), so
+the pressures show what each measurement sphere's strain reads, noise included.
+
+Targets: the volume-weighted mean pressure (meanPressure()) within 2 % of Ew ev, which the cell-volume
+constraint holds whatever the spheres' noise; and no sphere farther from Ew ev than 6.4 Ew ev, the spread the
+issue measured on an equal-ball box (before this change the graded box reached 1,500 Ew ev at rRelFuzz 0.5).
+"""
+import pytest
+from yade import O
+
+from msflow import MeasurementSphereFlowEngine, graded_scene
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+TMP = "msflow-graded-tests"
+
+
+@pytest.fixture(scope="module")
+def box():
+    ids = graded_scene.build(0.5, seed=1, side=0.04)
+    O.saveTmp(TMP)
+    return ids
+
+
+@pytest.mark.parametrize("kw", [dict(mode="auto"), dict(mode="undrained"), dict(mode="coupled", every=1),
+                                dict(mode="coupled", every=5)], ids=["auto", "undrained", "coupled", "coupled-every5"])
+def test_undrained_compression_of_a_graded_box_stays_near_ew_times_the_strain(box, kw):
+    O.loadTmp(TMP)
+    fluid = MeasurementSphereFlowEngine(permeability=0.0, verbose=False, **kw)
+    ev = graded_scene.compress(fluid)
+    s = graded_scene.summary(fluid, box, ev, fluid.fluidModulus)
+    print(kw, s, fluid.diagnostics()["sparseSpheres"])
+    assert s["mean"] == pytest.approx(1.0, abs=0.02)
+    assert s["spread"] < 6.4

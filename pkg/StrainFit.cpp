@@ -80,7 +80,7 @@ struct MomentSums {
     }
 };
 
-// Adds the member balls of sphere a to s (which holds the sphere's own ball). The 22 running sums are kept
+// Adds the member balls of sphere a to s (which holds the sphere's own ball). The 28 running sums are kept
 // in pairs (GCC/Clang vector extensions: SSE2 on x86-64, scalar code elsewhere) so that they stay in
 // registers; every lane does the scalar code's multiplications and additions in the scalar order, so the
 // sums are the same to the last bit.
@@ -187,15 +187,20 @@ inline Mat3 scatterInverseInternal(const Mat3& m, double relTol, bool& degenerat
     return inv;
 }
 
-// Gradient G minimising sum |u~ - G x~|^2 about the centroids; returns the scatter inverse used.
-Mat3 solveGradient(const MomentSums& s, Mat3& gradient, Vec3& centroid, Vec3& meanDisp, bool& degenerate) {
-    centroid = s.sx() / s.n;
-    meanDisp = s.su() / s.n;
-    const Mat3 scatter = s.sxx() - s.n * centroid * centroid.transpose();
-    const Mat3 cross = s.sux() - s.n * meanDisp * centroid.transpose();
-    const Mat3 inv = scatterInverseInternal(scatter, kDegenerateTol, degenerate);
-    gradient.noalias() = cross * inv;
-    return inv;
+// The fit of one member set about its centroids: G minimises sum |u~ - G x~|^2.
+struct SetFit {
+    Vec3 centroid, meanDisp;
+    Mat3 scatter, cross, inverse, gradient;  // S = sum x~ x~^T, C = sum u~ x~^T, S^-1 (pseudo), G = C S^-1
+    bool degenerate;
+};
+
+__attribute__((always_inline)) inline void solveGradient(const MomentSums& s, SetFit& f) {
+    f.centroid = s.sx() / s.n;
+    f.meanDisp = s.su() / s.n;
+    f.scatter = s.sxx() - s.n * f.centroid * f.centroid.transpose();
+    f.cross = s.sux() - s.n * f.meanDisp * f.centroid.transpose();
+    f.inverse = scatterInverseInternal(f.scatter, kDegenerateTol, f.degenerate);
+    f.gradient.noalias() = f.cross * f.inverse;
 }
 
 // Volumetric strain of the increment: half the change of log det of the members' scatter matrix, i.e. of
@@ -206,17 +211,17 @@ Mat3 solveGradient(const MomentSums& s, Mat3& gradient, Vec3& centroid, Vec3& me
 // positions alone: while a sphere keeps its members, its increments add up to the change between the first
 // and the last configuration, so a rattler jiggling in its cage returns the strain to where it was instead
 // of ratcheting it (doc/method.md). A degenerate set has no volume: the trace of its gradient is used.
-double volumetricIncrement(const MomentSums& s, const Mat3& inv, const Mat3& gradient, const Vec3& centroid, const Vec3& meanDisp,
-                           bool degenerate) {
-    if (degenerate) return gradient.trace();
-    const Mat3 cross = s.sux() - s.n * meanDisp * centroid.transpose();
-    const Mat3 spread = s.suu() - s.n * meanDisp * meanDisp.transpose();
-    const Mat3 m = inv * (cross + cross.transpose() + spread);
+__attribute__((always_inline)) inline double volumetricIncrement(const MomentSums& s, const SetFit& f) {
+    if (f.degenerate) return f.gradient.trace();
+    const Mat3 b = f.cross + f.cross.transpose() + s.suu() - s.n * f.meanDisp * f.meanDisp.transpose();
+    Mat3 m;
+    m.noalias() = f.inverse * b;
     const double tr = m.trace();
-    const double excess = tr + 0.5 * (tr * tr - (m * m).trace()) + m.determinant();
+    const double trSquare = m.cwiseProduct(m.transpose()).sum();  // tr(m m)
+    const double excess = tr + 0.5 * (tr * tr - trSquare) + f.inverse.determinant() * b.determinant();
     // A set that lost most of its volume in one increment (members collapsing onto a plane) has no
     // meaningful log: its gradient's trace stands in.
-    return excess > -0.5 ? 0.5 * std::log1p(excess) : gradient.trace();
+    return excess > -0.5 ? 0.5 * std::log1p(excess) : f.gradient.trace();
 }
 }  // namespace
 
@@ -245,28 +250,26 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         MomentSums s;
         s.add(Vec3::Zero(), disp[a]);
         accumulateMembers(L, a, ref, disp, s);
-        Mat3 g;
-        Vec3 centroid, meanDisp;
-        bool degenerate;
-        Mat3 inv = solveGradient(s, g, centroid, meanDisp, degenerate);
-        out.ballInverse[a] = inv;
-        out.ballCentroid[a] = centroid;
+        SetFit f;
+        solveGradient(s, f);
+        out.ballInverse[a] = f.inverse;
+        out.ballCentroid[a] = f.centroid;
         if (L.wallStart[a + 1] > L.wallStart[a]) {
             for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
                 const Vec3& nrm = L.wallOutward[k];
                 const Vec3& dw = wallDisp[L.wall[k]];
                 const Vec3 x = L.wallFoot[k] - dw - origin;
-                const Vec3 fitted = meanDisp + g * (x - centroid);
+                const Vec3 fitted = f.meanDisp + f.gradient * (x - f.centroid);
                 s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm);
             }
-            inv = solveGradient(s, g, centroid, meanDisp, degenerate);
+            solveGradient(s, f);
         }
-        out.degenerate[a] = degenerate;
-        degenerateCount += degenerate ? 1 : 0;
-        out.sparse[a] = degenerate || s.n < kMinFitPoints || shapeFactor(s.sxx() - s.n * centroid * centroid.transpose()) < kMinShape;
+        out.degenerate[a] = f.degenerate;
+        degenerateCount += f.degenerate ? 1 : 0;
+        out.sparse[a] = f.degenerate || s.n < kMinFitPoints || shapeFactor(f.scatter) < kMinShape;
         sparseCount += out.sparse[a];
-        out.gradient[a] = g;
-        out.volumetricIncrement[a] = volumetricIncrement(s, inv, g, centroid, meanDisp, degenerate);
+        out.gradient[a] = f.gradient;
+        out.volumetricIncrement[a] = volumetricIncrement(s, f);
     }
     out.degenerateCount = degenerateCount;
     out.sparseCount = sparseCount;

@@ -1,9 +1,10 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
-    OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--steps 1000] [--threads 0] [--repeats 5]
-                     [--chunk 25] [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
+    OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
+                     [--repeats 5] [--chunk 25] [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
 
-A box of balls (msflow.benchmark_scene: the paper's balls, 20 kPa, friction 0.6) is sheared at 0.01 m/s
+A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
+5 mm x (1 +- fuzz); 20 kPa, friction 0.6) is sheared at 0.01 m/s
 with its lateral walls at 20 kPa. It is consolidated until its criterion is met or for 400,000 steps (no
 wall-time bound; the 2,000-ball box takes all the steps, about 15 minutes here), so it is the same box
 on every machine, and kept in --scene for the next
@@ -71,6 +72,7 @@ def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--balls", type=int, default=2000)
+    ap.add_argument("--fuzz", type=float, default=0.0, help="graded balls: radii uniform in r (1 +- fuzz), makeCloud's rRelFuzz")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--threads", type=int, default=0, help="the engine's threads attribute (0: its choice)")
     ap.add_argument("--repeats", type=int, default=5, help="dry / fluid pairs timed per run (at least 1)")
@@ -81,14 +83,14 @@ def main(argv):
     args = ap.parse_args(argv)
     if min(args.repeats, args.steps, args.chunk) < 1:
         ap.error("--repeats, --steps and --chunk must be at least 1")
-    scene = args.scene or f"results/benchmark-box-{args.balls}.yade.gz"
+    scene = args.scene or f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}.yade.gz"
     if os.path.exists(scene):
         O.load(scene)
         triax = [e for e in O.engines if e.label == "triax"][0]
         n = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
         print(f"box read from {scene}", flush=True)
     else:
-        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=400000)
+        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=400000, rRelFuzz=args.fuzz)
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "

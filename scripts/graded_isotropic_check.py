@@ -16,10 +16,12 @@ state, kept in ``--cache``, and reused for every mode and run.
 """
 import argparse
 import ast
+import builtins
 import os
 import time
 
 from yade import O
+from yade.wrapper import PyRunner
 
 from msflow import MeasurementSphereFlowEngine, graded_scene
 
@@ -36,6 +38,12 @@ def packing(fuzz, seed, dense, cache):
     return ids
 
 
+def clear_pore_forces(ids):
+    """A PyRunner that sets the balls' permanent forces (the pore forces) to zero at every step."""
+    builtins.msflow_clear_pore_forces = lambda: [O.forces.setPermF(i, (0, 0, 0)) for i in ids]
+    return PyRunner(command="msflow_clear_pore_forces()", iterPeriod=1)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--fuzz", type=float, default=0.3, help="makeCloud's rRelFuzz (0: equal balls)")
@@ -46,6 +54,9 @@ def main():
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
     ap.add_argument("--rest", action="store_true", help="stop every ball before the compression (the repo's tests do)")
+    ap.add_argument("--passive", action="store_true",
+                    help="clear the balls' pore forces after every step: the fluid only measures (what the strain "
+                         "fits read from the DEM's own motion, without the fluid's feedback)")
     ap.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
                     help="any other engine attribute (a Python literal), e.g. --engine sphereRadius=\"'ball'\"")
     ap.add_argument("--cache", default="results/graded", help="folder keeping the grown packings")
@@ -58,7 +69,7 @@ def main():
                 O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
         n = graded_scene.porosity(ids)
         print(f"seed {seed}: {len(ids)} balls, rRelFuzz {args.fuzz:g}, porosity {n:.3f}, "
-              f"{'dense' if args.dense else 'loose'}{', at rest' if args.rest else ''}, engine {extra or 'defaults'}", flush=True)
+              f"{'dense' if args.dense else 'loose'}{', at rest' if args.rest else ''}{', passive fluid' if args.passive else ''}, engine {extra or 'defaults'}", flush=True)
         O.saveTmp("graded")
         O.loadTmp("graded")
         t0 = time.time()
@@ -73,7 +84,7 @@ def main():
             kw.update(extra)
             fluid = MeasurementSphereFlowEngine(label="fluid", **kw)
             t0 = time.time()
-            ev = graded_scene.compress(fluid)
+            ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
             wall = time.time() - t0
             d = fluid.diagnostics()
             s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))

@@ -74,17 +74,17 @@ def porosity(ids):
     return 1.0 - float(np.sum(4.0 / 3.0 * math.pi * r**3)) / box_volume()
 
 
-def compress(fluid, strain=0.0059, rate=0.5, chunk=20):
-    """Put *fluid* (None: a dry run) before NewtonIntegrator and move the six walls in at the volumetric
-    strain rate *rate* [1/s] (the controller steers them by strain rate) until the box has strained by
-    *strain*; returns the box's volumetric strain (compression positive)."""
+def compress(fluid, strain=0.0059, rate=0.5, chunk=20, after=None):
+    """Put *fluid* (None: a dry run), and the engine *after* if given, before NewtonIntegrator and move the
+    six walls in at the volumetric strain rate *rate* [1/s] (the controller steers them by strain rate)
+    until the box has strained by *strain*; returns the box's volumetric strain (compression positive)."""
     tsc = controller()
     tsc.stressMask = 0
     tsc.goal1 = tsc.goal2 = tsc.goal3 = -rate / 3
-    if fluid is not None:
-        engines = list(O.engines)
-        engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
-        O.engines = engines
+    engines = list(O.engines)
+    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    engines[k:k] = [e for e in (fluid, after) if e is not None]
+    O.engines = engines
     O.run(1, True)
     v0 = box_volume()
     while (v0 - box_volume()) / v0 < strain:
@@ -93,12 +93,13 @@ def compress(fluid, strain=0.0059, rate=0.5, chunk=20):
 
 
 def summary(fluid, ids, ev, modulus):
-    """How the spheres' pressures compare with *modulus* x ev: the volume-weighted mean over it, the plain
-    mean over it, the spread (largest distance of a sphere's pressure from it, in units of it) and the
+    """How the spheres' pressures compare with *modulus* x ev: their mean weighted by ball volume (r^3, as
+    the engine's meanPressure() weighs them) over it, the plain mean over it, the spread (largest distance of a sphere's pressure from it, in units of it) and the
     share of spheres within 50 % of it."""
     p = fluid.pressures()[ids]
+    w = np.array([O.bodies[i].shape.radius for i in ids]) ** 3
     expected = modulus * ev
-    return dict(mean=fluid.meanPressure() / expected, plainMean=float(p.mean()) / expected,
+    return dict(mean=float(np.dot(w, p) / w.sum()) / expected, plainMean=float(p.mean()) / expected,
                 spread=float(np.abs(p - expected).max()) / expected,
                 within=float(np.mean(np.abs(p - expected) < 0.5 * expected)),
                 minimum=float(p.min()), maximum=float(p.max()), expected=expected)

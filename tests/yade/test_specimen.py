@@ -129,3 +129,12 @@ def test_cylinder_consolidate_shear_save_load(tmp_path):
     c2.extra_lateral_force = lambda: 10e3 * area
     O.run(6000, True)
     assert c2.lateral_contact_force() / area == pytest.approx(10e3, rel=0.25)
+
+
+def test_a_grading_curve_gives_balls_within_its_sieves_and_survives_save_and_load(tmp_path):
+    spec = specimen.prepare('box', 'loose', seed=1, n_balls=60, psd=([0.008, 0.012], [0, 1]), max_steps=20000)
+    d = [2 * O.bodies[i].shape.radius for i in spec.ball_ids]
+    assert 0.008 <= min(d) and max(d) <= 0.012 and max(d) - min(d) > 0.002
+    path = str(tmp_path / 'graded.yade.gz')
+    specimen.save(spec, path)
+    assert specimen.load(path).params['psd'] == [[0.008, 0.012], [0.0, 1.0]]

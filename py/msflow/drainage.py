@@ -38,8 +38,9 @@ def pickMode(number, current, permeability, drained, closed, lumpedBelow, undrai
 
 def stableEvery(radii, masses, fluidModulus, sphereRadii, dt, safety=0.2, cap=50):
     """DEM steps between fluid updates: the pore fluid acts on a ball like a spring of stiffness
-    k_f ~ Ew (pi r^2)^2 / V_sphere (V_sphere = 4/3 pi rho^3, rho the ball's measurement-sphere radius); updating it every k steps integrates that spring explicitly with step
-    k dt, stable below 2 / omega (omega^2 = k_f / m). Returns ``safety`` x that, between 1 and ``cap``."""
+    k_f ~ Ew (pi r^2)^2 / V_sphere (V_sphere = 4/3 pi rho^3, rho the ball's measurement-sphere radius);
+    updating it every k steps integrates that spring explicitly with step k dt, stable below 2 / omega
+    (omega^2 = k_f / m). Returns ``safety`` x that, between 1 and ``cap``."""
     radii, masses = np.asarray(radii, float), np.asarray(masses, float)
     ok = masses > 0
     if not ok.any() or dt <= 0:

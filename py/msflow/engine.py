@@ -73,9 +73,9 @@ def _restore(key):
 class MeasurementSphereFlowEngine(PyRunner):
     __doc__ = spec.docstring(
         "Pore fluid by the measurement-sphere method: every ball has a measurement sphere of radius "
-        "sphereFactor x its radius (see sphereRadius); its strain is fitted to the motion of the balls and walls that cut it, "
-        "its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between neighbouring "
-        "spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
+        "about sphereFactor x its radius (see sphereRadius); its strain is fitted to the motion of the balls and "
+        "walls that cut it, its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between "
+        "neighbouring spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
         "compression positive.\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
         "volumetricStrain(id), setPressures(values), diagnostics(), criticalStep(), saveScene(path).")
 

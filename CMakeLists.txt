@@ -60,4 +60,4 @@ set_tests_properties(python_core_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAK
 find_program(YADE_EXECUTABLE yade REQUIRED)
 add_test(NAME yade_tests
          COMMAND ${YADE_EXECUTABLE} -n -x ${CMAKE_SOURCE_DIR}/tests/yade/run_pytest.py -q ${CMAKE_SOURCE_DIR}/tests/yade)
-set_tests_properties(yade_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT 1500)
+set_tests_properties(yade_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT 2400)

@@ -133,6 +133,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         membership_.update(pos, disp_, radius_, sphereRadius_, walls_, wallDisp_, params_.skin * meanRadius_);
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
+    fit_.wantCurrent = params_.forceModel == ForceModel::Work;
     fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
     diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, sphereRadius_, solidFraction_);

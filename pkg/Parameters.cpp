@@ -26,7 +26,8 @@ void Parameters::validate() const {
 ForceModel forceModelFromName(const std::string& name) {
     if (name == "consistent") return ForceModel::Consistent;
     if (name == "paper") return ForceModel::Paper;
-    throw std::invalid_argument("forceModel: expected 'consistent' or 'paper', got '" + name + "'");
+    if (name == "work") return ForceModel::Work;
+    throw std::invalid_argument("forceModel: expected 'consistent', 'work' or 'paper', got '" + name + "'");
 }
 
 PressureLawKind pressureLawFromName(const std::string& name) {
@@ -35,7 +36,9 @@ PressureLawKind pressureLawFromName(const std::string& name) {
     throw std::invalid_argument("pressureLaw: expected 'paper' or 'porosity', got '" + name + "'");
 }
 
-std::string forceModelName(ForceModel m) { return m == ForceModel::Consistent ? "consistent" : "paper"; }
+std::string forceModelName(ForceModel m) {
+    return m == ForceModel::Consistent ? "consistent" : m == ForceModel::Work ? "work" : "paper";
+}
 std::string pressureLawName(PressureLawKind p) { return p == PressureLawKind::Paper ? "paper" : "porosity"; }
 
 }  // namespace msflow

@@ -7,7 +7,7 @@
 
 namespace msflow {
 
-enum class ForceModel { Consistent, Paper };
+enum class ForceModel { Consistent, Paper, Work };
 enum class PressureLawKind { Paper, Porosity };
 
 struct Parameters {

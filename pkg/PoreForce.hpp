@@ -59,6 +59,23 @@ private:
     mutable std::vector<Vec3> borrowed_;  // scratch of the sparse spheres' gradients
 };
 
+// The virtual work of the pressures on the strain measure: ball i feels
+//   F_i = sum over the spheres A it is a member of (its own included) of W_A (u_A - u_mean) dEps_A/dx_i,
+// with dEps_A/dx_i = S_A^-1 (x_i - c_A) the derivative of the log-volume strain (half log det of the members'
+// scatter S_A about their centroid c_A, in the current configuration), W_A = V_A^ball / phi_A the sphere's
+// share of the mixture and u_mean the mean of u weighted by W. Undrained, u_A = -M eps_A, this is minus the
+// gradient of the fluid's energy sum W_A (u_A - u_mean)^2 / (2 M) (its mean part being the cell's, which the
+// walls carry), so the coupling is conservative: it cannot pump energy into the balls, as the seepage force
+// can (its gradient fit weighs sphere a's neighbours by a's scatter, their strains by theirs: doc/method.md
+// section 10). A uniform pressure leaves every ball unloaded. Walls: as ConsistentPoreForce. Degenerate
+// and sparse spheres add no force (their strain is not their own members' function).
+class WorkPoreForce : public ConsistentPoreForce {
+public:
+    std::string name() const override { return "work"; }
+    void compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
+                 std::vector<Vec3>& wallForce) const override;
+};
+
 std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);
 
 // Pressure gradient of sphere a fitted to its member balls' pressures (reuses the strain fit's inverse).

@@ -243,6 +243,8 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
     out.ballCentroid.resize(n);
     out.degenerate.resize(n);
     out.sparse.resize(n);
+    out.currentInverse.resize(out.wantCurrent ? n : 0);
+    out.currentCentroid.resize(out.wantCurrent ? n : 0);
     long degenerateCount = 0, sparseCount = 0;
 #pragma omp parallel for schedule(static) reduction(+ : degenerateCount, sparseCount)
     for (Index a = 0; a < n; ++a) {
@@ -270,6 +272,12 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         sparseCount += out.sparse[a];
         out.gradient[a] = f.gradient;
         out.volumetricIncrement[a] = volumetricIncrement(s, f);
+        if (out.wantCurrent) {
+            const Mat3 current = f.scatter + f.cross + f.cross.transpose() + s.suu() - s.n * f.meanDisp * f.meanDisp.transpose();
+            bool flat;
+            out.currentInverse[a] = scatterInverseInternal(current, kDegenerateTol, flat);
+            out.currentCentroid[a] = origin + f.centroid + f.meanDisp;
+        }
     }
     out.degenerateCount = degenerateCount;
     out.sparseCount = sparseCount;

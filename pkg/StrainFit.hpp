@@ -18,6 +18,11 @@ struct StrainFitResult {
     std::vector<double> volumetricIncrement;  // log of the members' volume ratio (> 0: expansion; see StrainFit.cpp)
     std::vector<Mat3> ballInverse;            // (pseudo-)inverse of the balls' scatter matrix, reused by the gradient fit
     std::vector<Vec3> ballCentroid;           // balls' reference centroid, relative to the sphere's reference centre
+    // With wantCurrent: the members' (balls' and walls') scatter inverse and centroid in the current
+    // configuration, whose log det the volumetric increment changes (the work force model's derivative).
+    bool wantCurrent = false;
+    std::vector<Mat3> currentInverse;
+    std::vector<Vec3> currentCentroid;        // absolute position
     std::vector<unsigned char> degenerate;    // the member set did not span 3D: pseudo-inverse fallback used
     // Sparse: degenerate, fewer than six points (balls and walls, its own ball included), or a set so flat
     // that det S < 0.01 (tr S / 3)^3. Such a sphere's own fit rests on its own ball's motion and two or three

@@ -39,7 +39,8 @@ def _wall_stiffness(cell, balls, method, multipliers):
     """What a side wall's controller faces (see :mod:`msflow.servo_check`): the summed normal stiffness of its
     loaded contacts [N/m] (the controller's own estimate, mean over the four side walls) and, for a closed cell of
     fluid modulus Ew, the fluid's spring on it when the four move together, Ew A (4 A) / V [N/m]."""
-    from .servo_check import contactStiffness, fluidSpring
+    from .fluid_stiffness import wallStiffness
+    from .servo_check import contactStiffness
     side = [cell.wall_ids[k] for k in (0, 1, 4, 5)]
     lo, hi = cell.bounds()
     d = hi - lo
@@ -48,7 +49,7 @@ def _wall_stiffness(cell, balls, method, multipliers):
     if method['kind'] in ('msflow', 'flowengine'):
         ew = method.get('fluidModulus', cm.EW_PAPER) * dict(multipliers or {}).get('modulus', 1.0)
     return {'contacts': float(np.mean([contactStiffness(w) for w in side])),
-            'fluid': fluidSpring(ew, area, 4 * area, cell.volume())}
+            'fluid': wallStiffness(ew, area, 4 * area, cell.volume())}
 
 
 def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):

@@ -21,7 +21,7 @@ CORE_PARAMETERS = {
     "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
     "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "
                           "(False: the paper's pi r^2 / L as written; see doc/method.md)"),
-    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -V grad u on balls) or "
+    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -V grad u on balls), 'work' (the same walls; balls: the virtual work of the pressures on the strain measure, conservative but short of the walls' drag: doc/method.md section 10) or "
                    "'paper' (the paper's area formulas)"),
     "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
 }

@@ -1,7 +1,6 @@
-"""What the scene needs: the drainage number that decides the engine's mode, and the update interval."""
+"""What the scene needs: the drainage number that decides the engine's mode (the update interval is in
+:mod:`msflow.fluid_stiffness`)."""
 import math
-
-import numpy as np
 
 
 def drainageNumber(extent, consolidationCoefficient, strainRate):
@@ -35,17 +34,3 @@ def pickMode(number, current, permeability, drained, closed, lumpedBelow, undrai
         return "coupled", f"drainage number {number:.3g} is low, but the walls do not close a cell (lumped needs one)"
     return "coupled", f"drainage number {number:.3g}: flow and loading share a time scale"
 
-
-def stableEvery(radii, masses, fluidModulus, sphereRadii, dt, safety=0.2, cap=50):
-    """DEM steps between fluid updates: the pore fluid acts on a ball like a spring of stiffness
-    k_f ~ Ew (pi r^2)^2 / V_sphere (V_sphere = 4/3 pi rho^3, rho the ball's measurement-sphere radius);
-    updating it every k steps integrates that spring explicitly with step k dt, stable below 2 / omega
-    (omega^2 = k_f / m). Returns ``safety`` x that, between 1 and ``cap``."""
-    radii, masses = np.asarray(radii, float), np.asarray(masses, float)
-    ok = masses > 0
-    if not ok.any() or dt <= 0:
-        return 1
-    r, m, rho = radii[ok], masses[ok], np.asarray(sphereRadii, float)[ok]
-    stiffness = fluidModulus * (math.pi * r**2) ** 2 / (4 / 3 * math.pi * rho**3)
-    omega = float(np.sqrt(stiffness / m).max())
-    return int(max(1, min(cap, math.floor(safety * 2 / (omega * dt)))))

@@ -17,12 +17,14 @@ import weakref
 
 import numpy as np
 from yade import O
-from yade.wrapper import PyRunner
+from yade.wrapper import NewtonIntegrator, PyRunner
 
 from . import engine_attributes as spec
 from . import _core
 from .core import FluidCore
-from .drainage import drainageNumber, pickMode, stableEvery
+from . import divergence
+from . import fluid_stiffness
+from .drainage import drainageNumber, pickMode
 from .scene_bodies import SceneBodies
 from .servo_check import check as checkServo
 
@@ -47,6 +49,7 @@ def _launch(key):
 
 
 def _reporting(eng, action):
+    eng.__dict__["_lastError"] = None
     try:
         action()
     except Exception as err:  # YADE reports it as 'PyRunner error.': keep what it was
@@ -159,15 +162,68 @@ class MeasurementSphereFlowEngine(PyRunner):
                       drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _servoChecked=False)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
+                             _newton=None)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
 
+    def _judgement(self):
+        """What the fluid's springs are judged against besides the engine's attributes (whose change rebuilds it)."""
+        return (O.dt, self._damping())
+
+    def _judgeStiffness(self):
+        """The fluid as a spring against the DEM (msflow.fluid_stiffness): at the first update after a (re)build and
+        whenever O.dt or the damping changes, check O.dt and the walls' servos, then choose the interval. Until the
+        checks pass they run at every update: a stopped run stops again."""
+        self._checkTimeStep()
+        self._checkServo()
+        if self.forceModel == "consistent" and self._damping() < divergence.MIN_DAMPING and self._mode != "lumped":
+            self._log(f"MeasurementSphereFlowEngine: NewtonIntegrator's damping {self._damping():g} is below "
+                      f"{divergence.MIN_DAMPING:g}: the seepage force is not conservative and can feed the balls energy "
+                      "that nothing takes away (doc/method.md section 10); the run stops if its pressures diverge")
+        every = self._chooseEvery()
+        if self._every is not None and every != self._every:
+            self._log(f"MeasurementSphereFlowEngine: every {self._every} -> {every} (O.dt {O.dt:.3g} s, damping "
+                      f"{self._damping():g})")
+        self.__dict__.update(_every=every, _judged=self._judgement())
+        self.iterPeriod = every
+
+    def _checkTimeStep(self):
+        """Stop before a leapfrog step that the contacts and the fluid's spring together make unstable."""
+        crit = fluid_stiffness.criticalStep(self._bodies.masses, self._bodies.contactStiffness(), self._ballStiffness())
+        self.__dict__["_stableDt"] = crit
+        if O.dt > crit:
+            raise RuntimeError(
+                f"MeasurementSphereFlowEngine: O.dt = {O.dt:.3g} s exceeds {crit:.3g} s, the critical step of the balls' "
+                f"contacts and the pore fluid together (the fluid is a spring of up to "
+                f"{float(np.max(self._ballStiffness(), initial=0)):.3g} N/m on a ball: msflow.fluid_stiffness). Set "
+                f"O.dt below {crit:.3g} s (YADE's usual margin: {0.5 * crit:.3g} s), or lower fluidModulus.")
+
     def _chooseEvery(self):
-        if self.every > 0:
-            return self.every
-        return stableEvery(self._bodies.radii, self._bodies.masses, self.fluidModulus, self._core.sphereRadii(), O.dt)
+        """The interval asked for, or the one that keeps the held pore forces stable (msflow.fluid_stiffness)."""
+        safe = fluid_stiffness.stableEvery(self._bodies.masses, self._ballStiffness(), O.dt, self._damping())
+        self.__dict__["_stableEvery"] = safe
+        return self.every if self.every > 0 else safe
+
+    def _fluidStiffness(self, porosity=None):
+        """M [Pa], the fluid's stiffness against bulk strain: Ew, or Ew / n with the porosity law (n the cell's
+        porosity if known, else 0.4: a sphere's pressure follows its own porosity, of that order)."""
+        if self.pressureLaw != "porosity":
+            return self.fluidModulus
+        return self.fluidModulus / (porosity if porosity else 0.4)
+
+    def _ballStiffness(self):
+        return fluid_stiffness.ballStiffness(self._fluidStiffness(), self._bodies.radii, self._core.sphereRadii())
+
+    def _damping(self):
+        """The local damping of the scene's NewtonIntegrator (0 if there is none); the integrator is looked up at
+        each (re)build, so that an update only reads its attribute."""
+        newton = self.__dict__.get("_newton")
+        if newton is None:
+            newton = next((e for e in O.engines if isinstance(e, NewtonIntegrator)), False)
+            self.__dict__["_newton"] = newton
+        return float(newton.damping) if newton else 0.0
 
     # -- the fluid update -------------------------------------------------------------------------------
     def _fluidStep(self):
@@ -193,12 +249,8 @@ class MeasurementSphereFlowEngine(PyRunner):
             self._build()
         elif self._mode == "lumped" and self._bodies.changed():
             self._rescan()
-        if not self.__dict__.get("_servoChecked"):  # until it passes, at every step: a stopped run stops again
-            self._checkServo()
-            self.__dict__["_servoChecked"] = True
-        if self._every is None:
-            self.__dict__["_every"] = self._chooseEvery()
-            self.iterPeriod = self._every
+        if self._every is None or self.__dict__.get("_judged") != self._judgement():
+            self._judgeStiffness()
         now = O.time
         dt = 0.0 if self._lastTime is None else now - self._lastTime
         self.__dict__["_lastTime"] = now
@@ -240,6 +292,7 @@ class MeasurementSphereFlowEngine(PyRunner):
             ballForces, wallForces = pending["forces"]
         if pending["background"]:
             self._checkWallsStill(pending["wallPos"])
+        self._checkBounded(pending["balls"], pending["wallPos"])
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
         timers = self._timers
@@ -288,17 +341,16 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     def _checkServo(self):
         """Stop before a TriaxialStressController that ignores the fluid's stiffness starts swinging its walls."""
-        if self.drainedWalls or not self._core.wallCount() or not self.servoLimit:
-            return
+        if not self._core.wallCount() or not self.servoLimit:
+            return  # (a drained cell is checked too: over times shorter than its drainage time it is a spring)
         balls, wallPos = self._bodies.gather() or (None, self._bodies.wallPositionsOnly())
         try:
             areas, _, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
         except ValueError:  # an open cell: its fluid is no spring on the walls
             return
-        modulus = self.fluidModulus
-        if self.pressureLaw == "porosity":
-            modulus /= self._cellPorosity(volume)
-        checkServo(self._bodies.coreWallIds(), areas, volume, modulus, self.servoLimit)
+        worst = checkServo(self._bodies.coreWallIds(), areas, volume, self._fluidStiffness(self._cellPorosity(volume)),
+                           self.servoLimit)
+        self.__dict__["_servoRatio"] = worst[0] if worst else None
 
     def _rescan(self):
         self._log("MeasurementSphereFlowEngine: bodies were erased or appended: rescanning the scene")
@@ -394,6 +446,43 @@ class MeasurementSphereFlowEngine(PyRunner):
             drained = set(self.drainedWalls)
             areas = areas * np.array([int(i) not in drained for i in self._bodies.coreWallIds()], dtype=float)
         return wallForces - (shift * areas)[:, None] * inward
+
+    def _checkBounded(self, balls, wallPos):
+        """Stop the run, naming the likely cause, once a pressure is past what the scene can hold (msflow.divergence)."""
+        if self._mode == "lumped":
+            u = np.array([self._lumped["u"]]) if self._lumped is not None else np.zeros(0)
+        else:
+            u = self._core.pressures()
+        if not len(u):
+            return
+        k = int(np.argmax(np.abs(u)))
+        largest = abs(float(u[k]))
+        cached = self.__dict__.get("_bound")  # the walls' stresses change slowly: re-read them now and then
+        if cached is not None and largest < 0.5 * cached[0] and self._updates - cached[1] < 50:
+            return
+        limit = divergence.bound(self._wallStresses(balls, wallPos), self.drainedPressure, self.fluidModulus)
+        self.__dict__["_bound"] = (limit, self._updates)
+        if largest <= limit:
+            return
+        d = self._core.diagnostics() if self._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
+        worst = self.__dict__.get("_servoRatio")
+        reasons = divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
+                                    O.dt, self.__dict__.get("_stableDt"), worst, self.servoLimit, self._damping(),
+                                    self.forceModel)
+        ball = int(self._bodies.ballIds[k]) if self._mode != "lumped" else -1
+        raise FloatingPointError(divergence.message(f"update {self._updates + 1} (O.iter {O.iter})", largest, ball,
+                                                    limit, reasons))
+
+    def _wallStresses(self, balls, wallPos):
+        """Total normal stress [Pa] on each wall of a closed cell (contact and pore forces over the wetted area),
+        or nothing when the walls close no cell."""
+        try:
+            areas, inward, _ = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
+        except ValueError:
+            return []
+        ids = self._bodies.coreWallIds()
+        forces = np.array([tuple(O.forces.f(int(i))) for i in ids]).reshape(len(ids), 3)
+        return np.abs(np.einsum("ij,ij->i", forces, inward)) / np.maximum(areas, 1e-300)
 
     def _divergence(self, where, what):
         """The message for a run whose pressures grew without bound before the core saw a non-finite one."""

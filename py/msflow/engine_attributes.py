@@ -77,11 +77,18 @@ ATTRIBUTES = {
              "(per-sphere pressures, no flow), 'lumped' (one pressure for a closed cell whose drainage time is far "
              "below the loading time), or 'auto', which picks one from the drainageNumber and prints why."),
     "every": (0, "DEM steps", _every,
-              "DEM steps between fluid updates; 0 chooses it: a fifth of the step at which the pore fluid, acting on "
-              "a ball as a spring of stiffness ~Ew (pi r^2)^2 / V_sphere, would make the lagged update unstable, at most 50."),
-    "forceModel": ("consistent", "-", _choice(("consistent", "paper")),
+              "DEM steps between fluid updates; 0 chooses it (msflow.fluid_stiffness): the pore fluid acts on a ball as "
+              "a spring of stiffness ~M (pi r^2)^2 / V_sphere, which the update holds between updates, a delay that "
+              "feeds oscillations; the interval is the largest that NewtonIntegrator's damping outweighs by 4x (1 "
+              "without damping) and that keeps the held spring stable, at most 50. Re-chosen when O.dt or the "
+              "damping changes."),
+    "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
                    "'consistent': u x wetted area on walls, seepage force -V/phi grad u on balls (Terzaghi's principle "
-                   "holds); 'paper': the paper's area formulas as written (see doc/method.md)."),
+                   "holds; not conservative: below damping 0.5 a run can gain energy, doc/method.md section 10); 'work': "
+                   "the same walls, and on balls the virtual work of the pressures' deviation from their mean on the "
+                   "strain measure, a conservative coupling that loses most of the walls' drag (a consolidation "
+                   "drains far too fast: a finding, not a model to use yet); 'paper': the paper's area formulas as "
+                   "written (see doc/method.md)."),
     "pressureLaw": ("paper", "-", _choice(("paper", "porosity")),
                     "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
     "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
@@ -100,9 +107,10 @@ ATTRIBUTES = {
     "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this."),
     "servoLimit": (0.15, "-", _number(0),
                    "Largest ratio of the closed fluid's stiffness on a wall that a TriaxialStressController servoes "
-                   "(Ew A x the servoed walls' area / V) to the wall's contact stiffness, checked at the first "
-                   "update: that controller ignores the fluid, and it lost the wall stress from 0.23 on "
-                   "(doc/comparison.md); above the limit the run stops with a RuntimeError. 0: no check."),
+                   "(M A x the servoed walls' area / V) to the wall's contact stiffness, checked at the first update and "
+                   "whenever the fluid's stiffness or O.dt changes, drained cells too (over times shorter than their "
+                   "drainage time they are springs): that controller ignores the fluid, and it lost the wall stress "
+                   "from 0.23 on (doc/comparison.md); above the limit the run stops with a RuntimeError. 0: no check."),
     "threads": (0, "-", _threads,
                 "OpenMP threads of the fluid core during an update. 0 chooses: with overlap, 1 (YADE keeps its own "
                 "core busy meanwhile); without, 2 when updates come at most 5 DEM steps apart, for 1,000 balls or "

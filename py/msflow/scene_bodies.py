@@ -175,6 +175,24 @@ class SceneBodies:
         facets = wallBodyPos[self.facetIndex] if len(self.facetIndex) else np.zeros((0, 3))
         return np.ascontiguousarray(np.vstack([planes, facets]))
 
+    def contactStiffness(self):
+        """Per ball, the largest over the three axes of sum kn n_axis^2 over its real contacts [N/m]: the stiffness
+        its contacts give it along an axis (normal stiffness only, as YADE's GlobalStiffnessTimeStepper counts it)."""
+        row = {int(i): k for k, i in enumerate(self.ballIds)}
+        out = np.zeros((len(self.ballIds), 3))
+        for i in O.interactions:
+            phys = i.phys
+            kn = getattr(phys, "kn", 0.0) if i.isReal else 0.0
+            if kn <= 0:
+                continue
+            n = i.geom.normal
+            k = kn * np.array((n[0] * n[0], n[1] * n[1], n[2] * n[2]))
+            for body in (i.id1, i.id2):
+                r = row.get(body)
+                if r is not None:
+                    out[r] += k
+        return out.max(axis=1)
+
     def coreWallIds(self):
         """Body ids of the walls in the core's order."""
         return self.wallIds[self.coreWallOrder] if len(self.wallIds) else self.wallIds

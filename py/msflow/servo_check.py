@@ -16,6 +16,8 @@ engine stops the run before its first update above :data:`DEFAULT_LIMIT` rather 
 from yade import O
 from yade.wrapper import TriaxialStressController
 
+from .fluid_stiffness import wallStiffness
+
 #: Largest k_f / k_c accepted by default: between 0.078, where every mode held, and 0.23, where the per-ball
 #: modes did not.
 DEFAULT_LIMIT = 0.15
@@ -35,12 +37,6 @@ def contactStiffness(wallId):
                if i.isReal and i.phys.normalForce.norm() > 0)
 
 
-def fluidSpring(modulus, area, servoedArea, volume):
-    """Stiffness [N/m] of a closed cell's fluid (modulus [Pa], volume [m3]) on a wall of *area* [m2] when the
-    servoed walls, of total *servoedArea*, move together."""
-    return modulus * area * servoedArea / volume
-
-
 def worstRatio(wallIds, areas, volume, modulus):
     """(k_f / k_c, wall id, controller label, k_f, k_c) for the servoed wall of any controller in O.engines
     that fares worst, or None when no controller servoes a wall of *wallIds* (the engine's walls, whose
@@ -53,7 +49,7 @@ def worstRatio(wallIds, areas, volume, modulus):
         walls = [w for w in servoedWalls(controller) if w in area]
         total = sum(area[w] for w in walls)
         for w in walls:
-            kf = fluidSpring(modulus, area[w], total, volume)
+            kf = wallStiffness(modulus, area[w], total, volume)
             kc = contactStiffness(w)
             ratio = kf / kc if kc > 0 else float("inf")
             if worst is None or ratio > worst[0]:
@@ -63,12 +59,12 @@ def worstRatio(wallIds, areas, volume, modulus):
 
 def check(wallIds, areas, volume, modulus, limit):
     """Raise RuntimeError, saying what to do, when a controller's wall would face more fluid stiffness than
-    *limit* x its contacts' (limit 0: never)."""
+    *limit* x its contacts' (limit 0: never); else return :func:`worstRatio`'s answer (None with limit 0)."""
     if limit <= 0:
-        return
+        return None
     worst = worstRatio(wallIds, areas, volume, modulus)
     if worst is None or worst[0] <= limit:
-        return
+        return worst
     ratio, wall, label, kf, kc = worst
     raise RuntimeError(
         f"MeasurementSphereFlowEngine: the closed pore fluid is a spring of {kf:.3g} N/m on wall {wall}, "

@@ -153,8 +153,7 @@ class Run(object):
         self.fluid = _add_fluid(args) if args.mode in FLUID_MODES else None
         if self.fluid is not None:
             self.fluid.verbose = True
-            if hasattr(self.cell, 'fluid_modulus'):  # the cylinder's servo counts the closed cell's fluid
-                self.cell.fluid_modulus = args.fluid_modulus
+            self.cell.fluid_servo()  # the cell's servo counts the fluid's spring (msflow.wall_servo)
         self.history = output.History(os.path.join(self.out, 'history.csv'))
         self.vtk_files = []
 

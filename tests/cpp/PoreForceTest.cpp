@@ -12,13 +12,19 @@ using namespace msflow;
 using namespace msflow::test;
 
 namespace {
-FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field) {
+// A core on the scene's balls and walls with no Darcy exchange: its pressures follow the strains alone.
+FluidCore undrainedCore(const BoxScene& s, ForceModel model) {
     Parameters p = paperParameters();
     p.forceModel = model;
     p.darcy = false;
     FluidCore core(p);
     core.setBalls(s.packing.positions, s.packing.radii);
     core.setWalls(s.walls);
+    return core;
+}
+
+FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field) {
+    FluidCore core = undrainedCore(s, model);
     std::vector<double> u;
     for (const auto& x : s.packing.positions) u.push_back(field(x));
     core.setPressures(u);
@@ -138,4 +144,65 @@ TEST(WettedArea, ClosedCellGeometryOfABoxAndAnOpenCell) {
     const std::vector<Wall> open(box.begin(), box.end() - 1);
     EXPECT_THROW(closedCellGeometry(open, Vec3(0.02, 0.15, 0.1)), std::invalid_argument);
     EXPECT_THROW(closedCellGeometry(box, Vec3(0.2, 0.15, 0.1)), std::invalid_argument);
+}
+
+TEST(PoreForce, WorkModelLeavesBallsUnloadedInAUniformPressureAndGivesTheSeepageForceOfALinearOne) {
+    const BoxScene s = boxScene(1500, 0.005, 0.58, Vec3(1, 1, 2), 42);
+    FluidCore uniform = coreWithPressure(s, ForceModel::Work, [&](const Vec3&) { return 2e4; });
+    double worst = 0;
+    for (const auto& f : uniform.ballForces()) worst = std::max(worst, f.norm());
+    EXPECT_LT(worst, 1e-9 * 2e4 * 0.005 * 0.005);
+    const double gz = 1e5;
+    FluidCore core = coreWithPressure(s, ForceModel::Work, [&](const Vec3& x) { return 1e4 + gz * x[2]; });
+    // On a ball far from the walls the force is its share of -V grad u (the derivative of the log-volume
+    // strain weighs its neighbours' pressures as a least-squares gradient would): the mean over interior
+    // balls, within the scatter of 1,500 random balls. (The balls' total is not -V grad u: every sphere's
+    // forces on its own members sum to zero, so the rest of the drag sits in the spheres cut by walls.)
+    double sum = 0;
+    int count = 0;
+    for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+        const Vec3& x = s.packing.positions[a];
+        if ((x - s.lo).minCoeff() < 0.03 || (s.hi - x).minCoeff() < 0.03) continue;
+        const double share = sphereVolume(s.packing.radii[a]) / core.solidFractions()[a];
+        sum += core.ballForces()[a][2] / (-share * gz);
+        ++count;
+    }
+    std::printf("work model, linear u: interior balls' force / (-(V/phi) grad u) = %.3f over %d balls\n", sum / count, count);
+    Vec3 total = Vec3::Zero();
+    for (const auto& f : core.ballForces()) total += f;
+    std::printf("work model, linear u: all balls' force / (-V grad u) = %.3f\n", total[2] / (-(s.hi - s.lo).prod() * gz));
+    EXPECT_GT(count, 100);
+    EXPECT_NEAR(sum / count, 1.0, 0.25);
+}
+
+TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
+    // Undrained, u_A = -M eps_A(x): the force's derivative K_ij = -dF_i/dx_j is the stiffness the fluid adds.
+    // A conservative coupling has K symmetric; the seepage force's is not (so an undamped run gains energy).
+    const BoxScene s = boxScene(300, 0.005, 0.58, Vec3(1, 1, 1), 7);
+    auto stiffness = [&](ForceModel model, size_t i, size_t j, int axis) {
+        FluidCore core = undrainedCore(s, model);
+        std::vector<Vec3> moved = s.packing.positions;
+        const double h = 1e-7;
+        moved[j][axis] += h;
+        core.step(moved, wallPositions(s.walls), 1e-6);
+        return -core.ballForces()[i][axis] / h;
+    };
+    // Two neighbours in the middle of the box.
+    size_t i = 0, j = 0;
+    double best = 1e9;
+    const Vec3 mid = 0.5 * (s.lo + s.hi);
+    for (size_t a = 0; a < s.packing.positions.size(); ++a)
+        if ((s.packing.positions[a] - mid).norm() < best) best = (s.packing.positions[a] - mid).norm(), i = a;
+    best = 1e9;
+    for (size_t b = 0; b < s.packing.positions.size(); ++b) {
+        const double d = (s.packing.positions[b] - s.packing.positions[i]).norm();
+        if (b != i && d < best) best = d, j = b;
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+        const double wij = stiffness(ForceModel::Work, i, j, axis), wji = stiffness(ForceModel::Work, j, i, axis);
+        const double cij = stiffness(ForceModel::Consistent, i, j, axis), cji = stiffness(ForceModel::Consistent, j, i, axis);
+        std::printf("axis %d: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g\n", axis, wij, wji, cij, cji);
+        EXPECT_NEAR(wij, wji, 0.02 * std::abs(wij) + 1e-9);
+        EXPECT_GT(std::abs(cij - cji), 0.05 * std::max(std::abs(cij), std::abs(cji)));
+    }
 }

@@ -1,0 +1,37 @@
+#include "PoreForce.hpp"
+
+namespace msflow {
+
+void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
+                            std::vector<Vec3>& wallForce) const {
+    ConsistentPoreForce::compute(in, area, ballForce, wallForce);  // the walls' forces; the balls' are redone
+    const SphereLinks& L = in.links;
+    const StrainFitResult& fit = in.fit;
+    const Index n = Index(in.pos.size());
+    auto share = [&](Index a) { return sphereVolume(in.radius[a]) / in.solidFraction[a]; };
+    auto ownFit = [&](Index a) { return !fit.degenerate[a] && !fit.sparse[a] && !fit.currentInverse.empty(); };
+    double weighted = 0, weight = 0;
+    for (Index a = 0; a < n; ++a) {
+        if (!ownFit(a)) continue;
+        weighted += share(a) * in.pressure[a];
+        weight += share(a);
+    }
+    const double mean = weight > 0 ? weighted / weight : 0.0;
+    ballForce.assign(n, Vec3::Zero());
+    // Scattered from each sphere to its members (its own ball, point 0 of its fit, included).
+    for (Index a = 0; a < n; ++a) {
+        if (!ownFit(a)) continue;
+        const double w = share(a) * (in.pressure[a] - mean);
+        if (w == 0) continue;
+        const Mat3& inv = fit.currentInverse[a];
+        const Vec3& c = fit.currentCentroid[a];
+        ballForce[a] += w * (inv * (in.pos[a] - c));
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
+            if (!L.member[k]) continue;
+            const Index b = L.other[k];
+            ballForce[b] += w * (inv * (in.pos[b] - c));
+        }
+    }
+}
+
+}  // namespace msflow

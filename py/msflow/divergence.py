@@ -1,0 +1,68 @@
+"""When pore pressures have left physics: the bound past which the engine stops a run.
+
+A pore pressure is held by the total stress around it: in a cell of walls, u cannot exceed the largest total
+stress on a wall by more than the grain-scale scatter of the spheres' pressures, and the widest measured was
+about 4 x (an undrained isotropic compression of equal balls: -274 .. +241 kPa with walls at up to 60 kPa,
+doc/method.md section 9; a dilating dense triaxial test's -229 kPa stays below its 370 kPa axial stress).
+Without loaded walls, a pressure beyond the fluid modulus Ew would need a volumetric strain beyond 100 %.
+The bound is therefore
+
+    factor x max(largest wall stress, drained pressure)   with loaded walls (the walls' total normal stress:
+                                                          contact and pore force over the wetted area),
+    factor x Ew                                          otherwise,
+
+with factor :data:`FACTOR` = 10: two and a half times the widest sound scatter, and far below the 1e20 Pa that
+a diverging run reaches before a NaN (an explicit instability grows by a constant factor at each update, so a
+wider bound would cost only a few updates more).
+"""
+import numpy as np
+
+FACTOR = 10.0
+
+
+def bound(wallStresses, drainedPressure, fluidModulus, factor=FACTOR):
+    """Largest plausible |pore pressure| [Pa]; *wallStresses* are the walls' total normal stresses [Pa]."""
+    s = np.abs(np.asarray(wallStresses, dtype=float))
+    s = s[np.isfinite(s)]
+    loaded = max(float(s.max()) if len(s) else 0.0, abs(drainedPressure))
+    return factor * (loaded if loaded > 0 else fluidModulus)
+
+
+#: Local damping below which the consistent (seepage) pore force was measured to pump energy into the balls
+#: (doc/method.md section 10: unstable at 0, 0.05, 0.2 and 0.4 on a closed column of 1,000 balls at Ew 1x its
+#: constrained modulus; the paper's triaxial runs at 0.7 are not).
+MIN_DAMPING = 0.5
+
+
+def causes(every, stableEvery, darcyStep, stableDarcyStep, dt, stableDt, servoRatio, servoLimit, damping=1.0,
+           forceModel="consistent"):
+    """The settings that can make a run diverge, worst first, as sentences naming what to change."""
+    found = []
+    if forceModel == "consistent" and damping < MIN_DAMPING:
+        found.append((MIN_DAMPING / max(damping, 0.01), f"the seepage force (forceModel 'consistent') is not conservative, "
+                                                         f"and NewtonIntegrator's damping {damping:g} is below the "
+                                                         f"{MIN_DAMPING:g} that outweighed the energy it feeds the balls "
+                                                         "(doc/method.md section 10): raise the damping"))
+    if stableDt and dt > stableDt:
+        found.append((dt / stableDt, f"O.dt {dt:.3g} s exceeds the critical step of contacts and fluid together, "
+                                     f"{stableDt:.3g} s: lower O.dt"))
+    if darcyStep > stableDarcyStep > 0:
+        found.append((darcyStep / stableDarcyStep, f"the Darcy step {darcyStep:.3g} s exceeds its stability bound "
+                                                   f"{stableDarcyStep:.3g} s: turn substepping on or lower every"))
+    if stableEvery and every > stableEvery:
+        found.append((every / stableEvery, f"every={every} exceeds {stableEvery}, the interval at which pore forces "
+                                           "held between updates stay stable in this scene: set every=0 or lower it"))
+    if servoRatio is not None and servoLimit and servoRatio > servoLimit:
+        found.append((servoRatio / servoLimit, f"a TriaxialStressController servoes a wall whose closed fluid is a "
+                                               f"spring {servoRatio:.2g} x its contacts' stiffness (limit {servoLimit:g}): "
+                                               "its walls overshoot; use BoxCell.fluid_servo() or hold them"))
+    if not found:
+        return ["none of the engine's own bounds is exceeded: check the DEM itself (O.dt, damping, the walls' "
+                "engines) and the scene's input"]
+    return [text for _, text in sorted(found, reverse=True)]
+
+
+def message(where, largest, ball, limit, reasons):
+    return (f"MeasurementSphereFlowEngine: the pore pressure diverged at {where}: {largest:.3g} Pa in the sphere of "
+            f"ball {ball}, beyond {limit:.3g} Pa ({FACTOR:g} x the largest stress the scene can hold; msflow.divergence). "
+            "Likely cause: " + "; ".join(reasons) + ".")

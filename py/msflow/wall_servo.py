@@ -1,0 +1,60 @@
+"""The servo law that msflow's cells move their stress-controlled walls by.
+
+The walls' stress errors e_w [Pa] are cancelled, in one servo period, by the outward displacements d_w that
+solve
+
+    (k_w / A_w) d_w + (M / V) sum_j A_j d_j = e_w          for every servoed wall w,
+
+k_w the summed normal stiffness of wall w's contacts, A_w its area, V the cell's volume and M the pore
+fluid's stiffness (Ew, or Ew / n with the porosity law): moving the walls changes the pressure of the cell's
+fluid by -M (sum A_j d_j) / V, and with it every wall's total stress. The solution is closed-form
+(:func:`displacements`): with s = sum A_j d_j,
+
+    s = sum(A_w^2 e_w / k_w) / (1 + (M / V) sum(A_w^2 / k_w)),    d_w = (A_w / k_w) (e_w - M s / V).
+
+For walls moving together this is the wall's stiffness k_w + M A_w (sum A) / V
+(msflow.fluid_stiffness.wallStiffness), and a difference between two walls' errors, which changes no volume,
+is corrected against the contacts alone. A servo that counts the contacts only (YADE 2023.02a's
+TriaxialStressController) overshoots once the fluid's spring is a fair part of them, and when the skeleton
+liquefies its contacts' part collapses while the fluid's stays; one that added the fluid's spring to each
+wall's stiffness alone would correct a difference between walls too slowly, by k_w / (k_w + k_f): at water's
+stiffness the side walls of a box held 20 and 24 kPa for thousands of steps (measured). The fluid is counted
+in drained cells too, since over times shorter than their drainage time they are springs as well; the servo
+then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period.
+
+M comes from the MeasurementSphereFlowEngine in O.engines, unless the cell sets its own.
+"""
+import numpy as np
+from yade import O
+
+
+def fluidModulus(porosity):
+    """M [Pa] of the live MeasurementSphereFlowEngine in O.engines (0 when there is none, or it is dead)."""
+    from .engine import MeasurementSphereFlowEngine
+    for e in O.engines:
+        if isinstance(e, MeasurementSphereFlowEngine) and not e.dead:
+            return e._fluidStiffness(porosity)
+    return 0.0
+
+
+def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0):
+    """Outward displacements [m] of the servoed walls that cancel their stress *errors* [Pa] (module
+    docstring); *stiffness* [N/m] is each wall's contacts' (a wall touching nothing counts as a millionth of
+    the stiffest, so that it moves at its speed cap), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's.
+    *volumeChange* [m3]: what the walls the servo does not move (a platen shearing the specimen) will change
+    the volume by in the period; the fluid's pressure change from it is corrected ahead (without it a
+    proportional servo trails a steady shear by the pressure one period's compression makes, over the gain:
+    2 kPa at water's stiffness, measured)."""
+    e, a = np.asarray(errors, float), np.asarray(areas, float)
+    k = np.asarray(stiffness, float)
+    k = np.maximum(k, max(1e-6 * float(k.max(initial=0.0)), 1e-30))
+    c = modulus / volume if modulus > 0 and volume > 0 else 0.0
+    e = e - c * volumeChange
+    s = float(np.sum(a * a * e / k)) / (1.0 + c * float(np.sum(a * a / k)))
+    return a / k * (e - c * s)
+
+
+def speeds(displacement, span, gain, caps):
+    """Outward speeds [m/s]: *gain* x *displacement* over the servo period *span* [s], each within +-cap."""
+    v = gain * np.asarray(displacement, float) / span
+    return np.clip(v, -np.asarray(caps, float), np.asarray(caps, float))

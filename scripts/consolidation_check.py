@@ -1,0 +1,138 @@
+"""One-dimensional consolidation with a stress-controlled, drained top wall, against Terzaghi (issue 12).
+
+    yade -n -x scripts/consolidation_check.py [--multipliers 0.1,1,10,100,1000] [--dampings 0,0.2]
+
+The column of :mod:`msflow.oedometer_scene` (1,000 balls at 10 kPa) takes a 1 kPa step on its top wall, which
+a TriaxialStressController holds and the fluid drains through; every other wall is held and closed. Ew is
+set to each multiplier times the skeleton's constrained modulus M (measured first by the same step dry), the
+porosity law, ``mode='auto'``, and the permeability such that T_v = 2 comes after --steps DEM steps. For
+each case the script prints the interval auto chose, the pressure in the bottom tenth of the column over its
+initial value u0 = M_f / (M_f + M) x step (M_f = Ew / n) at T_v 0.2, 0.5, 1, 2 next to Terzaghi's, the
+largest pressure anywhere after T_v 0.01 over the step, the largest rise of the bottom's pressure, and the
+verdict: ok when the pressure never exceeds 1.2 x the step after T_v 0.01, never rises by more than 0.05 of
+it, is within 0.05 of it by T_v 2 and within TOLERANCE of Terzaghi's at T_v 0.2, 0.5 and 1; the error if the
+run stopped. --servo picks who moves the top wall: msflow's fluid-aware servo (default) or the plain
+controller, which the engine's servo check stops once the fluid is a stiff spring on that wall.
+"""
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from yade import O
+from yade.wrapper import NewtonIntegrator
+
+from msflow import MeasurementSphereFlowEngine, oedometer_scene as scene, terzaghi
+
+CHECKS = (0.2, 0.5, 1.0, 2.0)
+#: Largest distance of the bottom's u / u0 from Terzaghi's at T_v 0.2, 0.5 and 1 for a case to pass: the
+#: spheres' grain-scale scatter in the bottom tenth (about 100 balls) is a few per cent of u0 at the paper's Ew.
+TOLERANCE = 0.15
+
+
+def arguments(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--multipliers", default="0.1,1,10,100,1000", help="Ew over the constrained modulus M")
+    p.add_argument("--dampings", default="0,0.2", help="NewtonIntegrator damping during consolidation")
+    p.add_argument("--law", default="porosity", choices=("paper", "porosity"))
+    p.add_argument("--every", type=int, default=0, help="fluid update interval (0: auto's choice)")
+    p.add_argument("--mode", default="auto")
+    p.add_argument("--servo", default="msflow", choices=("msflow", "tsc"),
+                   help="who moves the top wall: msflow's fluid-aware servo (BoxCell.fluid_servo) or the plain "
+                        "TriaxialStressController (which the engine's servo check stops when the fluid is stiff)")
+    p.add_argument("--steps", type=int, default=40000, help="DEM steps to T_v = 2")
+    p.add_argument("--nBalls", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--step", type=float, default=1e3, help="load step [Pa]")
+    p.add_argument("--kn", type=float, default=None, help="contact stiffness [N/m] (default: oedometer_scene's)")
+    p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
+    p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE", help="any other engine attribute")
+    return p.parse_args(argv)
+
+
+def column(args):
+    kn = args.kn or scene.KN
+    path = os.path.join(args.cache, f"column-{args.nBalls}-{args.seed}-kn{kn:.3g}.yade.gz")
+    if os.path.exists(path):
+        O.load(path)
+    else:
+        os.makedirs(args.cache, exist_ok=True)
+        t = time.time()
+        scene.build(args.nBalls, args.seed, kn=kn, progress=lambda line: print(line, flush=True))
+        O.save(path)
+        print(f"built the column in {time.time() - t:.0f} s: {path}", flush=True)
+    O.saveTmp("column")
+
+
+def consolidate(args, modulus, multiplier, damping):
+    O.loadTmp("column")
+    tsc = scene.controller()
+    n = scene.porosity(tsc)
+    ew = multiplier * modulus
+    stiffness = ew / n if args.law == "porosity" else ew
+    h = scene.height(tsc)
+    cv = 2 * h * h / (args.steps * O.dt)
+    k = cv * 1000 * 9.81 * (1 / modulus + 1 / stiffness)
+    u0 = terzaghi.initialRatio(modulus, stiffness) * args.step
+    extra = {name: eval(value, {}) for name, value in (e.split("=", 1) for e in args.engine)}
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=args.mode, every=args.every,
+                                        pressureLaw=args.law, fluidModulus=ew, permeability=k,
+                                        drainedWalls=[tsc.wall_top_id], **extra)
+    engines = list(O.engines)
+    k_newton = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    engines[k_newton].damping = damping
+    engines.insert(k_newton, fluid)
+    O.engines = engines
+    if args.servo == "msflow":
+        scene.cell(tsc).fluid_servo()
+    O.run(1, True)
+    scene.loadStep(tsc, args.step)
+    t0, clock = O.time, time.time()
+    samples, peak, previous, rises, error = {}, 0.0, math.inf, 0.0, None
+    try:
+        while (O.time - t0) * cv / h**2 < 2.0:
+            O.run(max(1, args.steps // 400), True)
+            T = (O.time - t0) * cv / h**2
+            u, depth = scene.slab(fluid, tsc)
+            if T > 0.01:
+                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / args.step)
+                rises = max(rises, (u - previous) / args.step)
+                previous = min(previous, u)
+            for c in CHECKS:
+                if c not in samples and T >= c:
+                    samples[c] = u / u0
+    except Exception as err:  # the run stopped: report it as a row
+        error = str(fluid.lastError or err)
+    exact = [terzaghi.slabPressure(0.9, 1.0, c) for c in CHECKS]
+    got = " / ".join(f"{samples[c]:.2f}" if c in samples else "-" for c in CHECKS)
+    final = samples.get(2.0, math.nan) * u0 / args.step
+    close = all(c in samples and abs(samples[c] - e) <= TOLERANCE for c, e in zip(CHECKS[:3], exact))
+    verdict = ("stopped" if error else "ok" if peak <= 1.2 and rises <= 0.05 and abs(final) <= 0.05 and close else "missed")
+    print(f"| {multiplier:g} | {damping:g} | {fluid.chosenMode}, every={fluid.chosenEvery} | {got} "
+          f"({' / '.join(f'{e:.2f}' for e in exact)}) | {peak:.3g} | {rises:.3f} | {final:+.3f} | {verdict} | "
+          f"{time.time() - clock:.0f} s |", flush=True)
+    if error:
+        print(f"    error: {error}", flush=True)
+    return verdict
+
+
+def main(argv):
+    args = arguments(argv)
+    column(args)
+    tsc = scene.controller()
+    modulus = scene.constrainedModulus(tsc, args.step)
+    O.loadTmp("column")
+    tsc = scene.controller()
+    print(f"column: {args.nBalls} balls, height {scene.height(tsc):.4f} m, porosity {scene.porosity(tsc):.3f}, "
+          f"O.dt {O.dt:.3g} s; constrained modulus M {modulus:.3g} Pa (dry step of {args.step:g} Pa)", flush=True)
+    print("| Ew / M | damping | interval | bottom u/u0 at T_v 0.2 / 0.5 / 1 / 2 (Terzaghi) | max u / step after T_v 0.01 "
+          "| largest rise of the bottom's u / step | bottom u / step at T_v 2 | verdict | wall time |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    verdicts = [consolidate(args, modulus, float(m), float(d))
+                for d in args.dampings.split(",") for m in args.multipliers.split(",")]
+    print(f"{verdicts.count('ok')} of {len(verdicts)} cases met the targets")
+
+
+main(sys.argv[1:])

@@ -1,30 +1,36 @@
 """When pore pressures have left physics: the bound past which the engine stops a run.
 
-A pore pressure is held by the total stress around it: in a cell of walls, u cannot exceed the largest total
-stress on a wall by more than the grain-scale scatter of the spheres' pressures, and the widest measured was
-about 4 x (an undrained isotropic compression of equal balls: -274 .. +241 kPa with walls at up to 60 kPa,
-doc/method.md section 9; a dilating dense triaxial test's -229 kPa stays below its 370 kPa axial stress).
-Without loaded walls, a pressure beyond the fluid modulus Ew would need a volumetric strain beyond 100 %.
-The bound is therefore
+A pore pressure is held by the stresses around it: the skeleton's, which the walls' contacts carry, and the
+fluid's own mean. In a sound run no sphere's pressure strays from them by more than the grain-scale scatter,
+and the widest measured was about 5 x (an undrained isotropic compression of equal balls: -274 .. +241 kPa with
+a mean of 37 kPa and walls' contacts at up to 60 kPa, doc/method.md section 9); a liquefied specimen's pressure
+is its mean, a dilating dense one's -229 kPa stays below its 370 kPa of axial contact stress. Without loaded
+walls, a pressure beyond the fluid modulus Ew would need a volumetric strain beyond 100 %. The bound is therefore
 
-    factor x max(largest wall stress, drained pressure)   with loaded walls (the walls' total normal stress:
-                                                          contact and pore force over the wetted area),
-    factor x Ew                                          otherwise,
+    factor x max(largest contact stress on a wall, |mean pressure|, |drained pressure|)   if that is > 0,
+    factor x Ew                                                                           otherwise,
 
-with factor :data:`FACTOR` = 10: two and a half times the widest sound scatter, and far below the 1e20 Pa that
-a diverging run reaches before a NaN (an explicit instability grows by a constant factor at each update, so a
-wider bound would cost only a few updates more).
+the mean counted up to M x 0.1 (M the fluid's stiffness against bulk strain: a volumetric strain of 10 %, far
+beyond any triaxial test's), so that a pressure diverging everywhere at once is caught too,
+
+with factor :data:`FACTOR` = 10: twice the widest sound scatter, and far below the 1e20 Pa that a diverging
+run reaches before a NaN. The walls' pore forces are left out on purpose: a diverging field loads the walls
+too, and a bound that grew with it let a diverging consolidation run on for 20,000 updates (measured).
 """
+import math
+
 import numpy as np
 
 FACTOR = 10.0
 
 
-def bound(wallStresses, drainedPressure, fluidModulus, factor=FACTOR):
-    """Largest plausible |pore pressure| [Pa]; *wallStresses* are the walls' total normal stresses [Pa]."""
+def bound(wallStresses, drainedPressure, fluidModulus, meanPressure=0.0, fluidStiffness=None, factor=FACTOR):
+    """Largest plausible |pore pressure| [Pa]; *wallStresses* are the normal stresses of the walls' contacts [Pa],
+    *fluidStiffness* M [Pa] (default: *fluidModulus*)."""
     s = np.abs(np.asarray(wallStresses, dtype=float))
     s = s[np.isfinite(s)]
-    loaded = max(float(s.max()) if len(s) else 0.0, abs(drainedPressure))
+    mean = min(abs(meanPressure), 0.1 * (fluidStiffness or fluidModulus)) if math.isfinite(meanPressure) else 0.0
+    loaded = max(float(s.max()) if len(s) else 0.0, abs(drainedPressure), mean)
     return factor * (loaded if loaded > 0 else fluidModulus)
 
 

@@ -460,7 +460,10 @@ class MeasurementSphereFlowEngine(PyRunner):
         cached = self.__dict__.get("_bound")  # the walls' stresses change slowly: re-read them now and then
         if cached is not None and largest < 0.5 * cached[0] and self._updates - cached[1] < 50:
             return
-        limit = divergence.bound(self._wallStresses(balls, wallPos), self.drainedPressure, self.fluidModulus)
+        weight = self._bodies.volumeWeights
+        mean = float(np.dot(weight, u) / self._bodies.volumeWeightSum) if self._mode != "lumped" and len(weight) else 0.0
+        limit = divergence.bound(self._wallStresses(balls, wallPos), self.drainedPressure, self.fluidModulus, mean,
+                                 self._fluidStiffness())
         self.__dict__["_bound"] = (limit, self._updates)
         if largest <= limit:
             return
@@ -474,14 +477,16 @@ class MeasurementSphereFlowEngine(PyRunner):
                                                     limit, reasons))
 
     def _wallStresses(self, balls, wallPos):
-        """Total normal stress [Pa] on each wall of a closed cell (contact and pore forces over the wetted area),
-        or nothing when the walls close no cell."""
+        """Normal stress [Pa] of the contacts on each wall of a closed cell (the force on it less this engine's
+        pore force, over the wetted area), or nothing when the walls close no cell."""
         try:
             areas, inward, _ = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
         except ValueError:
             return []
         ids = self._bodies.coreWallIds()
         forces = np.array([tuple(O.forces.f(int(i))) for i in ids]).reshape(len(ids), 3)
+        if self._wallForces is not None and np.shape(self._wallForces) == forces.shape:
+            forces = forces - self._wallForces
         return np.abs(np.einsum("ij,ij->i", forces, inward)) / np.maximum(areas, 1e-300)
 
     def _divergence(self, where, what):

@@ -202,8 +202,8 @@ class BoxCell(Cell):
 
     def fluid_servo(self, gain=1.0):
         """Let msflow's servo (:mod:`msflow.wall_servo`, a :yref:`PyRunner` labelled ``<label>_servo`` right after
-        the controller, every step) move the walls that the :yref:`TriaxialStressController` moved, counting the
-        pore fluid's spring in each wall's stiffness. The controller stays in O.engines as the settings and the
+        the controller, every step) move the walls that the :yref:`TriaxialStressController` moved, solving them
+        and the pore fluid's spring together. The controller stays in O.engines as the settings and the
         instrument: its goal1..3, stressMask and max_vel are read at every step, as it reads them; its walls are
         deactivated (it then holds them still, and the servo, after it, sets their speeds). A wall is taken out of
         the servo's hands by setting ``servoed[k]`` False (k in aabbWalls order: x-, x+, y-, y+, z-, z+).
@@ -214,7 +214,7 @@ class BoxCell(Cell):
 
         *gain*: the part of the walls' correction (:func:`msflow.wall_servo.displacements`) made per step. 1, the
         whole of it, held the loose box's side walls within 1.3 % of 20 kPa through 10,000 steps of undrained
-        shear at water's modulus and within 6 % at the paper's (0.25, the cylinder's gain 1 every 4 steps,
+        shear at water's modulus and within 1.4 % at the paper's (0.25, the cylinder's gain 1 every 4 steps,
         trailed by 12 % and 6 %): the specimen behind the walls is softer than their contacts, so a whole
         correction still falls short and does not overshoot."""
         label = self.label + '_servo'

@@ -3,7 +3,8 @@
     yade -n -x scripts/consolidation_check.py [--multipliers 0.1,1,10,100,1000] [--dampings 0,0.2]
 
 The column of :mod:`msflow.oedometer_scene` (1,000 balls at 10 kPa) takes a 1 kPa step on its top wall, which
-a TriaxialStressController holds and the fluid drains through; every other wall is held and closed. Ew is
+the fluid drains through and msflow's servo holds at its TriaxialStressController's goal (--servo); every other
+wall is held and closed. Ew is
 set to each multiplier times the skeleton's constrained modulus M (measured first by the same step dry), the
 porosity law, ``mode='auto'``, and the permeability such that T_v = 2 comes after --steps DEM steps. For
 each case the script prints the interval auto chose, the pressure in the bottom tenth of the column over its

@@ -20,7 +20,7 @@ find_package(Python3 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Modu
 find_package(Boost 1.74 REQUIRED COMPONENTS python311 numpy311)
 
 add_library(msflow_core STATIC
-  pkg/Parameters.cpp pkg/Walls.cpp pkg/CellGrid.cpp pkg/Membership.cpp pkg/StrainFit.cpp
+  pkg/Parameters.cpp pkg/Walls.cpp pkg/CellGrid.cpp pkg/CandidateLists.cpp pkg/Membership.cpp pkg/StrainFit.cpp
   pkg/SolidFraction.cpp pkg/PressureLaw.cpp pkg/DarcyExchange.cpp pkg/WettedArea.cpp
   pkg/PoreForce.cpp pkg/PaperPoreForce.cpp pkg/ConsistentPoreForce.cpp pkg/WorkPoreForce.cpp pkg/FluidCore.cpp
   pkg/RandomPacking.cpp pkg/NetworkHomogenization.cpp pkg/BackgroundStep.cpp pkg/SphereRadius.cpp)
@@ -56,8 +56,21 @@ add_test(NAME python_core_tests
          COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py)
 set_tests_properties(python_core_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 
-# Tests that need a YADE scene run inside YADE itself.
+# Tests that need a YADE scene run inside YADE itself, one ctest entry per file so that `ctest -j` runs them
+# side by side (tools/test.sh). COST starts the longest first; one OpenMP thread each, as the cores are shared.
 find_program(YADE_EXECUTABLE yade REQUIRED)
-add_test(NAME yade_tests
-         COMMAND ${YADE_EXECUTABLE} -n -x ${CMAKE_SOURCE_DIR}/tests/yade/run_pytest.py -q ${CMAKE_SOURCE_DIR}/tests/yade)
-set_tests_properties(yade_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT 2400)
+file(GLOB MSFLOW_YADE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/yade/test_*.py)
+set(MSFLOW_YADE_TEST_COST test_triaxial 400 test_graded 200 test_specimen 150 test_comparison 120 test_stiff_fluid 90)
+foreach(file ${MSFLOW_YADE_TESTS})
+  get_filename_component(name ${file} NAME_WE)
+  add_test(NAME yade_${name}
+           COMMAND ${YADE_EXECUTABLE} -n -x ${CMAKE_SOURCE_DIR}/tests/yade/run_pytest.py -q ${file})
+  list(FIND MSFLOW_YADE_TEST_COST ${name} at)
+  set(cost 30)
+  if(at GREATER -1)
+    math(EXPR at "${at} + 1")
+    list(GET MSFLOW_YADE_TEST_COST ${at} cost)
+  endif()
+  set_tests_properties(yade_${name} PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OMP_NUM_THREADS=1"
+                       TIMEOUT 1500 COST ${cost})
+endforeach()

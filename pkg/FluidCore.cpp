@@ -129,8 +129,13 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     }
 
     auto clock = std::chrono::steady_clock::now();
-    diag_.membershipRebuilds +=
-        membership_.update(pos, disp_, radius_, sphereRadius_, walls_, wallDisp_, params_.skin * meanRadius_);
+    const CandidateChange candidates =
+        membership_.update(pos, disp_, radius_, sphereRadius_, walls_, wallDisp_, params_.skin * meanRadius_,
+                           std::max(params_.skin, kWidestSkin) * meanRadius_);
+    diag_.membershipRebuilds += candidates.rebuilt;
+    diag_.membershipLocalRebuilds += candidates.refound > 0;
+    diag_.refoundBalls += candidates.refound;
+    diag_.skin = meanRadius_ > 0 ? membership_.skin() / meanRadius_ : params_.skin;
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
     fit_.wantCurrent = params_.forceModel == ForceModel::Work;

@@ -23,7 +23,10 @@ struct NumericalFailure : std::runtime_error {
 
 struct Diagnostics {
     long updates = 0;               // fluid updates done
-    long membershipRebuilds = 0;    // cell-grid rebuilds of the candidate lists
+    long membershipRebuilds = 0;    // full rebuilds of the candidate lists (CandidateLists.hpp)
+    long membershipLocalRebuilds = 0;  // updates that searched again around a few fast balls only
+    long refoundBalls = 0;          // balls those local rebuilds searched again, in total
+    double skin = 0;                // the candidate lists' skin in use, in mean radii (it adapts: CandidateLists.hpp)
     long substeps = 0;              // Darcy sub-steps in the last update
     long degenerateSpheres = 0;     // spheres whose member set did not span 3D in the last update
     long sparseSpheres = 0;         // spheres that took their neighbours' strain in the last update (StrainFit.hpp)
@@ -42,6 +45,8 @@ struct Diagnostics {
 
 class FluidCore {
 public:
+    // The widest the candidate lists' skin grows to [mean radii]: 1 lengthens the lists 2.4x at the default sphere.
+    static constexpr double kWidestSkin = 1.0;
     explicit FluidCore(const Parameters& params = Parameters());
 
     void setParameters(const Parameters& params);

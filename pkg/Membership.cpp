@@ -12,65 +12,17 @@ double linkCutoff(double rA, double rhoA, double rB, double rhoB) { return std::
 
 }  // namespace
 
-bool Membership::candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const {
-    if (!valid_ || pos.size() != builtPos_.size() || walls.size() != builtWallPos_.size()) return true;
-    double maxBall2 = 0, maxWall2 = 0;
-    for (size_t i = 0; i < pos.size(); ++i) maxBall2 = std::max(maxBall2, (pos[i] - builtPos_[i]).squaredNorm());
-    for (size_t w = 0; w < walls.size(); ++w) maxWall2 = std::max(maxWall2, (walls[w].position - builtWallPos_[w]).squaredNorm());
-    const double maxBall = std::sqrt(maxBall2), maxWall = std::sqrt(maxWall2);
-    // Two balls can close in by twice the largest move; a ball and a wall by the sum of theirs.
-    return 2 * maxBall >= skin_ || maxBall + maxWall >= skin_;
-}
-
-void Membership::rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                                   const std::vector<double>& rho, const std::vector<Wall>& walls) {
-    const Index n = Index(pos.size());
-    const double rMax = n ? *std::max_element(radius.begin(), radius.end()) : 0;
-    const double rhoMax = n ? *std::max_element(rho.begin(), rho.end()) : 0;
-    grid_.build(pos, rhoMax + rMax + skin_);
-    std::vector<Index>& start = links_.start;
-    std::vector<Index>& cand = links_.other;
-    start.assign(n + 1, 0);
-    std::vector<std::vector<Index>> found(n);
-#pragma omp parallel for schedule(static)
-    for (Index a = 0; a < n; ++a) {
-        auto& list = found[a];
-        grid_.forEachNear(pos[a], [&](Index b) {
-            if (b == a) return;
-            const double cut = linkCutoff(radius[a], rho[a], radius[b], rho[b]) + skin_;
-            if ((pos[a] - pos[b]).squaredNorm() < cut * cut) list.push_back(b);
-        });
-        std::sort(list.begin(), list.end());
-    }
-    for (Index a = 0; a < n; ++a) start[a + 1] = start[a] + Index(found[a].size());
-    cand.resize(start[n]);
-    for (Index a = 0; a < n; ++a) std::copy(found[a].begin(), found[a].end(), cand.begin() + start[a]);
-
-    candWallStart_.assign(n + 1, 0);
-    candWall_.clear();
-    for (Index a = 0; a < n; ++a) {
-        const double reach = rho[a] + skin_;
-        for (Index w = 0; w < Index(walls.size()); ++w)
-            if ((walls[w].closestPoint(pos[a]) - pos[a]).squaredNorm() < reach * reach) candWall_.push_back(w);
-        candWallStart_[a + 1] = Index(candWall_.size());
-    }
-    builtPos_ = pos;
-    builtWallPos_.resize(walls.size());
-    for (size_t w = 0; w < walls.size(); ++w) builtWallPos_[w] = walls[w].position;
-    valid_ = true;
-}
-
-bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+CandidateChange Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
                         const std::vector<double>& rho, const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp,
-                        double skinLength) {
-    bool rebuilt = false;
-    if (skinLength != skin_) valid_ = false;
-    skin_ = skinLength;
-    if (candidatesStale(pos, walls)) {
-        rebuildCandidates(pos, radius, rho, walls);
-        rebuilt = true;
-    }
+                        double minSkin, double maxSkin) {
+    // The candidates are kept for the positions membership is judged at, half way through the increment: kept
+    // for the end positions, they would miss the partners of a ball that jumped farther than the skin.
     const Index n = Index(pos.size());
+    midPos_.resize(n);
+    for (Index i = 0; i < n; ++i) midPos_[i] = pos[i] - 0.5 * disp[i];
+    midWalls_ = walls;
+    for (size_t w = 0; w < walls.size(); ++w) midWalls_[w].position = walls[w].position - 0.5 * wallDisp[w];
+    const CandidateChange change = candidates_.update(midPos_, radius, rho, midWalls_, minSkin, maxSkin, links_.start, links_.other);
     SphereLinks& L = links_;
     const size_t m = L.other.size();
     L.distance.resize(m);
@@ -110,7 +62,7 @@ bool Membership::update(const std::vector<Vec3>& pos, const std::vector<Vec3>& d
     L.memberCount = members;
 
     refreshWalls(pos, disp, rho, walls, wallDisp);
-    return rebuilt;
+    return change;
 }
 
 void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,
@@ -123,6 +75,8 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
     L.wallStart.assign(n + 1, 0);
     halfwayWallPos_.resize(nw);
     for (size_t w = 0; w < nw; ++w) halfwayWallPos_[w] = walls[w].position - 0.5 * wallDisp[w];
+    const std::vector<Index>& candWallStart = candidates_.wallStart();
+    const std::vector<Index>& candWall = candidates_.wall();
     // Each thread takes a contiguous block of spheres and collects its wall entries; joining the blocks in
     // thread order gives the serial order whatever the thread count (as the Darcy network's images do).
 #pragma omp parallel
@@ -138,11 +92,11 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
         mine.outward.clear();
         for (Index a = lo; a < hi; ++a) {
             const Index before = Index(mine.wall.size());
-            if (candWallStart_[a + 1] > candWallStart_[a]) {
+            if (candWallStart[a + 1] > candWallStart[a]) {
                 const double rho = sphereRadius[a];
                 const Vec3 xMid = pos[a] - 0.5 * disp[a];
-                for (Index c = candWallStart_[a]; c < candWallStart_[a + 1]; ++c) {
-                    const Index wi = candWall_[c];
+                for (Index c = candWallStart[a]; c < candWallStart[a + 1]; ++c) {
+                    const Index wi = candWall[c];
                     const Wall& w = walls[wi];
                     if ((w.closestPointAt(xMid, halfwayWallPos_[wi]) - xMid).norm() >= rho) continue;
                     const Vec3 foot = w.closestPoint(pos[a]);

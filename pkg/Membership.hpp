@@ -1,10 +1,10 @@
 // Measurement-sphere membership: for every ball A, the balls and walls that intersect its measurement
-// sphere (radius rho_A, see SphereRadius.hpp). Candidates come from a cell grid and are kept while nothing has
-// moved more than half the skin; the exact lists are refreshed from the candidates at every fluid update.
+// sphere (radius rho_A, see SphereRadius.hpp). The exact lists are refreshed at every fluid update from
+// candidate lists kept between rebuilds (CandidateLists.hpp).
 #pragma once
 #include <vector>
 
-#include "CellGrid.hpp"
+#include "CandidateLists.hpp"
 #include "Walls.hpp"
 
 namespace msflow {
@@ -37,18 +37,16 @@ struct SphereLinks {
 class Membership {
 public:
     // Refreshes the candidates if needed, then the exact links, judged at the middle of the increment
-    // (positions pos - disp/2, walls at position - wallDisp/2). Returns true if the candidates were rebuilt.
-    bool update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
+    // (positions pos - disp/2, walls at position - wallDisp/2). Returns what the candidates needed.
+    CandidateChange update(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& radius,
                 const std::vector<double>& sphereRadius, const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp,
-                double skinLength);
+                double minSkin, double maxSkin);
     const SphereLinks& links() const { return links_; }
     // Forget the candidates (the balls or walls were replaced).
-    void invalidate() { valid_ = false; }
+    void invalidate() { candidates_.invalidate(); }
+    double skin() const { return candidates_.skin(); }
 
 private:
-    bool candidatesStale(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) const;
-    void rebuildCandidates(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& sphereRadius,
-                           const std::vector<Wall>& walls);
     void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,
                       const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp);
     // One thread's wall entries while refreshWalls runs (scratch, kept to reuse its memory).
@@ -58,11 +56,9 @@ private:
         std::vector<Vec3> foot, outward;
     };
     std::vector<WallEntries> threadWalls_;
-    bool valid_ = false;
-    double skin_ = 0;
-    CellGrid grid_;
-    std::vector<Vec3> builtPos_, builtWallPos_, halfwayWallPos_;
-    std::vector<Index> candWallStart_, candWall_;
+    CandidateLists candidates_;
+    std::vector<Vec3> halfwayWallPos_, midPos_;
+    std::vector<Wall> midWalls_;
     SphereLinks links_;
 };
 

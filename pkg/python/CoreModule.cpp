@@ -212,6 +212,9 @@ bp::dict diagnostics(BoundCore& c) {
     bp::dict out;
     out["updates"] = d.updates;
     out["membershipRebuilds"] = d.membershipRebuilds;
+    out["membershipLocalRebuilds"] = d.membershipLocalRebuilds;
+    out["refoundBalls"] = d.refoundBalls;
+    out["skin"] = d.skin;
     out["substeps"] = d.substeps;
     out["degenerateSpheres"] = d.degenerateSpheres;
     out["sparseSpheres"] = d.sparseSpheres;

@@ -15,8 +15,9 @@ CORE_PARAMETERS = {
     "sphereFactor": (2.0, "-", "f: a ball's measurement sphere reaches (f - 1) radii beyond it (the paper: radius 2R)"),
     "sphereRadius": ("packing", "-", "how f sizes each sphere: 'packing' r + (f - 1) r_mean (the shell measured in the "
                      "packing's mean radius), 'ball' f r (the paper's rule as written); the same for equal radii"),
-    "skin": (0.1, "mean radii", "neighbour-list skin: candidates are kept while nothing moved more than half of it "
-             "(small: every candidate is visited at every update; rebuilding costs ~5 updates)"),
+    "skin": (0.1, "mean radii", "smallest neighbour-list skin: a ball's candidates are kept until it moved half the "
+             "skin, then it alone is searched again; the skin widens (up to 1 mean radius) where full rebuilds come "
+             "often, and never changes the results (doc/method.md, section 1)"),
     "darcy": (True, "-", "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
     "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
     "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "

@@ -10,8 +10,13 @@ walls, a pressure beyond the fluid modulus Ew would need a volumetric strain bey
     factor x max(largest contact stress on a wall, |mean pressure|, |drained pressure|)   if that is > 0,
     factor x Ew                                                                           otherwise,
 
-the mean counted up to M x 0.1 (M the fluid's stiffness against bulk strain: a volumetric strain of 10 %, far
-beyond any triaxial test's), so that a pressure diverging everywhere at once is caught too,
+the walls' stress taken as the larger of now and the engine's first update (the stress the specimen was
+prepared at): an agitated box's wall contacts swing between 1.5 and 37 kPa from one update to the next, and
+its spheres scatter to 130 kPa at once (the graded box of tests/yade/test_graded.py, 673 balls grown to
+20 kPa, was stopped as diverged by the instantaneous stress alone; with the first update's 37 kPa its largest
+sphere stays at 0.36 of the bound), and the mean counted up to M x 0.1 (M the fluid's stiffness against bulk
+strain: a volumetric strain of 10 %, far beyond any triaxial test's), so that a pressure diverging everywhere
+at once is caught too,
 
 with factor :data:`FACTOR` = 10: twice the widest sound scatter, and far below the 1e20 Pa that a diverging
 run reaches before a NaN. The walls' pore forces are left out on purpose: a diverging field loads the walls

@@ -163,7 +163,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
-                             _newton=None)
+                             _newton=None, _bound=None, _preparedStress=None)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
@@ -462,7 +462,12 @@ class MeasurementSphereFlowEngine(PyRunner):
             return
         weight = self._bodies.volumeWeights
         mean = float(np.dot(weight, u) / self._bodies.volumeWeightSum) if self._mode != "lumped" and len(weight) else 0.0
-        limit = divergence.bound(self._wallStresses(balls, wallPos), self.drainedPressure, self.fluidModulus, mean,
+        stresses = np.asarray(self._wallStresses(balls, wallPos), dtype=float)
+        prepared = self.__dict__.get("_preparedStress")
+        if prepared is None:  # the stress the specimen was prepared at: its walls' contacts at the first check
+            prepared = float(np.max(stresses)) if len(stresses) and np.all(np.isfinite(stresses)) else 0.0
+            self.__dict__["_preparedStress"] = prepared
+        limit = divergence.bound(np.append(stresses, prepared), self.drainedPressure, self.fluidModulus, mean,
                                  self._fluidStiffness())
         self.__dict__["_bound"] = (limit, self._updates)
         if largest <= limit:

@@ -37,7 +37,7 @@ Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std
     Membership m;
     std::vector<double> rho;
     measurementRadii(r, 2.0, SphereRadiusRule::Packing, rho);
-    m.update(pos, disp, r, rho, walls, wallDisp, 0.5 * r[0]);
+    m.update(pos, disp, r, rho, walls, wallDisp, 0.5 * r[0], 0.5 * r[0]);
     Fitted f;
     f.links = m.links();
     fitStrainIncrements(f.links, pos, disp, wallDisp, f.fit);
@@ -140,7 +140,7 @@ TEST(StrainFit, SparseSphereTakesItsNeighboursMeanStrain) {
         std::vector<Vec3> pos(ref.size());
         for (size_t i = 0; i < ref.size(); ++i) pos[i] = ref[i] + disp[i];
         Membership m;
-        m.update(pos, disp, radius, rho, {}, {}, 0.1 * r);
+        m.update(pos, disp, radius, rho, {}, {}, 0.1 * r, 0.1 * r);
         f.links = m.links();
         fitStrainIncrements(f.links, pos, disp, {}, f.fit);
     };

@@ -23,8 +23,10 @@ def box():
     return ids
 
 
-@pytest.mark.parametrize("kw", [dict(mode="auto"), dict(mode="undrained"), dict(mode="coupled", every=1),
-                                dict(mode="coupled", every=5)], ids=["auto", "undrained", "coupled", "coupled-every5"])
+# (coupled at every=5 was dropped to keep the suite short: with permeability 0 the interval only sizes the
+# strain increments, which tests/yade/test_engine_box.py checks at every 1 and 5)
+@pytest.mark.parametrize("kw", [dict(mode="auto"), dict(mode="undrained"), dict(mode="coupled", every=1)],
+                         ids=["auto", "undrained", "coupled"])
 def test_undrained_compression_of_a_graded_box_stays_near_ew_times_the_strain(box, kw):
     O.loadTmp(TMP)
     fluid = MeasurementSphereFlowEngine(permeability=0.0, verbose=False, **kw)

@@ -1,0 +1,187 @@
+#include "CandidateLists.hpp"
+#include "ThreadBlock.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace msflow {
+
+// Appends, sorted, every ball b != a within the link cutoff plus margin of position x; returns how many.
+Index CandidateLists::searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, std::vector<Index>& out) const {
+    const size_t from = out.size();
+    const Slot* slot = slots_.data();
+    grid_.forEachSlotNear(x, [&](Index k) {
+        const Slot& b = slot[k];
+        const double cut = std::max(rhoA + b.radius, b.rho + ra) + margin;  // the link cutoff, as Membership's
+        if ((x - b.pos).squaredNorm() < cut * cut && b.index != a) out.push_back(b.index);
+    });
+    std::sort(out.begin() + from, out.end());
+    return Index(out.size() - from);
+}
+
+namespace {
+// Appends every wall whose closest point to x is nearer than reach.
+void findWalls(const Vec3& x, double reach, const std::vector<Wall>& walls, std::vector<Index>& out) {
+    for (Index w = 0; w < Index(walls.size()); ++w)
+        if ((walls[w].closestPoint(x) - x).squaredNorm() < reach * reach) out.push_back(w);
+}
+}  // namespace
+
+
+void CandidateLists::gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                             double margin) {
+    const double rMax = pos.empty() ? 0 : *std::max_element(radius.begin(), radius.end());
+    const double rhoMax = pos.empty() ? 0 : *std::max_element(rho.begin(), rho.end());
+    grid_.build(pos, rhoMax + rMax + margin);
+    slots_.resize(pos.size());
+    for (Index k = 0; k < grid_.points(); ++k) {
+        const Index i = grid_.pointAt(k);
+        slots_[k] = Slot{pos[i], radius[i], rho[i], i};
+    }
+}
+
+bool CandidateLists::needsFullRebuild(const std::vector<Vec3>& pos, const std::vector<Wall>& walls) {
+    fast_.clear();
+    if (!valid_ || pos.size() != builtPos_.size() || walls.size() != builtWallPos_.size()) return true;
+    const double half2 = 0.25 * skin_ * skin_;
+    for (size_t w = 0; w < walls.size(); ++w)
+        if ((walls[w].position - builtWallPos_[w]).squaredNorm() >= half2) return true;
+    const Index n = Index(pos.size());
+    isFast_.assign(n, 0);
+    for (Index i = 0; i < n; ++i)
+        if ((pos[i] - builtPos_[i]).squaredNorm() >= half2) {
+            isFast_[i] = 1;
+            fast_.push_back(i);
+        }
+    return double(fast_.size()) > kLocalShare * double(n);
+}
+
+CandidateChange CandidateLists::update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                                       const std::vector<Wall>& walls, double minSkin, double maxSkin,
+                                       std::vector<Index>& start, std::vector<Index>& other) {
+    if (minSkin != minSkin_ || std::max(minSkin, maxSkin) != maxSkin_) {
+        valid_ = false;
+        minSkin_ = skin_ = minSkin;
+        maxSkin_ = std::max(minSkin, maxSkin);
+    }
+    ++sinceRebuild_;
+    CandidateChange change;
+    if (needsFullRebuild(pos, walls)) {
+        if (valid_) adaptSkin();  // a rebuild forced by motion, not by new balls, walls or settings
+        sinceRebuild_ = 0;
+        rebuildAll(pos, radius, rho, walls, start, other);
+        change.rebuilt = true;
+    } else if (!fast_.empty()) {
+        rebuildAround(pos, radius, rho, walls, start, other);
+        change.refound = Index(fast_.size());
+    }
+    return change;
+}
+
+void CandidateLists::adaptSkin() {
+    if (sinceRebuild_ < kFewUpdates) skin_ = std::min(1.5 * skin_, maxSkin_);
+    else if (sinceRebuild_ > kManyUpdates) skin_ = std::max(skin_ / 1.5, minSkin_);
+}
+
+void CandidateLists::rebuildAll(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                                const std::vector<Wall>& walls, std::vector<Index>& start, std::vector<Index>& other) {
+    const Index n = Index(pos.size());
+    gridFor(pos, radius, rho, skin_);
+    start.assign(n + 1, 0);
+    // Each thread searches a contiguous block of balls into its own buffer; joined in thread order they give
+    // the serial lists whatever the thread count.
+#pragma omp parallel
+    {
+        const ThreadBlock block = threadBlock(n);
+#pragma omp single
+        threadLists_.resize(block.threads);
+        ThreadLists& mine = threadLists_[block.thread];
+        mine.other.clear();
+        for (Index a = block.lo; a < block.hi; ++a) start[a + 1] = searchBalls(a, pos[a], radius[a], rho[a], skin_, mine.other);
+#pragma omp barrier
+#pragma omp single
+        {
+            for (Index a = 0; a < n; ++a) start[a + 1] += start[a];
+            other.resize(start[n]);
+        }
+        std::copy(mine.other.begin(), mine.other.end(), other.begin() + start[block.lo]);
+    }
+
+    wallStart_.assign(n + 1, 0);
+    wall_.clear();
+    for (Index a = 0; a < n; ++a) {
+        findWalls(pos[a], rho[a] + skin_, walls, wall_);
+        wallStart_[a + 1] = Index(wall_.size());
+    }
+    builtPos_ = pos;
+    builtWallPos_.resize(walls.size());
+    for (size_t w = 0; w < walls.size(); ++w) builtWallPos_[w] = walls[w].position;
+    valid_ = true;
+}
+
+void CandidateLists::rebuildAround(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                                   const std::vector<Wall>& walls, std::vector<Index>& start, std::vector<Index>& other) {
+    const Index n = Index(pos.size()), m = Index(fast_.size());
+    const double margin = 1.5 * skin_;
+    gridFor(pos, radius, rho, margin);
+    // The fast balls' new lists, each thread a block of them, in fast_ order when joined.
+#pragma omp parallel
+    {
+        const ThreadBlock block = threadBlock(m);
+#pragma omp single
+        threadLists_.resize(block.threads);
+        ThreadLists& mine = threadLists_[block.thread];
+        mine.other.clear();
+        mine.count.clear();
+        mine.added.clear();
+        for (Index j = block.lo; j < block.hi; ++j) {
+            const Index f = fast_[j];
+            const Index found = searchBalls(f, pos[f], radius[f], rho[f], margin, mine.other);
+            mine.count.push_back(found);
+            for (Index k = Index(mine.other.size()) - found; k < Index(mine.other.size()); ++k)
+                if (!isFast_[mine.other[k]]) mine.added.emplace_back(mine.other[k], f);
+        }
+    }
+    std::vector<std::pair<Index, Index>>& added = threadLists_[0].added;
+    for (size_t t = 1; t < threadLists_.size(); ++t) added.insert(added.end(), threadLists_[t].added.begin(), threadLists_[t].added.end());
+    std::sort(added.begin(), added.end());
+
+    // Join: a fast ball takes its new list; a slow one keeps its list without the fast balls, merged with the
+    // fast balls that found it (both sorted, so the result is sorted as a full rebuild's).
+    newStart_.assign(n + 1, 0);
+    newOther_.clear();
+    newOther_.reserve(other.size() + 2 * added.size());
+    newWallStart_.assign(n + 1, 0);
+    newWall_.clear();
+    size_t thread = 0, inThread = 0, offset = 0, next = 0;
+    Index j = 0;
+    for (Index a = 0; a < n; ++a) {
+        if (j < m && fast_[j] == a) {
+            while (inThread == threadLists_[thread].count.size()) thread++, inThread = 0, offset = 0;
+            const ThreadLists& t = threadLists_[thread];
+            const Index c = t.count[inThread++];
+            newOther_.insert(newOther_.end(), t.other.begin() + offset, t.other.begin() + offset + c);
+            offset += size_t(c);
+            findWalls(pos[a], rho[a] + margin, walls, newWall_);
+            ++j;
+        } else {
+            Index k = start[a];
+            const Index end = start[a + 1];
+            while (k < end || (next < added.size() && added[next].first == a)) {
+                const bool takeAdded = next < added.size() && added[next].first == a && (k == end || added[next].second < other[k]);
+                if (takeAdded) newOther_.push_back(added[next++].second);
+                else if (!isFast_[other[k++]]) newOther_.push_back(other[k - 1]);
+            }
+            newWall_.insert(newWall_.end(), wall_.begin() + wallStart_[a], wall_.begin() + wallStart_[a + 1]);
+        }
+        newStart_[a + 1] = Index(newOther_.size());
+        newWallStart_[a + 1] = Index(newWall_.size());
+    }
+    start.swap(newStart_);
+    other.swap(newOther_);
+    wallStart_.swap(newWallStart_);
+    wall_.swap(newWall_);
+    for (Index f : fast_) builtPos_[f] = pos[f];
+}
+
+}  // namespace msflow

@@ -1,14 +1,16 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
-                     [--repeats 5] [--chunk 25] [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
+                     [--repeats 5] [--chunk 25] [--consolidate-steps 400000] [--runs every1,auto]
+                     [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
 5 mm x (1 +- fuzz); 20 kPa, friction 0.6) is sheared at 0.01 m/s
 with its lateral walls at 20 kPa. It is consolidated until its criterion is met or for 400,000 steps (no
 wall-time bound; the 2,000-ball box takes all the steps, about 15 minutes here), so it is the same box
 on every machine, and kept in --scene for the next
-run. The same stretch of the run is timed without and with the fluid, for `coupled` at every = 1 (with
+run; --consolidate-steps N stops earlier, leaving an agitated box (as users' boxes often are when they
+start shearing). The same stretch of the run is timed without and with the fluid, for `coupled` at every = 1 (with
 and without `overlap`), 5 and 20, and for `auto`: the two runs go in turns of --chunk steps in two YADE
 scenes (O.addScene), and each pair is run --repeats times. A control row runs the dry scene against
 itself. For each run the script prints the ratio of
@@ -79,18 +81,23 @@ def main(argv):
     ap.add_argument("--chunk", type=int, default=25, help="steps run in one scene before switching to the other")
     ap.add_argument("--scene", default=None, help="the consolidated box: read if it exists, else built and saved "
                     "(default results/benchmark-box-<balls>.yade.gz)")
+    ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=400000,
+                    help="most DEM steps of the consolidation (fewer: an agitated box)")
+    ap.add_argument("--runs", default=None, help="the runs to time, of: control, every1, every1-nooverlap, every5, "
+                    "every20, auto (default all)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     if min(args.repeats, args.steps, args.chunk) < 1:
         ap.error("--repeats, --steps and --chunk must be at least 1")
-    scene = args.scene or f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}.yade.gz"
+    scene = args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
+                           f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}.yade.gz")
     if os.path.exists(scene):
         O.load(scene)
         triax = [e for e in O.engines if e.label == "triax"][0]
         n = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
         print(f"box read from {scene}", flush=True)
     else:
-        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=400000, rRelFuzz=args.fuzz)
+        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=args.consolidate, rRelFuzz=args.fuzz)
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "
@@ -99,11 +106,16 @@ def main(argv):
     dryScene, wetScene = O.thisScene, O.addScene()
     rows, dryAll = [], []
     # The control runs the dry scene against itself: what the method of measuring alone makes of no change.
-    runs = [("control: dry against dry", None), ("coupled, every 1", dict(mode="coupled", every=1)),
-            ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
-            ("coupled, every 5", dict(mode="coupled", every=5)), ("coupled, every 20", dict(mode="coupled", every=20)),
-            ("auto", dict())]
-    for label, kw in runs:
+    runs = {"control": ("control: dry against dry", None), "every1": ("coupled, every 1", dict(mode="coupled", every=1)),
+            "every1-nooverlap": ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
+            "every5": ("coupled, every 5", dict(mode="coupled", every=5)),
+            "every20": ("coupled, every 20", dict(mode="coupled", every=20)), "auto": ("auto", dict())}
+    chosen = args.runs.split(",") if args.runs else list(runs)
+    unknown = set(chosen) - set(runs)
+    if unknown:
+        ap.error(f"--runs: unknown {sorted(unknown)}; choose from {', '.join(runs)}")
+    for label, kw in (runs[k] for k in chosen):
+        rebuilt = dict.fromkeys(("membershipRebuilds", "membershipLocalRebuilds", "updates"), 0)
         ratios, dries, walls, timers = [], [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
         for _ in range(args.repeats):
             wet_kw = None if kw is None else dict(kw, threads=args.threads)
@@ -114,6 +126,10 @@ def main(argv):
             dryAll.append(1e6 * dry / args.steps / n)
             for k, v in (fluid.timers().items() if fluid is not None else ()):
                 timers[k] += v
+            if fluid is not None and fluid.chosenMode in ("coupled", "undrained"):
+                d = fluid.diagnostics()
+                for k in rebuilt:  # counted since the engine was made: the 200 steps of prepared() included
+                    rebuilt[k] += d.get(k, 0)
         if fluid is None:
             rows.append({"run": label, "ratio": sum(walls) / sum(dries), "pairRatios": ratios})
             print(f"  {label:>28}: {rows[-1]['ratio']:.3f} x (pairs {min(ratios):.3f}-{max(ratios):.3f})", flush=True)
@@ -125,7 +141,9 @@ def main(argv):
                "shares": {k: timers[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},
                "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
                "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
-               "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")}}
+               "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")},
+               "rebuildsPer100": 100.0 * rebuilt["membershipRebuilds"] / max(rebuilt["updates"], 1),
+               "localRebuildsPer100": 100.0 * rebuilt["membershipLocalRebuilds"] / max(rebuilt["updates"], 1)}
         rows.append(row)
         sh = row["shares"]
         print(f"  {label:>28}: {row['ratio']:.3f} x dry (pairs {min(ratios):.3f}-{max(ratios):.3f}; "
@@ -134,7 +152,9 @@ def main(argv):
               f"{row['coreThreads']} thread(s), {row['overlapped']:.0%} of updates overlapped", flush=True)
         pb = row["perBallPerUpdate_us"]
         print(f"  {'':>28}  per ball per update: gather {pb['gather']:.3f} us, model {pb['core']:.3f} us "
-              f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us", flush=True)
+              f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us; candidate lists rebuilt at "
+              f"{row['rebuildsPer100']:.0f} and searched around fast balls at {row['localRebuildsPer100']:.0f} of 100 "
+              "updates", flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
           flush=True)
     if args.json:

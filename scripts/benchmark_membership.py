@@ -2,6 +2,7 @@
 100,000 balls: the rebuild pathology of issue 13, measured on the core alone (no YADE).
 
     OMP_NUM_THREADS=1 python3 scripts/benchmark_membership.py [--sizes 2000,20000,100000] [--rounds 30] [--json out.json]
+                                                             [--doc doc/candidate-lists.md]
 
 For each size, one relaxed random packing (solid fraction 0.58, radius 5 mm, six walls, the paper's fluid) and
 one core per scenario, all started from it; the scenarios are stepped in turns, round after round, so that a
@@ -18,11 +19,12 @@ drifting machine slows them alike:
 Prints, per size and scenario, the membership time per ball per update [us] (median, and mean: the cost a
 run pays, rebuilds included), the mean's ratio to creep's median, the median of the updates that rebuilt every
 list and its ratio to the median of the same scenario's other updates (a refresh of lists as long), the full and local rebuilds per 100 updates and the skin the lists ended with
-[mean radii]; --json writes the same.
+[mean radii]; --json writes the same, --doc a markdown page of it with the commit, command and date.
 """
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -31,6 +33,7 @@ import msflow
 from msflow import _core
 
 R = 0.005
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ("creep", "one fast", "1 % fast", "all drift", "far ball")
 
 
@@ -105,6 +108,7 @@ def main(argv):
     ap.add_argument("--sizes", default="2000,20000,100000")
     ap.add_argument("--rounds", type=int, default=30)
     ap.add_argument("--json")
+    ap.add_argument("--doc", help="write a markdown page of the results here")
     a = ap.parse_args(argv)
     results = {"threads": _core.threads(), "rounds": a.rounds, "sizes": {}}
     print(f"membership stage per ball per update, {a.rounds} rounds in turns, {_core.threads()} thread(s)")
@@ -121,6 +125,30 @@ def main(argv):
     if a.json:
         with open(a.json, "w") as f:
             json.dump(results, f, indent=1)
+    if a.doc:
+        with open(a.doc, "w") as f:
+            f.write(page(results, ["OMP_NUM_THREADS=1", "python3", "scripts/benchmark_membership.py"] + argv))
+
+
+def page(results, command):
+    """The markdown page of *results*: what was measured, and one table row per size and scenario."""
+    from msflow import provenance
+    lines = ["# The candidate lists' cost by what the balls do", "", provenance.header(REPO, command),
+             __doc__.split("\n\n", 2)[2].split("\nPrints,")[0].strip(), "",
+             f"Membership stage per ball per update [us], {results['rounds']} rounds in turns, "
+             f"{results['threads']} thread(s). 'x creep': the mean over creep's median (a refresh); 'rebuild': the "
+             "median of the updates that rebuilt every list, 'x refresh' over the median of the same scenario's "
+             "other updates (lists as long); rebuilds per 100 updates; the skin the lists ended with [mean radii].", "",
+             "| balls | scenario | median | mean | x creep | rebuild | x refresh | full / 100 | local / 100 | skin |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for n, res in results["sizes"].items():
+        for name, r in res.items():
+            rebuild = (f"{r['rebuild_us_per_ball']:.3f} | {r['rebuild_ratio']:.1f}" if r["rebuild_us_per_ball"] is not None
+                       else "- | -")
+            lines.append(f"| {int(n):,} | {name} | {r['us_per_ball']:.3f} | {r['mean_us_per_ball']:.3f} | "
+                         f"{r['ratio']:.2f} | {rebuild} | {r['full_per_100']:.0f} | {r['local_per_100']:.0f} | "
+                         f"{r['skin']:.3f} |")
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

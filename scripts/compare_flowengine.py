@@ -178,7 +178,8 @@ def drive(args):
     results = {'mode': 'quick' if args.quick else 'full', 'config': cfg, 'command': args.command,
                'specimens': {}, 'shear': {}, 'map_msflow': [], 'map_flowengine': [], 'scaling': [],
                'timings': {}}
-    results['code_state'] = _code_state()
+    from msflow import provenance
+    results['code_state'] = provenance.code_state(REPO)
     results['load_average'] = {'start': list(os.getloadavg())}
     print('compare_flowengine: %s mode, work files in %s' % (results['mode'], work), flush=True)
 
@@ -264,21 +265,6 @@ def drive(args):
     path = comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
     print('compare_flowengine: wrote %s in %.0f s' % (path, time.time() - t_start), flush=True)
     return results
-
-
-def _code_state():
-    """Commit and uncommitted files of the repository, and where msflow was imported from."""
-    def git(*a):
-        try:
-            return subprocess.run(['git', '-C', REPO] + list(a), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                  timeout=20).stdout.decode().strip()
-        except (OSError, subprocess.SubprocessError):
-            return ''
-    import msflow
-    return {'commit': git('rev-parse', '--short', 'HEAD'),
-            'modified': [l[3:] for l in git('status', '--porcelain', '--', 'py', 'pkg', 'scripts').splitlines()
-                         if l[:2].strip() == 'M'],
-            'msflow_from': os.path.dirname(os.path.abspath(msflow.__file__))}
 
 
 def _map_cell(method, st, msg, res, elapsed, **coords):

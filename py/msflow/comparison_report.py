@@ -663,7 +663,8 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
             if t and s.get('steps'):
                 sh = ', '.join('%s %.0f' % (k, 1e9 * t[k] / s['steps'] / s['balls']) for k in ('gather', 'core', 'scatter'))
             if (r.get('core_updates') or 0) > 0:  # rebuilds over the core's updates (a mode switch restarts its count)
-                sh += '; rebuilds %d of %d updates' % (r['membership_rebuilds'], r['core_updates'])
+                sh += '; rebuilds %d, local %d of %d updates' % (r['membership_rebuilds'], r.get('local_rebuilds', 0),
+                                                                   r['core_updates'])
             eng = r.get('engines_ns') or {}
             per = (s.get('steps') or 1) * s['balls']
             rows.append([s['balls'], s.get('steps', ''), _f(s.get('mean_stress', math.nan) / 1e3, '%.1f'), r['label'],
@@ -677,8 +678,8 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
     L.append('*p at start*: mean wall stress when the consolidation stopped (20 kPa is the target). The collider column is '
              'YADE\'s `InsertionSortCollider` time: it rises when balls move far enough to need a new sort, so a large '
              'value in a fluid run against the dry one means the fluid forces are agitating the packing; *rebuilds* '
-             'counts the timed updates at which the core rebuilt its neighbour lists (a ball had moved 0.05 radii since '
-             'the last build).\n')
+             'counts the timed updates at which the core rebuilt all its neighbour lists, *local* those at which it '
+             'searched again around the few balls that had moved half the skin (doc/method.md, section 1).\n')
 
     L.append('## Targets\n')
     rows = [[n, {True: 'met', False: '**missed**', None: 'undecided'}[m], t] for n, m, t in targets(results, msflow_ref, fe_ref)]

@@ -171,8 +171,8 @@ def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_pa
         if before is not None:
             run.update(msflow_info(fluid))
             after = fluid.diagnostics()
-            run['core_updates'], run['membership_rebuilds'] = (
-                after.get(k, 0) - before.get(k, 0) for k in ('updates', 'membershipRebuilds'))
+            run['core_updates'], run['membership_rebuilds'], run['local_rebuilds'] = (
+                after.get(k, 0) - before.get(k, 0) for k in ('updates', 'membershipRebuilds', 'membershipLocalRebuilds'))
         if fluid is not None and method['kind'] == 'flowengine':
             run['u'] = fluid.averagePressure()
         res['runs'].append(run)

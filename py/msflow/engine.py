@@ -472,14 +472,16 @@ class MeasurementSphereFlowEngine(PyRunner):
         self.__dict__["_bound"] = (limit, self._updates)
         if largest <= limit:
             return
-        d = self._core.diagnostics() if self._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
-        worst = self.__dict__.get("_servoRatio")
-        reasons = divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
-                                    O.dt, self.__dict__.get("_stableDt"), worst, self.servoLimit, self._damping(),
-                                    self.forceModel)
         ball = int(self._bodies.ballIds[k]) if self._mode != "lumped" else -1
         raise FloatingPointError(divergence.message(f"update {self._updates + 1} (O.iter {O.iter})", largest, ball,
-                                                    limit, reasons))
+                                                    limit, self._likelyCauses()))
+
+    def _likelyCauses(self):
+        """The settings that can have made the run diverge, worst first (msflow.divergence.causes)."""
+        d = self._core.diagnostics() if self._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
+        return divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
+                                 O.dt, self.__dict__.get("_stableDt"), self.__dict__.get("_servoRatio"), self.servoLimit,
+                                 self._damping(), self.forceModel)
 
     def _wallStresses(self, balls, wallPos):
         """Normal stress [Pa] of the contacts on each wall of a closed cell (the force on it less this engine's
@@ -498,13 +500,9 @@ class MeasurementSphereFlowEngine(PyRunner):
         """The message for a run whose pressures grew without bound before the core saw a non-finite one."""
         u = np.abs(self._core.pressures())
         k = int(np.argmax(u)) if len(u) else 0
-        d = self._core.diagnostics()
-        cause = (f"the Darcy step ({d['darcyStep']:.3g} s) exceeds its stability bound ({d['stableStep']:.3g} s): turn "
-                 "substepping on or lower every" if d["darcyStep"] > d["stableStep"] else
-                 "a diverging DEM state (check O.dt and the walls' servo)")
         return (f"MeasurementSphereFlowEngine: non-finite pressure in {where} after update {self._updates + 1}: {what}, "
                 f"and the largest pore pressure is {u[k] if len(u) else 0.0:.3g} Pa, in the sphere of ball "
-                f"{int(self._bodies.ballIds[k]) if len(u) else -1}. Likely cause: {cause}")
+                f"{int(self._bodies.ballIds[k]) if len(u) else -1}. Likely cause: " + "; ".join(self._likelyCauses()) + ".")
 
     def _cellPorosity(self, volume):
         """1 - ball volume / cell volume, floored at 0.01."""

@@ -1,7 +1,7 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
-                     [--repeats 5] [--chunk 25] [--consolidate-steps 400000] [--runs every1,auto]
+                     [--repeats 5] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed] [--runs every1,auto]
                      [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
@@ -83,6 +83,8 @@ def main(argv):
                     "(default results/benchmark-box-<balls>.yade.gz)")
     ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=400000,
                     help="most DEM steps of the consolidation (fewer: an agitated box)")
+    ap.add_argument("--start", default="cloud", choices=("cloud", "relaxed"),
+                    help="how the box starts: a cloud compacted by the walls, or a relaxed random packing (msflow.benchmark_scene)")
     ap.add_argument("--runs", default=None, help="the runs to time, of: control, every1, every1-nooverlap, every5, "
                     "every20, auto (default all)")
     ap.add_argument("--json", default=None)
@@ -90,14 +92,16 @@ def main(argv):
     if min(args.repeats, args.steps, args.chunk) < 1:
         ap.error("--repeats, --steps and --chunk must be at least 1")
     scene = args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
-                           f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}.yade.gz")
+                           f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}"
+                           f"{'-relaxed' if args.start == 'relaxed' else ''}.yade.gz")
     if os.path.exists(scene):
         O.load(scene)
         triax = [e for e in O.engines if e.label == "triax"][0]
         n = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
         print(f"box read from {scene}", flush=True)
     else:
-        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=args.consolidate, rRelFuzz=args.fuzz)
+        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=args.consolidate, rRelFuzz=args.fuzz,
+                                   start=args.start)
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "

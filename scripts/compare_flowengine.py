@@ -57,14 +57,14 @@ CONFIG = {
         map_steps=4000, map_moduli=[1, 10, 30, 100, 1000],
         map_msflow=[AUTO, coupled(0), coupled(1), coupled(5), coupled(20), coupled(50)],
         map_substepping=[True, False], map_dt=[0.5, 1.0, 2.0], map_multithread=True,
-        scaling=[(200, 3000), (2000, 1000), (20000, 150)], scaling_consolidate_s=120.0,
+        scaling=[(200, 3000), (2000, 1000), (20000, 150)], scaling_consolidate_steps=10000,
         scaling_methods=[DRY, AUTO, coupled(1), coupled(20), flowengine('default')],
         shear_timeout=1500, map_timeout=180, scaling_timeout=1500, lateral_friction=0.0, jobs=2),
     'quick': dict(
         scenes=['loose'], seed=1, strain=0.01, points=20,
         methods=[DRY, CV, AUTO, NOISE, coupled(1), coupled(20), flowengine('default'), flowengine('finest')],
         map_steps=1000, map_moduli=[1, 1000], map_msflow=[AUTO, coupled(50)], map_substepping=[True],
-        map_dt=[1.0], scaling=[(200, 1000)], scaling_consolidate_s=30.0,
+        map_dt=[1.0], scaling=[(200, 1000)], scaling_consolidate_steps=2000,
         scaling_methods=[DRY, AUTO, coupled(1), flowengine('default')],
         shear_timeout=300, map_timeout=120, scaling_timeout=300, lateral_friction=0.0, jobs=2),
 }
@@ -243,7 +243,7 @@ def drive(args):
     t0 = time.time()
     for n, steps in cfg['scaling']:
         job = {'type': 'scaling', 'n_balls': n, 'methods': cfg['scaling_methods'], 'steps': steps,
-               'consolidate_s': cfg['scaling_consolidate_s']}
+               'consolidate_steps': cfg['scaling_consolidate_steps']}
         st, msg, res, el = drv.run(job, cfg['scaling_timeout'], 'scaling-%d' % n)
         res = res or {'balls': n, 'runs': []}
         done = len(res['runs'])

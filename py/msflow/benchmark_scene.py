@@ -12,18 +12,31 @@ RADIUS, DENSITY, KN = 0.005, 2570.0, 5.0 * 10**6.5
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
 
 
-def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0):
+def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0, start="cloud"):
     """Build the box in a fresh scene; return (controller, ball count). The balls (radii uniform in
-    RADIUS x (1 +- rRelFuzz), as makeCloud draws them) are placed as a cloud of solid fraction 0.15, compacted without friction by the walls until the mean stress is within 1% of
+    RADIUS x (1 +- rRelFuzz), as makeCloud draws them) are placed as a cloud of solid fraction 0.15
+    (*start* 'cloud'), or as the core's relaxed random packing of solid fraction 0.58 ('relaxed': a packing from
+    the first step, which a few thousand steps load to 20 kPa where a cloud takes hundreds of thousands), and
+    compacted without friction by the walls until the mean stress is within 1% of
     20 kPa and the unbalanced force below 0.01 (or maxSeconds of wall time, or maxSteps steps, whichever
     comes first), then given friction 0.6 and 2,000 steps. With maxSeconds=math.inf the box is the same
     on every machine; a wall-time bound makes it depend on the machine's speed."""
+    if start not in ("cloud", "relaxed"):
+        raise ValueError(f"start: 'cloud' or 'relaxed', not {start!r}")
     O.reset()
-    side = (nBalls * 4 / 3 * math.pi * RADIUS**3 * (1 + rRelFuzz**2) / 0.15) ** (1 / 3)
+    phi = 0.15 if start == "cloud" else 0.58
+    side = (nBalls * 4 / 3 * math.pi * RADIUS**3 * (1 + rRelFuzz**2) / phi) ** (1 / 3)
     mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=0.0, density=DENSITY))
     O.bodies.append(utils.aabbWalls([(0, 0, 0), (side, side, side)], thickness=0, material=mat))
     sp = pack.SpherePack()
-    sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=rRelFuzz, num=nBalls, seed=seed)
+    if start == "cloud":
+        sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=rRelFuzz, num=nBalls, seed=seed)
+    else:
+        import numpy as np
+        from msflow import _core
+        pos, radii, _ = _core.relaxedPacking(nBalls, np.zeros(3), np.full(3, side), RADIUS, rRelFuzz, seed, 300)
+        for x, r in zip(pos, radii):
+            sp.add(tuple(float(c) for c in x), float(r))
     sp.toSimulation(material=mat)
     triax = TriaxialStressController(thickness=0, stressMask=7, internalCompaction=False, goal1=-2e4, goal2=-2e4,
                                      goal3=-2e4, max_vel=0.5, label="triax")

@@ -645,12 +645,16 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
              'RuntimeError above `servoLimit` (default 0.15, `msflow.servo_check`).\n')
 
     L.append('## Scaling\n')
-    L.append('Dry benchmark boxes (`msflow.benchmark_scene.consolidatedBox`, consolidated for at most %.0f s, then '
-             'sheared at 0.01 m/s with the side walls at 20 kPa); the cost is measured over the steps given after a '
+    L.append('Dry benchmark boxes (`msflow.benchmark_scene.consolidatedBox`: a relaxed random packing of solid fraction '
+             '0.58 loaded by the walls towards 20 kPa for at most %d steps, then sheared at 0.01 m/s with the side walls '
+             'at 20 kPa; the contacts per ball are in the table); the cost is measured over the steps given after a '
              '200-step warm-up, with YADE\'s engine timing on for every method. These are cost measurements: msflow runs '
-             'with its servo check off (`servoLimit=0`), because a box consolidated for a bounded wall time can stop '
+             'with its servo check off (`servoLimit=0`), because a box loaded for a bounded number of steps can stop '
              'with few loaded wall contacts, which the check counts against it, and a swinging servo then agitates '
-             'the packing (see the collider and rebuild columns).\n' % cfg['scaling_consolidate_s'])
+             'the packing (see the collider and rebuild columns). Before this commit the boxes started as a cloud '
+             'compacted for a bounded wall time; the 20,000-ball one stopped at 0.38 contacts per ball, a gas, not a '
+             'packing, whose spheres the divergence guard now stops (doc/method.md, section 10).\n'
+             % cfg['scaling_consolidate_steps'])
     L.append('![](%s)\n' % _rel(figs['scaling'], out))
     rows = []
     for s in results['scaling']:
@@ -667,12 +671,13 @@ def markdown(results, msflow_ref, fe_ref, figs, csvs, out):
                                                                    r['core_updates'])
             eng = r.get('engines_ns') or {}
             per = (s.get('steps') or 1) * s['balls']
-            rows.append([s['balls'], s.get('steps', ''), _f(s.get('mean_stress', math.nan) / 1e3, '%.1f'), r['label'],
+            rows.append([s['balls'], s.get('steps', ''), _f(s.get('mean_stress', math.nan) / 1e3, '%.1f'),
+                         _f(s.get('contacts_per_ball', math.nan), '%.1f'), r['label'],
                          r.get('status', 'ok'), _f(c, '%.0f'), _f(c / dc if (c and dc) else math.nan, '%.2f'),
                          ('%s/%s' % (r.get('chosen_mode'), r.get('chosen_every'))) if r.get('chosen_mode') else '', sh,
                          _f(eng.get('InsertionSortCollider', math.nan) / per, '%.0f'),
                          _f(eng.get('flow', math.nan) / per, '%.0f')])
-    L.append(_table(['balls', 'steps', 'p at start [kPa]', 'method', 'status', 'ns/ball-step', 'x dry', 'mode/every',
+    L.append(_table(['balls', 'steps', 'p at start [kPa]', 'contacts per ball', 'method', 'status', 'ns/ball-step', 'x dry', 'mode/every',
                      'msflow gather, core, scatter [ns/ball-step]', 'collider [ns/ball-step]',
                      'FlowEngine [ns/ball-step]'], rows) + '\n')
     L.append('*p at start*: mean wall stress when the consolidation stopped (20 kPa is the target). The collider column is '

@@ -130,15 +130,16 @@ def msflow_info(fluid):
     return info
 
 
-def scaling(n_balls, methods, steps, warmup=200, consolidate_s=240.0, partial_path=None, seed=1):
-    """Cost per ball-step of each of *methods* on a dry box of *n_balls* (:mod:`msflow.benchmark_scene`) sheared
+def scaling(n_balls, methods, steps, warmup=200, consolidate_steps=10000, partial_path=None, seed=1):
+    """Cost per ball-step of each of *methods* on a dry box of *n_balls* (:mod:`msflow.benchmark_scene`: a relaxed
+    random packing loaded by the walls for at most *consolidate_steps*, the same box on every machine) sheared
     at 0.01 m/s, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
     after each method (a crash keeps the ones before).  YADE's per-engine timing is on for every method."""
-    from .benchmark_scene import consolidatedBox, startShear
+    from .benchmark_scene import consolidatedBox, contactsPerBall, startShear
     t0 = time.perf_counter()
-    triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=consolidate_s)
-    res = {'balls': n, 'consolidate_s': time.perf_counter() - t0, 'steps': steps,
-           'mean_stress': -triax.meanStress, 'runs': []}
+    triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=math.inf, maxSteps=consolidate_steps, start='relaxed')
+    res = {'balls': n, 'consolidate_s': time.perf_counter() - t0, 'consolidate_steps': O.iter, 'steps': steps,
+           'mean_stress': -triax.meanStress, 'contacts_per_ball': contactsPerBall(n), 'runs': []}
     O.saveTmp('msflow-comparison-scaling')
     for method in methods:
         O.loadTmp('msflow-comparison-scaling')

@@ -45,10 +45,20 @@ def bound(wallStresses, drainedPressure, fluidModulus, meanPressure=0.0, fluidSt
 MIN_DAMPING = 0.5
 
 
+#: Contacts per ball below which the balls carry no skeleton (a frictional packing at rest has 4 to 6): their
+#: measurement spheres then read the strain of balls flying past each other (a 20,000-ball box stopped 42,000
+#: steps into its compaction, at 0.38 contacts per ball, put 4.5 MPa into a sphere at the 4th update).
+MIN_CONTACTS = 2.0
+
+
 def causes(every, stableEvery, darcyStep, stableDarcyStep, dt, stableDt, servoRatio, servoLimit, damping=1.0,
-           forceModel="consistent"):
+           forceModel="consistent", contactsPerBall=None):
     """The settings that can make a run diverge, worst first, as sentences naming what to change."""
     found = []
+    if contactsPerBall is not None and contactsPerBall < MIN_CONTACTS:
+        found.append((MIN_CONTACTS / max(contactsPerBall, 0.01), f"the balls are not a packing yet ({contactsPerBall:.2g} "
+                                                                  "contacts per ball): consolidate the specimen before "
+                                                                  "the fluid is coupled"))
     if forceModel == "consistent" and damping < MIN_DAMPING:
         found.append((MIN_DAMPING / max(damping, 0.01), f"the seepage force (forceModel 'consistent') is not conservative, "
                                                          f"and NewtonIntegrator's damping {damping:g} is below the "

@@ -479,9 +479,11 @@ class MeasurementSphereFlowEngine(PyRunner):
     def _likelyCauses(self):
         """The settings that can have made the run diverge, worst first (msflow.divergence.causes)."""
         d = self._core.diagnostics() if self._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
+        balls = len(self._bodies.ballIds)
+        contacts = 2.0 * sum(1 for i in O.interactions if i.isReal) / balls if balls else None
         return divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
                                  O.dt, self.__dict__.get("_stableDt"), self.__dict__.get("_servoRatio"), self.servoLimit,
-                                 self._damping(), self.forceModel)
+                                 self._damping(), self.forceModel, contacts)
 
     def _wallStresses(self, balls, wallPos):
         """Normal stress [Pa] of the contacts on each wall of a closed cell (the force on it less this engine's

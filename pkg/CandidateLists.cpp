@@ -27,7 +27,6 @@ void findWalls(const Vec3& x, double reach, const std::vector<Wall>& walls, std:
 }
 }  // namespace
 
-
 void CandidateLists::gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
                              double margin) {
     const double rMax = pos.empty() ? 0 : *std::max_element(radius.begin(), radius.end());
@@ -121,10 +120,17 @@ void CandidateLists::rebuildAll(const std::vector<Vec3>& pos, const std::vector<
 
 void CandidateLists::rebuildAround(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
                                    const std::vector<Wall>& walls, std::vector<Index>& start, std::vector<Index>& other) {
-    const Index n = Index(pos.size()), m = Index(fast_.size());
     const double margin = 1.5 * skin_;
     gridFor(pos, radius, rho, margin);
-    // The fast balls' new lists, each thread a block of them, in fast_ order when joined.
+    searchFast(pos, radius, rho, margin);
+    joinAround(pos, rho, walls, margin, start, other);
+    for (Index f : fast_) builtPos_[f] = pos[f];
+}
+
+void CandidateLists::searchFast(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                                double margin) {
+    const Index m = Index(fast_.size());
+    // Each thread searches a block of the fast balls; joined in thread order, their lists are in fast_ order.
 #pragma omp parallel
     {
         const ThreadBlock block = threadBlock(m);
@@ -142,15 +148,19 @@ void CandidateLists::rebuildAround(const std::vector<Vec3>& pos, const std::vect
                 if (!isFast_[mine.other[k]]) mine.added.emplace_back(mine.other[k], f);
         }
     }
-    std::vector<std::pair<Index, Index>>& added = threadLists_[0].added;
-    for (size_t t = 1; t < threadLists_.size(); ++t) added.insert(added.end(), threadLists_[t].added.begin(), threadLists_[t].added.end());
-    std::sort(added.begin(), added.end());
+    added_.clear();
+    for (const ThreadLists& t : threadLists_) added_.insert(added_.end(), t.added.begin(), t.added.end());
+    std::sort(added_.begin(), added_.end());
+}
 
-    // Join: a fast ball takes its new list; a slow one keeps its list without the fast balls, merged with the
-    // fast balls that found it (both sorted, so the result is sorted as a full rebuild's).
+void CandidateLists::joinAround(const std::vector<Vec3>& pos, const std::vector<double>& rho, const std::vector<Wall>& walls,
+                                double margin, std::vector<Index>& start, std::vector<Index>& other) {
+    // A fast ball takes its new list; a slow one keeps its list without the fast balls, merged with the fast
+    // balls that found it (both sorted, so the result is sorted as a full rebuild's).
+    const Index n = Index(pos.size()), m = Index(fast_.size());
     newStart_.assign(n + 1, 0);
     newOther_.clear();
-    newOther_.reserve(other.size() + 2 * added.size());
+    newOther_.reserve(other.size() + 2 * added_.size());
     newWallStart_.assign(n + 1, 0);
     newWall_.clear();
     size_t thread = 0, inThread = 0, offset = 0, next = 0;
@@ -165,13 +175,12 @@ void CandidateLists::rebuildAround(const std::vector<Vec3>& pos, const std::vect
             findWalls(pos[a], rho[a] + margin, walls, newWall_);
             ++j;
         } else {
-            Index k = start[a];
-            const Index end = start[a + 1];
-            while (k < end || (next < added.size() && added[next].first == a)) {
-                const bool takeAdded = next < added.size() && added[next].first == a && (k == end || added[next].second < other[k]);
-                if (takeAdded) newOther_.push_back(added[next++].second);
-                else if (!isFast_[other[k++]]) newOther_.push_back(other[k - 1]);
+            for (Index k = start[a]; k < start[a + 1]; ++k) {
+                for (; next < added_.size() && added_[next].first == a && added_[next].second < other[k]; ++next)
+                    newOther_.push_back(added_[next].second);
+                if (!isFast_[other[k]]) newOther_.push_back(other[k]);
             }
+            for (; next < added_.size() && added_[next].first == a; ++next) newOther_.push_back(added_[next].second);
             newWall_.insert(newWall_.end(), wall_.begin() + wallStart_[a], wall_.begin() + wallStart_[a + 1]);
         }
         newStart_[a + 1] = Index(newOther_.size());
@@ -181,7 +190,6 @@ void CandidateLists::rebuildAround(const std::vector<Vec3>& pos, const std::vect
     other.swap(newOther_);
     wallStart_.swap(newWallStart_);
     wall_.swap(newWall_);
-    for (Index f : fast_) builtPos_[f] = pos[f];
 }
 
 }  // namespace msflow

@@ -48,6 +48,10 @@ private:
                     const std::vector<Wall>& walls, std::vector<Index>& start, std::vector<Index>& other);
     void rebuildAround(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
                        const std::vector<Wall>& walls, std::vector<Index>& start, std::vector<Index>& other);
+    void searchFast(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
+                    double margin);
+    void joinAround(const std::vector<Vec3>& pos, const std::vector<double>& rho, const std::vector<Wall>& walls,
+                    double margin, std::vector<Index>& start, std::vector<Index>& other);
     Index searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, std::vector<Index>& out) const;
     void gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho, double margin);
 
@@ -73,6 +77,7 @@ private:
         std::vector<std::pair<Index, Index>> added;  // (slow ball, fast ball it gains)
     };
     std::vector<ThreadLists> threadLists_;
+    std::vector<std::pair<Index, Index>> added_;  // all threads' (slow ball, fast ball), sorted
     std::vector<Index> newStart_, newOther_, newWallStart_, newWall_;
 };
 

@@ -257,6 +257,7 @@ def drive(args):
         results['scaling'].append(res)
     results['timings']['scaling_s'] = time.time() - t0
     results['timings']['total_s'] = time.time() - t_start
+    results['finished'] = time.time()
     results['load_average']['end'] = list(os.getloadavg())
 
     with open(os.path.join(work, 'results.json'), 'w') as f:
@@ -312,6 +313,7 @@ def main(argv):
     if args.report_from:
         with open(args.report_from) as f:
             results = json.load(f)
+        results.setdefault('finished', os.path.getmtime(args.report_from))  # runs before 'finished' was kept
         from msflow import comparison_report
         out = os.path.abspath(args.out or os.path.join(REPO, 'doc'))
         print('compare_flowengine: wrote %s' % comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF))

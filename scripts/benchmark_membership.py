@@ -13,8 +13,11 @@ drifting machine slows them alike:
   1 % fast   1 % of the balls jump 0.3 R per update;
   all drift  every ball moves 0.06 R per update: a full rebuild every other update at the smallest skin,
              fewer as the skin widens;
-  far ball   one ball 1 km away, flying off 1 m per update (it once sized the grid: 75 us per ball per update
-             at 20,000 balls, against 2.4 for a rebuild without it).
+  far ball   one ball 1 km away, flying off 1 m per update.
+
+Run on the build of the commit before the local rebuilds (ea35007), 20,000 balls, 10 rounds: one fast ball
+or 1 % of them rebuilt every list at every update (1.5 us per ball, 14x a refresh), and the far ball, which
+then sized the cell grid, cost 53 us per ball per update (466x).
 
 Prints, per size and scenario, the membership time per ball per update [us] (median, and mean: the cost a
 run pays, rebuilds included), the mean's ratio to creep's median, the median of the updates that rebuilt every
@@ -93,13 +96,14 @@ def measure(n, rounds, seed=1):
                          rebuild_us_per_ball=1e6 * float(np.median(t[full])) / n if full.any() else None,
                          refresh_us_per_ball=1e6 * float(np.median(t[~full])) / n if (~full).any() else None,
                          full_per_100=100.0 * (d["membershipRebuilds"] - d0["membershipRebuilds"]) / rounds,
-                         local_per_100=100.0 * (d["membershipLocalRebuilds"] - d0["membershipLocalRebuilds"]) / rounds,
-                         skin=d["skin"])
+                         local_per_100=100.0 * (d.get("membershipLocalRebuilds", 0) - d0.get("membershipLocalRebuilds", 0))
+                         / rounds, skin=d.get("skin", math.nan))  # .get: an older build's core, for comparison
     base = out["creep"]["us_per_ball"]  # the median: a refresh, undisturbed
     for name in SCENARIOS:
         out[name]["ratio"] = out[name]["mean_us_per_ball"] / base
-        if out[name]["rebuild_us_per_ball"] is not None:  # against a refresh of the same lists (the same skin)
-            out[name]["rebuild_ratio"] = out[name]["rebuild_us_per_ball"] / out[name]["refresh_us_per_ball"]
+        # against a refresh of the same lists (the same skin), where the scenario had one
+        rebuild, refresh = out[name]["rebuild_us_per_ball"], out[name]["refresh_us_per_ball"]
+        out[name]["rebuild_ratio"] = rebuild / refresh if rebuild is not None and refresh is not None else math.nan
     return out
 
 

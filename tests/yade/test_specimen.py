@@ -3,7 +3,7 @@ tests/yade/run_pytest.py).  Each preparation takes 10-30 s; specimens are shared
 
 import numpy as np
 import pytest
-from yade import O
+from yade import O, Vector3
 
 from msflow import specimen, stress
 
@@ -129,6 +129,14 @@ def test_cylinder_consolidate_shear_save_load(tmp_path):
     c2.extra_lateral_force = lambda: 10e3 * area
     O.run(6000, True)
     assert c2.lateral_contact_force() / area == pytest.approx(10e3, rel=0.25)
+    # the same cell after O.loadTmp (as many bodies, new States): its servo must move the new scene's plates
+    O.saveTmp('cylinder-reload')
+    O.run(100, True)
+    O.loadTmp('cylinder-reload')
+    for i in c2.plate_ids:
+        O.bodies[i].state.vel = Vector3(0, 0, 0)
+    O.run(400, True)
+    assert max(O.bodies[i].state.vel.norm() for i in c2.plate_ids) > 0
 
 
 def test_a_grading_curve_gives_balls_within_its_sieves_and_survives_save_and_load(tmp_path):

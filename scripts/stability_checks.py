@@ -43,36 +43,27 @@ def sheared(cell, fluid, steps, deviation):
             "wall_s": time.perf_counter() - t0, "updates": fluid.updates}
 
 
-def box_runs(moduli, steps):
-    spec = specimen.prepare("box", "loose", seed=1)
-    O.saveTmp("stability-box")
-    out = []
-    for ew in moduli:
-        O.loadTmp("stability-box")
-        cell = spec.cell
-        fluid = with_engine(fluidModulus=ew)
-        cell.fluid_servo()
-
-        def deviation():
-            s = cell.wall_stresses()
-            return max(abs(s["x"] / cell.target - 1), abs(s["z"] / cell.target - 1))
-        out.append(dict(cell="box", balls=len(spec.ball_ids), fluidModulus=ew, **sheared(cell, fluid, steps, deviation)))
-        print(_line(out[-1]), flush=True)
-    return out
-
-
-def cylinder_runs(moduli, steps):
+def runs(kind, moduli, steps):
+    """The closed, coupled shear of *kind* ('box': the loose box on BoxCell.fluid_servo(), seed 1; 'cylinder': the
+    loose cylinder on its own servo, seed 2) at each of *moduli*, from one prepared specimen."""
     if not moduli:
         return []
-    spec = specimen.prepare("cylinder", "loose", seed=2)
-    O.saveTmp("stability-cylinder")
+    spec = specimen.prepare(kind, "loose", seed=1 if kind == "box" else 2)
+    O.saveTmp("stability-" + kind)
     out = []
     for ew in moduli:
-        O.loadTmp("stability-cylinder")
+        O.loadTmp("stability-" + kind)
         cell = spec.cell
         fluid = with_engine(fluidModulus=ew)
-        out.append(dict(cell="cylinder", balls=len(spec.ball_ids), fluidModulus=ew,
-                        **sheared(cell, fluid, steps, lambda: abs(cell.lateral_stress() / cell.target - 1))))
+        if kind == "box":
+            cell.fluid_servo()
+
+        def deviation():
+            if kind == "cylinder":
+                return abs(cell.lateral_stress() / cell.target - 1)
+            s = cell.wall_stresses()
+            return max(abs(s["x"] / cell.target - 1), abs(s["z"] / cell.target - 1))
+        out.append(dict(cell=kind, balls=len(spec.ball_ids), fluidModulus=ew, **sheared(cell, fluid, steps, deviation)))
         print(_line(out[-1]), flush=True)
     return out
 
@@ -93,7 +84,7 @@ def main(argv):
     if a.steps < CHUNK:
         ap.error(f"--steps must be at least {CHUNK}")
     parse = lambda text: [float(v) for v in text.split(",") if v.strip()]
-    rows = box_runs(parse(a.moduli), a.steps) + cylinder_runs(parse(a.cylinder), a.steps)
+    rows = runs("box", parse(a.moduli), a.steps) + runs("cylinder", parse(a.cylinder), a.steps)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"steps": a.steps, "runs": rows}, f, indent=1)

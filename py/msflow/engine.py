@@ -23,6 +23,7 @@ from . import engine_attributes as spec
 from . import _core
 from .core import FluidCore
 from . import divergence
+from . import engine_list
 from . import fluid_stiffness
 from .drainage import drainageNumber, pickMode
 from .scene_bodies import SceneBodies
@@ -33,11 +34,16 @@ _TAG = "msflow:"
 _CORES = os.cpu_count() or 1
 
 
+#: Engines restored after O.load whose place in O.engines is still their plain PyRunner (engine_list: the
+#: list can change only in a step the loop follows with another), with that PyRunner.
+_unplaced = {}
+
+
 def _run(key):
     """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load)."""
     eng = _engines.get(key)
     if eng is None or not any(e is eng for e in O.engines):
-        eng = _restore(key)
+        eng = _restored(key)
     _reporting(eng, eng._fluidStep)
 
 
@@ -57,20 +63,31 @@ def _reporting(eng, action):
         raise
 
 
-def _restore(key):
-    """After O.load the engine comes back as a plain PyRunner: rebuild it and its state from O.tags."""
-    for k, e in enumerate(O.engines):
-        if isinstance(e, PyRunner) and f"_run('{key}')" in e.command:
-            state = O.tags[_TAG + key] if (_TAG + key) in O.tags.keys() else None
-            if state is None:
-                raise RuntimeError("MeasurementSphereFlowEngine: its state is not in the scene; save scenes with "
-                                   "engine.saveScene(path) (O.save alone keeps no Python state)")
-            eng = MeasurementSphereFlowEngine._fromState(key, e, state)
-            engines = list(O.engines)
-            engines[k] = eng
-            O.engines = engines
-            return eng
-    raise RuntimeError(f"MeasurementSphereFlowEngine: no engine with key {key} in O.engines")
+def _restored(key):
+    """After O.load the engine comes back as a plain PyRunner: rebuild it and its state from O.tags (once per
+    load), and put it in the PyRunner's place in O.engines as soon as the list may change."""
+    engines = list(O.engines)
+    k = next((k for k, e in enumerate(engines) if isinstance(e, PyRunner) and f"_run('{key}')" in e.command), None)
+    if k is None:
+        raise RuntimeError(f"MeasurementSphereFlowEngine: no engine with key {key} in O.engines")
+    runner = engines[k]
+    token, eng = _unplaced.get(key, (None, None))
+    if token is None or token not in runner.command:  # not restored from this scene yet
+        state = O.tags[_TAG + key] if (_TAG + key) in O.tags.keys() else None
+        if state is None:
+            raise RuntimeError("MeasurementSphereFlowEngine: its state is not in the scene; save scenes with "
+                               "engine.saveScene(path) (O.save alone keeps no Python state)")
+        eng = MeasurementSphereFlowEngine._fromState(key, runner, state)
+        # YADE hands out a new Python wrapper of a C++ PyRunner at each read: the mark in its command is what
+        # tells this scene's runner from a reloaded one
+        token = f"  # restored {uuid.uuid4().hex}"
+        runner.command += token
+        _unplaced[key] = (token, eng)
+    eng.iterLast, eng.nDone = runner.iterLast, runner.nDone  # YADE schedules the runner until eng takes its place
+    engines[k] = eng
+    if engine_list.replace(engines):
+        del _unplaced[key]
+    return eng
 
 
 class MeasurementSphereFlowEngine(PyRunner):
@@ -323,7 +340,8 @@ class MeasurementSphereFlowEngine(PyRunner):
             if launcher is None:  # not there after an O.load either: put one first (from the next step on)
                 # nDone 1: a PeriodicEngine that never ran takes its first check as its start, a step late
                 launcher = PyRunner(command=command, iterPeriod=self.iterPeriod, nDone=1)
-                O.engines = [launcher] + engines
+                if not engine_list.replace([launcher] + engines):
+                    return  # this update runs in step; a later one puts the launcher in
             self.__dict__["_launcher"] = launcher
         launcher.dead = False
         launcher.iterPeriod, launcher.iterLast = self.iterPeriod, self.iterLast

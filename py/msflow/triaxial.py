@@ -15,6 +15,11 @@ Writes to ``--out`` (default ``results/<state>``): history.csv, summary.json, co
 (stress_path.png, pore_pressure.png, deviator.png, terzaghi.png, contact_network.png), vtk/balls_*.vtk and
 specimen.yade.gz (the consolidated specimen, reusable with ``--specimen``).
 
+Run by ``yade`` without ``-x``, the scene stays alive at the prompt after the run (``--interactive``: paused
+before the shear, for ``O.run()``); :mod:`msflow.triaxial_session` feeds :mod:`yade.plot` and colours the
+balls by pore pressure in the 3D view, and a PyRunner labelled ``recorder`` writes the history as the scene
+runs.
+
 Walls: the platens have the paper's friction 0.6; the lateral wall is frictionless by default
 (``--lateral-friction``), standing for a membrane: with the paper's 0.6 on rigid lateral walls the side walls
 carry most of the axial load by friction and the loose specimen dilates (doc/validation.md).
@@ -27,13 +32,14 @@ import time
 
 import numpy as np
 from yade import O
-from yade.wrapper import NewtonIntegrator
+from yade.wrapper import NewtonIntegrator, PyRunner
 
 from . import grading
 from . import specimen as specimens
 from . import stress
 from . import triaxial_output as output
 from . import triaxial_plots as plots
+from . import triaxial_session as session
 from . import vtk_output
 
 FLUID_MODES = ('coupled', 'undrained', 'lumped', 'auto')
@@ -70,6 +76,12 @@ def parser(state):
     ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')
     ap.add_argument('--vtk', type=float, default=0.02, help='axial strain between VTK files (0: none)')
     ap.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    ap.add_argument('--interactive', action='store_true',
+                    help='build the scene and leave it paused at the YADE prompt (run yade without -x); '
+                         'O.run() then runs the test')
+    ap.add_argument('--no-colour', dest='colour', action='store_false',
+                    help='with a display, do not colour the balls by pore pressure in the 3D view '
+                         '(refreshed at every history row)')
     return ap
 
 
@@ -156,9 +168,13 @@ class Run(object):
             self.cell.fluid_servo()  # the cell's servo counts the fluid's spring (msflow.wall_servo)
         self.history = output.History(os.path.join(self.out, 'history.csv'))
         self.vtk_files = []
+        self.in_session = not session.exits_after_script()
+        self.finish_when_done = False  # True: the recorder writes the results (O.run() at the prompt ran the test)
+        self.colour_balls = args.colour and session.has_display()
 
     # -- measuring -----------------------------------------------------------------------------------
-    def row(self):
+    def row(self, steps_done=0):
+        """The history row of the scene now; *steps_done*: steps complete but not yet in ``O.iter``."""
         cell = self.cell
         ea, ev = cell.strains()
         walls = cell.wall_stresses()  # one read of the walls: axial, lateral, top, bottom
@@ -186,7 +202,8 @@ class Run(object):
                 'axial_total_stress': sa, 'lateral_total_stress': sl, 'top_stress': top, 'bottom_stress': bottom,
                 'axial_effective_stress': s_eff_a, 'lateral_effective_stress': s_eff_l,
                 'boundary_mean_stress': p_boundary, 'terzaghi_residual': (p_boundary - p_eff - u) / self.confining,
-                'time': O.time, 'steps': O.iter - self.start_iter, 'wall_time': time.time() - self.start_wall}
+                'time': O.time + steps_done * O.dt, 'steps': O.iter + steps_done - self.start_iter,
+                'wall_time': time.time() - self.start_wall}
 
     def write_vtk(self, tag):
         pos = np.array([tuple(O.bodies[i].state.pos) for i in self.ids])
@@ -200,33 +217,67 @@ class Run(object):
         self.vtk_files.append(path)
 
     # -- running -------------------------------------------------------------------------------------
-    def shear(self):
+    def start(self):
+        """Start the shear and record its first row. From then on a :yref:`PyRunner` labelled ``recorder``, last
+        in ``O.engines``, records a row every ``--record`` of axial strain and pauses the scene at ``--strain``:
+        ``O.run()`` runs the test, in a script (:meth:`run_to_end`) or at the YADE prompt."""
         args, cell = self.args, self.cell
         cell.start_shear(args.velocity, constant_volume=(args.mode == 'constant-volume'))
         O.run(1, True)  # a loaded scene has no forces until it steps; the first row needs them
         self.start_iter, self.start_wall = O.iter, time.time()
         steps_per_row = max(1, int(math.ceil(args.record * cell.ref_height / (args.velocity * O.dt))))
         label = '%s %s seed %d (%s)' % (self.state, cell.kind, self.spec.seed, args.mode)
-        progress = output.Progress(args.strain, args.progress, label)
+        self.progress = output.Progress(args.strain, args.progress, label)
+        self.done, self.summary, self.next_vtk = False, None, 0.0
+        session.plot_setup()
         first = self.row()
-        self.history.add(first)
-        progress.update(first, force=True)
-        next_vtk = 0.0
+        self._keep(first)
+        self.progress.update(first, force=True)
         if args.vtk > 0:
             self.write_vtk('%04d' % 0)
-            next_vtk = args.vtk
-        while True:
-            O.run(steps_per_row, True)
-            row = self.row()
-            self.history.add(row)
-            progress.update(row)
-            if args.vtk > 0 and row['axial_strain'] >= next_vtk - 1e-12:
-                self.write_vtk('%04d' % int(round(1000 * row['axial_strain'])))
-                next_vtk += args.vtk
-            if row['axial_strain'] >= args.strain:
-                break
-        progress.update(row, force=True)
-        self.shear_time = time.time() - self.start_wall
+            self.next_vtk = args.vtk
+        global current
+        current = self
+        self.recorder = PyRunner(command="__import__('msflow.triaxial', fromlist=['current']).current.record()",
+                                 iterPeriod=steps_per_row, iterLast=O.iter - 1, nDone=1, label='recorder')
+        # iterLast: it runs inside the step that O.iter counts after it; nDone 1: a PeriodicEngine that never
+        # ran takes its first check as its start
+        O.engines = list(O.engines) + [self.recorder]
+
+    def _keep(self, row):
+        self.history.add(row)
+        session.plot_row(row)
+        if self.fluid is not None and self.colour_balls:
+            session.colour_balls(self.fluid, self.ids, self.confining)
+
+    def record(self):
+        """The recorder's command: one history row, progress, VTK; at the goal strain the scene pauses (and,
+        in a session, the results are written)."""
+        if self.done:
+            return
+        row = self.row(steps_done=1)  # the recorder runs last in its step, before O.iter counts the step
+        self._keep(row)
+        self.progress.update(row)
+        if self.args.vtk > 0 and row['axial_strain'] >= self.next_vtk - 1e-12:
+            self.write_vtk('%04d' % int(round(1000 * row['axial_strain'])))
+            self.next_vtk += self.args.vtk
+        if row['axial_strain'] >= self.args.strain:
+            self.done = True
+            self.progress.update(row, force=True)
+            self.shear_time = time.time() - self.start_wall
+            O.pause()
+            if self.finish_when_done:
+                self.finish()
+                print(self.report(), flush=True)
+
+    def run_to_end(self):
+        """Run the scene until the recorder pauses it at the goal strain, then write the results."""
+        O.run()
+        O.wait()
+        if not self.done:
+            raise RuntimeError('triaxial: the scene stopped at axial strain %.4g before the goal %.4g'
+                               % (self.history.rows[-1]['axial_strain'], self.args.strain))
+        return self.finish()
 
     def finish(self):
         args, h = self.args, self.history
@@ -263,7 +314,17 @@ class Run(object):
         output.write_summary(os.path.join(self.out, 'summary.json'), summary)
         if not args.no_plots:
             self.plot()
+        self.summary = summary
         return summary
+
+    def report(self):
+        """One line: the test's final state, its cost and where its results are."""
+        s, f = self.summary, self.summary['final']
+        return ('%s done: e0 %.3f, %d balls, final u %.2f kPa, p\' %.2f kPa, q %.2f kPa, max contact force %.3g N, '
+                '%d steps in %.0f s (+%.0f s preparation); results in %s'
+                % (self.state, s['e0_cell'], s['n_balls'], f['pore_pressure'] / 1e3, f['mean_effective_stress'] / 1e3,
+                   f['deviator_stress'] / 1e3, f['max_contact_force'], s['dem_steps'], s['wall_time_shear_s'],
+                   s['wall_time_preparation_s'], self.out))
 
     def plot(self):
         h = output.read_history(os.path.join(self.out, 'history.csv'))
@@ -277,21 +338,29 @@ class Run(object):
                               title='%s, %.0f %% axial strain' % (self.state, 100 * h['axial_strain'][-1]))
 
 
+#: The run the ``recorder`` PyRunner records (the last one started).
+current = None
+
+
 def main(state, argv=None):
-    """Parse *argv* (default ``sys.argv[1:]``), run the test and return its summary dict."""
+    """Parse *argv* (default ``sys.argv[1:]``), run the test and return its :class:`Run` (``run.summary``).
+
+    Under ``yade -x`` (or plain Python) the test runs to the end. Under ``yade`` without ``-x`` it runs to
+    the end and leaves the scene alive at the prompt; with ``--interactive`` it stops after building the
+    scene, paused, and ``O.run()`` at the prompt runs the test. Either way the session prints what to type."""
     args = parser(state).parse_args(sys.argv[1:] if argv is None else argv)
     try:
         _check(args)
+        if args.interactive and session.exits_after_script():
+            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
     except ValueError as e:
         parser(state).error(str(e))
     run = Run(state, args)
-    run.shear()
-    summary = run.finish()
-    f = summary['final']
-    print('%s done: e0 %.3f, %d balls, final u %.2f kPa, p\' %.2f kPa, q %.2f kPa, max contact force %.3g N, '
-          '%d steps in %.0f s (+%.0f s preparation); results in %s'
-          % (state, summary['e0_cell'], summary['n_balls'], f['pore_pressure'] / 1e3,
-             f['mean_effective_stress'] / 1e3, f['deviator_stress'] / 1e3, f['max_contact_force'],
-             summary['dem_steps'], summary['wall_time_shear_s'], summary['wall_time_preparation_s'], run.out),
-          flush=True)
-    return summary
+    run.start()
+    run.finish_when_done = args.interactive
+    if not args.interactive:
+        run.run_to_end()
+        print(run.report(), flush=True)
+    if run.in_session:
+        print(session.hints(run, paused=args.interactive), flush=True)
+    return run

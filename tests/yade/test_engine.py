@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 from yade import O, utils
-from yade.wrapper import ForceResetter, NewtonIntegrator
+from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 
 from msflow import MeasurementSphereFlowEngine
 from engine_scene import add_engine, hold_rattlers, isotropic_step, saved_loose_box
@@ -139,10 +139,14 @@ def test_save_and_reload_reproduce_the_next_100_steps(scene, tmp_path):
         reference.append(fluid.pressures()[scene.ball_ids])
     O.load(path)
     replay = []
-    for _ in range(10):
-        O.run(10, True)
+    for chunk in range(10):
+        if chunk == 0:  # one step, then a change of O.engines at the prompt, as users do: it is kept
+            O.run(1, True)
+            O.engines = O.engines + [PyRunner(command="pass", label="mine")]
+        O.run(10 - (chunk == 0), True)
         replay.append(O.engines[[e.label for e in O.engines].index("fluid")].pressures()[scene.ball_ids])
     assert type(O.engines[[e.label for e in O.engines].index("fluid")]) is MeasurementSphereFlowEngine
+    assert "mine" in [e.label for e in O.engines]
     np.testing.assert_allclose(np.array(replay), np.array(reference), rtol=1e-9, atol=1e-9 * EW * 1e-3)
     os.remove(path)
 

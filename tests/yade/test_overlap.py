@@ -56,6 +56,19 @@ def test_overlapped_updates_give_the_same_pressures_and_forces_bit_for_bit(scene
     assert np.array_equal(p0, p1) and np.array_equal(b0, b1) and np.array_equal(w0, w1)
 
 
+@pytest.mark.parametrize("first", ["run(1)", "step()"])
+def test_a_change_to_o_engines_after_the_first_update_is_kept(scene, first):
+    # YADE installs a change of O.engines made inside a step at the start of the next one, over any change
+    # made at the prompt in between: the launcher must go in only in a step the loop follows with another
+    compress(scene.cell)
+    fluid = add_engine(mode="coupled", every=1)
+    O.run(1, True) if first == "run(1)" else O.step()
+    O.engines = O.engines + [PyRunner(command="pass", iterPeriod=1, label="mine")]
+    O.run(10, True)
+    assert "mine" in [e.label for e in O.engines]
+    assert len(launchers()) == 1 and fluid.diagnostics()["overlappedUpdates"] > 0
+
+
 def test_a_query_between_the_start_of_the_step_and_the_engine_completes_the_update_once(scene):
     fluid, _, _, _ = run_and_record(scene, 20, every=1)
     seen = []
@@ -89,7 +102,8 @@ def test_a_failing_background_update_stops_the_run_with_its_error(scene):
     for i in scene.ball_ids:
         O.bodies[i].state.blockedDOFs = "xyzXYZ"
         O.bodies[i].state.vel = (0, 0, 0)
-    fluid, _, _, _ = run_and_record(scene, 1, every=1, permeability=100.0, substepping=False)
+    # two steps: the launcher goes in during the first (engine_list), so the failing updates are background ones
+    fluid, _, _, _ = run_and_record(scene, 2, every=1, permeability=100.0, substepping=False)
     with pytest.raises(RuntimeError):
         O.run(200, True)
     assert isinstance(fluid.lastError, FloatingPointError)

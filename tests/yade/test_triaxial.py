@@ -113,6 +113,60 @@ def test_constant_volume_keeps_the_volume_and_reports_the_equivalent_pore_pressu
     assert h['pore_pressure'][-1] > 0  # the loose skeleton wants to contract: held at constant volume it unloads
 
 
+def session(out, commands, *options):
+    """``yade scripts/triaxial_loose.py`` without ``-x``, as a user starts it, with *commands* typed at the prompt
+    that follows the script (YADE's IPython prompt reads a pipe as it reads a terminal)."""
+    cmd = ['yade', '-n', os.path.join(SCRIPTS, 'triaxial_loose.py'), '--out', str(out), '--no-plots', '--vtk', '0',
+           '--strain', '0.003'] + list(options)
+    done = subprocess.run(cmd, input='\n'.join(commands + ['exit()']) + '\n', capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    said = {}
+    for line in done.stdout.splitlines():
+        if 'SAID ' in line:  # the prompt's echo can precede it on the same line
+            name, value = line.split('SAID ', 1)[1].split(' ', 1)
+            said[name] = json.loads(value)
+    return done.stdout, said
+
+
+def test_a_session_without_x_leaves_the_scene_alive_at_the_prompt(runs, tmp_path):
+    specimen = os.path.join(runs['loose'][0], 'specimen.yade.gz')
+    stdout, said = session(tmp_path, [
+        "import json",
+        "print('SAID u', json.dumps(fluid.meanPressure()))",
+        "print('SAID rows', json.dumps([len(run.history.rows), len(plot.data['u'])]))",
+        "print('SAID plot_u', json.dumps(plot.data['u'][-1]))",
+        "print('SAID running', json.dumps(O.running))",
+        "O.engines = O.engines + [PyRunner(command='pass', iterPeriod=1, label='mine')]; O.run(20, True)",
+        "print('SAID mine', json.dumps(any(e.label == 'mine' for e in O.engines)))",
+    ], '--specimen', specimen)
+    h = history(tmp_path)
+    with open(tmp_path / 'summary.json') as f:
+        final = json.load(f)['final']
+    assert 'fluid.meanPressure()' in stdout and 'plot.plot()' in stdout  # what to type next
+    assert said['running'] is False  # paused at the goal, not exited
+    assert said['u'] == final['pore_pressure'] and said['u'] > 0  # the engine, by its label, as the test ended
+    assert said['rows'] == [len(h['pore_pressure'])] * 2  # yade.plot was fed every history row
+    assert said['plot_u'] == pytest.approx(h['pore_pressure'][-1] / 1e3, rel=1e-6)  # in kPa
+    assert said['mine'] is True  # the user's own engines stay in the scene
+
+
+def test_interactive_builds_the_scene_paused_and_o_run_runs_the_test(runs, tmp_path):
+    specimen = os.path.join(runs['loose'][0], 'specimen.yade.gz')
+    stdout, said = session(tmp_path, [
+        "import json, os",
+        "print('SAID start', json.dumps([len(run.history.rows), O.running, os.path.exists(%r)]))"
+        % str(tmp_path / 'summary.json'),
+        "O.run(); O.wait()",
+        "print('SAID end', json.dumps([run.done, run.summary['final']['axial_strain']]))",
+    ], '--specimen', specimen, '--interactive')
+    assert 'O.run()' in stdout
+    assert said['start'] == [1, False, False]  # built, first row recorded, waiting for the user
+    assert said['end'][0] is True and said['end'][1] >= 0.003
+    assert os.path.exists(tmp_path / 'summary.json') and len(history(tmp_path)['pore_pressure']) >= 3
+    assert run_script('loose', tmp_path, '--interactive').returncode == 2  # with -x it has no prompt to leave
+
+
 def test_bad_options_stop_with_a_message_naming_them(tmp_path):
     for option, value in (('--strain', '-0.1'), ('--fluid-modulus', 'nan'), ('--lateral-friction', '-1')):
         done = run_script('loose', tmp_path, option, value)

@@ -649,6 +649,9 @@ class MeasurementSphereFlowEngine(PyRunner):
         np.savez(buf, values=np.array([repr(self._values)]), ballIds=self._bodies.ballIds, pressures=core.pressures(),
                  strains=core.volumetricStrains(), reference=core.referencePositions(),
                  wallReference=core.referenceWallPositions(), disorder=np.array([core.disorderRatio()]),
+                 # auto's loading rate compares the walls with these: without them its first judgement after a
+                 # reload would see a standing cell and could pick lumped, flattening the pressure field
+                 previousWalls=self.__dict__.get("_previousWalls", np.zeros((0, 3))),
                  meta=np.array([repr({"mode": self._mode, "every": self._every, "lastTime": self._lastTime,
                                       "updates": self._updates, "lumped": self._lumped,
                                       "cellVolume": self.__dict__.get("_cellVolume"),
@@ -667,6 +670,8 @@ class MeasurementSphereFlowEngine(PyRunner):
         meta = ast.literal_eval(str(data["meta"][0]))
         self.__dict__.update(_mode=meta["mode"], _every=meta["every"], _lastTime=meta["lastTime"],
                              _updates=meta["updates"], _lumped=meta["lumped"], _cellVolume=meta["cellVolume"])
+        if "previousWalls" in data.files and len(data["previousWalls"]):  # (scenes saved before it was kept)
+            self.__dict__["_previousWalls"] = data["previousWalls"]
 
     def saveScene(self, path):
         """O.save(path) with the fluid state in the scene's tags; O.load(path) then O.run() carries on."""

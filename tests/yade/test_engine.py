@@ -151,6 +151,28 @@ def test_save_and_reload_reproduce_the_next_100_steps(scene, tmp_path):
     os.remove(path)
 
 
+def test_a_reloaded_auto_run_keeps_its_model_and_pressures(scene, tmp_path):
+    # k = 1e-7 m/s under this compression: a drainage number far above lumpedBelow, so auto models the
+    # fluid sphere by sphere. A reload that forgot the walls' last positions saw a standing cell at its first
+    # judgement (drainage number 0) and switched to lumped, replacing the field by its mean, then on to
+    # undrained (from lumped the switch has no margin), where the uninterrupted run stayed coupled.
+    hold_walls(scene.cell, -0.02)
+    fluid = add_engine(mode="auto", permeability=1e-7)
+    O.run(50, True)
+    assert fluid.chosenMode in ("coupled", "undrained")
+    path = str(tmp_path / "auto.yade.gz")
+    fluid.saveScene(path)
+    O.run(100, True)
+    reference, mode = fluid.pressures()[scene.ball_ids], fluid.chosenMode
+    O.load(path)
+    O.run(100, True)
+    fluid = O.engines[[e.label for e in O.engines].index("fluid")]
+    assert fluid.chosenMode == mode
+    assert np.ptp(reference) > 0.1 * np.abs(reference).max()  # a field, not one lumped value
+    np.testing.assert_allclose(fluid.pressures()[scene.ball_ids], reference, rtol=1e-9, atol=1e-9 * EW * 1e-3)
+    os.remove(path)
+
+
 def test_auto_picks_lumped_for_the_papers_shear_and_loads_walls_with_u_times_area(scene):
     # The paper's scene: c = k Ew / (rho_w g) ~ 0.64 m2/s evens pressures out over 0.1 m in ~0.02 s,
     # while the platen takes 0.1 s to strain the specimen by 1%: drainage number ~0.2.

@@ -69,19 +69,17 @@ protected:
 
 TEST_F(BackgroundStepError, RethrowsTheUpdatesErrorOnceAndRefusesASecondStart) {
     worker.start(bad, wallPositions(s.walls), 1e-5, 1);
+    // Owed either way: the failing update still runs, or its error waits for finish(). (Whether a good update
+    // has ended before a second start depends on timing, so that refusal is not tested here.)
+    EXPECT_THROW(worker.start(s.packing.positions, wallPositions(s.walls), 1e-5, 1), std::runtime_error);
+    EXPECT_TRUE(worker.pending());
     EXPECT_THROW(worker.finish(), std::invalid_argument);
+    EXPECT_FALSE(worker.pending());
     EXPECT_NO_THROW(worker.finish());
+    EXPECT_EQ(core.diagnostics().updates, 0);
     worker.start(s.packing.positions, wallPositions(s.walls), 1e-5, 1);
-    bool refused = false;
-    try {
-        worker.start(s.packing.positions, wallPositions(s.walls), 1e-5, 1);
-        worker.finish();  // the first update may have ended before the second start: then both ran
-    } catch (const std::runtime_error&) {
-        refused = true;
-    }
-    worker.finish();
-    EXPECT_TRUE(refused || core.diagnostics().updates == 2);
-    EXPECT_THROW(worker.start(s.packing.positions, wallPositions(s.walls), 1e-5, 0), std::invalid_argument);
+    EXPECT_NO_THROW(worker.finish());
+    EXPECT_EQ(core.diagnostics().updates, 1);  // the refused start ran nothing
 }
 
 TEST_F(BackgroundStepError, KeepsTheErrorOfAnUpdateThatEndedBeforeItWasCollected) {

@@ -7,12 +7,16 @@
 
 namespace msflow {
 
+// The paper's Table 1 values (py/msflow/paper.py names them for Python).
+inline constexpr double kPaperFluidModulus = 2.0 * 3162277.6601683795;  // Ew [Pa], 2.0x10^6.5
+inline constexpr double kPaperPermeability = 1e-3;                      // k [m/s]
+
 enum class ForceModel { Consistent, Paper, Work };
 enum class PressureLawKind { Paper, Porosity };
 
 struct Parameters {
-    double fluidModulus = 2.0 * 3162277.6601683795;  // Ew [Pa]; the paper's Table 1, 2.0x10^6.5
-    double permeability = 1e-3;                       // bulk (hydraulic) permeability k [m/s]
+    double fluidModulus = kPaperFluidModulus;         // Ew [Pa]
+    double permeability = kPaperPermeability;         // bulk (hydraulic) permeability k [m/s]
     double fluidDensity = 1000.0;                     // rho_w [kg/m3]
     double gravity = 9.81;                            // g [m/s2], converts k [m/s] into k/(rho_w g)
     double sphereFactor = 2.0;                        // measurement-sphere radius / ball radius (the paper's 2)

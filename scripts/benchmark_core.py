@@ -19,9 +19,10 @@ import numpy as np
 
 import msflow
 from msflow import _core
+from msflow.paper import PAPER_NORMAL_STIFFNESS
 
 RADIUS, PHI, DENSITY = 0.005, 0.58, 2570.0
-KN = 5.0 * 10**6.5
+KN = PAPER_NORMAL_STIFFNESS
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)  # a typical stable DEM step for these balls
 # (the same as msflow.benchmark_scene's, which needs YADE; this script's core part does not)
 

@@ -34,6 +34,7 @@ import numpy as np
 
 import msflow
 from msflow import _core
+from msflow.paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 R = 0.005
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -72,7 +73,7 @@ def measure(n, rounds, seed=1):
         p = pos.copy()
         if name == "far ball":
             p[-1] = np.full(3, 1e3)
-        core = msflow.FluidCore(fluidModulus=2.0 * 10**6.5, permeability=1e-3)
+        core = msflow.FluidCore(fluidModulus=PAPER_FLUID_MODULUS, permeability=PAPER_PERMEABILITY)
         core.setBalls(p, radii)
         core.setWalls(planes=planes)
         core.step(p, 1e-6, planes[0])  # the first search, not timed

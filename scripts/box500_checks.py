@@ -30,8 +30,9 @@ from yade import O
 from yade.wrapper import NewtonIntegrator
 
 from msflow import MeasurementSphereFlowEngine, specimen
+from msflow.paper import PAPER_FLUID_MODULUS
 
-EW = 2.0 * 10**6.5                # the engine's default fluid modulus [Pa]
+EW = PAPER_FLUID_MODULUS          # the engine's default fluid modulus [Pa]
 K, RHO, G = 1e-3, 1000.0, 9.81    # the engine's default permeability [m/s], fluid density, gravity
 C = K * EW / (RHO * G)            # consolidation coefficient of a rigid skeleton [m2/s]
 PREPARED, REST = "box500-prepared", "box500-rest"

@@ -25,6 +25,8 @@ import subprocess
 import sys
 import time
 
+from msflow.paper import PAPER_FLUID_MODULUS
+
 # Under ``yade -x`` the script is exec'd with YADE's own globals, where __file__ is /usr/bin/yade: take this file's
 # path from the code object instead.
 SCRIPT = os.path.abspath((lambda: None).__code__.co_filename)
@@ -45,7 +47,7 @@ def flowengine(preset, **kw):
 MSFLOW_REF, FLOWENGINE_REF = coupled(1), flowengine('finest')
 # The same lumped run with Ew changed by 0.1 %: its distance to auto is the floor below which two runs of this
 # chaotic system cannot be told apart; and the dry run again at the end, for the timing noise of the machine.
-NOISE = {'kind': 'msflow', 'fluidModulus': 2.0 * 10 ** 6.5 * 1.001, 'name': 'msflow auto, Ew x1.001 (noise floor)'}
+NOISE = {'kind': 'msflow', 'fluidModulus': PAPER_FLUID_MODULUS * 1.001, 'name': 'msflow auto, Ew x1.001 (noise floor)'}
 DRY_AGAIN = {'kind': 'dry', 'name': 'dry drained (repeat)'}
 
 CONFIG = {

@@ -14,8 +14,9 @@ from yade import O
 from yade.wrapper import NewtonIntegrator
 
 from msflow import MeasurementSphereFlowEngine, specimen
+from msflow.paper import PAPER_FLUID_MODULUS
 
-EW, DSIG, STEPS = 2.0 * 10**6.5, 2000.0, 30000
+EW, DSIG, STEPS = PAPER_FLUID_MODULUS, 2000.0, 30000
 
 
 def hold_rattlers(ball_ids):

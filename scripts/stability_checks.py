@@ -19,8 +19,9 @@ from yade import O
 from yade.wrapper import NewtonIntegrator
 
 from msflow import MeasurementSphereFlowEngine, specimen
+from msflow.paper import PAPER_FLUID_MODULUS
 
-PAPER = 2.0 * 10**6.5
+PAPER = PAPER_FLUID_MODULUS
 CHUNK = 250
 
 

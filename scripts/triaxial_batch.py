@@ -16,8 +16,9 @@ import sys
 from yade import O, utils
 
 from msflow import triaxial
+from msflow.paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
-utils.readParamsFromTable(state='loose', seed=1, mode='coupled', fluid_modulus=2.0 * 10**6.5, permeability=1e-3,
+utils.readParamsFromTable(state='loose', seed=1, mode='coupled', fluid_modulus=PAPER_FLUID_MODULUS, permeability=PAPER_PERMEABILITY,
                           strain=0.2, cell='cylinder', lateral_friction=0.0, noTableOk=True)
 from yade.params import table  # noqa: E402  (filled by readParamsFromTable)
 

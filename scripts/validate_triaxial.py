@@ -25,10 +25,11 @@ import numpy as np
 from msflow import provenance
 from msflow import triaxial_output as output
 from msflow import triaxial_plots as plots
+from msflow.paper import PAPER_FLUID_MODULUS
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-EW = 2.0 * 10**6.5
+EW = PAPER_FLUID_MODULUS
 CONFINING = 20e3
 
 

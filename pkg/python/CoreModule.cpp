@@ -105,6 +105,25 @@ void setParameters(BoundCore& c, double fluidModulus, double permeability, doubl
     ready(c).setParameters(p);
 }
 
+// The C++ defaults, for the test that holds py/msflow/core.py's table to them.
+bp::dict defaultParameters() {
+    const Parameters p;
+    bp::dict d;
+    d["fluidModulus"] = p.fluidModulus;
+    d["permeability"] = p.permeability;
+    d["fluidDensity"] = p.fluidDensity;
+    d["gravity"] = p.gravity;
+    d["sphereFactor"] = p.sphereFactor;
+    d["skin"] = p.skin;
+    d["darcy"] = p.darcy;
+    d["substepping"] = p.substepping;
+    d["networkCorrection"] = p.networkCorrection;
+    d["forceModel"] = forceModelName(p.forceModel);
+    d["pressureLaw"] = pressureLawName(p.pressureLaw);
+    d["sphereRadius"] = sphereRadiusRuleName(p.sphereRadius);
+    return d;
+}
+
 void setBalls(BoundCore& c, const np::ndarray& pos, const np::ndarray& radii) { ready(c).setBalls(toVec3(pos, "positions"), toScalars(radii, "radii")); }
 
 // Planes first, then facets. facetVertices is (F, 9): three absolute vertices per facet; facetPositions
@@ -299,6 +318,7 @@ BOOST_PYTHON_MODULE(_core) {
     bp::def("fillVector3s", &fillVector3s, "fillVector3s(vectors, forces): writes row i of forces into the YADE Vector3 vectors[i].");
     bp::def("setThreads", &setThreads, "setThreads(n): OpenMP threads used by the core.");
     bp::def("threads", &threads, "threads() -> OpenMP threads used by the core.");
+    bp::def("defaultParameters", &defaultParameters, "defaultParameters() -> dict of the C++ core's parameter defaults.");
     bp::class_<BoundCore, boost::noncopyable>("CoreImpl", "Low-level msflow core; use msflow.FluidCore.", bp::init<>())
         .def("setParameters", &setParameters)
         .def("setBalls", &setBalls)

@@ -1,7 +1,7 @@
 """msflow: a fluid-coupled distinct element method for YADE.
 
-Every ball carries a measurement sphere (radius ``sphereFactor`` x its radius, 2 by default); the strain of
-each sphere is fitted by least squares to the motion of the balls and walls that cut it, the volumetric
+Every ball carries a measurement sphere (the paper's radius 2R for equal balls; ``sphereRadius`` and
+``sphereFactor`` size it for graded ones, doc/method.md); the strain of each sphere is fitted by least squares to the motion of the balls and walls that cut it, the volumetric
 strain changes the sphere's pore pressure, Darcy's law exchanges fluid between neighbouring spheres and the
 pressures push on balls and walls.
 

@@ -8,7 +8,9 @@ from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, FrictMat
                           Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
                           Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, TriaxialStressController)
 
-RADIUS, DENSITY, KN = 0.005, 2570.0, 5.0 * 10**6.5
+from .paper import PAPER_NORMAL_STIFFNESS
+
+RADIUS, DENSITY, KN = 0.005, 2570.0, PAPER_NORMAL_STIFFNESS
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
 
 

@@ -21,10 +21,12 @@ import math
 from yade import O
 from yade.wrapper import InteractionLoop, NewtonIntegrator, PyRunner
 
+from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
+
 
 RHO_W, G = 1000.0, 9.81
-EW_PAPER = 2.0 * 10 ** 6.5
-K_PAPER = 1e-3
+EW_PAPER = PAPER_FLUID_MODULUS
+K_PAPER = PAPER_PERMEABILITY
 
 #: FlowEngine settings called 'default' (YADE's own defaults for the cost knobs) and 'finest'.
 FLOWENGINE_PRESETS = {

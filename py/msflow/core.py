@@ -4,12 +4,13 @@ import os
 import numpy as np
 
 from . import _core
+from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 # name: (default, unit, documentation). One table gives the constructor, the checks and the docstring.
 CORE_PARAMETERS = {
-    "fluidModulus": (2.0 * 10**6.5, "Pa", "modulus Ew linking volumetric strain to pore pressure, du = -Ew deps_v "
+    "fluidModulus": (PAPER_FLUID_MODULUS, "Pa", "modulus Ew linking volumetric strain to pore pressure, du = -Ew deps_v "
                      "(compression raises the pressure); the paper's Table 1 value, 2.0x10^6.5 Pa"),
-    "permeability": (1e-3, "m/s", "bulk (hydraulic) permeability k of Darcy's law; 0 closes every sphere"),
+    "permeability": (PAPER_PERMEABILITY, "m/s", "bulk (hydraulic) permeability k of Darcy's law; 0 closes every sphere"),
     "fluidDensity": (1000.0, "kg/m3", "fluid density rho_w (converts k into k/(rho_w g))"),
     "gravity": (9.81, "m/s2", "gravitational acceleration g in k/(rho_w g)"),
     "sphereFactor": (2.0, "-", "f: a ball's measurement sphere reaches (f - 1) radii beyond it (the paper: radius 2R)"),
@@ -22,8 +23,10 @@ CORE_PARAMETERS = {
     "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
     "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "
                           "(False: the paper's pi r^2 / L as written; see doc/method.md)"),
-    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -V grad u on balls), 'work' (the same walls; balls: the virtual work of the pressures on the strain measure, conservative but short of the walls' drag: doc/method.md section 10) or "
-                   "'paper' (the paper's area formulas)"),
+    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -(V/phi) grad u on balls: V the "
+                   "ball's volume, phi its sphere's solid fraction), 'work' (the same walls; balls: the virtual work of "
+                   "the pressures on the strain measure, conservative but short of the walls' drag: doc/method.md "
+                   "section 10) or 'paper' (the paper's area formulas)"),
     "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
 }
 

@@ -3,6 +3,8 @@ attributes in one table): name, default, unit, documentation and check. The cons
 and the docstring are all made from this table."""
 import math
 
+from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
+
 MODES = ("auto", "coupled", "undrained", "lumped")
 
 
@@ -57,11 +59,11 @@ def _ids(name, value):
 
 # name: (default, unit, check, documentation)
 ATTRIBUTES = {
-    "fluidModulus": (2.0 * 10**6.5, "Pa", _number(0, low_open=True),
+    "fluidModulus": (PAPER_FLUID_MODULUS, "Pa", _number(0, low_open=True),
                      "Modulus Ew of the pore fluid: a measurement sphere's pore pressure changes by -Ew x its "
                      "volumetric strain (compression raises it). The reference paper's Table 1 value (its text "
                      "says 2.3x10^6.5 Pa, for air in the water)."),
-    "permeability": (1e-3, "m/s", _number(0),
+    "permeability": (PAPER_PERMEABILITY, "m/s", _number(0),
                      "Bulk (hydraulic) permeability k of Darcy's law between measurement spheres; 0: no flow."),
     "fluidDensity": (1000.0, "kg/m3", _number(0, low_open=True), "Fluid density rho_w, converting k into k/(rho_w g)."),
     "gravity": (9.81, "m/s2", _number(0, low_open=True), "g in k/(rho_w g) (the fluid carries no weight: pressures are excess)."),
@@ -83,8 +85,8 @@ ATTRIBUTES = {
               "without damping) and that keeps the held spring stable, at most 50. Re-chosen when O.dt or the "
               "damping changes."),
     "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
-                   "'consistent': u x wetted area on walls, seepage force -V/phi grad u on balls (Terzaghi's principle "
-                   "holds; not conservative: below damping 0.5 a run can gain energy, doc/method.md section 10); 'work': "
+                   "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, "
+                   "phi its sphere's solid fraction; Terzaghi's principle holds; not conservative: below damping 0.5 a run can gain energy, doc/method.md section 10); 'work': "
                    "the same walls, and on balls the virtual work of the pressures' deviation from their mean on the "
                    "strain measure, a conservative coupling that loses most of the walls' drag (a consolidation "
                    "drains far too fast: a finding, not a model to use yet); 'paper': the paper's area formulas as "

@@ -39,12 +39,13 @@ from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb,
                           NewtonIntegrator, FrictMat)
 
 from . import cells, grading
+from .paper import PAPER_NORMAL_STIFFNESS
 
 #: Ball diameter [m], density [kg/m^3], contact stiffnesses [N/m], friction, confinement [Pa]
 #: of the paper's Table 1 and triaxial section.
 BALL_DIAMETER = 0.01
 BALL_DENSITY = 2570.0
-KN = 5.0 * 10 ** 6.5
+KN = PAPER_NORMAL_STIFFNESS
 KS_OVER_KN = 0.5
 FRICTION = 0.6
 CONFINING = 20e3

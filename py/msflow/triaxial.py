@@ -41,6 +41,7 @@ from . import triaxial_output as output
 from . import triaxial_plots as plots
 from . import triaxial_session as session
 from . import vtk_output
+from .paper import PAPER_FLUID_MODULUS
 
 FLUID_MODES = ('coupled', 'undrained', 'lumped', 'auto')
 DRY_MODES = ('dry', 'constant-volume')
@@ -66,7 +67,8 @@ def parser(state):
     ap.add_argument('--mode', choices=FLUID_MODES + DRY_MODES, default='coupled')
     ap.add_argument('--strain', type=float, default=0.20, help='axial strain to reach (default 0.20)')
     ap.add_argument('--velocity', type=float, default=0.01, help='top platen speed [m/s] (default 0.01)')
-    ap.add_argument('--fluid-modulus', type=float, default=2.0 * 10**6.5, help='Ew [Pa] (default 2.0e6.5)')
+    ap.add_argument('--fluid-modulus', type=float, default=PAPER_FLUID_MODULUS,
+                    help='Ew [Pa] (default: the paper\'s 2.0e6.5)')
     ap.add_argument('--permeability', type=float, default=1e-3, help='k [m/s] (default 1e-3)')
     ap.add_argument('--lateral-friction', type=float, default=0.0,
                     help='friction coefficient between balls and the lateral wall while shearing (default 0: a '

@@ -53,8 +53,8 @@ inline std::vector<Vec3> randomCloud(Index n, std::uint64_t seed) {
 
 inline Parameters paperParameters() {
     Parameters p;
-    p.fluidModulus = 2.0 * std::pow(10.0, 6.5);
-    p.permeability = 1e-3;
+    p.fluidModulus = kPaperFluidModulus;
+    p.permeability = kPaperPermeability;
     return p;
 }
 

@@ -7,6 +7,7 @@ import numpy as np
 
 import msflow
 from msflow import _core
+from msflow.paper import PAPER_FLUID_MODULUS
 
 R = 0.005
 
@@ -21,7 +22,7 @@ def packing(n=3000, seed=4):
 
 
 def undrained_core(pos, radii, points, normals):
-    core = msflow.FluidCore(darcy=False, fluidModulus=2.0 * 10**6.5)
+    core = msflow.FluidCore(darcy=False, fluidModulus=PAPER_FLUID_MODULUS)
     core.setBalls(pos, radii)
     core.setWalls(planes=(points, normals))
     return core

@@ -9,10 +9,11 @@ from yade import O, utils
 from yade.wrapper import ForceResetter, NewtonIntegrator, PyRunner
 
 from msflow import MeasurementSphereFlowEngine
+from msflow.paper import PAPER_FLUID_MODULUS
 from engine_scene import add_engine, hold_rattlers, isotropic_step, saved_loose_box
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
-EW = 2.0 * 10**6.5
+EW = PAPER_FLUID_MODULUS
 
 
 @pytest.fixture(scope="module")

@@ -12,10 +12,11 @@ import pytest
 from yade import O
 
 from msflow import specimen
+from msflow.paper import PAPER_FLUID_MODULUS
 from engine_scene import add_engine, hold_rattlers, isotropic_step
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
-EW = 2.0 * 10**6.5
+EW = PAPER_FLUID_MODULUS
 K, RHO, G = 1e-3, 1000.0, 9.81  # permeability [m/s], fluid density, gravity: c = K EW / (RHO G) ~ 0.64 m2/s
 TMP = "msflow-engine-box-tests"
 

@@ -6,8 +6,9 @@ from yade import O
 from engine_scene import add_engine
 from msflow import servo_check
 from msflow.benchmark_scene import consolidatedBox, startShear
+from msflow.paper import PAPER_FLUID_MODULUS
 
-EW = 2.0 * 10**6.5
+EW = PAPER_FLUID_MODULUS
 
 
 @pytest.fixture(scope="module")

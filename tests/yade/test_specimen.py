@@ -6,6 +6,7 @@ import pytest
 from yade import O, Vector3
 
 from msflow import specimen, stress
+from msflow.paper import PAPER_NORMAL_STIFFNESS
 
 pytestmark = pytest.mark.filterwarnings('ignore::DeprecationWarning')
 
@@ -51,8 +52,8 @@ def test_explicit_n_balls_disables_targeting():
 
 def test_contact_stiffness(box):
     kn_min, kn_max, r_min, r_max = specimen.contact_stiffness_check()
-    assert kn_min == pytest.approx(5.0 * 10 ** 6.5, rel=1e-12)
-    assert kn_max == pytest.approx(5.0 * 10 ** 6.5, rel=1e-12)
+    assert kn_min == pytest.approx(PAPER_NORMAL_STIFFNESS, rel=1e-12)
+    assert kn_max == pytest.approx(PAPER_NORMAL_STIFFNESS, rel=1e-12)
     assert r_min == pytest.approx(0.5, rel=1e-12) and r_max == pytest.approx(0.5, rel=1e-12)
     walls = set(box.wall_ids)
     assert any(i.id1 in walls or i.id2 in walls for i in O.interactions if i.isReal)

@@ -9,6 +9,7 @@ from yade import O
 
 from engine_scene import add_engine, hold_rattlers, saved_loose_box
 from msflow import divergence, fluid_stiffness
+from msflow.paper import PAPER_FLUID_MODULUS
 
 WATER = 2.2e9
 TMP = "stiff-fluid"
@@ -140,7 +141,7 @@ def isotropic_step(scene, fluid_kw=None, dsig=2000.0, steps=30000):
     return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
 
 
-@pytest.mark.parametrize("modulus", [2.0 * 10**6.5, WATER])
+@pytest.mark.parametrize("modulus", [PAPER_FLUID_MODULUS, WATER])
 def test_skempton_b_at_the_papers_and_waters_modulus(scene, modulus):
     # B = du / dsigma = 1 / (1 + K_skel / Ew) (paper law), K_skel measured by the same step dry on this box.
     strain, _ = isotropic_step(scene)

@@ -1,0 +1,23 @@
+"""The parameters are declared in three places (the C++ Parameters struct, the core's Python table, the engine's
+attributes); their defaults must agree, or a core made from Python and one made from the engine would differ."""
+from msflow import _core
+from msflow.core import CORE_PARAMETERS
+from msflow.paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
+
+
+def test_the_python_core_table_has_the_cpp_defaults():
+    cpp = dict(_core.defaultParameters())
+    assert set(cpp) == set(CORE_PARAMETERS)
+    assert {name: CORE_PARAMETERS[name][0] for name in cpp} == cpp
+
+
+def test_the_engine_attributes_shared_with_the_core_have_its_defaults():
+    from msflow.engine_attributes import ATTRIBUTES  # no YADE needed: the table is plain data
+    shared = set(ATTRIBUTES) & set(CORE_PARAMETERS)
+    assert {"fluidModulus", "permeability", "sphereFactor", "sphereRadius", "forceModel", "pressureLaw"} <= shared
+    assert {n: ATTRIBUTES[n][0] for n in shared} == {n: CORE_PARAMETERS[n][0] for n in shared}
+
+
+def test_the_defaults_are_the_papers_values():
+    assert CORE_PARAMETERS["fluidModulus"][0] == PAPER_FLUID_MODULUS == 2.0 * 10**6.5
+    assert CORE_PARAMETERS["permeability"][0] == PAPER_PERMEABILITY == 1e-3

@@ -47,14 +47,30 @@ def job_list(seeds, strain, cross_strain):
         for factor in (10, 100):
             jobs.append(('%s_Ew_x%d' % (state, factor), state, ['--fluid-modulus', repr(EW * factor)] + common, base))
         jobs.append(('%s_dry' % state, state, ['--mode', 'dry', '--strain', str(strain), '--vtk', '0'], base))
+    jobs += sensitivity_jobs(seeds[0], strain)
     return jobs
 
 
+#: The seed-1 runs again with one thing changed that leaves the physics alone: is a figure the code's, or chaos?
+SENSITIVITY = [('dense_repeat', 'dense', [], [], 'nothing: the saved specimen sheared again'),
+               ('dense_Ew_1e-6', 'dense', ['--fluid-modulus', repr(EW * (1 + 1e-6))], [], 'Ew x (1 + 1e-6)'),
+               ('dense_yade_j2', 'dense', [], ['-j', '2'], "YADE's -j 2 (two OpenMP threads; the core's overlap "
+                                                            "then stops, so its summation order changes too)"),
+               ('loose_Ew_1e-6', 'loose', ['--fluid-modulus', repr(EW * (1 + 1e-6))], [], 'Ew x (1 + 1e-6)')]
+
+
+def sensitivity_jobs(seed, strain):
+    return [(name, state, options + ['--strain', str(strain), '--vtk', '0'], '%s_seed%d' % (state, seed), yade_args)
+            for name, state, options, yade_args, _ in SENSITIVITY]
+
+
 def run_job(out, job):
-    name, state, options, base = job
+    name, state, options, base = job[:4]
+    yade_args = job[4] if len(job) > 4 else []
     d = os.path.join(out, name)
     os.makedirs(d, exist_ok=True)
-    cmd = ['yade', '-n', '-x', os.path.join(HERE, 'triaxial_%s.py' % state), '--out', d, '--progress', '0.05'] + options
+    cmd = (['yade', '-n', '-x'] + yade_args + [os.path.join(HERE, 'triaxial_%s.py' % state), '--out', d,
+                                                '--progress', '0.05'] + options)
     if base:
         cmd += ['--specimen', os.path.join(out, base, 'specimen.yade.gz')]
     t0 = time.time()
@@ -122,6 +138,31 @@ def fmt(values, scale=1.0, digits=2):
 
 def verdict(ok):
     return 'met' if ok else '**missed**'
+
+
+def sensitivity_section(out, seeds, w):
+    """Chaos, repeatability and the thread count: the seed-1 runs against themselves."""
+    w('## Chaos, repeatability and the thread count\n')
+    w('The seed-%d runs sheared again from their saved specimens with one change that leaves the physics alone. '
+      'A figure that moves as far under such a change as it differs between seeds is chaos, not the code: it is '
+      'then only meaningful as the spread over seeds (the table above).\n' % seeds[0])
+    w('| run | changed | final u / sigma3 | final p\' [kPa] | final q [kPa] | final Fmax [N] | p\' - seed %d\'s [kPa] |'
+      % seeds[0])
+    w('|---|---|---|---|---|---|---|')
+    for state in ('loose', 'dense'):
+        base = load(out, '%s_seed%d' % (state, seeds[0]))
+        rows = [('%s_seed%d' % (state, seeds[0]), 'the run above', base)]
+        rows += [(name, why, load(out, name)) for name, st, _, _, why in SENSITIVITY if st == state]
+        for name, why, r in rows:
+            if r is None or base is None:
+                w('| %s | %s | (no run) | | | | |' % (name, why))
+                continue
+            m, mb = metrics(*r), metrics(*base)
+            same = np.array_equal(r[1]['mean_effective_stress'], base[1]['mean_effective_stress'])
+            w('| %s | %s | %.3f | %.2f | %.2f | %.1f | %s |'
+              % (name, why, m['u_final'], m['p_final'] / 1e3, m['q_final'] / 1e3, m['fmax_final'],
+                 'identical history' if same and r is not base else '%+.2f' % ((m['p_final'] - mb['p_final']) / 1e3)))
+    w('')
 
 
 def run_info(out):
@@ -270,6 +311,7 @@ def report(out, doc, seeds, strain, cross_strain):
     w('\n(wall times of the x1 runs are scaled to the cross-check\'s strain range.)\n')
     w('![loose](%s/loose_constant_volume.png) ![dense](%s/dense_constant_volume.png)\n' % (rel, rel))
 
+    sensitivity_section(out, seeds, w)
     w('## Wall times (this machine, 2 cores, runs two at a time)\n')
     w('| run | DEM steps | shear [s] | preparation [s] | fluid update every |')
     w('|---|---|---|---|---|')

@@ -173,6 +173,11 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     refWallPos_ = wallPos;
 
     ++diag_.updates;
+    diag_.totalMembership += diag_.timeMembership;
+    diag_.totalStrainFit += diag_.timeStrainFit;
+    diag_.totalPressure += diag_.timePressure;
+    diag_.totalDarcy += diag_.timeDarcy;
+    diag_.totalForces += diag_.timeForces;
     diag_.degenerateSpheres = fit_.degenerateCount;
     diag_.sparseSpheres = fit_.sparseCount;
     diag_.stableStep = haveNetwork_ ? network_.stableStep : 0;

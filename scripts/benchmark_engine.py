@@ -2,7 +2,7 @@
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
                      [--repeats 5] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed] [--runs every1,auto]
-                     [--scene results/benchmark-box-2000.yade.gz] [--json FILE]
+                     [--scene results/benchmark-box-2000.yade.gz] [--memory] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
 5 mm x (1 +- fuzz); 20 kPa, friction 0.6) is sheared at 0.01 m/s
@@ -11,7 +11,7 @@ wall-time bound; the 2,000-ball box takes all the steps, about 15 minutes here),
 on every machine, and kept in --scene for the next
 run; --consolidate-steps N stops earlier, leaving an agitated box (as users' boxes often are when they
 start shearing). The same stretch of the run is timed without and with the fluid, for `coupled` at every = 1 (with
-and without `overlap`), 5 and 20, and for `auto`: the two runs go in turns of --chunk steps in two YADE
+and without `overlap`), 5 and 20, `undrained` and `auto`: the two runs go in turns of --chunk steps in two YADE
 scenes (O.addScene), and each pair is run --repeats times. A control row runs the dry scene against
 itself. For each run the script prints the ratio of
 the summed wall times (fluid / dry), the range of the pairs' ratios, and the share of the fluid's time spent gathering
@@ -51,7 +51,35 @@ def prepared(scene, engine_kw):
     O.run(200, True)
     if fluid is not None:
         fluid.resetTimers()  # the timers and their count of updates start here
+        fluid.__dict__["_stagesAtReset"] = stageTotals(fluid)
     return fluid
+
+
+STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
+
+
+def stageTotals(fluid):
+    """The core's wall time so far in each stage of its update [s] (0 in the lumped model, which has no core step)."""
+    d = fluid.diagnostics() if fluid._core is not None else {}
+    return {k: d.get("totalTime" + k, 0.0) for k in STAGES}
+
+
+def residentBytes():
+    """This process's resident memory [bytes] (Linux /proc)."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return 1024 * int(line.split()[1])
+    return 0
+
+
+def enginePerBall(n, dryScene, wetScene):
+    """The engine's memory per ball [bytes]: resident memory with the box sheared 200 steps with the coupled
+    engine, minus the same box sheared without it (the same scene slot, loaded the same way)."""
+    prepared(wetScene, None)
+    before = residentBytes()
+    prepared(wetScene, dict(mode="coupled", every=1))
+    return (residentBytes() - before) / n
 
 
 def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
@@ -86,7 +114,8 @@ def main(argv):
     ap.add_argument("--start", default="cloud", choices=("cloud", "relaxed"),
                     help="how the box starts: a cloud compacted by the walls, or a relaxed random packing (msflow.benchmark_scene)")
     ap.add_argument("--runs", default=None, help="the runs to time, of: control, every1, every1-nooverlap, every5, "
-                    "every20, auto (default all)")
+                    "every20, undrained, auto (default all)")
+    ap.add_argument("--memory", action="store_true", help="also measure the coupled engine's resident memory per ball")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     if min(args.repeats, args.steps, args.chunk) < 1:
@@ -113,7 +142,8 @@ def main(argv):
     runs = {"control": ("control: dry against dry", None), "every1": ("coupled, every 1", dict(mode="coupled", every=1)),
             "every1-nooverlap": ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
             "every5": ("coupled, every 5", dict(mode="coupled", every=5)),
-            "every20": ("coupled, every 20", dict(mode="coupled", every=20)), "auto": ("auto", dict())}
+            "every20": ("coupled, every 20", dict(mode="coupled", every=20)),
+            "undrained": ("undrained", dict(mode="undrained")), "auto": ("auto", dict())}
     chosen = args.runs.split(",") if args.runs else list(runs)
     unknown = set(chosen) - set(runs)
     if unknown:
@@ -121,6 +151,7 @@ def main(argv):
     for label, kw in (runs[k] for k in chosen):
         rebuilt = dict.fromkeys(("membershipRebuilds", "membershipLocalRebuilds", "updates"), 0)
         ratios, dries, walls, timers = [], [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
+        stages = dict.fromkeys(STAGES, 0.0)
         for _ in range(args.repeats):
             wet_kw = None if kw is None else dict(kw, threads=args.threads)
             dry, wall, fluid = timed_pair(args.steps, wet_kw, dryScene, wetScene, args.chunk)
@@ -130,6 +161,10 @@ def main(argv):
             dryAll.append(1e6 * dry / args.steps / n)
             for k, v in (fluid.timers().items() if fluid is not None else ()):
                 timers[k] += v
+            if fluid is not None:
+                now = stageTotals(fluid)
+                for k in STAGES:
+                    stages[k] += now[k] - fluid.__dict__["_stagesAtReset"][k]
             if fluid is not None and fluid.chosenMode in ("coupled", "undrained"):
                 d = fluid.diagnostics()
                 for k in rebuilt:  # counted since the engine was made: the 200 steps of prepared() included
@@ -146,6 +181,7 @@ def main(argv):
                "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
                "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
                "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")},
+               "stagesPerBallPerUpdate_ns": {k: 1e9 * stages[k] / max(updates, 1) / n for k in STAGES},
                "rebuildsPer100": 100.0 * rebuilt["membershipRebuilds"] / max(rebuilt["updates"], 1),
                "localRebuildsPer100": 100.0 * rebuilt["membershipLocalRebuilds"] / max(rebuilt["updates"], 1)}
         rows.append(row)
@@ -159,11 +195,18 @@ def main(argv):
               f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us; candidate lists rebuilt at "
               f"{row['rebuildsPer100']:.0f} and searched around fast balls at {row['localRebuildsPer100']:.0f} of 100 "
               "updates", flush=True)
+        if any(row["stagesPerBallPerUpdate_ns"].values()):
+            print(f"  {'':>28}  core stages, ns per ball per update: " + ", ".join(
+                f"{k} {v:.0f}" for k, v in row["stagesPerBallPerUpdate_ns"].items()), flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
           flush=True)
+    memory = enginePerBall(n, dryScene, wetScene) if args.memory else None
+    if memory is not None:
+        print(f"  the coupled engine's resident memory: {memory:.0f} bytes per ball", flush=True)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"balls": n, "dryPerBallStep_us": dryAll, "runs": rows}, f, indent=1)
+            json.dump({"balls": n, "dryPerBallStep_us": dryAll, "runs": rows, "engineBytesPerBall": memory,
+                       "contactsPerBall": contactsPerBall(n), "yadeThreads": _core.threads()}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -251,6 +251,11 @@ bp::dict diagnostics(BoundCore& c) {
     out["timePressure"] = d.timePressure;
     out["timeDarcy"] = d.timeDarcy;
     out["timeForces"] = d.timeForces;
+    out["totalTimeMembership"] = d.totalMembership;
+    out["totalTimeStrainFit"] = d.totalStrainFit;
+    out["totalTimePressure"] = d.totalPressure;
+    out["totalTimeDarcy"] = d.totalDarcy;
+    out["totalTimeForces"] = d.totalForces;
     return out;
 }
 

@@ -1,0 +1,172 @@
+"""The engine's cost per ball against the number of balls: scripts/benchmark_engine.py at each size, one table.
+
+    /usr/bin/python3 scripts/benchmark_scale.py [--sizes 2000,20000,100000] [--yade-threads 1,2] [--steps 1000]
+                     [--repeats 3] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto]
+                     [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
+
+Each size runs in its own ``yade -n -x scripts/benchmark_engine.py`` process (its own memory, so the resident
+memory per ball is the engine's at that size), once per YADE thread count (``yade -jN`` with
+``OMP_NUM_THREADS=N``). The boxes start as relaxed random packings (msflow.benchmark_scene) consolidated to
+20 kPa for a fixed number of DEM steps, not by wall time, so they are the same on every machine and still
+agitated when the shear starts, as users' boxes often are; each is built once and cached under results/
+(the script says how long each took). Every run is timed in turns against the dry run of the same state in
+the same process (see benchmark_engine.py). Written: the JSON of every size, doc/scaling.md (tables: ratio to
+dry, ns per ball-step, the core's stages, rebuilds, memory) and doc/figures/scaling.png (log-log ns per
+ball-step against N). ``--quick``: two small boxes, a few steps (a smoke test).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+RUNS = "every1,every5,every20,undrained,auto"
+
+
+def box_path(n, steps, boxes):
+    return os.path.join(boxes, f"benchmark-box-{n}-steps{steps}-relaxed.yade.gz")
+
+
+def run_size(n, threads, args, out):
+    """benchmark_engine.py at *n* balls on *threads* YADE threads; its JSON, with the box's build time."""
+    scene = box_path(n, args.consolidate, args.boxes)
+    built = not os.path.exists(scene)
+    cmd = ["yade", "-n", f"-j{threads}", "-x", os.path.join(HERE, "benchmark_engine.py"), "--balls", str(n),
+           "--start", "relaxed", "--consolidate-steps", str(args.consolidate), "--scene", scene,
+           "--steps", str(args.steps), "--repeats", str(args.repeats), "--runs", args.runs, "--memory", "--json", out]
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    print(f"benchmark_scale: {n} balls, YADE -j{threads}" + (" (building the box first)" if built else ""), flush=True)
+    t0 = time.time()
+    done = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for line in done.stdout.splitlines():
+        if line.startswith("  ") or line.startswith("box "):
+            print("   " + line, flush=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"benchmark_scale: {n} balls failed (rc {done.returncode}):\n{done.stdout[-3000:]}")
+    with open(out) as f:
+        result = json.load(f)
+    result.update(threads=threads, wall_s=time.time() - t0, boxBuilt=built)
+    return result
+
+
+def dry_ns(result):
+    """The dry run's ns per ball-step: the median over its timed runs (the machine drifts)."""
+    values = sorted(result["dryPerBallStep_us"])
+    return 1e3 * values[len(values) // 2]
+
+
+def table(results, threads):
+    rows = [r for r in results if r["threads"] == threads]
+    names = [run["run"] for run in rows[0]["runs"]] if rows else []
+    lines = [f"### YADE on {threads} thread(s)", "",
+             "| run | " + " | ".join(f"{r['balls']:,} balls" for r in rows) + " |",
+             "|---|" + "---|" * len(rows),
+             "| dry, ns per ball-step | " + " | ".join(f"{dry_ns(r):.0f}" for r in rows) + " |"]
+    for name in names:
+        cells = []
+        for r in rows:
+            run = next(x for x in r["runs"] if x["run"] == name)
+            cells.append(f"{run['ratio']:.2f}x ({run.get('mode', '')}, every {run.get('every', '')})")
+        lines.append(f"| {name}: ratio to dry | " + " | ".join(cells) + " |")
+    for name in names:
+        cells = []
+        for r in rows:
+            run = next(x for x in r["runs"] if x["run"] == name)
+            st = run.get("stagesPerBallPerUpdate_ns", {})
+            pb = run.get("perBallPerUpdate_us", {})
+            cells.append(" / ".join(f"{st.get(k, 0):.0f}" for k in ("Membership", "StrainFit", "Pressure", "Darcy",
+                                                                    "Forces"))
+                         + f"; gather {1e3 * pb.get('gather', 0):.0f}, scatter {1e3 * pb.get('scatter', 0):.0f}; "
+                           f"rebuilt {run.get('rebuildsPer100', 0):.0f}, local {run.get('localRebuildsPer100', 0):.0f}")
+        lines.append(f"| {name}: ns per ball per update | " + " | ".join(cells) + " |")
+    lines.append("| engine memory, bytes per ball | "
+                 + " | ".join(f"{r['engineBytesPerBall']:.0f}" for r in rows) + " |")
+    lines.append("| contacts per ball | " + " | ".join(f"{r['contactsPerBall']:.2f}" for r in rows) + " |")
+    return lines + [""]
+
+
+def figure(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len({r["threads"] for r in results}), figsize=(11, 4.5), squeeze=False)
+    for ax, threads in zip(axes[0], sorted({r["threads"] for r in results})):
+        rows = sorted((r for r in results if r["threads"] == threads), key=lambda r: r["balls"])
+        sizes = [r["balls"] for r in rows]
+        ax.loglog(sizes, [dry_ns(r) for r in rows], "k-o", label="dry")
+        for name in [run["run"] for run in rows[0]["runs"]]:
+            ys = [dry_ns(r) * next(x for x in r["runs"] if x["run"] == name)["ratio"] for r in rows]
+            ax.loglog(sizes, ys, "-o", label=name)
+        ax.set_xlabel("balls")
+        ax.set_ylabel("ns per ball-step")
+        ax.set_title(f"YADE -j{threads}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def write_doc(results, args, command, path, figure_path):
+    from msflow import provenance
+    lines = ["# Cost per ball against the number of balls", "", provenance.header(REPO, command),
+             f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction 0.6), relaxed random packings "
+             f"consolidated to 20 kPa for {args.consolidate} DEM steps, sheared at 0.01 m/s with the lateral walls at "
+             f"20 kPa; each run timed for {args.steps} steps x {args.repeats} pairs in turns against the dry run "
+             "(scripts/benchmark_engine.py). Ratios are fluid / dry wall time of the same steps. The core's stages "
+             "are Membership (displacements, candidate lists, members) / StrainFit / Pressure / Darcy / Forces; "
+             "gather and scatter are the engine's Python side; rebuilt and local are full and fast-ball rebuilds "
+             "of the candidate lists per 100 updates. Memory: resident memory of the box sheared 200 steps with "
+             "the coupled engine (every 1) minus without it, per ball.", ""]
+    for threads in sorted({r["threads"] for r in results}):
+        lines += table(results, threads)
+    lines += [f"![ns per ball-step against N]({os.path.relpath(figure_path, os.path.dirname(path))})", "",
+              "Wall time of each size (box build included where it was built): "
+              + ", ".join(f"{r['balls']:,} balls on -j{r['threads']} {r['wall_s']:.0f} s"
+                          + (" (box built)" if r["boxBuilt"] else "") for r in results) + ".", ""]
+    with open(path, "w") as f:
+        f.write("\n".join(lines))
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="2000,20000,100000")
+    ap.add_argument("--yade-threads", default="1,2")
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=10000)
+    ap.add_argument("--runs", default=RUNS)
+    ap.add_argument("--json", default=os.path.join(REPO, "results", "benchmark_scale.json"))
+    ap.add_argument("--doc", default=os.path.join(REPO, "doc", "scaling.md"))
+    ap.add_argument("--figure", default=os.path.join(REPO, "doc", "figures", "scaling.png"))
+    ap.add_argument("--boxes", default=os.path.join(REPO, "results"), help="where the consolidated boxes are kept")
+    ap.add_argument("--quick", action="store_true",
+                    help="sizes 300,600, YADE on 1 thread, 40 steps, 1 pair, consolidated 200 steps")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.sizes, args.yade_threads, args.steps, args.repeats, args.consolidate = "300,600", "1", 40, 1, 200
+    try:
+        sizes = [int(x) for x in args.sizes.split(",")]
+        threads = [int(x) for x in args.yade_threads.split(",")]
+    except ValueError:
+        ap.error("--sizes and --yade-threads: comma-separated integers")
+    if min(sizes) < 2 or min(threads) < 1 or min(args.steps, args.repeats, args.consolidate) < 1:
+        ap.error("sizes >= 2, threads, steps, repeats and consolidation steps >= 1")
+    command = ["/usr/bin/python3", "scripts/benchmark_scale.py"] + argv
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+    results = []
+    for t in threads:
+        for n in sizes:
+            results.append(run_size(n, t, args, args.json + f".{n}.j{t}"))
+            with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
+                json.dump(results, f, indent=1)
+    figure(results, args.figure)
+    write_doc(results, args, command, args.doc, args.figure)
+    print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

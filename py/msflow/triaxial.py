@@ -230,7 +230,7 @@ class Run(object):
         steps_per_row = max(1, int(math.ceil(args.record * cell.ref_height / (args.velocity * O.dt))))
         label = '%s %s seed %d (%s)' % (self.state, cell.kind, self.spec.seed, args.mode)
         self.progress = output.Progress(args.strain, args.progress, label)
-        self.done, self.summary, self.next_vtk = False, None, 0.0
+        self.done, self.summary, self.next_vtk, self.error = False, None, 0.0, None
         session.plot_setup()
         first = self.row()
         self._keep(first)
@@ -254,9 +254,18 @@ class Run(object):
 
     def record(self):
         """The recorder's command: one history row, progress, VTK; at the goal strain the scene pauses (and,
-        in a session, the results are written)."""
+        in a session, the results are written). An error pauses the scene too and is kept in :attr:`error`
+        (YADE would only say "PyRunner error.")."""
         if self.done:
             return
+        try:
+            self._record()
+        except Exception as err:
+            self.done, self.error = True, err
+            O.pause()
+            print('triaxial: the run stopped: %s: %s' % (type(err).__name__, err), flush=True)
+
+    def _record(self):
         row = self.row(steps_done=1)  # the recorder runs last in its step, before O.iter counts the step
         self._keep(row)
         self.progress.update(row)
@@ -275,7 +284,13 @@ class Run(object):
     def run_to_end(self):
         """Run the scene until the recorder pauses it at the goal strain, then write the results."""
         O.run()
-        O.wait()
+        try:
+            O.wait()
+        except RuntimeError as err:  # an engine failed; YADE's message is only "PyRunner error."
+            cause = getattr(self.fluid, 'lastError', None)
+            raise (cause or err) from err
+        if self.error is not None:
+            raise self.error
         if not self.done:
             raise RuntimeError('triaxial: the scene stopped at axial strain %.4g before the goal %.4g'
                                % (self.history.rows[-1]['axial_strain'], self.args.strain))

@@ -130,6 +130,21 @@ class Cell(object):
                 'bottom': (-O.forces.f(self.bottom_id)[1] + self.extra_axial_force()) / a}
 
     # --- control --------------------------------------------------------------------------
+    def hold_axial_stress(self, goal):
+        """Stress control of the top platen: from now on it moves so that the total stress on it follows
+        ``goal(t)`` [Pa] (t: ``O.time``, a callable), the bottom platen stays still and the lateral stress is held
+        at :attr:`target` as before (a cyclic or stress-controlled triaxial test; :mod:`msflow.cyclic`). The
+        platen is one more wall of the cell's servo, solved with the others and the pore fluid's spring
+        (:mod:`msflow.wall_servo`)."""
+        if not callable(goal):
+            raise TypeError('hold_axial_stress: goal must be a callable of the time, got %r' % (goal,))
+        self.axial_goal, self.shearing = goal, False
+        O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
+        self._hold_axial_stress()
+
+    def _hold_axial_stress(self):
+        raise NotImplementedError
+
     def set_reference(self):
         """Store the current height and volume as the zero of axial and volumetric strain."""
         self.ref_height, self.ref_volume = self.height(), self.volume()
@@ -231,6 +246,24 @@ class BoxCell(Cell):
         cmd = 'import sys; sys.modules[%r].REGISTRY[%r].box_servo()' % (__name__, self.label)
         engines.insert(k + 1, PyRunner(command=cmd, iterPeriod=1, label=label))
         O.engines = engines
+
+    def _hold_axial_stress(self):
+        self.fluid_servo()
+        tsc = self.controller()
+        tsc.stressMask = 7
+        self.servoed[2], self.servoed[3] = False, True  # bottom still, top stress-controlled
+        label = self.label + '_axial'
+        if not any(e.label == label for e in O.engines):
+            engines = list(O.engines)
+            k = [j for j, e in enumerate(engines) if e.label == self.label + '_servo'][0]
+            cmd = 'import sys; sys.modules[%r].REGISTRY[%r].axial_goal_step()' % (__name__, self.label)
+            engines.insert(k, PyRunner(command=cmd, iterPeriod=1, label=label))
+            O.engines = engines
+
+    def axial_goal_step(self):
+        """Before the servo, every step: the controller's axial goal from :attr:`axial_goal` (compression
+        negative, the controller's convention)."""
+        self.controller().goal2 = -self.axial_goal(O.time)
 
     def box_servo(self):
         """One step of msflow's servo (see :meth:`fluid_servo`): set the speeds of the walls it moves."""
@@ -527,10 +560,13 @@ class CylinderCell(Cell):
             area = self.lateral_area()
             groups.append((self.lateral_stress() - self.target, area, self._contact_stiffness(self.plate_ids),
                            self._cap(area, self.apothem())))
+        goal = getattr(self, 'axial_goal', None)
+        platens = ((self.top_id, 1.0), (self.bottom_id, -1.0)) if goal is None else ((self.top_id, 1.0),)
         if not self.shearing:
             extra = self.extra_axial_force()
-            for i, sign in ((self.top_id, 1.0), (self.bottom_id, -1.0)):
-                groups.append(((sign * O.forces.f(i)[1] + extra) / a - self.target, a, self._contact_stiffness([i]),
+            target = self.target if goal is None else goal(O.time)
+            for i, sign in platens:
+                groups.append(((sign * O.forces.f(i)[1] + extra) / a - target, a, self._contact_stiffness([i]),
                                self._cap(a, 0.5 * h)))
         v = []
         if groups:
@@ -551,8 +587,11 @@ class CylinderCell(Cell):
             st.vel = n * lateral
         if self.shearing:
             return
-        for i, sign, vt in ((self.top_id, 1.0, v[0]), (self.bottom_id, -1.0, v[1])):
+        for (i, sign), vt in zip(platens, v):
             O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
+
+    def _hold_axial_stress(self):
+        pass  # servo() reads axial_goal
 
 
 def restore(info):

@@ -61,6 +61,9 @@ PROTOCOLS = {
                   knob_range=(0.0, 1.0), fallback_rate_factor=3.0),
     'dense': dict(e_target=0.80, compaction_friction=0.02, compaction_damping=0.3, size_spread=0.0,
                   knob_range=(0.0, 0.6), fallback_rate_factor=1.0 / 3.0),
+    # between the paper's two, for the cyclic tests (msflow.cyclic): the loose protocol aimed lower
+    'medium': dict(e_target=0.92, compaction_friction=0.3, compaction_damping=0.7, size_spread=0.0,
+                   knob_range=(0.0, 1.0), fallback_rate_factor=3.0),
 }
 #: Tolerance on e0_cell of the issue (+-0.02) and the default of *e_tolerance*.
 E_TOLERANCE = 0.02
@@ -270,7 +273,7 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
 
     :param str cell: 'cylinder' (:class:`msflow.cells.CylinderCell`) or 'box'
         (:class:`msflow.cells.BoxCell`).
-    :param str state: a key of :data:`PROTOCOLS` ('loose' or 'dense').
+    :param str state: a key of :data:`PROTOCOLS` ('loose', 'medium' or 'dense').
     :param int seed: seed of the random placement (and of the size spread).
     :param int n_balls: number of balls; default: the count that fills the nominal cell at
         *e_target*.

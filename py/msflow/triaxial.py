@@ -223,13 +223,13 @@ class Run(object):
         """Start the shear and record its first row. From then on a :yref:`PyRunner` labelled ``recorder``, last
         in ``O.engines``, records a row every ``--record`` of axial strain and pauses the scene at ``--strain``:
         ``O.run()`` runs the test, in a script (:meth:`run_to_end`) or at the YADE prompt."""
-        args, cell = self.args, self.cell
-        cell.start_shear(args.velocity, constant_volume=(args.mode == 'constant-volume'))
+        args = self.args
+        self.load()
         O.run(1, True)  # a loaded scene has no forces until it steps; the first row needs them
-        self.start_iter, self.start_wall = O.iter, time.time()
-        steps_per_row = max(1, int(math.ceil(args.record * cell.ref_height / (args.velocity * O.dt))))
-        label = '%s %s seed %d (%s)' % (self.state, cell.kind, self.spec.seed, args.mode)
-        self.progress = output.Progress(args.strain, args.progress, label)
+        self.start_iter, self.start_wall, self.start_time = O.iter, time.time(), O.time
+        steps_per_row = self.steps_per_row()
+        self.progress = self.make_progress('%s %s seed %d (%s)' % (self.state, self.cell.kind, self.spec.seed,
+                                                                   args.mode))
         self.done, self.summary, self.next_vtk, self.error = False, None, 0.0, None
         session.plot_setup()
         first = self.row()
@@ -245,6 +245,20 @@ class Run(object):
         # iterLast: it runs inside the step that O.iter counts after it; nDone 1: a PeriodicEngine that never
         # ran takes its first check as its start
         O.engines = list(O.engines) + [self.recorder]
+
+    # The loading, and when it is done: the monotonic shear here; msflow.cyclic overrides these.
+    def load(self):
+        """Start the loading: the top platen moves down at --velocity."""
+        self.cell.start_shear(self.args.velocity, constant_volume=(self.args.mode == 'constant-volume'))
+
+    def steps_per_row(self):
+        return max(1, int(math.ceil(self.args.record * self.cell.ref_height / (self.args.velocity * O.dt))))
+
+    def make_progress(self, label):
+        return output.Progress(self.args.strain, self.args.progress, label)
+
+    def reached_goal(self, row):
+        return row['axial_strain'] >= self.args.strain
 
     def _keep(self, row):
         self.history.add(row)
@@ -272,7 +286,7 @@ class Run(object):
         if self.args.vtk > 0 and row['axial_strain'] >= self.next_vtk - 1e-12:
             self.write_vtk('%04d' % int(round(1000 * row['axial_strain'])))
             self.next_vtk += self.args.vtk
-        if row['axial_strain'] >= self.args.strain:
+        if self.reached_goal(row):
             self.done = True
             self.progress.update(row, force=True)
             self.shear_time = time.time() - self.start_wall
@@ -292,8 +306,8 @@ class Run(object):
         if self.error is not None:
             raise self.error
         if not self.done:
-            raise RuntimeError('triaxial: the scene stopped at axial strain %.4g before the goal %.4g'
-                               % (self.history.rows[-1]['axial_strain'], self.args.strain))
+            raise RuntimeError('triaxial: the scene stopped at axial strain %.4g before the end of the test'
+                               % self.history.rows[-1]['axial_strain'])
         return self.finish()
 
     def finish(self):

@@ -167,6 +167,26 @@ def test_interactive_builds_the_scene_paused_and_o_run_runs_the_test(runs, tmp_p
     assert run_script('loose', tmp_path, '--interactive').returncode == 2  # with -x it has no prompt to leave
 
 
+def test_one_cycle_of_cyclic_loading_builds_pore_pressure_in_the_loose_specimen(runs, tmp_path):
+    # scripts/cyclic_triaxial.py --quick (a smoke test of msflow.cyclic): one load cycle at CSR 0.1 on the loose
+    # specimen. Its contractive skeleton, closed in the cell, turns the cycle into pore pressure, as the monotonic
+    # shear does (the direction check); the cycle's figures, table and summary are written.
+    specimen = os.path.join(runs['loose'][0], 'specimen.yade.gz')
+    done = subprocess.run(['yade', '-n', '-x', os.path.join(SCRIPTS, 'cyclic_triaxial.py'), '--quick', '--csr', '0.1',
+                           '--specimen', specimen, '--out', str(tmp_path)], capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    with open(tmp_path / 'summary.json') as f:
+        s = json.load(f)
+    assert s['cycles_run'] >= 1.0 - 1e-6 and s['q_cyc'] == pytest.approx(0.1 * 2 * CONFINING)
+    with open(tmp_path / 'cycles.csv') as f:
+        cycles = list(csv.DictReader(f))
+    assert float(cycles[0]['ru_max']) > 0.5
+    assert all(os.path.exists(tmp_path / name) for name in ('butterfly.png', 'loops.png', 'cycles.png', 'history.csv'))
+    bad = subprocess.run(['yade', '-n', '-x', os.path.join(SCRIPTS, 'cyclic_triaxial.py'), '--csr', '1.5'],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and '--csr' in bad.stderr
+
+
 def test_bad_options_stop_with_a_message_naming_them(tmp_path):
     for option, value in (('--strain', '-0.1'), ('--fluid-modulus', 'nan'), ('--lateral-friction', '-1')):
         done = run_script('loose', tmp_path, option, value)

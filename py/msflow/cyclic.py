@@ -1,0 +1,292 @@
+"""Stress-controlled cyclic undrained triaxial test, as a user runs it::
+
+    yade -n -x scripts/cyclic_triaxial.py [--state loose|medium|dense] [--csr 0.2] [--cell cylinder|box] ...
+
+A specimen is prepared at 20 kPa (:func:`msflow.specimen.prepare`, or loaded with ``--specimen``), the pore
+fluid closed in the cell (:class:`msflow.MeasurementSphereFlowEngine`), and the deviator is cycled,
+q(t) = q_cyc s(f t) with q_cyc = CSR x 2 sigma3' (sigma3' the effective confining stress at the start, 20 kPa)
+and s a sine or a triangle wave of amplitude 1, by a stress-controlled top platen (the cell's
+:meth:`~msflow.cells.Cell.hold_axial_stress`); the bottom platen is still and the lateral total stress is
+held at sigma3. The test stops when the specimen has liquefied by both criteria, recorded apart: the pore
+pressure ratio r_u = u / sigma3' reaches 0.95, and the double-amplitude axial strain of a cycle reaches 5 %;
+or at ``--max-cycles``, "not liquefied".
+
+Rate: the platen's speed follows from the specimen's stiffness; the run reports the largest inertia number
+I = |d eps_a / dt| d sqrt(rho_s / p') of each cycle (d the mean ball diameter; below about 1e-3 the DEM is
+quasi-static). The default 5 Hz makes a cycle about 90,000 DEM steps with the paper's balls; it is a
+starting point, not yet a measured choice. The deviator the platen achieved is in cycles.csv and the
+summary, and the run warns when it is more than 10 % off q_cyc: on the paper's loose specimen, which
+liquefies within a quarter cycle even at CSR 0.03, the servo trails the load (an open problem).
+
+Writes to ``--out`` (default ``results/cyclic_<state>_csr<CSR>``): history.csv (the monotonic test's
+columns, ``time`` giving the cycle), cycles.csv (per cycle: peak r_u, double-amplitude strain, inertia
+number), summary.json (N_L by each criterion), figures (butterfly.png: q against p'; loops.png: q
+against the axial strain; cycles.png: r_u and the axial strain against the cycles) and VTK files at the
+``--vtk-cycles``.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from yade import O
+
+from . import specimen as specimens
+from . import triaxial
+from . import triaxial_output as output
+from . import triaxial_plots as plots
+from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
+
+STATES = ('loose', 'medium', 'dense')
+RU_LIQUEFIED = 0.95        #: r_u at liquefaction
+DA_LIQUEFIED = 0.05        #: double-amplitude axial strain at liquefaction
+
+
+def wave(shape, phase):
+    """The load's shape at *phase* (cycles since the start): sin(2 pi phase), or a triangle of the same peaks
+    and zeros."""
+    if shape == 'sine':
+        return math.sin(2.0 * math.pi * phase)
+    x = phase - math.floor(phase)
+    return 4.0 * x if x < 0.25 else 2.0 - 4.0 * x if x < 0.75 else 4.0 * x - 4.0
+
+
+def parser():
+    ap = argparse.ArgumentParser(prog='cyclic_triaxial.py', description='Stress-controlled cyclic undrained '
+                                 'triaxial test (msflow.cyclic).')
+    ap.add_argument('--state', choices=STATES, default='loose')
+    ap.add_argument('--csr', type=float, default=0.2, help='cyclic stress ratio q_cyc / (2 sigma3\') (default 0.2)')
+    ap.add_argument('--frequency', type=float, default=5.0, help='load frequency [Hz] (default 5)')
+    ap.add_argument('--shape', choices=('sine', 'triangle'), default='sine')
+    ap.add_argument('--max-cycles', type=float, default=100, help='stop here if not liquefied (default 100)')
+    ap.add_argument('--rows', type=int, default=40, help='history rows per cycle (default 40)')
+    ap.add_argument('--vtk-cycles', default='', help='cycles after which to write VTK, e.g. 1,5,10 (default none)')
+    ap.add_argument('--out', default=None)
+    ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
+    ap.add_argument('--specimen', default=None, help='a specimen.yade.gz of the same state')
+    ap.add_argument('--mode', choices=triaxial.FLUID_MODES, default='coupled')
+    ap.add_argument('--fluid-modulus', type=float, default=PAPER_FLUID_MODULUS)
+    ap.add_argument('--permeability', type=float, default=PAPER_PERMEABILITY)
+    ap.add_argument('--lateral-friction', type=float, default=0.0)
+    ap.add_argument('--every', type=int, default=0)
+    ap.add_argument('--no-plots', action='store_true')
+    ap.add_argument('--interactive', action='store_true')
+    ap.add_argument('--no-colour', dest='colour', action='store_false')
+    ap.add_argument('--quick', action='store_true', help='one cycle, a smoke test')
+    return ap
+
+
+def _check(args):
+    for name in ('csr', 'frequency', 'max_cycles', 'fluid_modulus'):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError('--%s: must be a positive number, got %r' % (name.replace('_', '-'), v))
+    if args.csr >= 1:
+        raise ValueError('--csr: %g would pull the axial stress below zero at the extension peak' % args.csr)
+    if args.rows < 8:
+        raise ValueError('--rows: at least 8 rows per cycle, to see the peaks')
+    if not (math.isfinite(args.permeability) and args.permeability >= 0):
+        raise ValueError('--permeability: must be >= 0, got %r' % args.permeability)
+    try:
+        args.vtk_at = sorted(float(x) for x in args.vtk_cycles.split(',') if x.strip())
+    except ValueError:
+        raise ValueError('--vtk-cycles: comma-separated numbers of cycles, got %r' % args.vtk_cycles)
+    if args.quick:
+        args.max_cycles = 1
+
+
+class Cycles(object):
+    """Per cycle: the peak r_u, the double-amplitude axial strain and the largest inertia number."""
+
+    def __init__(self, confining, diameter, density):
+        self.confining, self.diameter, self.density = confining, diameter, density
+        self.rows, self.current, self.last = [], None, None
+
+    def add(self, row, cycle):
+        k = int(math.floor(cycle))
+        if self.current is None or k != self.current['cycle']:
+            if self.current is not None:
+                self.rows.append(self.current)
+            self.current = {'cycle': k, 'ru_max': -math.inf, 'ea_min': math.inf, 'ea_max': -math.inf, 'inertia': 0.0,
+                            'q_min': math.inf, 'q_max': -math.inf}
+        c = self.current
+        c['q_min'], c['q_max'] = min(c['q_min'], row['deviator_stress']), max(c['q_max'], row['deviator_stress'])
+        c['ru_max'] = max(c['ru_max'], row['pore_pressure'] / self.confining)
+        c['ea_min'], c['ea_max'] = min(c['ea_min'], row['axial_strain']), max(c['ea_max'], row['axial_strain'])
+        if self.last is not None and row['time'] > self.last['time']:
+            rate = abs(row['axial_strain'] - self.last['axial_strain']) / (row['time'] - self.last['time'])
+            p = max(row['mean_effective_stress'], 1e-3 * self.confining)
+            c['inertia'] = max(c['inertia'], rate * self.diameter * math.sqrt(self.density / p))
+        self.last = row
+
+    def double_amplitude(self):
+        c = self.current
+        return c['ea_max'] - c['ea_min'] if c else 0.0
+
+    def all(self):
+        return self.rows + ([self.current] if self.current else [])
+
+
+class Run(triaxial.Run):
+    """One cyclic test in the current YADE scene (the monotonic test's recording, another loading)."""
+
+    def __init__(self, args):
+        triaxial.Run.__init__(self, args.state, args)
+        self.q_cyc = args.csr * 2.0 * self.confining
+        self.liquefied = {'ru': None, 'double_amplitude': None}
+        self.cycles = Cycles(self.confining, 2.0 * float(np.mean([O.bodies[i].shape.radius for i in self.ids])),
+                             specimens.BALL_DENSITY)
+
+    def phase(self, t=None):
+        return ((O.time if t is None else t) - self.load_time) * self.args.frequency
+
+    def load(self):
+        self.load_time = O.time
+        a = self.args
+        self.cell.hold_axial_stress(lambda t: self.confining + self.q_cyc * wave(a.shape, (t - self.load_time) * a.frequency))
+
+    def steps_per_row(self):
+        return max(1, int(round(1.0 / (self.args.frequency * self.args.rows * O.dt))))
+
+    def make_progress(self, label):
+        return _Progress(label, self)
+
+    def reached_goal(self, row):
+        n = self.phase(row['time'])
+        self.cycles.add(row, n)
+        if self.liquefied['ru'] is None and row['pore_pressure'] >= RU_LIQUEFIED * self.confining:
+            self.liquefied['ru'] = n
+        if self.liquefied['double_amplitude'] is None and self.cycles.double_amplitude() >= DA_LIQUEFIED:
+            self.liquefied['double_amplitude'] = n
+        while self.args.vtk_at and n >= self.args.vtk_at[0]:
+            self.write_vtk('cycle%g' % self.args.vtk_at.pop(0))
+        both = all(v is not None for v in self.liquefied.values())
+        return both or n >= self.args.max_cycles - 1e-9
+
+    def finish(self):
+        h = self.history
+        cycles = self.cycles.all()
+        with open(os.path.join(self.out, 'cycles.csv'), 'w', newline='') as f:
+            w = csv.writer(f)
+            w.writerow(['cycle', 'ru_max', 'double_amplitude_strain', 'inertia_number_max', 'q_max', 'q_min'])
+            for c in cycles:
+                w.writerow([c['cycle'], '%.6g' % c['ru_max'], '%.6g' % (c['ea_max'] - c['ea_min']), '%.4g' % c['inertia'],
+                            '%.6g' % c['q_max'], '%.6g' % c['q_min']])
+        final = dict(h.rows[-1])
+        inertia = [c['inertia'] for c in cycles if c['inertia'] > 0]
+        a = self.args
+        self.summary = {
+            'state': self.state, 'cell': self.cell.kind, 'seed': self.spec.seed, 'mode': a.mode, 'csr': a.csr,
+            'q_cyc': self.q_cyc, 'frequency': a.frequency, 'shape': a.shape, 'max_cycles': a.max_cycles,
+            'n_balls': self.spec.n_balls, 'e0_cell': self.spec.e0_cell, 'e0_inner': self.spec.e0_inner,
+            'confining_stress': self.confining, 'fluid_modulus': a.fluid_modulus, 'permeability': a.permeability,
+            'liquefied': all(v is not None for v in self.liquefied.values()),
+            'N_L_ru': self.liquefied['ru'], 'N_L_double_amplitude': self.liquefied['double_amplitude'],
+            'cycles_run': self.phase(final['time']), 'final': final,
+            'inertia_number_first_cycle': cycles[0]['inertia'] if cycles else None,
+            # what the platen achieved: the cell's servo can trail a soft specimen, so the CSR is checked here
+            'q_amplitude_achieved': (float(np.median([0.5 * (c['q_max'] - c['q_min']) for c in cycles]))
+                                     if cycles else None),
+            'inertia_number_median': float(np.median(inertia)) if inertia else None,
+            'max_abs_terzaghi_residual': float(np.abs(h.column('terzaghi_residual')).max()),
+            'wall_time_preparation_s': self.prep_time, 'wall_time_shear_s': self.shear_time,
+            'dem_steps': int(final['steps']), 'dem_dt': O.dt}
+        if self.fluid is not None:
+            self.summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery)
+        output.write_summary(os.path.join(self.out, 'summary.json'), self.summary)
+        if not a.no_plots:
+            self.plot()
+        return self.summary
+
+    def plot(self):
+        h = output.read_history(os.path.join(self.out, 'history.csv'))
+        name = '%s, CSR %.2f (e0 %.2f)' % (self.state, self.args.csr, self.spec.e0_cell)
+        plots.stress_path([(name, h)], os.path.join(self.out, 'butterfly.png'), title='effective stress path')
+        plots.deviator([(name, h)], os.path.join(self.out, 'loops.png'))
+        cycles_plot(h, self.phase(h['time']), self.confining, self.liquefied, os.path.join(self.out, 'cycles.png'),
+                    name)
+
+    def report(self):
+        s = self.summary
+        nl = ('liquefied: r_u %.2f at cycle %.2f, DA 5 %% at cycle %.2f' % (RU_LIQUEFIED, s['N_L_ru'],
+              s['N_L_double_amplitude']) if s['liquefied'] else
+              'not liquefied in %.1f cycles (r_u reached 0.95: %s; DA 5 %%: %s)'
+              % (s['cycles_run'], _cycle(s['N_L_ru']), _cycle(s['N_L_double_amplitude'])))
+        achieved = (s['q_amplitude_achieved'] or 0.0) / s['q_cyc']
+        warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
+                'half-amplitude per cycle): the platen did not follow the load, so the CSR applied is not the one asked'
+                % (100 * achieved))
+        return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; q amplitude %.0f %% of q_cyc; inertia number %.2g (first '
+                'cycle) .. %.2g (median); %d steps in %.0f s; results in %s%s'
+                % (self.state, s['csr'], s['e0_cell'], s['n_balls'], nl, 100 * achieved,
+                   s['inertia_number_first_cycle'] or 0, s['inertia_number_median'] or 0, s['dem_steps'],
+                   s['wall_time_shear_s'], self.out, warn))
+
+
+def _cycle(n):
+    return 'no' if n is None else 'cycle %.2f' % n
+
+
+class _Progress(object):
+    """One line per cycle: r_u, q, the axial strain and its double amplitude."""
+
+    def __init__(self, label, run):
+        self.label, self.run, self.next, self.start = label, run, 1.0, time.time()
+
+    def update(self, row, force=False):
+        n = self.run.phase(row['time'])
+        if n < self.next and not force:
+            return
+        while self.next <= n:
+            self.next += 1.0
+        print('%s  cycle %6.2f  r_u %5.2f  q %7.2f kPa  p\' %7.2f kPa  axial strain %6.2f %%  DA %5.2f %%  '
+              'elapsed %5.0f s' % (self.label, n, row['pore_pressure'] / self.run.confining,
+                                  row['deviator_stress'] / 1e3, row['mean_effective_stress'] / 1e3,
+                                  100 * row['axial_strain'], 100 * self.run.cycles.double_amplitude(),
+                                  time.time() - self.start), flush=True)
+
+
+def cycles_plot(h, n, confining, liquefied, path, title):
+    """r_u and the axial strain against the number of cycles, with the liquefaction points."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    a1.plot(n, h['pore_pressure'] / confining, 'b-')
+    a1.axhline(RU_LIQUEFIED, color='k', ls=':', lw=0.8)
+    a1.set_ylabel('r_u = u / sigma3\'')
+    a2.plot(n, 100 * h['axial_strain'], 'r-')
+    a2.set_ylabel('axial strain [%]')
+    a2.set_xlabel('cycles')
+    for ax, key in ((a1, 'ru'), (a2, 'double_amplitude')):
+        if liquefied[key] is not None:
+            ax.axvline(liquefied[key], color='g', ls='--', lw=0.8)
+    a1.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    """Parse *argv* (default ``sys.argv[1:]``), run the test and return its :class:`Run`."""
+    ap = parser()
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        _check(args)
+        if args.interactive and triaxial.session.exits_after_script():
+            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
+    except ValueError as e:
+        ap.error(str(e))
+    args.out = args.out or os.path.join('results', 'cyclic_%s_csr%g' % (args.state, args.csr))
+    args.psd, args.rRelFuzz, args.vtk = None, 0.0, 1.0 if args.vtk_at else 0.0
+    run = Run(args)
+    run.start()
+    run.finish_when_done = args.interactive
+    if not args.interactive:
+        run.run_to_end()
+        print(run.report(), flush=True)
+    return run

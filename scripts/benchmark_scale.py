@@ -110,9 +110,8 @@ def figure(results, path):
     fig.savefig(path, dpi=110)
 
 
-def write_doc(results, args, command, path, figure_path):
-    from msflow import provenance
-    lines = ["# Cost per ball against the number of balls", "", provenance.header(REPO, command),
+def write_doc(results, args, command, path, figure_path, header):
+    lines = ["# Cost per ball against the number of balls", "", header,
              f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction 0.6), relaxed random packings "
              f"consolidated to 20 kPa for {args.consolidate} DEM steps, sheared at 0.01 m/s with the lateral walls at "
              f"20 kPa; each run timed for {args.steps} steps x {args.repeats} pairs in turns against the dry run "
@@ -143,6 +142,8 @@ def main(argv):
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "scaling.md"))
     ap.add_argument("--figure", default=os.path.join(REPO, "doc", "figures", "scaling.png"))
     ap.add_argument("--boxes", default=os.path.join(REPO, "results"), help="where the consolidated boxes are kept")
+    ap.add_argument("--report-from", default=None, metavar="JSON",
+                    help="write the document and figure from an earlier run's JSON (an interrupted run's too)")
     ap.add_argument("--quick", action="store_true",
                     help="sizes 300,600, YADE on 1 thread, 40 steps, 1 pair, consolidated 200 steps")
     args = ap.parse_args(argv)
@@ -156,15 +157,27 @@ def main(argv):
     if min(sizes) < 2 or min(threads) < 1 or min(args.steps, args.repeats, args.consolidate) < 1:
         ap.error("sizes >= 2, threads, steps, repeats and consolidation steps >= 1")
     command = ["/usr/bin/python3", "scripts/benchmark_scale.py"] + argv
+    if args.report_from:
+        with open(args.report_from) as f:
+            saved = json.load(f)
+        results, command = saved["results"], saved["command"]
+        args.steps, args.repeats, args.consolidate = saved["steps"], saved["repeats"], saved["consolidate"]
+        figure(results, args.figure)
+        write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""))
+        print(f"benchmark_scale: wrote {args.doc} and {args.figure} from {args.report_from}", flush=True)
+        return
+    from msflow import provenance
+    header = provenance.header(REPO, command)  # the commit the runs ran on, kept for --report-from
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     results = []
     for t in threads:
         for n in sizes:
             results.append(run_size(n, t, args, args.json + f".{n}.j{t}"))
             with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
-                json.dump(results, f, indent=1)
+                json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
+                           "consolidate": args.consolidate, "results": results}, f, indent=1)
     figure(results, args.figure)
-    write_doc(results, args, command, args.doc, args.figure)
+    write_doc(results, args, command, args.doc, args.figure, header)
     print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)
 
 

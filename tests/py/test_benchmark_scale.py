@@ -16,7 +16,7 @@ def test_quick_mode_writes_every_size_and_run(tmp_path):
     done = subprocess.run(["/usr/bin/python3", SCRIPT, "--quick", "--boxes", str(tmp_path), "--json", str(js),
                            "--doc", str(doc), "--figure", str(fig)], capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    results = json.loads(js.read_text())
+    results = json.loads(js.read_text())["results"]
     assert [r["balls"] for r in results] == [300, 600]
     for r in results:
         assert {run["run"] for run in r["runs"]} == {"coupled, every 1", "coupled, every 5", "coupled, every 20",

@@ -140,10 +140,6 @@ class Cell(object):
             raise TypeError('hold_axial_stress: goal must be a callable of the time, got %r' % (goal,))
         self.axial_goal, self.shearing = goal, False
         O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
-        self._hold_axial_stress()
-
-    def _hold_axial_stress(self):
-        raise NotImplementedError
 
     def set_reference(self):
         """Store the current height and volume as the zero of axial and volumetric strain."""
@@ -247,9 +243,12 @@ class BoxCell(Cell):
         engines.insert(k + 1, PyRunner(command=cmd, iterPeriod=1, label=label))
         O.engines = engines
 
-    def _hold_axial_stress(self):
+    def hold_axial_stress(self, goal):
+        # The cylinder's servo reads axial_goal itself; the box's servo follows the controller's goal2, set from
+        # it every step just before the servo.
+        Cell.hold_axial_stress(self, goal)
         self.fluid_servo()
-        tsc = self.controller()
+        tsc = self._controller()
         tsc.stressMask = 7
         self.servoed[2], self.servoed[3] = False, True  # bottom still, top stress-controlled
         label = self.label + '_axial'
@@ -263,13 +262,18 @@ class BoxCell(Cell):
     def axial_goal_step(self):
         """Before the servo, every step: the controller's axial goal from :attr:`axial_goal` (compression
         negative, the controller's convention)."""
-        self.controller().goal2 = -self.axial_goal(O.time)
+        self._controller().goal2 = -self.axial_goal(O.time)
 
-    def box_servo(self):
-        """One step of msflow's servo (see :meth:`fluid_servo`): set the speeds of the walls it moves."""
+    def _controller(self):
+        """The controller, kept between steps (controller() scans O.engines); looked up again after a load."""
         tsc = getattr(self, '_tsc', None)
         if tsc is None or not any(e is tsc for e in O.engines):
             tsc = self._tsc = self.controller()
+        return tsc
+
+    def box_servo(self):
+        """One step of msflow's servo (see :meth:`fluid_servo`): set the speeds of the walls it moves."""
+        tsc = self._controller()
         lo, hi = self._faces()
         size = hi - lo
         area = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]])
@@ -589,9 +593,6 @@ class CylinderCell(Cell):
             return
         for (i, sign), vt in zip(platens, v):
             O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
-
-    def _hold_axial_stress(self):
-        pass  # servo() reads axial_goal
 
 
 def restore(info):

@@ -28,7 +28,6 @@ import argparse
 import csv
 import math
 import os
-import sys
 import time
 
 import numpy as np
@@ -273,14 +272,7 @@ def cycles_plot(h, n, confining, liquefied, path, title):
 
 def main(argv=None):
     """Parse *argv* (default ``sys.argv[1:]``), run the test and return its :class:`Run`."""
-    ap = parser()
-    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        _check(args)
-        if args.interactive and triaxial.session.exits_after_script():
-            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
-    except ValueError as e:
-        ap.error(str(e))
+    args = triaxial.parse(parser(), argv, _check)
     args.out = args.out or os.path.join('results', 'cyclic_%s_csr%g' % (args.state, args.csr))
     args.psd, args.rRelFuzz, args.vtk = None, 0.0, 1.0 if args.vtk_at else 0.0
     run = Run(args)

@@ -369,6 +369,19 @@ class Run(object):
                               title='%s, %.0f %% axial strain' % (self.state, 100 * h['axial_strain'][-1]))
 
 
+def parse(ap, argv, check):
+    """*argv* (default ``sys.argv[1:]``) parsed by *ap* and checked by *check* (which raises ValueError); a bad
+    option ends the script with argparse's message and status 2."""
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        check(args)
+        if args.interactive and session.exits_after_script():
+            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
+    except ValueError as e:
+        ap.error(str(e))
+    return args
+
+
 #: The run the ``recorder`` PyRunner records (the last one started).
 current = None
 
@@ -379,13 +392,7 @@ def main(state, argv=None):
     Under ``yade -x`` (or plain Python) the test runs to the end. Under ``yade`` without ``-x`` it runs to
     the end and leaves the scene alive at the prompt; with ``--interactive`` it stops after building the
     scene, paused, and ``O.run()`` at the prompt runs the test. Either way the session prints what to type."""
-    args = parser(state).parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        _check(args)
-        if args.interactive and session.exits_after_script():
-            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
-    except ValueError as e:
-        parser(state).error(str(e))
+    args = parse(parser(state), argv, _check)
     run = Run(state, args)
     run.start()
     run.finish_when_done = args.interactive

@@ -16,7 +16,7 @@ I = |d eps_a / dt| d sqrt(rho_s / p') of each cycle (d the mean ball diameter; b
 quasi-static). The default 5 Hz makes a cycle about 90,000 DEM steps with the paper's balls; it is a
 starting point, not yet a measured choice. The deviator the platen achieved is in cycles.csv and the
 summary, and the run warns when it is more than 10 % off q_cyc: on the paper's loose specimen, which
-liquefies within a quarter cycle even at CSR 0.03, the servo trails the load (an open problem).
+reaches r_u 0.95 within the first cycle even at CSR 0.03, the servo trails the load (an open problem).
 
 Writes to ``--out`` (default ``results/cyclic_<state>_csr<CSR>``): history.csv (the monotonic test's
 columns, ``time`` giving the cycle), cycles.csv (per cycle: peak r_u, double-amplitude strain, inertia

@@ -1,7 +1,8 @@
 """Undrained isotropic compression of a graded box, as a YADE user builds it (issue 11's scene).
 
-    yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3] [--modes auto,undrained,coupled1,coupled5]
+    yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3[,0.5...]] [--modes auto,undrained,coupled1,coupled5]
         [--law paper] [--permeability 0] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
+        [--start grown|relaxed] [--balls 700] [--markdown doc/notes/graded-at-rest.md]
 
 The box is :mod:`msflow.graded_scene`'s: ``makeCloud(rMean=2.5 mm, rRelFuzz=fuzz)`` in six ``aabbWalls``,
 grown to 20 kPa by ``TriaxialStressController(internalCompaction=True)`` and left as the growth leaves it
@@ -13,26 +14,45 @@ the share of spheres within 50 % of M ev, the spheres that took their neighbours
 and the wall time, also over that of the same compression dry (timed first; one run each, so a few per
 cent of the machine's drift are in the ratio). ``--dense`` grows the balls without friction. A packing is grown once per fuzz, seed and
 state, kept in ``--cache``, and reused for every mode and run.
+
+``--start relaxed`` takes instead :func:`msflow.benchmark_scene.consolidatedBox`'s box (``--balls`` balls of
+mean radius 5 mm from the core's relaxed packing, walls servoed to 20 kPa without friction until the unbalanced
+force is below 0.01, then friction 0.6): a packing at rest, where the grown box is not one. The growth's
+radius controller oscillates on these stiff contacts (a radius step of 1e-3 is about a hundred times the
+overlap of a 20 kPa contact), so the grown box swings between about 0 and 3 contacts per ball; the count at
+the start of the compression is printed. Each mode's line also gives the spread and share within 50 %
+for the interior spheres and the wall spheres apart. ``--markdown`` writes the lines as a table, headed by
+the commit, command and date.
 """
 import argparse
 import ast
 import builtins
+import math
 import os
+import sys
 import time
 
 from yade import O
 from yade.wrapper import PyRunner
 
-from msflow import MeasurementSphereFlowEngine, graded_scene
+from msflow import MeasurementSphereFlowEngine, benchmark_scene, graded_scene, provenance
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def packing(fuzz, seed, dense, cache):
-    """Load the grown box from the cache, or grow it and keep it there; returns the ball ids."""
-    path = os.path.join(cache, f"graded-{fuzz:g}-{seed}-{'dense' if dense else 'loose'}.yade.gz")
+def packing(fuzz, seed, dense, cache, start="grown", balls=700):
+    """Load the box from the cache, or build it and keep it there; returns the ball ids."""
+    name = f"graded-{fuzz:g}-{seed}-{'dense' if dense else 'loose'}" if start == "grown" else f"relaxed-{fuzz:g}-{seed}-{balls}"
+    path = os.path.join(cache, name + ".yade.gz")
     if os.path.exists(path):
         O.load(path)
         return graded_scene.ball_ids()
-    ids = graded_scene.build(fuzz, seed, dense=dense)
+    if start == "grown":
+        ids = graded_scene.build(fuzz, seed, dense=dense)
+    else:
+        benchmark_scene.consolidatedBox(nBalls=balls, seed=seed, maxSeconds=math.inf, maxSteps=200000, rRelFuzz=fuzz,
+                                        start="relaxed")
+        ids = graded_scene.ball_ids()
     os.makedirs(cache, exist_ok=True)
     O.save(path)
     return ids
@@ -46,7 +66,7 @@ def clear_pore_forces(ids):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--fuzz", type=float, default=0.3, help="makeCloud's rRelFuzz (0: equal balls)")
+    ap.add_argument("--fuzz", default="0.3", help="makeCloud's rRelFuzz (0: equal balls); a comma-separated list runs each")
     ap.add_argument("--modes", default="auto,undrained,coupled1,coupled5",
                     help="comma-separated: auto, undrained, lumped, coupledN (coupled every N steps)")
     ap.add_argument("--law", default="paper", choices=("paper", "porosity"))
@@ -60,16 +80,22 @@ def main():
     ap.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
                     help="any other engine attribute (a Python literal), e.g. --engine sphereRadius=\"'ball'\"")
     ap.add_argument("--cache", default="results/graded", help="folder keeping the grown packings")
+    ap.add_argument("--start", default="grown", choices=("grown", "relaxed"),
+                    help="the user's grown box (agitated), or a relaxed packing consolidated to rest")
+    ap.add_argument("--balls", type=int, default=700, help="balls of the relaxed box")
+    ap.add_argument("--markdown", help="also write the results as a markdown table to this file")
     args = ap.parse_args()
+    rows = []
     extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
-    for seed in [int(s) for s in args.seeds.split(",")]:
-        ids = packing(args.fuzz, seed, args.dense, args.cache)
+    for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
+        ids = packing(fuzz, seed, args.dense, args.cache, args.start, args.balls)
         if args.rest:
             for i in ids:
                 O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
         n = graded_scene.porosity(ids)
-        print(f"seed {seed}: {len(ids)} balls, rRelFuzz {args.fuzz:g}, porosity {n:.3f}, "
-              f"{'dense' if args.dense else 'loose'}{', at rest' if args.rest else ''}{', passive fluid' if args.passive else ''}, engine {extra or 'defaults'}", flush=True)
+        z = graded_scene.contacts_per_ball(ids)
+        print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
+              f"{('dense' if args.dense else 'loose') if args.start == 'grown' else 'at rest'}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, engine {extra or 'defaults'}", flush=True)
         O.saveTmp("graded")
         O.loadTmp("graded")
         t0 = time.time()
@@ -91,8 +117,30 @@ def main():
             print(f"  {m:10s} {d['mode']:9s} every {d['every']:3d}: ev {100 * ev:.3f}%, mean / M ev {s['mean']:.3f} "
                   f"(plain {s['plainMean']:.3f}), pressures {s['minimum'] / 1e3:.0f}..{s['maximum'] / 1e3:.0f} kPa, "
                   f"spread {s['spread']:.1f} x M ev, within 50%: {100 * s['within']:.0f}%, "
-                  f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry)",
-                  flush=True)
+                  f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry); "
+                  f"interior {s['interior'][0]}: spread {s['interior'][1]:.1f}, within {100 * s['interior'][2]:.0f}%; "
+                  f"wall {s['wall'][0]}: spread {s['wall'][1]:.1f}, within {100 * s['wall'][2]:.0f}%", flush=True)
+            rows.append((fuzz, seed, len(ids), n, z, m, d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry))
+    if args.markdown:
+        write_markdown(args, extra, rows)
+
+
+def write_markdown(args, extra, rows):
+    """The runs of this invocation as a table under a provenance header."""
+    lines = ["# Undrained isotropic compression of a graded box", "",
+             provenance.header(REPO, ["yade", "-n", "-x", "scripts/graded_isotropic_check.py"] + sys.argv[1:]), "",
+             f"Start: {args.start}; {args.law} law; permeability {args.permeability:g}; "
+             f"engine {extra or 'defaults'}. Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
+             "within 50 % of M ev; wall spheres have a wall among their members.", "",
+             "| rRelFuzz | seed | balls | porosity | contacts per ball | mode (chosen, every) | mean / M ev | spread | within | "
+             "interior: spread, within | wall: spread, within | sparse | cost / dry |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for fuzz, seed, nb, n, z, m, chosen, every, s, sparse, cost in rows:
+        lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {m} ({chosen}, {every}) | {s['mean']:.3f} | {s['spread']:.1f} | "
+                     f"{100 * s['within']:.0f} % | {s['interior'][1]:.1f}, {100 * s['interior'][2]:.0f} % | "
+                     f"{s['wall'][1]:.1f}, {100 * s['wall'][2]:.0f} % | {sparse} | {cost:.2f} |")
+    with open(args.markdown, "w") as f:
+        f.write("\n".join(lines) + "\n\n")
 
 
 if __name__ == "__main__":

@@ -51,14 +51,19 @@ MIN_DAMPING = 0.5
 MIN_CONTACTS = 2.0
 
 
+def not_a_packing(contactsPerBall):
+    """The sentence for a scene of fewer than :data:`MIN_CONTACTS` contacts per ball (the engine warns of it at
+    its first update and names it when a run diverges)."""
+    return (f"the balls are not a packing yet ({contactsPerBall:.2g} contacts per ball): consolidate the specimen "
+            "before the fluid is coupled")
+
+
 def causes(every, stableEvery, darcyStep, stableDarcyStep, dt, stableDt, servoRatio, servoLimit, damping=1.0,
            forceModel="consistent", contactsPerBall=None):
     """The settings that can make a run diverge, worst first, as sentences naming what to change."""
     found = []
     if contactsPerBall is not None and contactsPerBall < MIN_CONTACTS:
-        found.append((MIN_CONTACTS / max(contactsPerBall, 0.01), f"the balls are not a packing yet ({contactsPerBall:.2g} "
-                                                                  "contacts per ball): consolidate the specimen before "
-                                                                  "the fluid is coupled"))
+        found.append((MIN_CONTACTS / max(contactsPerBall, 0.01), not_a_packing(contactsPerBall)))
     if forceModel == "consistent" and damping < MIN_DAMPING:
         found.append((MIN_DAMPING / max(damping, 0.01), f"the seepage force (forceModel 'consistent') is not conservative, "
                                                          f"and NewtonIntegrator's damping {damping:g} is below the "

@@ -13,6 +13,7 @@ import math
 import os
 import time
 import uuid
+import warnings
 import weakref
 
 import numpy as np
@@ -179,8 +180,13 @@ class MeasurementSphereFlowEngine(PyRunner):
                       drained=[int(i) in drained for i in coreIds], drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
+        first = self._bodies is None
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
                              _newton=None, _bound=None, _preparedStress=None)
+        contacts = self._contactsPerBall() if first else None
+        if contacts is not None and contacts < divergence.MIN_CONTACTS:
+            # A cloud's measurement spheres read balls flying past each other as strain: say so, at once.
+            warnings.warn("MeasurementSphereFlowEngine: " + divergence.not_a_packing(contacts), RuntimeWarning)
         if self._pendingState is not None:
             self._applyState(self._pendingState)
             self.__dict__["_pendingState"] = None
@@ -497,11 +503,15 @@ class MeasurementSphereFlowEngine(PyRunner):
     def _likelyCauses(self):
         """The settings that can have made the run diverge, worst first (msflow.divergence.causes)."""
         d = self._core.diagnostics() if self._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
-        balls = len(self._bodies.ballIds)
-        contacts = 2.0 * sum(1 for i in O.interactions if i.isReal) / balls if balls else None
+        contacts = self._contactsPerBall()
         return divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
                                  O.dt, self.__dict__.get("_stableDt"), self.__dict__.get("_servoRatio"), self.servoLimit,
                                  self._damping(), self.forceModel, contacts)
+
+    def _contactsPerBall(self):
+        """Real interactions (ball-ball and ball-wall) per ball, twice counted; None without balls."""
+        balls = len(self._bodies.ballIds)
+        return 2.0 * sum(1 for i in O.interactions if i.isReal) / balls if balls else None
 
     def _wallStresses(self, balls, wallPos):
         """Normal stress [Pa] of the contacts on each wall of a closed cell (the force on it less this engine's

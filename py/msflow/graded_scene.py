@@ -92,14 +92,32 @@ def compress(fluid, strain=0.0059, rate=0.5, chunk=20, after=None):
     return (v0 - box_volume()) / v0
 
 
+def contacts_per_ball(ids):
+    """Ball-ball contacts per ball (twice the real interactions between two of *ids*, over their count): a
+    frictional packing at rest has about 4 to 6, a cloud of balls flying about next to none."""
+    ball = set(ids)
+    return 2.0 * sum(1 for i in O.interactions if i.isReal and i.id1 in ball and i.id2 in ball) / len(ids)
+
+
 def summary(fluid, ids, ev, modulus):
     """How the spheres' pressures compare with *modulus* x ev: their mean weighted by ball volume (r^3, as
-    the engine's meanPressure() weighs them) over it, the plain mean over it, the spread (largest distance of a sphere's pressure from it, in units of it) and the
-    share of spheres within 50 % of it."""
+    the engine's meanPressure() weighs them) over it, the plain mean over it, the spread (largest distance of a
+    sphere's pressure from it, in units of it) and the share of spheres within 50 % of it; the same spread
+    and share for the interior spheres (no wall member) and the wall spheres apart (``interior`` and ``wall``,
+    each (count, spread, share)), since the largest distances sit at the walls."""
     p = fluid.pressures()[ids]
     w = np.array([O.bodies[i].shape.radius for i in ids]) ** 3
     expected = modulus * ev
+    dev = np.abs(p - expected) / expected
+    wall_start = np.asarray(fluid._core.links()[5])
+    flag = np.zeros(len(O.bodies), dtype=bool)  # the core's links are in its own ball order
+    flag[np.asarray(fluid._bodies.ballIds)] = (wall_start[1:] - wall_start[:-1]) > 0
+    at_wall = flag[np.asarray(ids)]
+
+    def part(mask):
+        return (int(mask.sum()), float(dev[mask].max()) if mask.any() else float("nan"),
+                float(np.mean(dev[mask] < 0.5)) if mask.any() else float("nan"))
     return dict(mean=float(np.dot(w, p) / w.sum()) / expected, plainMean=float(p.mean()) / expected,
-                spread=float(np.abs(p - expected).max()) / expected,
-                within=float(np.mean(np.abs(p - expected) < 0.5 * expected)),
-                minimum=float(p.min()), maximum=float(p.max()), expected=expected)
+                spread=float(dev.max()), within=float(np.mean(dev < 0.5)),
+                minimum=float(p.min()), maximum=float(p.max()), expected=expected,
+                interior=part(~at_wall), wall=part(at_wall))

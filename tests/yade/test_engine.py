@@ -2,6 +2,7 @@
 10 mm between six walls at 20 kPa), prepared once and reloaded for each test."""
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -125,6 +126,25 @@ def test_zero_balls_and_a_lonely_ball_are_defined():
     O.run(3, True)
     assert fluid.pressure(lonely) == 0.0
     assert fluid.diagnostics()["degenerateSpheres"] == 1
+
+
+def test_a_cloud_that_is_no_packing_yet_is_warned_of_at_the_first_update():
+    O.reset()
+    O.bodies.append(utils.aabbWalls([(0, 0, 0), (0.1, 0.1, 0.1)], thickness=0.0))
+    for k in range(8):  # apart from each other and from the walls: no contact at all
+        O.bodies.append(utils.sphere((0.02 + 0.02 * (k % 4), 0.03 + 0.04 * (k // 4), 0.05), 0.004))
+    O.engines = [ForceResetter(), MeasurementSphereFlowEngine(mode="undrained", verbose=False), NewtonIntegrator()]
+    O.dt = 1e-5
+    with pytest.warns(RuntimeWarning, match=r"not a packing yet \(0 contacts per ball\)"):
+        O.run(1, True)
+
+
+def test_a_consolidated_box_is_not_warned_of(scene):
+    add_engine(mode="undrained")
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        O.run(1, True)
+    assert not [w for w in seen if "not a packing" in str(w.message)]
 
 
 def test_save_and_reload_reproduce_the_next_100_steps(scene, tmp_path):

@@ -37,7 +37,8 @@ from yade.wrapper import PyRunner
 
 from msflow import MeasurementSphereFlowEngine, benchmark_scene, graded_scene, provenance
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Under ``yade -x`` __file__ is /usr/bin/yade (YADE execs the script in its own globals): the code object knows.
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
 
 
 def packing(fuzz, seed, dense, cache, start="grown", balls=700):

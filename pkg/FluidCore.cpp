@@ -63,6 +63,7 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     cumulativeStrain_.assign(n, 0.0);
     ballForce_.assign(n, Vec3::Zero());
     fit_ = StrainFitResult();
+    fitWeights(radius_, fit_.weight, fit_.wallWeight);
     homogenized_ = false;
     homogenization_ = HomogenizationResult();
     membership_.invalidate();

@@ -61,8 +61,8 @@ private:
 
 // The virtual work of the pressures on the strain measure: ball i feels
 //   F_i = sum over the spheres A it is a member of (its own included) of W_A (u_A - u_mean) dEps_A/dx_i,
-// with dEps_A/dx_i = S_A^-1 (x_i - c_A) the derivative of the log-volume strain (half log det of the members'
-// scatter S_A about their centroid c_A, in the current configuration), W_A = V_A^ball / phi_A the sphere's
+// with dEps_A/dx_i = w_i S_A^-1 (x_i - c_A) the derivative of the log-volume strain (half log det of the members'
+// scatter S_A = sum w_j (x_j - c_A)(x_j - c_A)^T about their weighted centroid c_A, in the current configuration), W_A = V_A^ball / phi_A the sphere's
 // share of the mixture and u_mean the mean of u weighted by W. Undrained, u_A = -M eps_A, this is minus the
 // gradient of the fluid's energy sum W_A (u_A - u_mean)^2 / (2 M) (its mean part being the cell's, which the
 // walls carry), so the coupling is conservative: it cannot pump energy into the balls, as the seepage force
@@ -78,17 +78,18 @@ public:
 
 std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);
 
-// Pressure gradient of sphere a fitted to its member balls' pressures (reuses the strain fit's inverse).
-// Inline, so that the force models' loops inline it.
+// Pressure gradient of sphere a fitted to its member balls' pressures with the strain fit's weights (reuses
+// its inverse and centroid). Inline, so that the force models' loops inline it.
 inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
     const SphereLinks& L = in.links;
     const Vec3& origin = in.refPos[a];
     const Vec3& centroid = in.fit.ballCentroid[a];
-    Vec3 moment = in.pressure[a] * (-centroid);
+    const double* w = in.fit.weight.empty() ? nullptr : in.fit.weight.data();
+    Vec3 moment = (w ? w[a] * in.pressure[a] : in.pressure[a]) * (-centroid);
     for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
         if (!L.member[k]) continue;
         const Index b = L.other[k];
-        moment += in.pressure[b] * (in.refPos[b] - origin - centroid);
+        moment += (w ? w[b] * in.pressure[b] : in.pressure[b]) * (in.refPos[b] - origin - centroid);
     }
     return in.fit.ballInverse[a] * moment;
 }

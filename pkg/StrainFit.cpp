@@ -1,8 +1,10 @@
 #include "StrainFit.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace msflow {
 
@@ -21,45 +23,48 @@ double shapeFactor(const Mat3& scatter) {
     return third > 0 ? scatter.determinant() / (third * third * third) : 0.0;
 }
 
-// Running sums of a member set in coordinates local to the sphere's reference centre. The scatter sum
-// x x^T is symmetric: only its upper triangle is accumulated (x_i x_j = x_j x_i exactly, so the full
-// matrix is the same to the last bit).
+// Weighted running sums of a member set in coordinates local to the sphere's reference centre (n is the sum
+// of the weights, points the count of members). Every product is formed as (w x_i) x_j, so a weight of
+// exactly 1 leaves the sums as unweighted ones to the last bit. The scatter sum x x^T is symmetric: only its
+// upper triangle is accumulated (x_i x_j = x_j x_i exactly, so the full matrix is the same to the last bit).
 struct MomentSums {
-    double n = 0;
+    double n = 0, points = 0;
     double sx0 = 0, sx1 = 0, sx2 = 0, su0 = 0, su1 = 0, su2 = 0;
     double xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
     double ux[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // row-major u_i x_j
     double uu00 = 0, uu01 = 0, uu02 = 0, uu11 = 0, uu12 = 0, uu22 = 0;
-    void add(const Vec3& x, const Vec3& u) { add(x[0], x[1], x[2], u[0], u[1], u[2]); }
-    void add(double x0, double x1, double x2, double u0, double u1, double u2) {
-        n += 1;
-        sx0 += x0;
-        sx1 += x1;
-        sx2 += x2;
-        su0 += u0;
-        su1 += u1;
-        su2 += u2;
-        xx00 += x0 * x0;
-        xx01 += x0 * x1;
-        xx02 += x0 * x2;
-        xx11 += x1 * x1;
-        xx12 += x1 * x2;
-        xx22 += x2 * x2;
-        ux[0] += u0 * x0;
-        ux[1] += u0 * x1;
-        ux[2] += u0 * x2;
-        ux[3] += u1 * x0;
-        ux[4] += u1 * x1;
-        ux[5] += u1 * x2;
-        ux[6] += u2 * x0;
-        ux[7] += u2 * x1;
-        ux[8] += u2 * x2;
-        uu00 += u0 * u0;
-        uu01 += u0 * u1;
-        uu02 += u0 * u2;
-        uu11 += u1 * u1;
-        uu12 += u1 * u2;
-        uu22 += u2 * u2;
+    void add(const Vec3& x, const Vec3& u, double w) {
+        const double x0 = x[0], x1 = x[1], x2 = x[2], u0 = u[0], u1 = u[1], u2 = u[2];
+        const double wx0 = w * x0, wx1 = w * x1, wx2 = w * x2, wu0 = w * u0, wu1 = w * u1, wu2 = w * u2;
+        n += w;
+        points += 1;
+        sx0 += wx0;
+        sx1 += wx1;
+        sx2 += wx2;
+        su0 += wu0;
+        su1 += wu1;
+        su2 += wu2;
+        xx00 += wx0 * x0;
+        xx01 += wx0 * x1;
+        xx02 += wx0 * x2;
+        xx11 += wx1 * x1;
+        xx12 += wx1 * x2;
+        xx22 += wx2 * x2;
+        ux[0] += wu0 * x0;
+        ux[1] += wu0 * x1;
+        ux[2] += wu0 * x2;
+        ux[3] += wu1 * x0;
+        ux[4] += wu1 * x1;
+        ux[5] += wu1 * x2;
+        ux[6] += wu2 * x0;
+        ux[7] += wu2 * x1;
+        ux[8] += wu2 * x2;
+        uu00 += wu0 * u0;
+        uu01 += wu0 * u1;
+        uu02 += wu0 * u2;
+        uu11 += wu1 * u1;
+        uu12 += wu1 * u2;
+        uu22 += wu2 * u2;
     }
     Vec3 sx() const { return Vec3(sx0, sx1, sx2); }
     Vec3 su() const { return Vec3(su0, su1, su2); }
@@ -92,7 +97,8 @@ inline Pair loadPair(const double* p) {
     return v;
 }
 
-void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& ref, const std::vector<Vec3>& disp, MomentSums& s) {
+void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& ref, const std::vector<Vec3>& disp,
+                       const double* weight, MomentSums& s) {
     const Index* other = L.other.data();
     const unsigned char* member = L.member.data();
     const Index k0 = L.start[a], k1 = L.start[a + 1];
@@ -106,35 +112,39 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
     Pair ux3 = pairOf(s.ux[2], s.ux[5]), ux4 = pairOf(s.ux[8], 0.0);
     Pair uu0 = pairOf(s.uu00, s.uu01), uu1 = pairOf(s.uu02, s.uu11), uu2 = pairOf(s.uu12, s.uu22);
     long count = 0;
+    double weights = 0;
     for (Index k = k0; k < k1; ++k) {
-        // A candidate that is no member adds exact zeros (x and u scaled by 0): no branch to mispredict.
-        const double m = member[k] ? 1.0 : 0.0;
-        count += member[k];
+        // A candidate that is no member weighs 0 and adds exact zeros: no branch to mispredict.
         const Index b = other[k];
+        const double w = member[k] ? (weight ? weight[b] : 1.0) : 0.0;
+        count += member[k];
+        weights += w;
         const double* r = ref[b].data();
         const double* u = disp[b].data();
-        const Pair x01 = m * (loadPair(r) - o01);  // (x0, x1)
-        const double x2 = m * (r[2] - o2);
-        const double u0 = m * u[0];
-        const Pair u12 = m * loadPair(u + 1);  // (u1, u2)
-        const double u1 = u12[0], u2 = u12[1];
-        const double x0 = x01[0], x1 = x01[1];
-        sx01 += x01;
-        sx2u0 += pairOf(x2, u0);
-        su12 += u12;
-        xx0 += x0 * x01;                         // x0 x0, x0 x1
-        xx1 += pairOf(x0, x1) * pairOf(x2, x1);  // x0 x2, x1 x1
-        xx2 += x2 * pairOf(x1, x2);              // x1 x2, x2 x2
-        ux0 += u0 * x01;                         // u0 x0, u0 x1
-        ux1 += u1 * x01;                         // u1 x0, u1 x1
-        ux2 += u2 * x01;                         // u2 x0, u2 x1
-        ux3 += pairOf(u0, u1) * x2;              // u0 x2, u1 x2
-        ux4 += pairOf(u2 * x2, 0.0);             // u2 x2
-        uu0 += u0 * pairOf(u0, u1);              // u0 u0, u0 u1
-        uu1 += pairOf(u0, u1) * pairOf(u2, u1);  // u0 u2, u1 u1
-        uu2 += u2 * u12;                         // u1 u2, u2 u2
+        const Pair x01 = loadPair(r) - o01;  // (x0, x1)
+        const double x2 = r[2] - o2;
+        const Pair u12 = loadPair(u + 1);  // (u1, u2)
+        const double u0 = u[0], u1 = u12[0], u2 = u12[1];
+        const double x1 = x01[1];
+        const Pair wx01 = w * x01, wu12 = w * u12;
+        const double wx0 = wx01[0], wx1 = wx01[1], wx2 = w * x2, wu0 = w * u0, wu1 = wu12[0], wu2 = wu12[1];
+        sx01 += wx01;
+        sx2u0 += pairOf(wx2, wu0);
+        su12 += wu12;
+        xx0 += wx0 * x01;                          // x0 x0, x0 x1
+        xx1 += pairOf(wx0, wx1) * pairOf(x2, x1);  // x0 x2, x1 x1
+        xx2 += wx2 * pairOf(x1, x2);               // x1 x2, x2 x2
+        ux0 += wu0 * x01;                          // u0 x0, u0 x1
+        ux1 += wu1 * x01;                          // u1 x0, u1 x1
+        ux2 += wu2 * x01;                          // u2 x0, u2 x1
+        ux3 += pairOf(wu0, wu1) * x2;              // u0 x2, u1 x2
+        ux4 += pairOf(wu2 * x2, 0.0);              // u2 x2
+        uu0 += wu0 * pairOf(u0, u1);               // u0 u0, u0 u1
+        uu1 += pairOf(wu0, wu1) * pairOf(u2, u1);  // u0 u2, u1 u1
+        uu2 += wu2 * u12;                          // u1 u2, u2 u2
     }
-    s.n += double(count);
+    s.n += weights;
+    s.points += double(count);
     s.sx0 = sx01[0], s.sx1 = sx01[1], s.sx2 = sx2u0[0], s.su0 = sx2u0[1], s.su1 = su12[0], s.su2 = su12[1];
     s.xx00 = xx0[0], s.xx01 = xx0[1], s.xx02 = xx1[0], s.xx11 = xx1[1], s.xx12 = xx2[0], s.xx22 = xx2[1];
     s.ux[0] = ux0[0], s.ux[1] = ux0[1], s.ux[3] = ux1[0], s.ux[4] = ux1[1], s.ux[6] = ux2[0], s.ux[7] = ux2[1];
@@ -227,6 +237,19 @@ __attribute__((always_inline)) inline double volumetricIncrement(const MomentSum
 
 Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) { return scatterInverseInternal(m, relTol, degenerate); }
 
+void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight) {
+    double largest = 0;
+    for (double r : radius) largest = std::max(largest, r);
+    weight.resize(radius.size());
+    double sum = 0;
+    for (size_t i = 0; i < radius.size(); ++i) {
+        const double q = radius[i] / largest;  // exactly 1 where r is the largest
+        weight[i] = q * q * q;
+        sum += weight[i];
+    }
+    wallWeight = radius.empty() ? 1.0 : sum / double(radius.size());
+}
+
 void fitStrainIncrements(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out) {
     std::vector<Vec3> ref(pos.size());
@@ -245,13 +268,15 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
     out.sparse.resize(n);
     out.currentInverse.resize(out.wantCurrent ? n : 0);
     out.currentCentroid.resize(out.wantCurrent ? n : 0);
+    if (!out.weight.empty() && out.weight.size() != size_t(n)) throw std::invalid_argument("strain fit: one weight per ball");
+    const double* weight = out.weight.empty() ? nullptr : out.weight.data();
     long degenerateCount = 0, sparseCount = 0;
 #pragma omp parallel for schedule(static) reduction(+ : degenerateCount, sparseCount)
     for (Index a = 0; a < n; ++a) {
         const Vec3 origin = ref[a];  // reference centre of the sphere
         MomentSums s;
-        s.add(Vec3::Zero(), disp[a]);
-        accumulateMembers(L, a, ref, disp, s);
+        s.add(Vec3::Zero(), disp[a], weight ? weight[a] : 1.0);
+        accumulateMembers(L, a, ref, disp, weight, s);
         SetFit f;
         solveGradient(s, f);
         out.ballInverse[a] = f.inverse;
@@ -262,13 +287,13 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
                 const Vec3& dw = wallDisp[L.wall[k]];
                 const Vec3 x = L.wallFoot[k] - dw - origin;
                 const Vec3 fitted = f.meanDisp + f.gradient * (x - f.centroid);
-                s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm);
+                s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm, out.wallWeight);
             }
             solveGradient(s, f);
         }
         out.degenerate[a] = f.degenerate;
         degenerateCount += f.degenerate ? 1 : 0;
-        out.sparse[a] = f.degenerate || s.n < kMinFitPoints || shapeFactor(f.scatter) < kMinShape;
+        out.sparse[a] = f.degenerate || s.points < kMinFitPoints || shapeFactor(f.scatter) < kMinShape;
         sparseCount += out.sparse[a];
         out.gradient[a] = f.gradient;
         out.volumetricIncrement[a] = volumetricIncrement(s, f);

@@ -14,6 +14,12 @@
 namespace msflow {
 
 struct StrainFitResult {
+    // Input, kept by the caller: each ball's weight in the fits (FluidCore: its volume over the largest ball's,
+    // so exactly 1 for equal balls; empty: 1 for all) and a wall member's (the mean ball weight). A fine ball
+    // moves least affinely, rattling in its cage, and displaces the least fluid: weighted by its volume it
+    // counts in the strain (and pressure-gradient) fits by the solid it moves (doc/method.md section 2).
+    std::vector<double> weight;
+    double wallWeight = 1.0;
     std::vector<Mat3> gradient;               // fitted displacement gradient du_i/dX_j of the increment
     std::vector<double> volumetricIncrement;  // log of the members' volume ratio (> 0: expansion; see StrainFit.cpp)
     std::vector<Mat3> ballInverse;            // (pseudo-)inverse of the balls' scatter matrix, reused by the gradient fit
@@ -24,7 +30,7 @@ struct StrainFitResult {
     std::vector<Mat3> currentInverse;
     std::vector<Vec3> currentCentroid;        // absolute position
     std::vector<unsigned char> degenerate;    // the member set did not span 3D: pseudo-inverse fallback used
-    // Sparse: degenerate, fewer than six points (balls and walls, its own ball included), or a set so flat
+    // Sparse: degenerate, fewer than six points (balls and walls, its own ball included, whatever their weights), or a set so flat
     // that det S < 0.01 (tr S / 3)^3. Such a sphere's own fit rests on its own ball's motion and two or three
     // others, so a rattler of a graded packing reads its flight as strain and its neighbours' pressures as
     // a steep gradient; it takes instead the mean volumetric increment of its linked spheres that are not
@@ -33,6 +39,10 @@ struct StrainFitResult {
     std::vector<double> borrowed;             // scratch of the sparse spheres' pass
     long degenerateCount = 0, sparseCount = 0;
 };
+
+// The fit's weights of balls of these radii: (r / r_max)^3, so 1.0 to the last bit for equal balls, and the
+// mean of them for a wall member.
+void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight);
 
 // (Pseudo-)inverse of a symmetric positive semi-definite 3x3 scatter matrix. A pivot below
 // relTol * trace marks the member set as degenerate (fewer than four non-coplanar points); the fit is then

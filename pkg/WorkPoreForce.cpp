@@ -9,6 +9,7 @@ void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>&
     const StrainFitResult& fit = in.fit;
     const Index n = Index(in.pos.size());
     auto share = [&](Index a) { return sphereVolume(in.radius[a]) / in.solidFraction[a]; };
+    auto weightOf = [&](Index b) { return fit.weight.empty() ? 1.0 : fit.weight[b]; };  // the fit's member weight
     auto ownFit = [&](Index a) { return !fit.degenerate[a] && !fit.sparse[a] && !fit.currentInverse.empty(); };
     double weighted = 0, weight = 0;
     for (Index a = 0; a < n; ++a) {
@@ -25,11 +26,11 @@ void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>&
         if (w == 0) continue;
         const Mat3& inv = fit.currentInverse[a];
         const Vec3& c = fit.currentCentroid[a];
-        ballForce[a] += w * (inv * (in.pos[a] - c));
+        ballForce[a] += weightOf(a) * w * (inv * (in.pos[a] - c));
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
             if (!L.member[k]) continue;
             const Index b = L.other[k];
-            ballForce[b] += w * (inv * (in.pos[b] - c));
+            ballForce[b] += weightOf(b) * w * (inv * (in.pos[b] - c));
         }
     }
 }

@@ -178,7 +178,9 @@ TEST(PoreForce, WorkModelLeavesBallsUnloadedInAUniformPressureAndGivesTheSeepage
 TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     // Undrained, u_A = -M eps_A(x): the force's derivative K_ij = -dF_i/dx_j is the stiffness the fluid adds.
     // A conservative coupling has K symmetric; the seepage force's is not (so an undamped run gains energy).
-    const BoxScene s = boxScene(300, 0.005, 0.58, Vec3(1, 1, 1), 7);
+    // Graded balls too: the fit weighs members by volume, and the force is the weighted log-volume's gradient.
+    for (double spread : {0.0, 0.4}) {
+    const BoxScene s = boxScene(300, 0.005, 0.58, Vec3(1, 1, 1), 7, spread);
     auto stiffness = [&](ForceModel model, size_t i, size_t j, int axis) {
         FluidCore core = undrainedCore(s, model);
         std::vector<Vec3> moved = s.packing.positions;
@@ -201,8 +203,10 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     for (int axis = 0; axis < 3; ++axis) {
         const double wij = stiffness(ForceModel::Work, i, j, axis), wji = stiffness(ForceModel::Work, j, i, axis);
         const double cij = stiffness(ForceModel::Consistent, i, j, axis), cji = stiffness(ForceModel::Consistent, j, i, axis);
-        std::printf("axis %d: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g\n", axis, wij, wji, cij, cji);
+        std::printf("spread %.1f, axis %d: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g\n", spread, axis, wij,
+                    wji, cij, cji);
         EXPECT_NEAR(wij, wji, 0.02 * std::abs(wij) + 1e-9);
         EXPECT_GT(std::abs(cij - cji), 0.05 * std::max(std::abs(cij), std::abs(cji)));
+    }
     }
 }

@@ -37,20 +37,23 @@ Mat3 referenceSolve(double n, const Vec3& sx, const Vec3& su, const Mat3& sxx, c
     return inv;
 }
 
-// Half the change of log det of the points' scatter from x to x + u, point by point about the centroids:
-// the scatter grows by D = sum (x~ u~^T + u~ x~^T + u~ u~^T); with S0 = L L^T, log det(S1 / S0) is the sum of
-// log1p of the eigenvalues of L^-1 D L^-T (a route of its own to the core's invariants).
-double logVolumeChange(const std::vector<Vec3>& x, const std::vector<Vec3>& u) {
+// Half the change of log det of the points' weighted scatter from x to x + u, point by point about the
+// weighted centroids: the scatter grows by D = sum w (x~ u~^T + u~ x~^T + u~ u~^T); with S0 = L L^T,
+// log det(S1 / S0) is the sum of log1p of the eigenvalues of L^-1 D L^-T (a route of its own to the core's
+// invariants).
+double logVolumeChange(const std::vector<Vec3>& x, const std::vector<Vec3>& u, const std::vector<double>& w) {
     Vec3 cx = Vec3::Zero(), cu = Vec3::Zero();
+    double total = 0;
+    for (double wi : w) total += wi;
     for (size_t i = 0; i < x.size(); ++i) {
-        cx += x[i] / double(x.size());
-        cu += u[i] / double(x.size());
+        cx += w[i] * x[i] / total;
+        cu += w[i] * u[i] / total;
     }
     Mat3 s0 = Mat3::Zero(), d = Mat3::Zero();
     for (size_t i = 0; i < x.size(); ++i) {
         const Vec3 xt = x[i] - cx, ut = u[i] - cu;
-        s0 += xt * xt.transpose();
-        d += xt * ut.transpose() + ut * xt.transpose() + ut * ut.transpose();
+        s0 += w[i] * xt * xt.transpose();
+        d += w[i] * (xt * ut.transpose() + ut * xt.transpose() + ut * ut.transpose());
     }
     const Eigen::LLT<Mat3> llt(s0);
     const Mat3 linv = llt.matrixL().solve(Mat3::Identity());
@@ -72,6 +75,14 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     for (double ri : r) meanR += ri / double(r.size());
     for (size_t i = 0; i < r.size(); ++i)
         rho[i] = P.sphereRadius == SphereRadiusRule::Ball ? P.sphereFactor * r[i] : r[i] + (P.sphereFactor - 1) * meanR;
+    // The fit's weights, each ball's volume over the largest one's, and the mean of them for a wall member.
+    const double rMax = *std::max_element(r.begin(), r.end());
+    std::vector<double> weight(r.size());
+    double wallWeight = 0;
+    for (size_t i = 0; i < r.size(); ++i) {
+        weight[i] = std::pow(r[i] / rMax, 3);
+        wallWeight += weight[i] / double(r.size());
+    }
     std::vector<Wall> walls = core.walls();
     const SphereLinks& C = core.links();
     const Index n = Index(pos.size());
@@ -117,21 +128,23 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     std::vector<Vec3> centroid(n);
     for (Index a = 0; a < n; ++a) {
         const Vec3 origin = pos[a] - disp[a];
-        double cnt = 1;
-        Vec3 sx = Vec3::Zero(), su = disp[a];
+        double cnt = weight[a];
+        Vec3 sx = Vec3::Zero(), su = weight[a] * disp[a];
         Mat3 sxx = Mat3::Zero(), sux = Mat3::Zero();
         std::vector<Vec3> xs{Vec3::Zero()}, us{disp[a]};
-        auto add = [&](const Vec3& x, const Vec3& u) {
-            cnt += 1;
-            sx += x;
-            su += u;
-            sxx.noalias() += x * x.transpose();
-            sux.noalias() += u * x.transpose();
+        std::vector<double> ws{weight[a]};
+        auto add = [&](const Vec3& x, const Vec3& u, double w) {
+            cnt += w;
+            sx += w * x;
+            su += w * u;
+            sxx.noalias() += w * x * x.transpose();
+            sux.noalias() += w * u * x.transpose();
             xs.push_back(x);
             us.push_back(u);
+            ws.push_back(w);
         };
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
-            if (member[k]) add(pos[C.other[k]] - disp[C.other[k]] - origin, disp[C.other[k]]);
+            if (member[k]) add(pos[C.other[k]] - disp[C.other[k]] - origin, disp[C.other[k]], weight[C.other[k]]);
         Mat3 g;
         Vec3 c, md;
         inverse[a] = referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
@@ -142,11 +155,11 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
                 const Vec3& dw = wd[wallOf[a][j]];
                 const Vec3 x = foot[a][j] - dw - origin;
                 const Vec3 fitted = md + g * (x - c);
-                add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm);
+                add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm, wallWeight);
             }
             referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
         }
-        out.increment[a] = logVolumeChange(xs, us);
+        out.increment[a] = logVolumeChange(xs, us, ws);
     }
     // Solid fraction, pressure law, undrained term.
     out.phi.resize(n);
@@ -217,9 +230,9 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     out.ballForce.resize(n);
     for (Index a = 0; a < n; ++a) {
         const Vec3 origin = pos[a] - disp[a];
-        Vec3 mom = p[a] * (-centroid[a]);
+        Vec3 mom = weight[a] * p[a] * (-centroid[a]);
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
-            if (member[k]) mom += p[C.other[k]] * (pos[C.other[k]] - disp[C.other[k]] - origin - centroid[a]);
+            if (member[k]) mom += weight[C.other[k]] * p[C.other[k]] * (pos[C.other[k]] - disp[C.other[k]] - origin - centroid[a]);
         grad[a] = inverse[a] * mom;
         out.ballForce[a] = -(sphereVolume(r[a]) / out.phi[a]) * grad[a];
     }
@@ -227,16 +240,16 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     for (size_t w = 0; w < nw; ++w) inward[w] = walls[w].normal;
     std::vector<double> area;
     computeWettedAreas(walls, inward, pos, r, area);
-    std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
+    std::vector<double> weighted(nw, 0.0), discs(nw, 0.0);
     for (Index a = 0; a < n; ++a)
         for (size_t j = 0; j < wallOf[a].size(); ++j) {
             const double l = wallDist[a][j], disc = pi * (rho[a] * rho[a] - l * l);
             weighted[wallOf[a][j]] += disc * (p[a] + grad[a].dot(foot[a][j] - pos[a]));
-            weight[wallOf[a][j]] += disc;
+            discs[wallOf[a][j]] += disc;
         }
     out.wallForce.assign(nw, Vec3::Zero());
     for (size_t w = 0; w < nw; ++w)
-        if (weight[w] > 0) out.wallForce[w] = -((walls[w].drained ? walls[w].drainedPressure : weighted[w] / weight[w]) * area[w]) * inward[w];
+        if (discs[w] > 0) out.wallForce[w] = -((walls[w].drained ? walls[w].drainedPressure : weighted[w] / discs[w]) * area[w]) * inward[w];
     return out;
 }
 

@@ -1,7 +1,7 @@
 """Validation of the undrained triaxial tests against the reference paper; writes doc/validation.md.
 
     /usr/bin/python3 scripts/validate_triaxial.py [--jobs 2] [--seeds 1,2,3] [--strain 0.2] [--out results/validation]
-                                                  [--doc doc/validation.md] [--report-only]
+                                                  [--doc doc/validation.md] [--report-only] [--graded 0.3]
 
 Runs, each as its own ``yade -n -x scripts/triaxial_<state>.py`` process (``--jobs`` at a time):
   * loose and dense, every seed, the full method (``--mode coupled``), cylindrical cell;
@@ -9,6 +9,8 @@ Runs, each as its own ``yade -n -x scripts/triaxial_<state>.py`` process (``--jo
   * seed 1, the same specimens: constant volume without fluid, and the coupled method with the fluid
     modulus x10 and x100 (the cross-check: the fluid-coupled path must approach the constant-volume one);
   * seed 1 without the fluid engine (drained, lateral stress held), for the wall times.
+``--graded FUZZ`` runs instead loose and dense on every seed with graded balls (``--rRelFuzz FUZZ``) into
+``--graded-out``; the report then has a section on them, under the provenance of their own run.
 Then writes the tables, figures (doc/figures/validation/) and doc/validation.md from what the runs wrote.
 ``--report-only`` redraws from existing results.
 """
@@ -62,6 +64,13 @@ SENSITIVITY = [('dense_repeat', 'dense', [], [], 'nothing: the saved specimen sh
 def sensitivity_jobs(seed, strain):
     return [(name, state, options + ['--strain', str(strain), '--vtk', '0'], '%s_seed%d' % (state, seed), yade_args)
             for name, state, options, yade_args, _ in SENSITIVITY]
+
+
+def graded_jobs(seeds, strain, fuzz):
+    """Loose and dense on every seed with graded balls, radii uniform in r (1 +- *fuzz*), as makeCloud draws them."""
+    return [('%s_seed%d' % (state, seed), state, ['--seed', str(seed), '--strain', str(strain), '--rRelFuzz', repr(fuzz),
+                                                  '--vtk', '0'], None)
+            for state in ('loose', 'dense') for seed in seeds]
 
 
 def run_job(out, job):
@@ -165,6 +174,52 @@ def sensitivity_section(out, seeds, w):
     w('')
 
 
+def graded_section(out, seeds, w, figdir, rel, equal):
+    """The graded specimens' runs in *out* (``--graded``), against the equal balls' *equal* runs (state -> list of
+    (seed, run)), under their own provenance line: they ran on another commit than the rest."""
+    runs = {st: [(k, load(out, '%s_seed%d' % (st, k))) for k in seeds] for st in ('loose', 'dense')}
+    runs = {st: [(k, r) for k, r in v if r is not None] for st, v in runs.items()}
+    if not runs['loose'] and not runs['dense']:
+        return
+    info = run_info(out)
+    fuzz = info.get('rRelFuzz', '?')
+    w('## Graded specimens (rRelFuzz %s)\n' % fuzz)
+    w(info['header'])
+    w('The same tests with graded balls: radii uniform in r (1 +- %s), as YADE\'s makeCloud draws them, the mean '
+      'radius and the void ratio targets of the equal-ball specimens (%s of wall time, %s). These runs came after '
+      'the strain fit began to weigh each member by its volume; that weight is exactly 1 for equal balls, so the '
+      'equal-ball runs above stand for this code as well (a loose run to 2 %% repeated on the weighted code gave the '
+      'same history to the last printed digit). The question is qualitative: does the loose specimen still '
+      'liquefy (u at least 0.8 of the confining pressure from 2 %% on, final p\' at most 10 kPa) and the dense one '
+      'still dilate (final u < 0, final p\' above the confining pressure)?\n' % (fuzz, info['wall_time'], info['jobs']))
+    w('| run | balls | e0_cell | u/conf at 2 % | min u/conf after 2 % | u/conf end | final p\' [kPa] | final q [kPa] | '
+      'final max force [N] | behaviour |')
+    w('|---|---|---|---|---|---|---|---|---|---|')
+    for st in ('loose', 'dense'):
+        for k, r in runs[st]:
+            x = metrics(*r)
+            if st == 'loose':
+                ok = x['u_min_after_2pct'] >= 0.8 and x['p_final'] <= 10e3
+                behaviour = 'liquefies' if ok else '**does not liquefy**'
+            else:
+                ok = x['u_final'] < 0 and x['p_final'] > CONFINING
+                behaviour = 'dilates' if ok else '**does not dilate**'
+            w('| %s seed %d | %d | %.3f | %.2f | %.2f | %.2f | %.1f | %.1f | %.2f | %s |'
+              % (st, k, x['n_balls'], x['e0_cell'], x['u_2pct'], x['u_min_after_2pct'], x['u_final'], x['p_final'] / 1e3,
+                 x['q_final'] / 1e3, x['fmax_final'], behaviour))
+    w('')
+    for st in ('loose', 'dense'):
+        hs = [('graded, seed %d, e0 %.2f' % (k, r[0]['e0_cell']), r[1]) for k, r in runs[st]]
+        hs += [('equal balls, seed %d' % k, r[1]) for k, r in equal[st][:1]]
+        if hs:
+            plots.stress_path(hs, os.path.join(figdir, 'graded_%s_stress_path.png' % st),
+                              title='%s, graded (rRelFuzz %s): effective stress paths' % (st, fuzz))
+            plots.pore_pressure(hs, os.path.join(figdir, 'graded_%s_pore_pressure.png' % st), confining=CONFINING,
+                                title='%s, graded: excess pore pressure' % st)
+            w('![graded %s stress paths](%s/graded_%s_stress_path.png) ![graded %s pore pressure](%s/graded_%s_pore_pressure.png)\n'
+              % (st, rel, st, st, rel, st))
+
+
 def run_info(out):
     """What :func:`main` recorded of the runs in *out* (commit, command, wall time); kept by --report-only."""
     path = os.path.join(out, 'run_info.json')
@@ -175,7 +230,7 @@ def run_info(out):
         return json.load(f)
 
 
-def report(out, doc, seeds, strain, cross_strain):
+def report(out, doc, seeds, strain, cross_strain, graded_out=None):
     figdir = os.path.join(os.path.dirname(doc), 'figures', 'validation')
     os.makedirs(figdir, exist_ok=True)
     rel = os.path.relpath(figdir, os.path.dirname(doc))
@@ -312,6 +367,8 @@ def report(out, doc, seeds, strain, cross_strain):
     w('![loose](%s/loose_constant_volume.png) ![dense](%s/dense_constant_volume.png)\n' % (rel, rel))
 
     sensitivity_section(out, seeds, w)
+    if graded_out:
+        graded_section(graded_out, seeds, w, figdir, rel, runs)
     w('## Wall times (this machine, 2 cores, runs two at a time)\n')
     w('| run | DEM steps | shear [s] | preparation [s] | fluid update every |')
     w('|---|---|---|---|---|')
@@ -340,20 +397,26 @@ def main():
     ap.add_argument('--out', default=os.path.join(ROOT, 'results', 'validation'))
     ap.add_argument('--doc', default=os.path.join(ROOT, 'doc', 'validation.md'))
     ap.add_argument('--report-only', action='store_true')
+    ap.add_argument('--graded', type=float, default=None, metavar='FUZZ',
+                    help='run only the graded specimens (radii r (1 +- FUZZ)), into --graded-out, then report everything')
+    ap.add_argument('--graded-out', default=os.path.join(ROOT, 'results', 'validation-graded'))
     args = ap.parse_args()
     seeds = [int(s) for s in args.seeds.split(',')]
     if not args.report_only:
+        out = args.graded_out if args.graded is not None else args.out
+        jobs = (graded_jobs(seeds, args.strain, args.graded) if args.graded is not None
+                else job_list(seeds, args.strain, args.cross_strain))
         t0 = time.time()
         header = provenance.header(ROOT, ['/usr/bin/python3', 'scripts/validate_triaxial.py'] + sys.argv[1:])
-        failed = run_all(args.out, job_list(seeds, args.strain, args.cross_strain), args.jobs)
+        failed = run_all(out, jobs, args.jobs)
         wall = time.time() - t0
         print('validate_triaxial: all runs in %.0f s%s' % (wall, '; FAILED: ' + ', '.join(failed) if failed else ''))
-        with open(os.path.join(args.out, 'run_info.json'), 'w') as f:
+        with open(os.path.join(out, 'run_info.json'), 'w') as f:
             json.dump({'header': header, 'wall_time': '%.0f min' % (wall / 60), 'cores': os.cpu_count(),
                        'jobs': '%d runs at a time' % args.jobs,
                        'omp_threads': os.environ.get('OMP_NUM_THREADS', "YADE's default"),
-                       'failed': failed}, f, indent=1)
-    report(args.out, args.doc, seeds, args.strain, args.cross_strain)
+                       'rRelFuzz': args.graded, 'failed': failed}, f, indent=1)
+    report(args.out, args.doc, seeds, args.strain, args.cross_strain, args.graded_out)
 
 
 if __name__ == '__main__':

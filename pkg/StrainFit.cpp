@@ -11,7 +11,9 @@ namespace msflow {
 namespace {
 constexpr double kDegenerateTol = 1e-6;
 // Fewest points (balls, walls, the sphere's own ball) for a fit of its own: the twelve unknowns of a
-// displacement gradient and a translation need four points, six give them a 50% redundancy.
+// displacement gradient and a translation need four points, six give them a 50% redundancy. Counted twice:
+// as points, and as the weighted set's effective number (sum w)^2 / sum w^2 (Kish's), which is the count
+// itself for equal weights and about one when a single coarse member carries the weight.
 constexpr double kMinFitPoints = 6;
 // Least shape factor det S / (tr S / 3)^3 of a set that fits on its own (1 for points spread alike in
 // every direction, 0 for a flat set): below it the thinnest direction is resolved by so few or so
@@ -28,7 +30,7 @@ double shapeFactor(const Mat3& scatter) {
 // exactly 1 leaves the sums as unweighted ones to the last bit. The scatter sum x x^T is symmetric: only its
 // upper triangle is accumulated (x_i x_j = x_j x_i exactly, so the full matrix is the same to the last bit).
 struct MomentSums {
-    double n = 0, points = 0;
+    double n = 0, points = 0, squares = 0;
     double sx0 = 0, sx1 = 0, sx2 = 0, su0 = 0, su1 = 0, su2 = 0;
     double xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
     double ux[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // row-major u_i x_j
@@ -38,6 +40,7 @@ struct MomentSums {
         const double wx0 = w * x0, wx1 = w * x1, wx2 = w * x2, wu0 = w * u0, wu1 = w * u1, wu2 = w * u2;
         n += w;
         points += 1;
+        squares += w * w;
         sx0 += wx0;
         sx1 += wx1;
         sx2 += wx2;
@@ -112,13 +115,14 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
     Pair ux3 = pairOf(s.ux[2], s.ux[5]), ux4 = pairOf(s.ux[8], 0.0);
     Pair uu0 = pairOf(s.uu00, s.uu01), uu1 = pairOf(s.uu02, s.uu11), uu2 = pairOf(s.uu12, s.uu22);
     long count = 0;
-    double weights = 0;
+    double weights = 0, squares = 0;
     for (Index k = k0; k < k1; ++k) {
         // A candidate that is no member weighs 0 and adds exact zeros: no branch to mispredict.
         const Index b = other[k];
         const double w = member[k] ? (weight ? weight[b] : 1.0) : 0.0;
         count += member[k];
         weights += w;
+        squares += w * w;
         const double* r = ref[b].data();
         const double* u = disp[b].data();
         const Pair x01 = loadPair(r) - o01;  // (x0, x1)
@@ -144,6 +148,7 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
         uu2 += wu2 * u12;                          // u1 u2, u2 u2
     }
     s.n += weights;
+    s.squares += squares;
     s.points += double(count);
     s.sx0 = sx01[0], s.sx1 = sx01[1], s.sx2 = sx2u0[0], s.su0 = sx2u0[1], s.su1 = su12[0], s.su2 = su12[1];
     s.xx00 = xx0[0], s.xx01 = xx0[1], s.xx02 = xx1[0], s.xx11 = xx1[1], s.xx12 = xx2[0], s.xx22 = xx2[1];
@@ -293,7 +298,7 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         }
         out.degenerate[a] = f.degenerate;
         degenerateCount += f.degenerate ? 1 : 0;
-        out.sparse[a] = f.degenerate || s.points < kMinFitPoints || shapeFactor(f.scatter) < kMinShape;
+        out.sparse[a] = f.degenerate || s.points < kMinFitPoints || s.n * s.n < kMinFitPoints * s.squares || shapeFactor(f.scatter) < kMinShape;
         sparseCount += out.sparse[a];
         out.gradient[a] = f.gradient;
         out.volumetricIncrement[a] = volumetricIncrement(s, f);

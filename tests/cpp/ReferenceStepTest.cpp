@@ -23,7 +23,7 @@ namespace {
 struct Reference {
     std::vector<double> pressure, increment, phi;
     std::vector<Vec3> ballForce, wallForce;
-    long substeps = 0;
+    long substeps = 0, sparse = 0;
 };
 
 Mat3 referenceSolve(double n, const Vec3& sx, const Vec3& su, const Mat3& sxx, const Mat3& sux, Mat3& g, Vec3& c, Vec3& m) {
@@ -126,6 +126,7 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     out.increment.resize(n);
     std::vector<Mat3> inverse(n);
     std::vector<Vec3> centroid(n);
+    std::vector<bool> sparse(n);
     for (Index a = 0; a < n; ++a) {
         const Vec3 origin = pos[a] - disp[a];
         double cnt = weight[a];
@@ -160,7 +161,33 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             referenceSolve(cnt, sx, su, sxx, sux, g, c, md);
         }
         out.increment[a] = logVolumeChange(xs, us, ws);
+        // Sparse (StrainFit.hpp): degenerate, fewer than six points or six effective ones, or too flat a set.
+        double total = 0, squares = 0;
+        for (double wi : ws) total += wi, squares += wi * wi;
+        Vec3 cw = Vec3::Zero();
+        for (size_t i = 0; i < xs.size(); ++i) cw += ws[i] * xs[i] / total;
+        Mat3 scatter = Mat3::Zero();
+        for (size_t i = 0; i < xs.size(); ++i) scatter += ws[i] * (xs[i] - cw) * (xs[i] - cw).transpose();
+        bool degenerate;
+        scatterInverse(scatter, 1e-6, degenerate);
+        const double third = scatter.trace() / 3;
+        sparse[a] = degenerate || xs.size() < 6 || total * total < 6 * squares ||
+                    scatter.determinant() < 0.01 * third * third * third;
     }
+    // A sparse sphere takes the mean of its linked non-sparse spheres' values (kept if it has none).
+    auto borrow = [&](auto& value) {
+        const auto own = value;
+        for (Index a = 0; a < n; ++a) {
+            if (!sparse[a]) continue;
+            typename std::decay_t<decltype(value)>::value_type sum = own[a] * 0.0;
+            long count = 0;
+            for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
+                if (link[k] && !sparse[C.other[k]]) sum += own[C.other[k]], ++count;
+            if (count) value[a] = sum / double(count);
+        }
+    };
+    borrow(out.increment);
+    out.sparse = std::count(sparse.begin(), sparse.end(), true);
     // Solid fraction, pressure law, undrained term.
     out.phi.resize(n);
     std::vector<double> modulus(n);
@@ -234,8 +261,9 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
         for (Index k = C.start[a]; k < C.start[a + 1]; ++k)
             if (member[k]) mom += weight[C.other[k]] * p[C.other[k]] * (pos[C.other[k]] - disp[C.other[k]] - origin - centroid[a]);
         grad[a] = inverse[a] * mom;
-        out.ballForce[a] = -(sphereVolume(r[a]) / out.phi[a]) * grad[a];
     }
+    borrow(grad);
+    for (Index a = 0; a < n; ++a) out.ballForce[a] = -(sphereVolume(r[a]) / out.phi[a]) * grad[a];
     std::vector<Vec3> inward(nw);
     for (size_t w = 0; w < nw; ++w) inward[w] = walls[w].normal;
     std::vector<double> area;
@@ -291,7 +319,7 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
     const Vec3 centre = 0.5 * (s.lo + s.hi);
     const double dt = 5e-5;  // several Darcy sub-steps per update
     double worstP = 0, worstF = 0, worstW = 0, worstE = 0, worstPhi = 0;
-    long substeps = 0;
+    long substeps = 0, sparse = 0;
     for (int update = 0; update < 12; ++update) {
         const std::vector<Vec3> refPos = core.referencePositions(), refWallPos = core.referenceWallPositions();
         const std::vector<double> before = core.pressures();
@@ -303,6 +331,8 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
         core.step(pos, wallPos, dt);
         const Reference ref = referenceStep(core, refPos, pos, refWallPos, wallPos, before, dt);
         EXPECT_EQ(core.diagnostics().substeps, ref.substeps);
+        EXPECT_EQ(core.diagnostics().sparseSpheres, ref.sparse);
+        sparse = std::max(sparse, ref.sparse);
         substeps = ref.substeps;
         worstP = std::max(worstP, maxRelative(core.pressures(), ref.pressure));
         worstF = std::max(worstF, maxRelative(core.ballForces(), ref.ballForce));
@@ -310,9 +340,9 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
         worstE = std::max(worstE, maxRelative(core.volumetricIncrements(), ref.increment));
         worstPhi = std::max(worstPhi, maxRelative(core.solidFractions(), ref.phi));
     }
-    std::printf("max relative difference over 12 updates (%ld Darcy sub-steps each): pressure %.2e, ball force %.2e, "
-                "wall force %.2e, strain %.2e, solid fraction %.2e\n",
-                substeps, worstP, worstF, worstW, worstE, worstPhi);
+    std::printf("max relative difference over 12 updates (%ld Darcy sub-steps each, up to %ld sparse spheres): pressure "
+                "%.2e, ball force %.2e, wall force %.2e, strain %.2e, solid fraction %.2e\n",
+                substeps, sparse, worstP, worstF, worstW, worstE, worstPhi);
     EXPECT_GT(substeps, 1);
     EXPECT_LT(worstP, 1e-12);
     EXPECT_LT(worstF, 1e-12);

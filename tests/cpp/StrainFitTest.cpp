@@ -1,6 +1,8 @@
 // The least-squares strain fit recovers affine motion exactly and degrades explicitly on degenerate sets.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "Scenes.hpp"
 #include "SphereRadius.hpp"
 #include "StrainFit.hpp"
@@ -21,7 +23,7 @@ struct Fitted {
 };
 
 Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std::vector<Wall> walls, const Mat3& g, const Vec3& t,
-                 const Vec3& about) {
+                 const Vec3& about, bool weighted = false) {
     std::vector<Vec3> pos(ref.size()), disp(ref.size());
     for (size_t i = 0; i < ref.size(); ++i) {
         disp[i] = t + g * (ref[i] - about);
@@ -40,10 +42,79 @@ Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std
     m.update(pos, disp, r, rho, walls, wallDisp, 0.5 * r[0], 0.5 * r[0]);
     Fitted f;
     f.links = m.links();
+    if (weighted) fitWeights(r, f.fit.weight, f.fit.wallWeight);
     fitStrainIncrements(f.links, pos, disp, wallDisp, f.fit);
     return f;
 }
 }  // namespace
+
+TEST(StrainFit, FitWeightsAreTheVolumeRatioToTheLargestBallAndExactlyOneForEqualBalls) {
+    std::vector<double> w;
+    double wall = 0;
+    fitWeights(std::vector<double>(5, 0.0037), w, wall);
+    for (double x : w) EXPECT_EQ(x, 1.0);
+    EXPECT_EQ(wall, 1.0);
+    fitWeights({0.01, 0.005, 0.0025}, w, wall);
+    EXPECT_DOUBLE_EQ(w[1], 0.125);
+    EXPECT_DOUBLE_EQ(w[2], 0.015625);
+    EXPECT_DOUBLE_EQ(wall, (1 + 0.125 + 0.015625) / 3);
+}
+
+TEST(StrainFit, WeightedFitOfAGradedCloudRecoversAnAffineMotionExactly) {
+    // The weighted scatter transforms as F S F^T: gradient and log-volume stay exact whatever the weights.
+    const auto ref = randomCloud(3000, 7);
+    std::vector<double> r(ref.size());
+    for (size_t i = 0; i < r.size(); ++i) r[i] = 0.05 * (0.5 + double(i % 7) / 6);  // radii 0.025 .. 0.075
+    const Mat3 g = someGradient();
+    const Fitted f = fitMotion(ref, r, {}, g, Vec3(1e-3, -2e-3, 5e-4), Vec3(0.5, 0.5, 0.5), true);
+    const double logVolume = std::log((Mat3::Identity() + g).determinant());
+    int checked = 0;
+    double worstG = 0, worstV = 0;
+    for (size_t a = 0; a < ref.size(); ++a) {
+        const bool inner = (ref[a].array() > 0.2).all() && (ref[a].array() < 0.8).all();
+        if (!inner || f.fit.sparse[a]) continue;
+        worstG = std::max(worstG, (f.fit.gradient[a] - g).norm() / g.norm());
+        worstV = std::max(worstV, std::abs(f.fit.volumetricIncrement[a] - logVolume) / std::abs(logVolume));
+        ++checked;
+    }
+    EXPECT_GT(checked, 500);
+    EXPECT_LT(worstG, 1e-10);
+    EXPECT_LT(worstV, 1e-10);
+}
+
+TEST(StrainFit, ASphereWhoseWeightSitsOnOneMemberIsSparse) {
+    // Sphere 0 (a fine ball) has one coarse member and six fine ones spread around it: eight points, a
+    // well-spread set, but weighted by volume the fit rests on the coarse ball alone, an effective
+    // (sum w)^2 / sum w^2 of about one point.
+    std::vector<Vec3> pos{Vec3::Zero(), Vec3(0.012, 0, 0)};
+    std::vector<double> radius{0.001, 0.01};
+    for (int axis = 0; axis < 3; ++axis)
+        for (double side : {-1.0, 1.0}) {
+            Vec3 x = Vec3::Zero();
+            x[axis] = 0.003 * side;
+            x[(axis + 1) % 3] = 0.001;
+            pos.push_back(x);
+            radius.push_back(0.001);
+        }
+    const Index n = Index(pos.size());
+    SphereLinks L;
+    L.start.assign(n + 1, n - 1);
+    L.start[0] = 0;
+    for (Index b = 1; b < n; ++b) {
+        L.other.push_back(b);
+        L.distance.push_back(pos[b].norm());
+        L.link.push_back(1);
+        L.member.push_back(1);
+    }
+    L.wallStart.assign(n + 1, 0);
+    const std::vector<Vec3> disp(n, Vec3::Zero());
+    StrainFitResult plain, weighted;
+    fitStrainIncrements(L, pos, disp, {}, plain);
+    fitWeights(radius, weighted.weight, weighted.wallWeight);
+    fitStrainIncrements(L, pos, disp, {}, weighted);
+    EXPECT_FALSE(plain.sparse[0]);
+    EXPECT_TRUE(weighted.sparse[0]);
+}
 
 TEST(StrainFit, AffineMotionOfRandomCloudIsRecoveredTo1e10) {
     const auto ref = randomCloud(3000, 7);

@@ -11,10 +11,13 @@ The grown box is no packing at rest (its contacts come and go: doc/method.md sec
 of it. On a packing at rest rRelFuzz 0.3 misses the spread bound (doc/notes/graded-at-rest.md); this test
 keeps the grown box's figures from regressing, it does not show the target met.
 """
+import math
+import warnings
+
 import pytest
 from yade import O
 
-from msflow import MeasurementSphereFlowEngine, graded_scene
+from msflow import MeasurementSphereFlowEngine, benchmark_scene, graded_scene
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 TMP = "msflow-graded-tests"
@@ -40,3 +43,28 @@ def test_undrained_compression_of_a_graded_box_stays_near_ew_times_the_strain(bo
     assert s["mean"] == pytest.approx(1.0, abs=0.02)
     assert fluid.meanPressure() == pytest.approx(s["mean"] * s["expected"], rel=1e-12)
     assert s["spread"] < 6.4
+
+
+@pytest.fixture(scope="module")
+def box_at_rest():
+    """A graded packing at rest (rRelFuzz 0.3, 300 balls): the core's relaxed packing consolidated to 20 kPa
+    until the unbalanced force is below 0.01, then friction 0.6 (msflow.benchmark_scene)."""
+    benchmark_scene.consolidatedBox(nBalls=300, seed=1, maxSeconds=math.inf, maxSteps=100000, rRelFuzz=0.3,
+                                    start="relaxed")
+    O.saveTmp(TMP + "-rest")
+    return graded_scene.ball_ids()
+
+
+def test_a_graded_packing_at_rest_is_a_packing_and_its_mean_pressure_is_ew_times_the_strain(box_at_rest):
+    """The volume-weighted mean within 2 % of Ew ev on a packing the engine does not warn of. (The spread
+    target is not asserted: on packings at rest it is missed, doc/notes/graded-at-rest.md.)"""
+    O.loadTmp(TMP + "-rest")
+    assert graded_scene.contacts_per_ball(box_at_rest) > 3
+    fluid = MeasurementSphereFlowEngine(permeability=0.0, mode="undrained", verbose=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no "not a packing" warning here
+        ev = graded_scene.compress(fluid)
+    s = graded_scene.summary(fluid, box_at_rest, ev, fluid.fluidModulus)
+    print(s, fluid.diagnostics()["sparseSpheres"])
+    assert s["mean"] == pytest.approx(1.0, abs=0.02)
+    assert fluid.meanPressure() == pytest.approx(s["mean"] * s["expected"], rel=1e-12)

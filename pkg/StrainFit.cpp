@@ -100,6 +100,9 @@ inline Pair loadPair(const double* p) {
     return v;
 }
 
+// Weighted: each member by weight[b]; otherwise all by 1 without the weights' loads and sums (equal balls:
+// the same sums to the last bit, at the cost of the unweighted fit).
+template <bool Weighted>
 void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& ref, const std::vector<Vec3>& disp,
                        const double* weight, MomentSums& s) {
     const Index* other = L.other.data();
@@ -119,10 +122,12 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
     for (Index k = k0; k < k1; ++k) {
         // A candidate that is no member weighs 0 and adds exact zeros: no branch to mispredict.
         const Index b = other[k];
-        const double w = member[k] ? (weight ? weight[b] : 1.0) : 0.0;
+        const double w = member[k] ? (Weighted ? weight[b] : 1.0) : 0.0;
         count += member[k];
-        weights += w;
-        squares += w * w;
+        if (Weighted) {
+            weights += w;
+            squares += w * w;
+        }
         const double* r = ref[b].data();
         const double* u = disp[b].data();
         const Pair x01 = loadPair(r) - o01;  // (x0, x1)
@@ -147,8 +152,8 @@ void accumulateMembers(const SphereLinks& L, Index a, const std::vector<Vec3>& r
         uu1 += pairOf(wu0, wu1) * pairOf(u2, u1);  // u0 u2, u1 u1
         uu2 += wu2 * u12;                          // u1 u2, u2 u2
     }
-    s.n += weights;
-    s.squares += squares;
+    s.n += Weighted ? weights : double(count);
+    s.squares += Weighted ? squares : double(count);
     s.points += double(count);
     s.sx0 = sx01[0], s.sx1 = sx01[1], s.sx2 = sx2u0[0], s.su0 = sx2u0[1], s.su1 = su12[0], s.su2 = su12[1];
     s.xx00 = xx0[0], s.xx01 = xx0[1], s.xx02 = xx1[0], s.xx11 = xx1[1], s.xx12 = xx2[0], s.xx22 = xx2[1];
@@ -253,6 +258,7 @@ void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, 
         sum += weight[i];
     }
     wallWeight = radius.empty() ? 1.0 : sum / double(radius.size());
+    if (wallWeight == 1.0) weight.clear();  // all exactly 1 (equal balls): the fit's unweighted path, the same sums
 }
 
 void fitStrainIncrements(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
@@ -281,7 +287,10 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         const Vec3 origin = ref[a];  // reference centre of the sphere
         MomentSums s;
         s.add(Vec3::Zero(), disp[a], weight ? weight[a] : 1.0);
-        accumulateMembers(L, a, ref, disp, weight, s);
+        if (weight)
+            accumulateMembers<true>(L, a, ref, disp, weight, s);
+        else
+            accumulateMembers<false>(L, a, ref, disp, weight, s);
         SetFit f;
         solveGradient(s, f);
         out.ballInverse[a] = f.inverse;

@@ -40,8 +40,8 @@ struct StrainFitResult {
     long degenerateCount = 0, sparseCount = 0;
 };
 
-// The fit's weights of balls of these radii: (r / r_max)^3, so 1.0 to the last bit for equal balls, and the
-// mean of them for a wall member.
+// The fit's weights of balls of these radii: (r / r_max)^3, and the mean of them for a wall member. For
+// equal balls every weight is 1 to the last bit: *weight* is then left empty (the unweighted fit).
 void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight);
 
 // (Pseudo-)inverse of a symmetric positive semi-definite 3x3 scatter matrix. A pivot below

@@ -52,7 +52,7 @@ TEST(StrainFit, FitWeightsAreTheVolumeRatioToTheLargestBallAndExactlyOneForEqual
     std::vector<double> w;
     double wall = 0;
     fitWeights(std::vector<double>(5, 0.0037), w, wall);
-    for (double x : w) EXPECT_EQ(x, 1.0);
+    EXPECT_TRUE(w.empty());  // all exactly 1: the unweighted fit
     EXPECT_EQ(wall, 1.0);
     fitWeights({0.01, 0.005, 0.0025}, w, wall);
     EXPECT_DOUBLE_EQ(w[1], 0.125);

@@ -3,6 +3,7 @@
 Run single-threaded on an idle machine:
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_core.py [--sizes 1000,10000,100000] [--updates 20]
+    OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --fuzz 0.3,0.5 [--sizes 10000] [--rounds 3]
 
 Prints, for each size, the median (and the minimum: on a shared machine the least disturbed figure) wall time of one coupled fluid update (membership, strain fit, pressure,
 Darcy, forces) per sphere at a sand-like packing (relaxed random packing, solid fraction 0.58, radius 5 mm,
@@ -34,9 +35,10 @@ def box_planes(side):
     return points, normals
 
 
-def core_cost(n, updates, seed=1):
-    side = (n * 4 / 3 * math.pi * RADIUS**3 / PHI) ** (1 / 3)
-    pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), RADIUS, 0.0, seed, 300)
+def core_cost(n, updates, seed=1, fuzz=0.0):
+    """One size's cost; *fuzz*: radii uniform in RADIUS (1 +- fuzz), as makeCloud's rRelFuzz."""
+    side = (n * 4 / 3 * math.pi * RADIUS**3 * (1 + fuzz**2) / PHI) ** (1 / 3)
+    pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), RADIUS, fuzz, seed, 300)
     points, normals = box_planes(side)
     core = msflow.FluidCore()
     core.setBalls(pos, radii)
@@ -63,6 +65,27 @@ def core_cost(n, updates, seed=1):
             "meanLinks": d["meanLinks"], "substeps": d["substeps"], "rebuilds": d["membershipRebuilds"]}
 
 
+def graded_costs(args):
+    """Equal balls and each grading timed in turns; the least disturbed (minimum) figure of each, and the ratios."""
+    fuzzes = [0.0] + [float(f) for f in args.fuzz.split(",") if float(f) != 0.0]
+    if args.threads:
+        _core.setThreads(args.threads)
+    print(f"msflow {msflow.__version__}: core threads {_core.threads()}; gradings {fuzzes} in turns, {args.rounds} rounds",
+          flush=True)
+    for n in [int(s) for s in args.sizes.split(",")]:
+        best = {f: None for f in fuzzes}
+        for _ in range(args.rounds):
+            for f in fuzzes:
+                r = core_cost(n, args.updates, fuzz=f)
+                if best[f] is None or r["minPerSphere_us"] < best[f]["minPerSphere_us"]:
+                    best[f] = r
+        for f in fuzzes:
+            r, mt = best[f], best[f]["minStages_us"]
+            print(f"  {n:>7} spheres, rRelFuzz {f:g}: {r['minPerSphere_us']:.3f} us per sphere per update (fit {mt[1]:.3f}, "
+                  f"membership {mt[0]:.3f}, Darcy {mt[3]:.3f}, forces {mt[4]:.3f}; {r['meanLinks']:.1f} links per sphere), "
+                  f"{r['minPerSphere_us'] / best[0.0]['minPerSphere_us']:.2f} x equal balls", flush=True)
+
+
 def dry_dem_cost(n_balls=2000, steps=400):
     """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
     from yade import O
@@ -84,7 +107,14 @@ def main(argv):
     ap.add_argument("--json", default=None, help="also write the figures to this JSON file")
     ap.add_argument("--threads", type=int, default=None, help="OpenMP threads of the core (default: OMP_NUM_THREADS)")
     ap.add_argument("--no-dem", action="store_true", help="skip the dry DEM step (the core alone, no YADE needed)")
+    ap.add_argument("--fuzz", default=None, metavar="F1,F2,...",
+                    help="graded packings (radii r (1 +- F)) against equal balls: each size is timed for 0 and every F "
+                         "in turns, --rounds times, and the graded cost is printed over the equal balls'")
+    ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
+    if args.fuzz is not None:
+        graded_costs(args)
+        return
     if args.threads:
         _core.setThreads(args.threads)
     print(f"msflow {msflow.__version__}: core threads {_core.threads()}, DEM step {DEM_DT:.3g} s", flush=True)

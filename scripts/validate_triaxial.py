@@ -193,17 +193,17 @@ def graded_section(out, seeds, w, figdir, rel, equal):
       'liquefy (u at least 0.8 of the confining pressure from 2 %% on, final p\' at most 10 kPa) and the dense one '
       'still dilate (final u < 0, final p\' above the confining pressure)?\n' % (fuzz, info['wall_time'], info['jobs']))
     w('| run | balls | e0_cell | u/conf at 2 % | min u/conf after 2 % | u/conf end | final p\' [kPa] | final q [kPa] | '
-      'final max force [N] | behaviour |')
+      'final max force [N] | against those criteria |')
     w('|---|---|---|---|---|---|---|---|---|---|')
     for st in ('loose', 'dense'):
         for k, r in runs[st]:
             x = metrics(*r)
             if st == 'loose':
-                ok = x['u_min_after_2pct'] >= 0.8 and x['p_final'] <= 10e3
-                behaviour = 'liquefies' if ok else '**does not liquefy**'
+                checks = {'u stays': x['u_min_after_2pct'] >= 0.8, "p'": x['p_final'] <= 10e3}
             else:
-                ok = x['u_final'] < 0 and x['p_final'] > CONFINING
-                behaviour = 'dilates' if ok else '**does not dilate**'
+                checks = {'u<0': x['u_final'] < 0, "p' > sigma3": x['p_final'] > CONFINING}
+            missed = [c for c, ok in checks.items() if not ok]
+            behaviour = ('liquefies' if st == 'loose' else 'dilates') if not missed else 'missed: ' + ', '.join(missed)
             w('| %s seed %d | %d | %.3f | %.2f | %.2f | %.2f | %.1f | %.1f | %.2f | %s |'
               % (st, k, x['n_balls'], x['e0_cell'], x['u_2pct'], x['u_min_after_2pct'], x['u_final'], x['p_final'] / 1e3,
                  x['q_final'] / 1e3, x['fmax_final'], behaviour))

@@ -15,7 +15,7 @@ namespace msflow {
 
 struct StrainFitResult {
     // Input, kept by the caller: each ball's weight in the fits (FluidCore: its volume over the largest ball's,
-    // so exactly 1 for equal balls; empty: 1 for all) and a wall member's (the mean ball weight). A fine ball
+    // left empty for equal balls; empty: 1 for all) and a wall member's (the mean ball weight). A fine ball
     // moves least affinely, rattling in its cage, and displaces the least fluid: weighted by its volume it
     // counts in the strain (and pressure-gradient) fits by the solid it moves (doc/method.md section 2).
     std::vector<double> weight;
@@ -30,7 +30,8 @@ struct StrainFitResult {
     std::vector<Mat3> currentInverse;
     std::vector<Vec3> currentCentroid;        // absolute position
     std::vector<unsigned char> degenerate;    // the member set did not span 3D: pseudo-inverse fallback used
-    // Sparse: degenerate, fewer than six points (balls and walls, its own ball included, whatever their weights), or a set so flat
+    // Sparse: degenerate, fewer than six points (balls and walls, its own ball included) or six effective ones
+    // ((sum w)^2 / sum w^2, the count for equal weights), or a set so flat
     // that det S < 0.01 (tr S / 3)^3. Such a sphere's own fit rests on its own ball's motion and two or three
     // others, so a rattler of a graded packing reads its flight as strain and its neighbours' pressures as
     // a steep gradient; it takes instead the mean volumetric increment of its linked spheres that are not

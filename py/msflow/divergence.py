@@ -19,7 +19,11 @@ strain: a volumetric strain of 10 %, far beyond any triaxial test's), so that a 
 at once is caught too,
 
 with factor :data:`FACTOR` = 10: twice the widest sound scatter, and far below the 1e20 Pa that a diverging
-run reaches before a NaN. The walls' pore forces are left out on purpose: a diverging field loads the walls
+run reaches before a NaN. Sealed spheres (mode ``undrained``: no flow between any two) are allowed more, at
+least M x :data:`SEALED_STRAIN`: each holds the pressure of its own pores' compression, and in a graded
+packing a void can close. On a 2,000-ball box of radii r (1 +- 0.5) under shear, one sealed sphere reached
+440 kPa (a local volumetric strain of 14 %) beside walls at 43 kPa; on graded boxes compressed at rest,
+the solid fraction of wall spheres rose by up to 183 times the box's strain (doc/method.md section 9b). The walls' pore forces are left out on purpose: a diverging field loads the walls
 too, and a bound that grew with it let a diverging consolidation run on for 20,000 updates (measured).
 """
 import math
@@ -27,16 +31,22 @@ import math
 import numpy as np
 
 FACTOR = 10.0
+#: Volumetric strain a sealed sphere may reach before its pressure counts as diverged: half its pores
+#: closed (a packing's porosity is 0.35-0.55).
+SEALED_STRAIN = 0.25
 
 
-def bound(wallStresses, drainedPressure, fluidModulus, meanPressure=0.0, fluidStiffness=None, factor=FACTOR):
+def bound(wallStresses, drainedPressure, fluidModulus, meanPressure=0.0, fluidStiffness=None, factor=FACTOR,
+          sealed=False):
     """Largest plausible |pore pressure| [Pa]; *wallStresses* are the normal stresses of the walls' contacts [Pa],
-    *fluidStiffness* M [Pa] (default: *fluidModulus*)."""
+    *fluidStiffness* M [Pa] (default: *fluidModulus*); *sealed*: no flow between spheres."""
     s = np.abs(np.asarray(wallStresses, dtype=float))
     s = s[np.isfinite(s)]
-    mean = min(abs(meanPressure), 0.1 * (fluidStiffness or fluidModulus)) if math.isfinite(meanPressure) else 0.0
+    stiffness = fluidStiffness or fluidModulus
+    mean = min(abs(meanPressure), 0.1 * stiffness) if math.isfinite(meanPressure) else 0.0
     loaded = max(float(s.max()) if len(s) else 0.0, abs(drainedPressure), mean)
-    return factor * (loaded if loaded > 0 else fluidModulus)
+    limit = factor * (loaded if loaded > 0 else fluidModulus)
+    return max(limit, SEALED_STRAIN * stiffness) if sealed else limit
 
 
 #: Local damping below which the consistent (seepage) pore force was measured to pump energy into the balls

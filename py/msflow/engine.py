@@ -492,7 +492,7 @@ class MeasurementSphereFlowEngine(PyRunner):
             prepared = float(np.max(stresses)) if len(stresses) and np.all(np.isfinite(stresses)) else 0.0
             self.__dict__["_preparedStress"] = prepared
         limit = divergence.bound(np.append(stresses, prepared), self.drainedPressure, self.fluidModulus, mean,
-                                 self._fluidStiffness())
+                                 self._fluidStiffness(), sealed=self._mode == "undrained")
         self.__dict__["_bound"] = (limit, self._updates)
         if largest <= limit:
             return

@@ -14,6 +14,15 @@ def test_the_bound_is_factor_times_the_largest_held_stress_and_the_mean_is_cappe
     assert divergence.bound([], 0.0, 6.3e6) == pytest.approx(10 * 6.3e6)
 
 
+def test_sealed_spheres_may_hold_a_quarter_of_the_fluid_stiffness():
+    # a void closing in a sealed sphere: 14 % of local strain at M = 3.16 MPa is 440 kPa, beyond 10 x 43 kPa
+    assert divergence.bound([43e3], 0.0, 3.16e6) == pytest.approx(4.3e5)
+    assert divergence.bound([43e3], 0.0, 3.16e6, sealed=True) == pytest.approx(0.25 * 3.16e6)
+    assert divergence.bound([43e3], 0.0, 3.16e6, fluidStiffness=6e6, sealed=True) == pytest.approx(0.25 * 6e6)
+    # where the walls carry more, they decide as before
+    assert divergence.bound([2e5], 0.0, 3.16e6, sealed=True) == pytest.approx(10 * 2e5)
+
+
 def test_a_box_without_a_skeleton_is_named_first_and_a_sound_scene_gets_the_dem_sentence():
     found = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=0.7, contactsPerBall=0.38)
     assert "not a packing" in found[0] and "0.38 contacts" in found[0]

@@ -17,15 +17,25 @@ def drainageNumber(extent, consolidationCoefficient, strainRate):
     return extent**2 / consolidationCoefficient * strainRate / 0.01
 
 
-def pickMode(number, current, permeability, drained, closed, lumpedBelow, undrainedAbove):
-    """(mode, reason) for 'auto'. A mode in use is kept until the number is a factor 2 past a threshold."""
+def pickMode(number, current, permeability, drained, closed, lumpedBelow, undrainedAbove, grainRatio=None):
+    """(mode, reason) for 'auto'. A mode in use is kept until the number is a factor 2 past a threshold.
+
+    *grainRatio* = (rho / L)^2, the measurement sphere's radius over the cell's extent: the cell's drainage
+    number times it is the grain scale's, rho^2 / c over the loading time. ``undrained`` seals every sphere,
+    which is right only when that one is above 1 too; below it, neighbouring spheres even out their
+    pressures within the loading time although the cell does not drain, and ``coupled`` resolves that.
+    """
     if permeability <= 0:
         return "undrained", "permeability 0: no fluid moves"
     if drained:
         return "coupled", "drained walls: the pressure field between them matters"
     margin = 2.0
-    high = undrainedAbove * (margin if current == "coupled" else 1 / margin if current == "undrained" else 1)
+    keep = margin if current == "coupled" else 1 / margin if current == "undrained" else 1
+    high = undrainedAbove * keep
     low = lumpedBelow * (1 / margin if current == "coupled" else margin if current == "lumped" else 1)
+    if number > high and grainRatio is not None and number * grainRatio <= keep:
+        return "coupled", (f"drainage number {number:.3g} > {undrainedAbove:g}, but {number * grainRatio:.3g} at the "
+                           "grain scale: neighbouring spheres even out within the loading time")
     if number > high:
         return "undrained", f"drainage number {number:.3g} > {undrainedAbove:g}: no time for flow between spheres"
     if number < low:

@@ -412,8 +412,11 @@ class MeasurementSphereFlowEngine(PyRunner):
             closed = len(wallPos) > 0
         except ValueError:
             closed = False
+        rho = self._core.sphereRadii()
+        grain = (float(np.mean(rho)) / extent) ** 2 if len(rho) and extent > 0 else None
         choice, why = pickMode(number, self._mode, permeability=self.permeability, drained=bool(self.drainedWalls),
-                               closed=closed, lumpedBelow=self.lumpedBelow, undrainedAbove=self.undrainedAbove)
+                               closed=closed, lumpedBelow=self.lumpedBelow, undrainedAbove=self.undrainedAbove,
+                               grainRatio=grain)
         if choice != self._mode:
             self._log(f"MeasurementSphereFlowEngine (auto): {choice} ({why})")
             self._switch(choice, balls, wallPos)

@@ -106,7 +106,9 @@ ATTRIBUTES = {
     "ballIds": (None, "body ids", _ids, "Balls the fluid acts on; None: every Sphere in the scene."),
     "wallIds": (None, "body ids", _ids, "Walls the fluid acts on; None: every Box and Facet in the scene."),
     "lumpedBelow": (1.0, "-", _number(0, low_open=True), "auto picks 'lumped' when the drainageNumber is below this."),
-    "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this."),
+    "undrainedAbove": (100.0, "-", _number(0, low_open=True), "auto picks 'undrained' when the drainageNumber is above this and the grain scale's (the same with the "
+                   "measurement sphere's radius for the cell's extent) is above 1; else flow between neighbouring spheres "
+                   "matters and it picks 'coupled'."),
     "servoLimit": (0.15, "-", _number(0),
                    "Largest ratio of the closed fluid's stiffness on a wall that a TriaxialStressController servoes "
                    "(M A x the servoed walls' area / V) to the wall's contact stiffness, checked at the first update and "

@@ -112,7 +112,12 @@ def main():
             kw.update(extra)
             fluid = MeasurementSphereFlowEngine(label="fluid", **kw)
             t0 = time.time()
-            ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
+            try:
+                ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
+            except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
+                print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
+                rows.append((fuzz, seed, len(ids), n, z, m, "stopped", 0, str(fluid.lastError), 0, 0.0))
+                continue
             wall = time.time() - t0
             d = fluid.diagnostics()
             s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))
@@ -138,6 +143,10 @@ def write_markdown(args, extra, rows):
              "interior: spread, within | wall: spread, within | sparse | cost / dry |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for fuzz, seed, nb, n, z, m, chosen, every, s, sparse, cost in rows:
+        if chosen == "stopped":  # s holds the engine's error
+            lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {m} (stopped) | {s.split(': ', 1)[-1]} "
+                         "| | | | | | |")
+            continue
         lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {m} ({chosen}, {every}) | {s['mean']:.3f} | {s['spread']:.1f} | "
                      f"{100 * s['within']:.0f} % | {s['interior'][1]:.1f}, {100 * s['interior'][2]:.0f} % | "
                      f"{s['wall'][1]:.1f}, {100 * s['wall'][2]:.0f} % | {sparse} | {cost:.2f} |")

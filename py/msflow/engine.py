@@ -181,8 +181,10 @@ class MeasurementSphereFlowEngine(PyRunner):
         if old:
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
         first = self._bodies is None
+        rho = core.sphereRadii()  # fixed until the next rebuild: auto's grain scale reads it at every judgement
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
-                             _newton=None, _bound=None, _preparedStress=None)
+                             _newton=None, _bound=None, _preparedStress=None,
+                             _meanSphereRadius=float(np.mean(rho)) if len(rho) else 0.0)
         contacts = self._contactsPerBall() if first else None
         if contacts is not None and contacts < divergence.MIN_CONTACTS:
             # A cloud's measurement spheres read balls flying past each other as strain: say so, at once.
@@ -412,8 +414,8 @@ class MeasurementSphereFlowEngine(PyRunner):
             closed = len(wallPos) > 0
         except ValueError:
             closed = False
-        rho = self._core.sphereRadii()
-        grain = (float(np.mean(rho)) / extent) ** 2 if len(rho) and extent > 0 else None
+        rho = self._meanSphereRadius
+        grain = (rho / extent) ** 2 if rho > 0 and extent > 0 else None
         choice, why = pickMode(number, self._mode, permeability=self.permeability, drained=bool(self.drainedWalls),
                                closed=closed, lumpedBelow=self.lumpedBelow, undrainedAbove=self.undrainedAbove,
                                grainRatio=grain)

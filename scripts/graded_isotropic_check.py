@@ -19,9 +19,8 @@ state, kept in ``--cache``, and reused for every mode and run.
 mean radius 5 mm from the core's relaxed packing, walls servoed to 20 kPa without friction until the unbalanced
 force is below 0.01, then friction 0.6): a packing at rest, where the grown box is not one. The growth's
 radius controller oscillates on these stiff contacts (a radius step of 1e-3 is about eighty times the
-overlap of a 20 kPa contact), so the grown box's contacts come and go (between 0 and about 0.5 per ball,
-sampled during the rRelFuzz 0.3 growth; doc/method.md section 9b); the count at the start of the compression
-is printed. Each mode's line also gives the spread and share within 50 %
+overlap of a 20 kPa contact), so the grown box's contacts come and go (doc/method.md section 9); the count
+at the start of the compression is printed. Each mode's line also gives the spread and share within 50 %
 for the interior spheres and the wall spheres apart. ``--markdown`` writes the lines as a table, headed by
 the commit, command and date.
 """

@@ -21,9 +21,8 @@ at once is caught too,
 with factor :data:`FACTOR` = 10: twice the widest sound scatter, and far below the 1e20 Pa that a diverging
 run reaches before a NaN. Sealed spheres (mode ``undrained``: no flow between any two) are allowed more, at
 least M x :data:`SEALED_STRAIN`: each holds the pressure of its own pores' compression, and in a graded
-packing a void can close. On a 2,000-ball box of radii r (1 +- 0.5) under shear, one sealed sphere reached
-440 kPa (a local volumetric strain of 14 %) beside walls at 43 kPa; on graded boxes compressed at rest,
-the solid fraction of wall spheres rose by up to 183 times the box's strain (doc/method.md section 9b). The walls' pore forces are left out on purpose: a diverging field loads the walls
+packing a void can close: on a 2,000-ball box of radii r (1 +- 0.5) under shear (scripts/benchmark_engine.py
+--fuzz 0.5, mode undrained), the bound of 10 x the walls' stress stopped a sound run at one sphere's collapse. The walls' pore forces are left out on purpose: a diverging field loads the walls
 too, and a bound that grew with it let a diverging consolidation run on for 20,000 updates (measured).
 """
 import math

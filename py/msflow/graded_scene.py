@@ -9,9 +9,9 @@ of a graded packing rattle in their cages. Then the walls move in at a constant 
 engine runs, and :func:`summary` compares the pressures with M ev.
 
 This box is no packing: on these stiff contacts the controller's radius steps (1.005 then 1.002 per step)
-are 160 to 400 contact overlaps of 20 kPa, so it never settles. Its contacts come and go, and the cached boxes of
-rRelFuzz 0.3 and 0.5 held none at the end (doc/method.md section 9b); the engine warns of it. For a graded
-packing at rest, see ``scripts/graded_isotropic_check.py --start relaxed``.
+are 160 to 400 contact overlaps of 20 kPa, so it never settles. The boxes it leaves start the compression
+at no contact at all (doc/notes/graded-grown.md, doc/method.md section 9), and the engine warns of it. For
+a graded packing at rest, see ``scripts/graded_isotropic_check.py --start relaxed``.
 """
 import math
 

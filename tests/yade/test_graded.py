@@ -7,7 +7,7 @@ which the cell-volume constraint holds whatever the spheres' noise; and no spher
 6.4 Ew ev, the spread the issue measured on an equal-ball box (the code before this change reached 30 Ew ev
 on such a box; doc/method.md, section 9, which also gives what rRelFuzz 0.5 still reaches).
 
-The grown box is no packing at rest (its contacts come and go: doc/method.md section 9b), and the engine warns
+The grown box is no packing at rest (its contacts come and go: doc/method.md section 9), and the engine warns
 of it. On a packing at rest rRelFuzz 0.3 misses the spread bound (doc/notes/graded-at-rest.md); this test
 keeps the grown box's figures from regressing, it does not show the target met.
 """

@@ -42,6 +42,7 @@ void FluidCore::setParameters(const Parameters& params) {
     measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
     law_ = makePressureLaw(params.pressureLaw);
     forceModel_ = makePoreForceModel(params.forceModel);
+    membership_.setMirrors(params.wallImages);
     haveNetwork_ = false;
 }
 
@@ -139,7 +140,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     diag_.skin = meanRadius_ > 0 ? membership_.skin() / meanRadius_ : params_.skin;
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
-    fit_.wantCurrent = params_.forceModel == ForceModel::Work;
+    fit_.wantCurrent = forceModel_->needsStrainDerivative();
     fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
     diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, sphereRadius_, solidFraction_);
@@ -165,7 +166,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
 
     wallInward_ = wallInwardNormals(L, pos, walls_);
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
-    const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_};
+    const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_, wallDisp_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
     diag_.timeForces = secondsSince(clock);
 

@@ -62,6 +62,8 @@ CandidateChange Membership::update(const std::vector<Vec3>& pos, const std::vect
     L.memberCount = members;
 
     refreshWalls(pos, disp, rho, walls, wallDisp);
+    if (mirrors_) refreshMirrors(radius, rho);
+    else links_.mirrorStart.clear(), links_.mirrorBall.clear(), links_.mirrorMask.clear(), links_.wallMirrored.clear();
     return change;
 }
 
@@ -127,6 +129,55 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
         std::copy(mine.distance.begin(), mine.distance.end(), L.wallDistance.begin() + at);
         std::copy(mine.foot.begin(), mine.foot.end(), L.wallFoot.begin() + at);
         std::copy(mine.outward.begin(), mine.outward.end(), L.wallOutward.begin() + at);
+    }
+}
+
+// Judged at mid-increment like the members. An image across planes the ball lies inside of is never
+// nearer to A than the ball is (for a box's perpendicular planes), so the images are looked for among A's
+// members and A itself. Counted, then filled, so that the order is the serial one.
+void Membership::refreshMirrors(const std::vector<double>& radius, const std::vector<double>& rho) {
+    SphereLinks& L = links_;
+    const Index n = Index(midPos_.size());
+    L.wallMirrored.assign(L.wall.size(), 0);
+    L.mirrorStart.assign(n + 1, 0);
+    auto midFoot = [&](Index a, Index k) { return midWalls_[L.wall[k]].closestPoint(midPos_[a]); };
+    auto visit = [&](Index a, auto&& take) {
+        unsigned planes = 0;
+        const Index entries = std::min<Index>(L.wallStart[a + 1] - L.wallStart[a], 8);
+        for (Index j = 0; j < entries; ++j)
+            if (midWalls_[L.wall[L.wallStart[a] + j]].shape == Wall::Shape::Plane) planes |= 1u << j;
+        if (!planes) return planes;
+        const Vec3& xa = midPos_[a];
+        auto plane = [&](Index k) { return midFoot(a, k); };
+        auto consider = [&](Index b) {
+            const Vec3& xb = midPos_[b];
+            for (unsigned mask = planes; mask; mask = (mask - 1) & planes) {
+                bool inside = true;
+                for (Index j = 0; j < entries && inside; ++j)
+                    if ((mask >> j) & 1u) inside = (plane(L.wallStart[a] + j) - xb).dot(L.wallOutward[L.wallStart[a] + j]) > 0;
+                if (inside && (xa - imageAcross(L, a, mask, xb, plane)).norm() < rho[a] + radius[b]) take(b, mask);
+            }
+        };
+        consider(a);
+        for (Index k = L.start[a]; k < L.start[a + 1]; ++k)
+            if (L.member[k]) consider(L.other[k]);
+        return planes;
+    };
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        Index count = 0;
+        const unsigned planes = visit(a, [&](Index, unsigned) { ++count; });
+        for (Index j = 0; j < 8; ++j)
+            if ((planes >> j) & 1u) L.wallMirrored[L.wallStart[a] + j] = 1;
+        L.mirrorStart[a + 1] = count;
+    }
+    for (Index a = 0; a < n; ++a) L.mirrorStart[a + 1] += L.mirrorStart[a];
+    L.mirrorBall.resize(size_t(L.mirrorStart[n]));
+    L.mirrorMask.resize(size_t(L.mirrorStart[n]));
+#pragma omp parallel for schedule(static)
+    for (Index a = 0; a < n; ++a) {
+        Index at = L.mirrorStart[a];
+        visit(a, [&](Index b, unsigned mask) { L.mirrorBall[at] = b, L.mirrorMask[at] = (unsigned char)mask, ++at; });
     }
 }
 

@@ -23,6 +23,15 @@ struct SphereLinks {
     std::vector<double> wallDistance;  // from the sphere centre to the wall's closest point
     std::vector<Vec3> wallFoot;        // that closest point
     std::vector<Vec3> wallOutward;     // unit normal pointing out of the fluid, away from the sphere centre
+    // Only with mirror members (Membership::setMirrors): the images of balls (A's own included) across the
+    // plane walls sphere A cuts, and across two or three of them at once (a box's edges and corners), whose
+    // image cuts sphere A. CSR: mirrorStart[A] .. mirrorStart[A+1]; mirrorBall is the imaged ball and
+    // mirrorMask the set of A's wall entries reflected across, bit j for entry wallStart[A] + j, applied in
+    // entry order. wallMirrored[k] marks the plane entries, whose wall is then represented by the images
+    // instead of its foot point.
+    std::vector<Index> mirrorStart, mirrorBall;
+    std::vector<unsigned char> mirrorMask, wallMirrored;
+    bool mirrors() const { return !mirrorStart.empty(); }
     // Bit w set if sphere A cuts wall w (only kept when there are at most 64 walls: wallMaskValid).
     std::vector<unsigned long long> wallMask;
     bool wallMaskValid = false;
@@ -34,6 +43,38 @@ struct SphereLinks {
     }
 };
 
+// Image of point x across the planes of sphere a's wall entries in mask (see SphereLinks::mirrorMask), the
+// plane of entry k through planePoint(k) with unit normal L.wallOutward[k].
+template <class PlanePoint>
+Vec3 imageAcross(const SphereLinks& L, Index a, unsigned mask, Vec3 x, PlanePoint&& planePoint) {
+    for (Index j = 0; mask; ++j, mask >>= 1)
+        if (mask & 1u) {
+            const Index k = L.wallStart[a] + j;
+            x += 2 * (planePoint(k) - x).dot(L.wallOutward[k]) * L.wallOutward[k];
+        }
+    return x;
+}
+// The displacement of that image when x moves by u and the plane of entry k by wallDisp(k).
+template <class WallDisp>
+Vec3 imageDisplacement(const SphereLinks& L, Index a, unsigned mask, Vec3 u, WallDisp&& wallDisp) {
+    for (Index j = 0; mask; ++j, mask >>= 1)
+        if (mask & 1u) {
+            const Index k = L.wallStart[a] + j;
+            u -= 2 * (u - wallDisp(k)).dot(L.wallOutward[k]) * L.wallOutward[k];
+        }
+    return u;
+}
+// A force on the image as it acts on the ball: the transpose of the image's linear part, the reflections
+// in reverse order.
+inline Vec3 forceFromImage(const SphereLinks& L, Index a, unsigned mask, Vec3 f) {
+    for (Index j = 7; j >= 0; --j)
+        if ((mask >> j) & 1u) {
+            const Vec3& nrm = L.wallOutward[L.wallStart[a] + j];
+            f -= 2 * f.dot(nrm) * nrm;
+        }
+    return f;
+}
+
 class Membership {
 public:
     // Refreshes the candidates if needed, then the exact links, judged at the middle of the increment
@@ -44,11 +85,15 @@ public:
     const SphereLinks& links() const { return links_; }
     // Forget the candidates (the balls or walls were replaced).
     void invalidate() { candidates_.invalidate(); }
+    // Whether to list mirror members at plane walls (SphereLinks::mirrorStart). Off: the lists stay empty.
+    void setMirrors(bool on) { mirrors_ = on; }
     double skin() const { return candidates_.skin(); }
 
 private:
     void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,
                       const std::vector<Wall>& walls, const std::vector<Vec3>& wallDisp);
+    void refreshMirrors(const std::vector<double>& radius, const std::vector<double>& sphereRadius);
+    bool mirrors_ = false;
     // One thread's wall entries while refreshWalls runs (scratch, kept to reuse its memory).
     struct WallEntries {
         std::vector<Index> wall;

@@ -25,6 +25,7 @@ struct Parameters {
     bool darcy = true;                                // exchange fluid between spheres (false: undrained spheres)
     bool substepping = true;                          // split the Darcy step below its stability limit
     bool networkCorrection = true;                    // scale conductances so the network has permeability k
+    bool wallImages = false;                          // plane walls enter the fits as mirror images (Membership.hpp)
     ForceModel forceModel = ForceModel::Consistent;
     PressureLawKind pressureLaw = PressureLawKind::Paper;
 

@@ -21,13 +21,29 @@ struct PoreForceInput {
     const StrainFitResult& fit;
     const std::vector<double>& solidFraction;
     const std::vector<double>& sphereRadius;
+    const std::vector<Vec3>& wallDisp;  // since the last update, like disp
 };
+
+// A pressure u as an image across sphere a's walls in mask (SphereLinks::mirrorMask) carries it: reflected
+// oddly about a drained wall's pressure, evenly at a closed wall (the Darcy network's images).
+inline double imagePressure(const PoreForceInput& in, Index a, unsigned mask, double u) {
+    const SphereLinks& L = in.links;
+    for (Index j = 0; mask; ++j, mask >>= 1) {
+        if (!(mask & 1u)) continue;
+        const Wall& wall = in.walls[L.wall[L.wallStart[a] + j]];
+        if (wall.drained) u = 2 * wall.drainedPressure - u;
+    }
+    return u;
+}
 
 class PoreForceModel {
 public:
     virtual ~PoreForceModel() = default;
     virtual std::string name() const = 0;
     virtual bool needsWettedAreas() const = 0;
+    // A force that is a derivative of the spheres' strains: the strain fit then keeps its members' scatter
+    // inverse and centroid in the current configuration (StrainFitResult::currentInverse).
+    virtual bool needsStrainDerivative() const { return false; }
     virtual void compute(const PoreForceInput& in, const std::vector<double>& wettedArea, std::vector<Vec3>& ballForce,
                          std::vector<Vec3>& wallForce) const = 0;
 };
@@ -60,18 +76,26 @@ private:
 };
 
 // The virtual work of the pressures on the strain measure: ball i feels
-//   F_i = sum over the spheres A it is a member of (its own included) of W_A (u_A - u_mean) dEps_A/dx_i,
+//   F_i = sum over the spheres A it is a member of (its own included, and through its wall images) of
+//         W_A (u_A - u_mean) dEps_A/dx_i,
 // with dEps_A/dx_i = w_i S_A^-1 (x_i - c_A) the derivative of the log-volume strain (half log det of the members'
-// scatter S_A = sum w_j (x_j - c_A)(x_j - c_A)^T about their weighted centroid c_A, in the current configuration), W_A = V_A^ball / phi_A the sphere's
-// share of the mixture and u_mean the mean of u weighted by W. Undrained, u_A = -M eps_A, this is minus the
-// gradient of the fluid's energy sum W_A (u_A - u_mean)^2 / (2 M) (its mean part being the cell's, which the
-// walls carry), so the coupling is conservative: it cannot pump energy into the balls, as the seepage force
-// can (its gradient fit weighs sphere a's neighbours by a's scatter, their strains by theirs: doc/method.md
-// section 10). A uniform pressure leaves every ball unloaded. Walls: as ConsistentPoreForce. Degenerate
-// and sparse spheres add no force (their strain is not their own members' function).
+// scatter S_A = sum w_j (x_j - c_A)(x_j - c_A)^T about their weighted centroid c_A, in the current
+// configuration; an image's derivative reaches its ball reflected), W_A = V_A^ball / phi_A the sphere's share
+// of the mixture and u_mean the mean of u weighted by W. Undrained, u_A = -M eps_A, this is minus the gradient
+// of the fluid's energy sum W_A (u_A - u_mean)^2 / (2 M) (its mean part being the cell's, which the walls
+// carry), so the coupling is conservative: symmetric to round-off between balls, by walls too with
+// wallImages (a wall's foot point moves with the sphere's own ball, so without images it is not quite). But
+// it is not the seepage force by a wall: no ball centre comes nearer to a wall than its radius, so the
+// spheres around a ball there are lopsided even with the images and their derivatives do not cancel; a
+// pressure away from the mean then pushes the wall's balls onto the wall or off it (the balls of a box under
+// a linear field get 0.8 of -V grad u in all with images, 0.3 without). A consolidation drains far too fast
+// with it (doc/method.md section 10): a finding, not a model to use. A uniform pressure leaves every ball
+// unloaded. Walls: as ConsistentPoreForce. Degenerate and sparse spheres add no force (their strain is not
+// their own members' function).
 class WorkPoreForce : public ConsistentPoreForce {
 public:
     std::string name() const override { return "work"; }
+    bool needsStrainDerivative() const override { return true; }
     void compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
                  std::vector<Vec3>& wallForce) const override;
 };
@@ -91,6 +115,13 @@ inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
         const Index b = L.other[k];
         moment += (w ? w[b] * in.pressure[b] : in.pressure[b]) * (in.refPos[b] - origin - centroid);
     }
+    if (!L.mirrorStart.empty())
+        for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) {
+            const Index b = L.mirrorBall[m];
+            const unsigned mask = L.mirrorMask[m];
+            const Vec3 image = imageAcross(L, a, mask, in.refPos[b], [&](Index k) { return Vec3(L.wallFoot[k] - in.wallDisp[L.wall[k]]); });
+            moment += (w ? w[b] : 1.0) * imagePressure(in, a, mask, in.pressure[b]) * (image - origin - centroid);
+        }
     return in.fit.ballInverse[a] * moment;
 }
 

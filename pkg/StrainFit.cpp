@@ -281,6 +281,7 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
     out.currentCentroid.resize(out.wantCurrent ? n : 0);
     if (!out.weight.empty() && out.weight.size() != size_t(n)) throw std::invalid_argument("strain fit: one weight per ball");
     const double* weight = out.weight.empty() ? nullptr : out.weight.data();
+    const bool mirrored = L.mirrors();
     long degenerateCount = 0, sparseCount = 0;
 #pragma omp parallel for schedule(static) reduction(+ : degenerateCount, sparseCount)
     for (Index a = 0; a < n; ++a) {
@@ -293,10 +294,22 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
             accumulateMembers<false>(L, a, ref, disp, weight, s);
         SetFit f;
         solveGradient(s, f);
+        if (mirrored && L.mirrorStart[a + 1] > L.mirrorStart[a]) {
+            // Images are points of the field like balls: the gradient fit takes them too.
+            for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) {
+                const Index b = L.mirrorBall[m];
+                const unsigned mask = L.mirrorMask[m];
+                auto dw = [&](Index k) -> const Vec3& { return wallDisp[L.wall[k]]; };
+                const Vec3 x = imageAcross(L, a, mask, ref[b], [&](Index k) { return Vec3(L.wallFoot[k] - dw(k)); }) - origin;
+                s.add(x, imageDisplacement(L, a, mask, disp[b], dw), weight ? weight[b] : 1.0);
+            }
+            solveGradient(s, f);
+        }
         out.ballInverse[a] = f.inverse;
         out.ballCentroid[a] = f.centroid;
         if (L.wallStart[a + 1] > L.wallStart[a]) {
             for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
+                if (mirrored && L.wallMirrored[k]) continue;
                 const Vec3& nrm = L.wallOutward[k];
                 const Vec3& dw = wallDisp[L.wall[k]];
                 const Vec3 x = L.wallFoot[k] - dw - origin;

@@ -5,7 +5,10 @@
 // The fit is done in the reference configuration (positions at the last fluid update), so an affine motion
 // is recovered exactly. Walls only know how they move along their normal (a plane cannot tell how it slides
 // along itself): a wall member takes its normal motion from the wall and its tangential motion from the fit
-// of the balls alone; the final fit then uses balls and walls together.
+// of the balls alone; the final fit then uses balls and walls together. With mirror members
+// (SphereLinks::mirrors(), the work force model) a plane wall is instead represented by the images across it
+// of the sphere's members, each moving as its ball's mirror image does: the wall then weighs in the fit as
+// the missing half-space of fluid and grains would (doc/method.md section 10).
 #pragma once
 #include <vector>
 

@@ -2,6 +2,7 @@
 
 namespace msflow {
 
+
 void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
                             std::vector<Vec3>& wallForce) const {
     ConsistentPoreForce::compute(in, area, ballForce, wallForce);  // the walls' forces; the balls' are redone
@@ -31,6 +32,14 @@ void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>&
             if (!L.member[k]) continue;
             const Index b = L.other[k];
             ballForce[b] += weightOf(b) * w * (inv * (in.pos[b] - c));
+        }
+        if (!L.mirrors()) continue;
+        // An image moves as its ball's mirror image: its derivative reaches the ball reflected.
+        for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) {
+            const Index b = L.mirrorBall[m];
+            const unsigned mask = L.mirrorMask[m];
+            const Vec3 image = imageAcross(L, a, mask, in.pos[b], [&](Index k) -> const Vec3& { return L.wallFoot[k]; });
+            ballForce[b] += forceFromImage(L, a, mask, weightOf(b) * w * (inv * (image - c)));
         }
     }
 }

@@ -9,11 +9,13 @@ set to each multiplier times the skeleton's constrained modulus M (measured firs
 porosity law, ``mode='auto'``, and the permeability such that T_v = 2 comes after --steps DEM steps. For
 each case the script prints the interval auto chose, the pressure in the bottom tenth of the column over its
 initial value u0 = M_f / (M_f + M) x step (M_f = Ew / n) at T_v 0.2, 0.5, 1, 2 next to Terzaghi's, the
-largest pressure anywhere after T_v 0.01 over the step, the largest rise of the bottom's pressure, and the
-verdict: ok when the pressure never exceeds 1.2 x the step after T_v 0.01, never rises by more than 0.05 of
+largest pressure anywhere after T_v 0.01 over the step, the largest rise of the bottom's pressure, the
+settlement at the end over the dry step's (msflow.consolidation) and the verdict: ok when the pressure never exceeds 1.2 x the step after T_v 0.01, never rises by more than 0.05 of
 it, is within 0.05 of it by T_v 2 and within TOLERANCE of Terzaghi's at T_v 0.2, 0.5 and 1; the error if the
 run stopped. --servo picks who moves the top wall: msflow's fluid-aware servo (default) or the plain
-controller, which the engine's servo check stops once the fluid is a stiff spring on that wall.
+controller, which the engine's servo check stops once the fluid is a stiff spring on that wall. --engine
+sets any other attribute of the engine (``--engine wallImages=True``). The table comes under a provenance
+line (commit, command, date), ready for doc/method.md section 10.
 """
 import argparse
 import math
@@ -21,13 +23,12 @@ import os
 import sys
 import time
 
-import numpy as np
 from yade import O
-from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, oedometer_scene as scene, terzaghi
+from msflow import consolidation, oedometer_scene as scene, provenance
+from msflow.consolidation import CHECKS
 
-CHECKS = (0.2, 0.5, 1.0, 2.0)
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
 #: Largest distance of the bottom's u / u0 from Terzaghi's at T_v 0.2, 0.5 and 1 for a case to pass: the
 #: spheres' grain-scale scatter in the bottom tenth (about 100 balls) is a few per cent of u0 at the paper's Ew.
 TOLERANCE = 0.15
@@ -69,53 +70,20 @@ def column(args):
 
 def consolidate(args, modulus, multiplier, damping):
     O.loadTmp("column")
-    tsc = scene.controller()
-    n = scene.porosity(tsc)
-    ew = multiplier * modulus
-    stiffness = ew / n if args.law == "porosity" else ew
-    h = scene.height(tsc)
-    cv = 2 * h * h / (args.steps * O.dt)
-    k = cv * 1000 * 9.81 * (1 / modulus + 1 / stiffness)
-    u0 = terzaghi.initialRatio(modulus, stiffness) * args.step
     extra = {name: eval(value, {}) for name, value in (e.split("=", 1) for e in args.engine)}
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=args.mode, every=args.every,
-                                        pressureLaw=args.law, fluidModulus=ew, permeability=k,
-                                        drainedWalls=[tsc.wall_top_id], **extra)
-    engines = list(O.engines)
-    k_newton = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
-    engines[k_newton].damping = damping
-    engines.insert(k_newton, fluid)
-    O.engines = engines
-    if args.servo == "msflow":
-        scene.cell(tsc).fluid_servo()
-    O.run(1, True)
-    scene.loadStep(tsc, args.step)
-    t0, clock = O.time, time.time()
-    samples, peak, previous, rises, error = {}, 0.0, math.inf, 0.0, None
-    try:
-        while (O.time - t0) * cv / h**2 < 2.0:
-            O.run(max(1, args.steps // 400), True)
-            T = (O.time - t0) * cv / h**2
-            u, depth = scene.slab(fluid, tsc)
-            if T > 0.01:
-                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / args.step)
-                rises = max(rises, (u - previous) / args.step)
-                previous = min(previous, u)
-            for c in CHECKS:
-                if c not in samples and T >= c:
-                    samples[c] = u / u0
-    except Exception as err:  # the run stopped: report it as a row
-        error = str(fluid.lastError or err)
-    exact = [terzaghi.slabPressure(0.9, 1.0, c) for c in CHECKS]
+    r = consolidation.run(modulus, multiplier * modulus, damping, step=args.step, steps=args.steps, law=args.law,
+                          mode=args.mode, every=args.every, servo=args.servo, **extra)
+    samples, exact = r["samples"], r["exact"]
     got = " / ".join(f"{samples[c]:.2f}" if c in samples else "-" for c in CHECKS)
-    final = samples.get(2.0, math.nan) * u0 / args.step
-    close = all(c in samples and abs(samples[c] - e) <= TOLERANCE for c, e in zip(CHECKS[:3], exact))
-    verdict = ("stopped" if error else "ok" if peak <= 1.2 and rises <= 0.05 and abs(final) <= 0.05 and close else "missed")
-    print(f"| {multiplier:g} | {damping:g} | {fluid.chosenMode}, every={fluid.chosenEvery} | {got} "
-          f"({' / '.join(f'{e:.2f}' for e in exact)}) | {peak:.3g} | {rises:.3f} | {final:+.3f} | {verdict} | "
-          f"{time.time() - clock:.0f} s |", flush=True)
-    if error:
-        print(f"    error: {error}", flush=True)
+    final = samples.get(2.0, math.nan) * r["u0"] / args.step
+    close = all(c in samples and abs(samples[c] - exact[c]) <= TOLERANCE for c in CHECKS[:3])
+    verdict = ("stopped" if r["error"] else
+               "ok" if r["peak"] <= 1.2 and r["rise"] <= 0.05 and abs(final) <= 0.05 and close else "missed")
+    print(f"| {multiplier:g} | {damping:g} | {r['mode']}, every={r['every']} | {got} "
+          f"({' / '.join(f'{exact[c]:.2f}' for c in CHECKS)}) | {r['peak']:.3g} | {r['rise']:.3f} | {final:+.3f} | "
+          f"{verdict} | {r['settlement']:.2f} | {r['seconds']:.0f} s |", flush=True)
+    if r["error"]:
+        print(f"    error: {r['error']}", flush=True)
     return verdict
 
 
@@ -126,11 +94,13 @@ def main(argv):
     modulus = scene.constrainedModulus(tsc, args.step)
     O.loadTmp("column")
     tsc = scene.controller()
+    print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/consolidation_check.py"] + list(argv)), flush=True)
     print(f"column: {args.nBalls} balls, height {scene.height(tsc):.4f} m, porosity {scene.porosity(tsc):.3f}, "
           f"O.dt {O.dt:.3g} s; constrained modulus M {modulus:.3g} Pa (dry step of {args.step:g} Pa)", flush=True)
     print("| Ew / M | damping | interval | bottom u/u0 at T_v 0.2 / 0.5 / 1 / 2 (Terzaghi) | max u / step after T_v 0.01 "
-          "| largest rise of the bottom's u / step | bottom u / step at T_v 2 | verdict | wall time |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| largest rise of the bottom's u / step | bottom u / step at T_v 2 | verdict | settlement at T_v 2 / dry step's "
+          "| wall time |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     verdicts = [consolidate(args, modulus, float(m), float(d))
                 for d in args.dampings.split(",") for m in args.multipliers.split(",")]
     print(f"{verdicts.count('ok')} of {len(verdicts)} cases met the targets")

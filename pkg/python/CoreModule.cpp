@@ -87,7 +87,7 @@ np::ndarray fromIntegers(const std::vector<T>& v) {
 }
 
 void setParameters(BoundCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
-                   double skin, bool darcy, bool substepping, bool networkCorrection, const std::string& forceModel,
+                   double skin, bool darcy, bool substepping, bool networkCorrection, bool wallImages, const std::string& forceModel,
                    const std::string& pressureLaw, const std::string& sphereRadius) {
     Parameters p;
     p.fluidModulus = fluidModulus;
@@ -99,6 +99,7 @@ void setParameters(BoundCore& c, double fluidModulus, double permeability, doubl
     p.darcy = darcy;
     p.substepping = substepping;
     p.networkCorrection = networkCorrection;
+    p.wallImages = wallImages;
     p.forceModel = forceModelFromName(forceModel);
     p.pressureLaw = pressureLawFromName(pressureLaw);
     p.sphereRadius = sphereRadiusRuleFromName(sphereRadius);
@@ -118,6 +119,7 @@ bp::dict defaultParameters() {
     d["darcy"] = p.darcy;
     d["substepping"] = p.substepping;
     d["networkCorrection"] = p.networkCorrection;
+    d["wallImages"] = p.wallImages;
     d["forceModel"] = forceModelName(p.forceModel);
     d["pressureLaw"] = pressureLawName(p.pressureLaw);
     d["sphereRadius"] = sphereRadiusRuleName(p.sphereRadius);

@@ -23,9 +23,13 @@ CORE_PARAMETERS = {
     "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
     "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "
                           "(False: the paper's pi r^2 / L as written; see doc/method.md)"),
+    "wallImages": (False, "-", "plane walls enter the strain and pressure-gradient fits of the spheres they cut as the "
+                   "mirror images of the sphere's members (pressure reflected evenly at a closed wall, oddly about a "
+                   "drained wall's) instead of as one foot point: the seepage force by a wall then stays bounded "
+                   "without damping (doc/method.md section 10)"),
     "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -(V/phi) grad u on balls: V the "
                    "ball's volume, phi its sphere's solid fraction), 'work' (the same walls; balls: the virtual work of "
-                   "the pressures on the strain measure, conservative but short of the walls' drag: doc/method.md "
+                   "the pressures on the strain measure, conservative but it pushes the balls by a wall: doc/method.md "
                    "section 10) or 'paper' (the paper's area formulas)"),
     "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
 }
@@ -120,7 +124,7 @@ class FluidCore(_core.CoreImpl):
         object.__setattr__(self, "_threads", None if n is None else int(n))
 
     def _apply(self, values):
-        for name in ("darcy", "substepping", "networkCorrection"):
+        for name in ("darcy", "substepping", "networkCorrection", "wallImages"):
             if not isinstance(values[name], (bool, np.bool_)):
                 raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
         for name in ("forceModel", "pressureLaw", "sphereRadius"):
@@ -134,7 +138,7 @@ class FluidCore(_core.CoreImpl):
                 raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
         self.setParameters(numbers["fluidModulus"], numbers["permeability"], numbers["fluidDensity"], numbers["gravity"],
                            numbers["sphereFactor"], numbers["skin"], bool(values["darcy"]), bool(values["substepping"]),
-                           bool(values["networkCorrection"]), values["forceModel"], values["pressureLaw"], values["sphereRadius"])
+                           bool(values["networkCorrection"]), bool(values["wallImages"]), values["forceModel"], values["pressureLaw"], values["sphereRadius"])
 
     def __getattr__(self, name):
         values = self.__dict__.get("_values", {})

@@ -68,16 +68,17 @@ def not_a_packing(contactsPerBall):
 
 
 def causes(every, stableEvery, darcyStep, stableDarcyStep, dt, stableDt, servoRatio, servoLimit, damping=1.0,
-           forceModel="consistent", contactsPerBall=None):
+           forceModel="consistent", contactsPerBall=None, wallImages=False):
     """The settings that can make a run diverge, worst first, as sentences naming what to change."""
     found = []
     if contactsPerBall is not None and contactsPerBall < MIN_CONTACTS:
         found.append((MIN_CONTACTS / max(contactsPerBall, 0.01), not_a_packing(contactsPerBall)))
-    if forceModel == "consistent" and damping < MIN_DAMPING:
-        found.append((MIN_DAMPING / max(damping, 0.01), f"the seepage force (forceModel 'consistent') is not conservative, "
-                                                         f"and NewtonIntegrator's damping {damping:g} is below the "
-                                                         f"{MIN_DAMPING:g} that outweighed the energy it feeds the balls "
-                                                         "(doc/method.md section 10): raise the damping"))
+    if forceModel == "consistent" and damping < MIN_DAMPING and not wallImages:
+        found.append((MIN_DAMPING / max(damping, 0.01), f"the seepage force's one-sided fits at the walls (forceModel "
+                                                         f"'consistent' without wallImages) feed the balls energy, and "
+                                                         f"NewtonIntegrator's damping {damping:g} is below the "
+                                                         f"{MIN_DAMPING:g} that outweighed it (doc/method.md section 10): "
+                                                         "set wallImages=True, or raise the damping"))
     if stableDt and dt > stableDt:
         found.append((dt / stableDt, f"O.dt {dt:.3g} s exceeds the critical step of contacts and fluid together, "
                                      f"{stableDt:.3g} s: lower O.dt"))

@@ -170,7 +170,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         core = FluidCore(fluidModulus=self.fluidModulus, permeability=self.permeability, fluidDensity=self.fluidDensity,
                          gravity=self.gravity, sphereFactor=self.sphereFactor, sphereRadius=self.sphereRadius,
                          darcy=(mode != "undrained"),
-                         substepping=self.substepping, networkCorrection=self.networkCorrection,
+                         substepping=self.substepping, networkCorrection=self.networkCorrection, wallImages=self.wallImages,
                          forceModel=self.forceModel, pressureLaw=self.pressureLaw)
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
@@ -203,10 +203,12 @@ class MeasurementSphereFlowEngine(PyRunner):
         checks pass they run at every update: a stopped run stops again."""
         self._checkTimeStep()
         self._checkServo()
-        if self.forceModel == "consistent" and self._damping() < divergence.MIN_DAMPING and self._mode != "lumped":
+        if (self.forceModel == "consistent" and not self.wallImages and self._damping() < divergence.MIN_DAMPING
+                and self._mode != "lumped"):
             self._log(f"MeasurementSphereFlowEngine: NewtonIntegrator's damping {self._damping():g} is below "
-                      f"{divergence.MIN_DAMPING:g}: the seepage force is not conservative and can feed the balls energy "
-                      "that nothing takes away (doc/method.md section 10); the run stops if its pressures diverge")
+                      f"{divergence.MIN_DAMPING:g}: the seepage force's one-sided fits at the walls can feed the balls "
+                      "energy that nothing takes away; wallImages=True fits them two-sided (doc/method.md section 10); "
+                      "the run stops if its pressures diverge")
         every = self._chooseEvery()
         if self._every is not None and every != self._every:
             self._log(f"MeasurementSphereFlowEngine: every {self._every} -> {every} (O.dt {O.dt:.3g} s, damping "
@@ -511,7 +513,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         contacts = self._contactsPerBall()
         return divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
                                  O.dt, self.__dict__.get("_stableDt"), self.__dict__.get("_servoRatio"), self.servoLimit,
-                                 self._damping(), self.forceModel, contacts)
+                                 self._damping(), self.forceModel, contacts, self.wallImages)
 
     def _contactsPerBall(self):
         """Real interactions (ball-ball and ball-wall) per ball, twice counted; None without balls."""

@@ -13,9 +13,10 @@ using namespace msflow::test;
 
 namespace {
 // A core on the scene's balls and walls with no Darcy exchange: its pressures follow the strains alone.
-FluidCore undrainedCore(const BoxScene& s, ForceModel model) {
+FluidCore undrainedCore(const BoxScene& s, ForceModel model, bool wallImages = false) {
     Parameters p = paperParameters();
     p.forceModel = model;
+    p.wallImages = wallImages;
     p.darcy = false;
     FluidCore core(p);
     core.setBalls(s.packing.positions, s.packing.radii);
@@ -23,8 +24,9 @@ FluidCore undrainedCore(const BoxScene& s, ForceModel model) {
     return core;
 }
 
-FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field) {
-    FluidCore core = undrainedCore(s, model);
+FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field,
+                           bool wallImages = false) {
+    FluidCore core = undrainedCore(s, model, wallImages);
     std::vector<double> u;
     for (const auto& x : s.packing.positions) u.push_back(field(x));
     core.setPressures(u);
@@ -175,14 +177,58 @@ TEST(PoreForce, WorkModelLeavesBallsUnloadedInAUniformPressureAndGivesTheSeepage
     EXPECT_NEAR(sum / count, 1.0, 0.25);
 }
 
+TEST(PoreForce, WallImagesCarryALinearFieldThroughADrainedWallAndFlattenItAtAClosedOne) {
+    // With wallImages the spheres by a plane wall fit their pressure gradient to the images of their members
+    // too: reflected oddly about a drained wall's pressure (the field goes on through it), evenly at a closed
+    // wall (no flux: the normal gradient vanishes there). The layer of balls touching the wall shows it.
+    const BoxScene s = boxScene(1500, 0.005, 0.58, Vec3(1, 1, 2), 42);
+    const double u0 = 2e4;
+    const FluidCore uniform = coreWithPressure(s, ForceModel::Consistent, [&](const Vec3&) { return u0; }, true);
+    double worst = 0;
+    for (const auto& f : uniform.ballForces()) worst = std::max(worst, f.norm());
+    EXPECT_LT(worst, 1e-9 * u0 * 0.005 * 0.005);
+    EXPECT_NEAR(uniform.wallForces()[4].norm() / faceArea(s, 4), u0, 1e-9 * u0);
+    const double gz = 1e5;
+    auto field = [&](const Vec3& x) { return 1e4 + gz * x[2]; };
+    BoxScene drained = s;
+    drained.walls[5].drained = true;
+    drained.walls[5].drainedPressure = field(s.hi);
+    const FluidCore core = coreWithPressure(drained, ForceModel::Consistent, field, true);
+    auto layer = [&](bool top) {  // the layer's force over its seepage force
+        double force = 0, seepage = 0;
+        for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+            const double z = s.packing.positions[a][2];
+            if ((top ? s.hi[2] - z : z - s.lo[2]) > 1.5 * 0.005) continue;
+            force += core.ballForces()[a][2];
+            seepage += -sphereVolume(s.packing.radii[a]) / core.solidFractions()[a] * gz;
+        }
+        return force / seepage;
+    };
+    double interior = 0;
+    int count = 0;
+    for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+        const Vec3& x = s.packing.positions[a];
+        if ((x - s.lo).minCoeff() < 0.03 || (s.hi - x).minCoeff() < 0.03) continue;
+        interior += core.ballForces()[a][2] / (-sphereVolume(s.packing.radii[a]) / core.solidFractions()[a] * gz);
+        ++count;
+    }
+    std::printf("wall images, linear u: layer at the drained wall %.3f, at the closed one %.3f, interior %.3f of the "
+                "seepage force\n", layer(true), layer(false), interior / count);
+    EXPECT_NEAR(interior / count, 1.0, 1e-6);  // no image reaches the interior's spheres: the plain fit there
+    EXPECT_NEAR(layer(true), 1.0, 0.1);
+    // Even images: a ball at height r above the wall sees the field |z| fitted over -2r..4r, whose slope is
+    // about half the field's (the least-squares slope of |z| on that range, 0.48).
+    EXPECT_NEAR(layer(false), 0.5, 0.2);
+}
+
 TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     // Undrained, u_A = -M eps_A(x): the force's derivative K_ij = -dF_i/dx_j is the stiffness the fluid adds.
     // A conservative coupling has K symmetric; the seepage force's is not (so an undamped run gains energy).
     // Graded balls too: the fit weighs members by volume, and the force is the weighted log-volume's gradient.
     for (double spread : {0.0, 0.4}) {
     const BoxScene s = boxScene(300, 0.005, 0.58, Vec3(1, 1, 1), 7, spread);
-    auto stiffness = [&](ForceModel model, size_t i, size_t j, int axis) {
-        FluidCore core = undrainedCore(s, model);
+    auto stiffness = [&](ForceModel model, size_t i, size_t j, int axis, bool images = false) {
+        FluidCore core = undrainedCore(s, model, images);
         std::vector<Vec3> moved = s.packing.positions;
         const double h = 1e-7;
         moved[j][axis] += h;
@@ -199,6 +245,23 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     for (size_t b = 0; b < s.packing.positions.size(); ++b) {
         const double d = (s.packing.positions[b] - s.packing.positions[i]).norm();
         if (b != i && d < best) best = d, j = b;
+    }
+    // And two at the bottom wall, where the wall images keep the work model's coupling symmetric too (the
+    // foot point moves with the sphere's own ball, the images with their balls).
+    size_t p = 0, q = 0;
+    best = 1e9;
+    for (size_t a = 0; a < s.packing.positions.size(); ++a)
+        for (size_t b = a + 1; b < s.packing.positions.size(); ++b) {
+            const double d = (s.packing.positions[b] - s.packing.positions[a]).norm();
+            const double height = std::max(s.packing.positions[a][2], s.packing.positions[b][2]) - s.lo[2];
+            if (height < 1.5 * s.packing.radii[a] && d < best) best = d, p = a, q = b;
+        }
+    for (int axis = 0; axis < 3; ++axis) {
+        const double wij = stiffness(ForceModel::Work, p, q, axis, true), wji = stiffness(ForceModel::Work, q, p, axis, true);
+        const double cij = stiffness(ForceModel::Consistent, p, q, axis, true), cji = stiffness(ForceModel::Consistent, q, p, axis, true);
+        std::printf("spread %.1f, axis %d, at a wall, wall images: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g\n",
+                    spread, axis, wij, wji, cij, cji);
+        EXPECT_NEAR(wij, wji, 0.02 * std::abs(wij) + 1e-9);
     }
     for (int axis = 0; axis < 3; ++axis) {
         const double wij = stiffness(ForceModel::Work, i, j, axis), wji = stiffness(ForceModel::Work, j, i, axis);

@@ -1,7 +1,9 @@
 // The least-squares strain fit recovers affine motion exactly and degrades explicitly on degenerate sets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "Scenes.hpp"
 #include "SphereRadius.hpp"
@@ -23,7 +25,7 @@ struct Fitted {
 };
 
 Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std::vector<Wall> walls, const Mat3& g, const Vec3& t,
-                 const Vec3& about, bool weighted = false) {
+                 const Vec3& about, bool weighted = false, bool mirrors = false) {
     std::vector<Vec3> pos(ref.size()), disp(ref.size());
     for (size_t i = 0; i < ref.size(); ++i) {
         disp[i] = t + g * (ref[i] - about);
@@ -37,6 +39,7 @@ Fitted fitMotion(const std::vector<Vec3>& ref, const std::vector<double>& r, std
         w.position += d;
     }
     Membership m;
+    m.setMirrors(mirrors);
     std::vector<double> rho;
     measurementRadii(r, 2.0, SphereRadiusRule::Packing, rho);
     m.update(pos, disp, r, rho, walls, wallDisp, 0.5 * r[0], 0.5 * r[0]);
@@ -147,6 +150,56 @@ TEST(StrainFit, WallsMovingWithTheAffineFieldKeepTheFitExact) {
     }
     EXPECT_GT(withWalls, 100);
     EXPECT_LT(worst, 1e-9);
+}
+
+TEST(StrainFit, MirrorMembersOfWallsMovingWithTheAffineFieldKeepTheFitExact) {
+    // The images of the members move as the balls' mirror images across the moving planes do: a box's
+    // compression along its axes is then recovered exactly at the walls and edges too.
+    const BoxScene s = boxScene(600, 0.005, 0.55, Vec3(1, 1, 2), 3);
+    const Mat3 g = Vec3(-1e-4, -2e-4, -3e-4).asDiagonal();
+    const Fitted f = fitMotion(s.packing.positions, s.packing.radii, s.walls, g, Vec3::Zero(), 0.5 * (s.lo + s.hi), false, true);
+    ASSERT_TRUE(f.links.mirrors());
+    double worst = 0, worstVolume = 0;
+    int reflections[4] = {0, 0, 0, 0};
+    for (size_t m = 0; m < f.links.mirrorMask.size(); ++m) ++reflections[__builtin_popcount(f.links.mirrorMask[m])];
+    const double exact = std::log((Mat3::Identity() + g).determinant());
+    for (size_t a = 0; a < s.packing.positions.size(); ++a) {
+        if (f.fit.degenerate[a] || f.links.mirrorStart[a + 1] == f.links.mirrorStart[a]) continue;
+        worst = std::max(worst, (f.fit.gradient[a] - g).norm() / g.norm());
+        worstVolume = std::max(worstVolume, std::abs(f.fit.volumetricIncrement[a] / exact - 1));
+    }
+    std::printf("images across 1 / 2 / 3 walls: %d / %d / %d\n", reflections[1], reflections[2], reflections[3]);
+    EXPECT_GT(reflections[1], 500);
+    EXPECT_GT(reflections[2], 20);
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_LT(worstVolume, 1e-9);
+}
+
+TEST(StrainFit, MirrorMembersAreEveryImageThatCutsTheSphere) {
+    // The images are looked for among a sphere's members only; a search over every ball and every set of
+    // the sphere's walls finds the same ones.
+    const BoxScene s = boxScene(400, 0.005, 0.55, Vec3(1, 1, 1), 5, 0.3);
+    const Fitted f = fitMotion(s.packing.positions, s.packing.radii, s.walls, Mat3::Zero(), Vec3::Zero(), Vec3::Zero(), false, true);
+    const SphereLinks& L = f.links;
+    std::vector<double> rho;
+    measurementRadii(s.packing.radii, 2.0, SphereRadiusRule::Packing, rho);
+    const auto& x = s.packing.positions;
+    long found = 0;
+    for (Index a = 0; a < Index(x.size()); ++a) {
+        const Index entries = L.wallStart[a + 1] - L.wallStart[a];
+        std::vector<std::pair<Index, unsigned>> expected, listed;
+        for (unsigned mask = 1; mask < (1u << entries); ++mask)
+            for (Index b = 0; b < Index(x.size()); ++b) {
+                const Vec3 image = imageAcross(L, a, mask, x[b], [&](Index k) -> const Vec3& { return L.wallFoot[k]; });
+                if ((image - x[a]).norm() < rho[a] + s.packing.radii[b]) expected.push_back({b, mask});
+            }
+        for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) listed.push_back({L.mirrorBall[m], L.mirrorMask[m]});
+        std::sort(expected.begin(), expected.end());
+        std::sort(listed.begin(), listed.end());
+        ASSERT_EQ(listed, expected) << "sphere " << a;
+        found += Index(listed.size());
+    }
+    EXPECT_GT(found, 300);
 }
 
 TEST(StrainFit, ScatterInverseOfFullRankMatrixIsTheInverse) {

@@ -95,6 +95,6 @@ def test_cpp_layer_refuses_bad_arrays_without_crashing():
     with pytest.raises(ValueError, match="radii"):
         raw.setBalls(np.zeros((2, 3)), np.array([1.0, -1.0]))
     with pytest.raises(ValueError, match="fluidModulus"):
-        raw.setParameters(-1.0, 1e-3, 1000.0, 9.81, 2.0, 0.5, True, True, True, "consistent", "paper", "packing")
+        raw.setParameters(-1.0, 1e-3, 1000.0, 9.81, 2.0, 0.5, True, True, True, False, "consistent", "paper", "packing")
     with pytest.raises(RuntimeError, match="step"):
         raw.criticalStep()

@@ -1,0 +1,72 @@
+"""One consolidation of :mod:`msflow.oedometer_scene`'s column against Terzaghi, as
+``scripts/consolidation_check.py`` and the tests run it.
+
+The column is taken as it is in the scene: a load step of *step* on its top wall, which the fluid drains
+through and the servo holds at the controller's goal (msflow's fluid-aware servo, or ``servo='tsc'`` the
+plain :yref:`TriaxialStressController`); every other wall is held and closed. The permeability is such that
+the time factor T_v = c_v t / H^2 reaches *timeFactor* after *steps* DEM steps, with Terzaghi's
+c_v = k / (rho_w g (1/M + 1/M_f)), M the skeleton's constrained modulus (measured dry by
+:func:`msflow.oedometer_scene.constrainedModulus`) and M_f the fluid's (Ew / n for the porosity law). The
+result records the bottom tenth's pressure over u0 = M_f / (M_f + M) x step at the time factors of *checks*,
+the largest pressure anywhere after T_v 0.01 over the step, the largest rise of the bottom's pressure over
+the step (a pressure that decays as Terzaghi's never rises), and the settlement over the dry step's
+(step / M; below 1 the loaded column is stiffer than the dry step measured, and consolidates faster).
+"""
+import math
+import time
+
+import numpy as np
+from yade import O
+from yade.wrapper import NewtonIntegrator
+
+from . import oedometer_scene as scene, terzaghi
+from .engine import MeasurementSphereFlowEngine
+
+CHECKS = (0.2, 0.5, 1.0, 2.0)
+
+
+def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, law="porosity", mode="auto", every=0,
+        servo="msflow", checks=CHECKS, **engine):
+    """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
+    *peak*, *rise*, *settlement*, *mode*, *every*, *error* (the engine's message if the run stopped, else None),
+    *seconds*. *engine* takes any other attribute of the engine."""
+    tsc = scene.controller()
+    n = scene.porosity(tsc)
+    stiffness = fluidModulus / n if law == "porosity" else fluidModulus
+    h = scene.height(tsc)
+    cv = timeFactor * h * h / (steps * O.dt)
+    k = cv * 1000 * 9.81 * (1 / modulus + 1 / stiffness)
+    u0 = terzaghi.initialRatio(modulus, stiffness) * step
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=mode, every=every, pressureLaw=law,
+                                        fluidModulus=fluidModulus, permeability=k, drainedWalls=[tsc.wall_top_id],
+                                        **engine)
+    engines = list(O.engines)
+    at = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    engines[at].damping = damping
+    engines.insert(at, fluid)
+    O.engines = engines
+    if servo == "msflow":
+        scene.cell(tsc).fluid_servo()
+    O.run(1, True)
+    h0 = scene.height(tsc)
+    scene.loadStep(tsc, step)
+    t0, clock = O.time, time.time()
+    samples, peak, previous, rise, error = {}, 0.0, math.inf, 0.0, None
+    try:
+        while (O.time - t0) * cv / h**2 < timeFactor:
+            O.run(max(1, steps // 400), True)
+            T = (O.time - t0) * cv / h**2
+            u, _ = scene.slab(fluid, tsc)
+            if T > 0.01:
+                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / step)
+                rise = max(rise, (u - previous) / step)
+                previous = min(previous, u)
+            for c in checks:
+                if c not in samples and T >= c:
+                    samples[c] = u / u0
+    except Exception as err:  # the run stopped: report it
+        error = str(fluid.lastError or err)
+    settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
+    return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
+                settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery, error=error,
+                seconds=time.time() - clock)

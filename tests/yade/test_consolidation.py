@@ -1,0 +1,38 @@
+"""The undamped one-dimensional consolidation of issue 12 (msflow.consolidation on msflow.oedometer_scene's
+column): with wall images the seepage force drains it without feeding the balls energy."""
+import math
+
+import pytest
+from yade import O
+
+from msflow import consolidation, oedometer_scene as scene
+
+TMP = "consolidation-column"
+
+
+@pytest.fixture(scope="module")
+def modulus():
+    tsc = scene.build(1000, 1)
+    O.saveTmp(TMP)
+    m = scene.constrainedModulus(tsc, 1e3)
+    O.loadTmp(TMP)
+    return m
+
+
+def test_an_undamped_consolidation_with_wall_images_drains_to_the_dry_settlement_without_a_surge(modulus):
+    # Ew = M, NewtonIntegrator damping 0, every update (auto picks 1 undamped), T_v 1 in 10,000 steps. Without
+    # wall images this run surged to 9.8 x the step, kept the bottom at 0.72 u0 at T_v 1 and settled 1.9 x the
+    # dry step's: the seepage force's one-sided fits at the walls fed the balls energy. With them, measured:
+    # pressures at most 1.24 x the step after T_v 0.01, the bottom at 0.03 u0 by T_v 1, the settlement 0.97 x
+    # the dry step's (doc/method.md section 10).
+    r = consolidation.run(modulus, modulus, 0.0, steps=10000, timeFactor=1.0, checks=(0.2, 1.0), wallImages=True)
+    print(f"\nundamped, wall images: bottom u/u0 {r['samples']}, peak {r['peak']:.3g} x the step, "
+          f"settlement {r['settlement']:.3f} x the dry step's, every {r['every']}, {r['seconds']:.0f} s")
+    assert r["error"] is None
+    assert r["every"] == 1
+    assert r["peak"] < 1.5
+    # Drained by T_v 1 (Terzaghi: 0.11 u0 there; the column drains faster, see doc/method.md section 10).
+    assert abs(r["samples"][1.0]) < 0.15
+    # The settlement of a drained column is the dry step's: an independent measure of M, within the dry
+    # step's own creep (a few per cent).
+    assert math.isclose(r["settlement"], 1.0, abs_tol=0.1)

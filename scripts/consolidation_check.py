@@ -49,6 +49,8 @@ def arguments(argv):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--step", type=float, default=1e3, help="load step [Pa]")
     p.add_argument("--kn", type=float, default=None, help="contact stiffness [N/m] (default: oedometer_scene's)")
+    p.add_argument("--frozen", action="store_true",
+                   help="also Darcy's part alone: the column held still, a uniform pressure drained at the top")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE", help="any other engine attribute")
     return p.parse_args(argv)
@@ -70,6 +72,7 @@ def column(args):
 
 def consolidate(args, modulus, multiplier, damping):
     O.loadTmp("column")
+    scene_dt = O.dt
     extra = {name: eval(value, {}) for name, value in (e.split("=", 1) for e in args.engine)}
     r = consolidation.run(modulus, multiplier * modulus, damping, step=args.step, steps=args.steps, law=args.law,
                           mode=args.mode, every=args.every, servo=args.servo, **extra)
@@ -79,7 +82,8 @@ def consolidate(args, modulus, multiplier, damping):
     close = all(c in samples and abs(samples[c] - exact[c]) <= TOLERANCE for c in CHECKS[:3])
     verdict = ("stopped" if r["error"] else
                "ok" if r["peak"] <= 1.2 and r["rise"] <= 0.05 and abs(final) <= 0.05 and close else "missed")
-    print(f"| {multiplier:g} | {damping:g} | {r['mode']}, every={r['every']} | {got} "
+    dt = "" if r["dt"] == scene_dt else f", O.dt {r['dt']:.2g} s"
+    print(f"| {multiplier:g} | {damping:g} | {r['mode']}, every={r['every']}{dt} | {got} "
           f"({' / '.join(f'{exact[c]:.2f}' for c in CHECKS)}) | {r['peak']:.3g} | {r['rise']:.3f} | {final:+.3f} | "
           f"{verdict} | {r['settlement']:.2f} | {r['seconds']:.0f} s |", flush=True)
     if r["error"]:
@@ -104,6 +108,11 @@ def main(argv):
     verdicts = [consolidate(args, modulus, float(m), float(d))
                 for d in args.dampings.split(",") for m in args.multipliers.split(",")]
     print(f"{verdicts.count('ok')} of {len(verdicts)} cases met the targets")
+    if args.frozen:
+        O.loadTmp("column")
+        r = consolidation.frozen(modulus, steps=args.steps, law=args.law)
+        print("Darcy alone (the column held still, Ew = M, a uniform pressure drained at the top): bottom u / u0 "
+              + ", ".join(f"{r['samples'][c]:.3f} at T_v {c:g} (Terzaghi {r['exact'][c]:.3f})" for c in r["samples"]))
 
 
 main(sys.argv[1:])

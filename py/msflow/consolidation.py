@@ -28,18 +28,21 @@ CHECKS = (0.2, 0.5, 1.0, 2.0)
 def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, law="porosity", mode="auto", every=0,
         servo="msflow", checks=CHECKS, **engine):
     """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
-    *peak*, *rise*, *settlement*, *mode*, *every*, *error* (the engine's message if the run stopped, else None),
-    *seconds*. *engine* takes any other attribute of the engine."""
+    *peak*, *rise*, *settlement*, *mode*, *every*, *wallImages* (as the engine chose), *dt* (O.dt, lowered to
+    half the critical step when the fluid needs it), *error* (the engine's message if the run stopped, else
+    None), *seconds*. *engine* takes any other attribute of the engine."""
     tsc = scene.controller()
     n = scene.porosity(tsc)
     stiffness = fluidModulus / n if law == "porosity" else fluidModulus
     h = scene.height(tsc)
-    cv = timeFactor * h * h / (steps * O.dt)
-    k = cv * 1000 * 9.81 * (1 / modulus + 1 / stiffness)
     u0 = terzaghi.initialRatio(modulus, stiffness) * step
+
+    def permeability():  # T_v = timeFactor after *steps* steps of the current O.dt
+        return timeFactor * h * h / (steps * O.dt) * 1000 * 9.81 * (1 / modulus + 1 / stiffness)
+
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=mode, every=every, pressureLaw=law,
-                                        fluidModulus=fluidModulus, permeability=k, drainedWalls=[tsc.wall_top_id],
-                                        **engine)
+                                        fluidModulus=fluidModulus, permeability=permeability(),
+                                        drainedWalls=[tsc.wall_top_id], **engine)
     engines = list(O.engines)
     at = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
     engines[at].damping = damping
@@ -47,7 +50,18 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     O.engines = engines
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
-    O.run(1, True)
+    try:
+        O.run(1, True)
+    except RuntimeError:
+        # A fluid stiff enough to need a shorter DEM step than the column's: take YADE's usual half of the
+        # critical step the engine names, and the permeability that reaches the time factor in as many steps.
+        critical = fluid.__dict__.get("_stableDt")
+        if not critical or O.dt <= critical:
+            raise
+        O.dt = 0.5 * critical
+        fluid.permeability = permeability()
+        O.run(1, True)
+    cv = timeFactor * h * h / (steps * O.dt)
     h0 = scene.height(tsc)
     scene.loadStep(tsc, step)
     t0, clock = O.time, time.time()
@@ -68,5 +82,35 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
         error = str(fluid.lastError or err)
     settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
     return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
-                settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery, error=error,
+                settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery,
+                wallImages=fluid._wallImages(), dt=O.dt, error=error,
                 seconds=time.time() - clock)
+
+
+def frozen(fluidModulus, steps=40000, law="porosity", start=1e3, checks=(0.2, 0.5, 1.0), **engine):
+    """Darcy's part alone: the balls and walls of the column in the scene held still, every sphere at *start*
+    [Pa], the top wall drained; {T_v: bottom u / start} and Terzaghi's, with c_v = k M_f / (rho_w g) (a
+    skeleton that does not deform) and the permeability such that T_v 2 comes after *steps* DEM steps as in
+    :func:`run`. The scene is changed: load it again afterwards."""
+    tsc = scene.controller()
+    for b in O.bodies:
+        b.state.blockedDOFs = "xyzXYZ"
+        b.state.vel = (0, 0, 0)
+    tsc.dead = True
+    stiffness = fluidModulus / scene.porosity(tsc) if law == "porosity" else fluidModulus
+    h = scene.height(tsc)
+    cv = 2.0 * h * h / (steps * O.dt)
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode="coupled", every=1, pressureLaw=law,
+                                        fluidModulus=fluidModulus, permeability=cv * 1000 * 9.81 / stiffness,
+                                        drainedWalls=[tsc.wall_top_id], **engine)
+    engines = list(O.engines)
+    engines.insert([j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
+    O.engines = engines
+    O.run(1, True)
+    fluid.setPressures(np.full(len(fluid.pressures()), start))
+    t0, samples = O.time, {}
+    for c in checks:
+        while (O.time - t0) * cv / h**2 < c:
+            O.run(100, True)
+        samples[c] = scene.slab(fluid, tsc)[0] / start
+    return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks})

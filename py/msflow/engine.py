@@ -170,7 +170,8 @@ class MeasurementSphereFlowEngine(PyRunner):
         core = FluidCore(fluidModulus=self.fluidModulus, permeability=self.permeability, fluidDensity=self.fluidDensity,
                          gravity=self.gravity, sphereFactor=self.sphereFactor, sphereRadius=self.sphereRadius,
                          darcy=(mode != "undrained"),
-                         substepping=self.substepping, networkCorrection=self.networkCorrection, wallImages=self.wallImages,
+                         substepping=self.substepping, networkCorrection=self.networkCorrection,
+                         wallImages=self._wallImages(),
                          forceModel=self.forceModel, pressureLaw=self.pressureLaw)
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
@@ -203,7 +204,12 @@ class MeasurementSphereFlowEngine(PyRunner):
         checks pass they run at every update: a stopped run stops again."""
         self._checkTimeStep()
         self._checkServo()
-        if (self.forceModel == "consistent" and not self.wallImages and self._damping() < divergence.MIN_DAMPING
+        images = self._wallImages()
+        if self._core is not None and bool(self._core.wallImages) != images:
+            self._core.wallImages = images
+            self._log(f"MeasurementSphereFlowEngine: wall images {'on' if images else 'off'} (NewtonIntegrator's "
+                      f"damping {self._damping():g})")
+        if (self.forceModel == "consistent" and not images and self._damping() < divergence.MIN_DAMPING
                 and self._mode != "lumped"):
             self._log(f"MeasurementSphereFlowEngine: NewtonIntegrator's damping {self._damping():g} is below "
                       f"{divergence.MIN_DAMPING:g}: the seepage force's one-sided fits at the walls can feed the balls "
@@ -242,6 +248,10 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     def _ballStiffness(self):
         return fluid_stiffness.ballStiffness(self._fluidStiffness(), self._bodies.radii, self._core.sphereRadii())
+
+    def _wallImages(self):
+        """Whether the core fits with wall images: the attribute, or with None on below divergence.MIN_DAMPING."""
+        return self.wallImages if self.wallImages is not None else self._damping() < divergence.MIN_DAMPING
 
     def _damping(self):
         """The local damping of the scene's NewtonIntegrator (0 if there is none); the integrator is looked up at
@@ -513,7 +523,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         contacts = self._contactsPerBall()
         return divergence.causes(self._every or 1, self.__dict__.get("_stableEvery"), d["darcyStep"], d["stableStep"],
                                  O.dt, self.__dict__.get("_stableDt"), self.__dict__.get("_servoRatio"), self.servoLimit,
-                                 self._damping(), self.forceModel, contacts, self.wallImages)
+                                 self._damping(), self.forceModel, contacts, self._wallImages())
 
     def _contactsPerBall(self):
         """Real interactions (ball-ball and ball-wall) per ball, twice counted; None without balls."""

@@ -36,6 +36,12 @@ def _flag(name, value):
     return value
 
 
+def _flagOrAuto(name, value):
+    if value is not None and not isinstance(value, bool):
+        raise ValueError(f"{name}: expected None (the engine chooses), True or False, got {value!r}")
+    return value
+
+
 def _every(name, value):
     if isinstance(value, bool) or not isinstance(value, int) or value < 0:
         raise ValueError(f"{name}: expected an integer >= 0 (0: automatic), got {value!r}")
@@ -84,6 +90,26 @@ ATTRIBUTES = {
               "feeds oscillations; the interval is the largest that NewtonIntegrator's damping outweighs by 4x (1 "
               "without damping) and that keeps the held spring stable, at most 50. Re-chosen when O.dt or the "
               "damping changes."),
+    "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
+                   "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, "
+                   "phi its sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run "
+                   "at walls can gain energy unless wallImages is set, doc/method.md section 10); 'work': the same "
+                   "walls, and on balls the virtual work of the pressures' deviation from their mean on the strain "
+                   "measure, a conservative coupling that pushes the balls by a wall onto it or off it (a "
+                   "consolidation drains far too fast: a finding, not a model to use); 'paper': the paper's area "
+                   "formulas as written (see doc/method.md)."),
+    "pressureLaw": ("paper", "-", _choice(("paper", "porosity")),
+                    "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
+    "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
+    "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
+    "wallImages": (None, "-", _flagOrAuto,
+                   "Let plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror "
+                   "images of the sphere's members, each moving as its ball's image does, with the pressure reflected "
+                   "evenly at a closed wall and oddly about a drained wall's (as the Darcy network's images are), "
+                   "instead of as one foot point, so that the fits at a wall are two-sided. None (default): on while "
+                   "NewtonIntegrator's damping is below 0.5, where the one-sided fits made an undamped consolidation "
+                   "diverge, off above it, where every figure of doc/ was measured (chosen again when the damping "
+                   "changes; doc/method.md sections 2 and 10). Plane walls only; facets keep their foot points."),
     "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
                    "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, "
                    "phi its sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run "

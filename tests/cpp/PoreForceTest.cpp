@@ -173,6 +173,11 @@ TEST(PoreForce, WorkModelLeavesBallsUnloadedInAUniformPressureAndGivesTheSeepage
     Vec3 total = Vec3::Zero();
     for (const auto& f : core.ballForces()) total += f;
     std::printf("work model, linear u: all balls' force / (-V grad u) = %.3f\n", total[2] / (-(s.hi - s.lo).prod() * gz));
+    const FluidCore imaged = coreWithPressure(s, ForceModel::Work, [&](const Vec3& x) { return 1e4 + gz * x[2]; }, true);
+    Vec3 totalImaged = Vec3::Zero();
+    for (const auto& f : imaged.ballForces()) totalImaged += f;
+    std::printf("work model with wall images, linear u: all balls' force / (-V grad u) = %.3f\n",
+                totalImaged[2] / (-(s.hi - s.lo).prod() * gz));
     EXPECT_GT(count, 100);
     EXPECT_NEAR(sum / count, 1.0, 0.25);
 }
@@ -259,8 +264,9 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     for (int axis = 0; axis < 3; ++axis) {
         const double wij = stiffness(ForceModel::Work, p, q, axis, true), wji = stiffness(ForceModel::Work, q, p, axis, true);
         const double cij = stiffness(ForceModel::Consistent, p, q, axis, true), cji = stiffness(ForceModel::Consistent, q, p, axis, true);
-        std::printf("spread %.1f, axis %d, at a wall, wall images: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g\n",
-                    spread, axis, wij, wji, cij, cji);
+        const double oij = stiffness(ForceModel::Consistent, p, q, axis), oji = stiffness(ForceModel::Consistent, q, p, axis);
+        std::printf("spread %.1f, axis %d, at a wall, wall images: work K_ij %.4g K_ji %.4g; consistent K_ij %.4g K_ji %.4g "
+                    "(without images %.4g, %.4g)\n", spread, axis, wij, wji, cij, cji, oij, oji);
         EXPECT_NEAR(wij, wji, 0.02 * std::abs(wij) + 1e-9);
     }
     for (int axis = 0; axis < 3; ++axis) {

@@ -15,7 +15,10 @@ def test_the_engine_attributes_shared_with_the_core_have_its_defaults():
     from msflow.engine_attributes import ATTRIBUTES  # no YADE needed: the table is plain data
     shared = set(ATTRIBUTES) & set(CORE_PARAMETERS)
     assert {"fluidModulus", "permeability", "sphereFactor", "sphereRadius", "forceModel", "pressureLaw"} <= shared
-    assert {n: ATTRIBUTES[n][0] for n in shared} == {n: CORE_PARAMETERS[n][0] for n in shared}
+    # None is the engine's own choice (wallImages: by NewtonIntegrator's damping), made when it builds the core.
+    chosen = {n for n in shared if ATTRIBUTES[n][0] is None}
+    assert chosen <= {"wallImages"}
+    assert {n: ATTRIBUTES[n][0] for n in shared - chosen} == {n: CORE_PARAMETERS[n][0] for n in shared - chosen}
 
 
 def test_the_defaults_are_the_papers_values():

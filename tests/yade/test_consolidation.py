@@ -1,5 +1,6 @@
 """The undamped one-dimensional consolidation of issue 12 (msflow.consolidation on msflow.oedometer_scene's
-column): with wall images the seepage force drains it without feeding the balls energy."""
+column): undamped, the engine fits the walls with their images, and the seepage force drains the column
+without feeding the balls energy."""
 import math
 
 import pytest
@@ -19,17 +20,17 @@ def modulus():
     return m
 
 
-def test_an_undamped_consolidation_with_wall_images_drains_to_the_dry_settlement_without_a_surge(modulus):
-    # Ew = M, NewtonIntegrator damping 0, every update (auto picks 1 undamped), T_v 1 in 10,000 steps. Without
-    # wall images this run surged to 9.8 x the step, kept the bottom at 0.72 u0 at T_v 1 and settled 1.9 x the
-    # dry step's: the seepage force's one-sided fits at the walls fed the balls energy. With them, measured:
-    # pressures at most 1.24 x the step after T_v 0.01, the bottom at 0.03 u0 by T_v 1, the settlement 0.97 x
-    # the dry step's (doc/method.md section 10).
-    r = consolidation.run(modulus, modulus, 0.0, steps=10000, timeFactor=1.0, checks=(0.2, 1.0), wallImages=True)
+def test_an_undamped_consolidation_drains_to_the_dry_settlement_without_a_surge(modulus):
+    # Ew = M, NewtonIntegrator damping 0, the engine's defaults (undamped it chooses every update and wall
+    # images), T_v 1 in 10,000 steps. With wallImages=False this run surged to 9.8 x the step, kept the bottom
+    # at 0.72 u0 at T_v 1 and settled 1.9 x the dry step's: the seepage force's one-sided fits at the walls
+    # fed the balls energy. With images, measured: pressures at most 1.24 x the step after T_v 0.01, the
+    # bottom at 0.03 u0 by T_v 1, the settlement 0.97 x the dry step's (doc/method.md section 10).
+    r = consolidation.run(modulus, modulus, 0.0, steps=10000, timeFactor=1.0, checks=(0.2, 1.0))
     print(f"\nundamped, wall images: bottom u/u0 {r['samples']}, peak {r['peak']:.3g} x the step, "
           f"settlement {r['settlement']:.3f} x the dry step's, every {r['every']}, {r['seconds']:.0f} s")
     assert r["error"] is None
-    assert r["every"] == 1
+    assert r["every"] == 1 and r["wallImages"]  # the engine's choice below damping 0.5
     assert r["peak"] < 1.5
     # Drained by T_v 1 (Terzaghi: 0.11 u0 there; the column drains faster, see doc/method.md section 10).
     assert abs(r["samples"][1.0]) < 0.15

@@ -121,9 +121,11 @@ def test_the_interval_follows_the_damping_and_is_rechosen_when_it_changes(scene)
     k = fluid_stiffness.ballStiffness(fluid.fluidModulus, [O.bodies[i].shape.radius for i in scene.ball_ids],
                                       fluid._core.sphereRadii())
     assert fluid.chosenEvery == fluid_stiffness.stableEvery(masses, k, O.dt, newton.damping)
+    assert not fluid._core.wallImages  # damped: the walls' foot points, as every figure of doc/ was measured
     newton.damping = 0.0
     O.run(fluid.chosenEvery + 1, True)
     assert fluid.chosenEvery == 1  # undamped: the pore forces are updated with the contacts'
+    assert fluid._core.wallImages  # and the walls' fits are two-sided
 
 
 def isotropic_step(scene, fluid_kw=None, dsig=2000.0, steps=30000):

@@ -140,15 +140,19 @@ void Membership::refreshMirrors(const std::vector<double>& radius, const std::ve
     const Index n = Index(midPos_.size());
     L.wallMirrored.assign(L.wall.size(), 0);
     L.mirrorStart.assign(n + 1, 0);
-    auto midFoot = [&](Index a, Index k) { return midWalls_[L.wall[k]].closestPoint(midPos_[a]); };
     auto visit = [&](Index a, auto&& take) {
         unsigned planes = 0;
         const Index entries = std::min<Index>(L.wallStart[a + 1] - L.wallStart[a], 8);
-        for (Index j = 0; j < entries; ++j)
-            if (midWalls_[L.wall[L.wallStart[a] + j]].shape == Wall::Shape::Plane) planes |= 1u << j;
-        if (!planes) return planes;
         const Vec3& xa = midPos_[a];
-        auto plane = [&](Index k) { return midFoot(a, k); };
+        Vec3 foot[8];  // the planes at mid-increment, through the sphere centre's foot point
+        for (Index j = 0; j < entries; ++j) {
+            const Wall& w = midWalls_[L.wall[L.wallStart[a] + j]];
+            if (w.shape != Wall::Shape::Plane) continue;
+            planes |= 1u << j;
+            foot[j] = w.closestPoint(xa);
+        }
+        if (!planes) return planes;
+        auto plane = [&](Index k) -> const Vec3& { return foot[k - L.wallStart[a]]; };
         auto consider = [&](Index b) {
             const Vec3& xb = midPos_[b];
             for (unsigned mask = planes; mask; mask = (mask - 1) & planes) {

@@ -4,6 +4,7 @@ Run single-threaded on an idle machine:
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_core.py [--sizes 1000,10000,100000] [--updates 20]
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --fuzz 0.3,0.5 [--sizes 10000] [--rounds 3]
+    OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --wall-images [--sizes 10000,100000]
 
 Prints, for each size, the median (and the minimum: on a shared machine the least disturbed figure) wall time of one coupled fluid update (membership, strain fit, pressure,
 Darcy, forces) per sphere at a sand-like packing (relaxed random packing, solid fraction 0.58, radius 5 mm,
@@ -35,12 +36,13 @@ def box_planes(side):
     return points, normals
 
 
-def core_cost(n, updates, seed=1, fuzz=0.0):
-    """One size's cost; *fuzz*: radii uniform in RADIUS (1 +- fuzz), as makeCloud's rRelFuzz."""
+def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False):
+    """One size's cost; *fuzz*: radii uniform in RADIUS (1 +- fuzz), as makeCloud's rRelFuzz; *wallImages* the
+    core's parameter."""
     side = (n * 4 / 3 * math.pi * RADIUS**3 * (1 + fuzz**2) / PHI) ** (1 / 3)
     pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), RADIUS, fuzz, seed, 300)
     points, normals = box_planes(side)
-    core = msflow.FluidCore()
+    core = msflow.FluidCore(wallImages=wallImages)
     core.setBalls(pos, radii)
     core.setWalls(planes=(points, normals))
     rng = np.random.default_rng(seed)
@@ -86,6 +88,27 @@ def graded_costs(args):
                   f"{r['minPerSphere_us'] / best[0.0]['minPerSphere_us']:.2f} x equal balls", flush=True)
 
 
+def wall_image_costs(args):
+    """The core with and without wall images timed in turns; the least disturbed figure of each, and the ratio."""
+    if args.threads:
+        _core.setThreads(args.threads)
+    print(f"msflow {msflow.__version__}: core threads {_core.threads()}; wall images off and on in turns, "
+          f"{args.rounds} rounds", flush=True)
+    for n in [int(s) for s in args.sizes.split(",")]:
+        best = {}
+        for _ in range(args.rounds):
+            for images in (False, True):
+                r = core_cost(n, args.updates, wallImages=images)
+                if images not in best or r["minPerSphere_us"] < best[images]["minPerSphere_us"]:
+                    best[images] = r
+        off, on = best[False], best[True]
+        print(f"  {n:>7} spheres: {off['minPerSphere_us']:.3f} us per sphere per update with the walls' foot points, "
+              f"{on['minPerSphere_us']:.3f} with wall images (membership {off['minStages_us'][0]:.3f} -> "
+              f"{on['minStages_us'][0]:.3f}, fit {off['minStages_us'][1]:.3f} -> {on['minStages_us'][1]:.3f}, forces "
+              f"{off['minStages_us'][4]:.3f} -> {on['minStages_us'][4]:.3f}): {on['minPerSphere_us'] / off['minPerSphere_us']:.2f} x",
+              flush=True)
+
+
 def dry_dem_cost(n_balls=2000, steps=400):
     """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
     from yade import O
@@ -111,9 +134,14 @@ def main(argv):
                     help="graded packings (radii r (1 +- F)) against equal balls: each size is timed for 0 and every F "
                          "in turns, --rounds times, and the graded cost is printed over the equal balls'")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--wall-images", action="store_true",
+                    help="time the core with wall images against without, in turns (no YADE needed)")
     args = ap.parse_args(argv)
     if args.fuzz is not None:
         graded_costs(args)
+        return
+    if args.wall_images:
+        wall_image_costs(args)
         return
     if args.threads:
         _core.setThreads(args.threads)

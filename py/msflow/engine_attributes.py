@@ -110,25 +110,6 @@ ATTRIBUTES = {
                    "NewtonIntegrator's damping is below 0.5, where the one-sided fits made an undamped consolidation "
                    "diverge, off above it, where every figure of doc/ was measured (chosen again when the damping "
                    "changes; doc/method.md sections 2 and 10). Plane walls only; facets keep their foot points."),
-    "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
-                   "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, "
-                   "phi its sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run "
-                   "at walls can gain energy unless wallImages is set, doc/method.md section 10); 'work': the same "
-                   "walls, and on balls the virtual work of the pressures' deviation from their mean on the strain "
-                   "measure, a conservative coupling that pushes the balls by a wall onto it or off it (a "
-                   "consolidation drains far too fast: a finding, not a model to use); 'paper': the paper's area "
-                   "formulas as written (see doc/method.md)."),
-    "pressureLaw": ("paper", "-", _choice(("paper", "porosity")),
-                    "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
-    "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
-    "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
-    "wallImages": (False, "-", _flag,
-                   "Let plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror "
-                   "images of the sphere's members, each moving as its ball's image does, with the pressure reflected "
-                   "evenly at a closed wall and oddly about a drained wall's (as the Darcy network's images are), "
-                   "instead of as one foot point. The fits at a wall are then two-sided: the one-sided fits are what "
-                   "made an undamped consolidation diverge (doc/method.md section 10). Plane walls only; facets keep "
-                   "their foot points."),
     "cellVolumeConstraint": (True, "-", _flag,
                              "In a cell closed by walls (consistent forces), let the strain term change the spheres' fluid "
                              "content by the cell's volume change from the walls, the spheres' strains only redistributing it; "

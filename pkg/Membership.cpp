@@ -133,8 +133,8 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
 }
 
 // Judged at mid-increment like the members. An image across planes the ball lies inside of is never
-// nearer to A than the ball is (for a box's perpendicular planes), so the images are looked for among A's
-// members and A itself. Counted, then filled, so that the order is the serial one.
+// nearer to A than the ball is (for planes whose normals are parallel or perpendicular, as a box's), so the
+// images are looked for among A's members and A itself. Counted, then filled, so that the order is the serial one.
 void Membership::refreshMirrors(const std::vector<double>& radius, const std::vector<double>& rho) {
     SphereLinks& L = links_;
     const Index n = Index(midPos_.size());
@@ -153,9 +153,21 @@ void Membership::refreshMirrors(const std::vector<double>& radius, const std::ve
         }
         if (!planes) return planes;
         auto plane = [&](Index k) -> const Vec3& { return foot[k - L.wallStart[a]]; };
+        // Images across several planes only where their reflections commute (normals parallel or
+        // perpendicular, as a box's): elsewhere the order of the reflections would matter.
+        auto commuting = [&](unsigned mask) {
+            for (Index i = 0; i < entries; ++i)
+                for (Index j = i + 1; j < entries; ++j)
+                    if (((mask >> i) & 1u) && ((mask >> j) & 1u)) {
+                        const double c = std::abs(L.wallOutward[L.wallStart[a] + i].dot(L.wallOutward[L.wallStart[a] + j]));
+                        if (c > 1e-9 && c < 1 - 1e-9) return false;
+                    }
+            return true;
+        };
         auto consider = [&](Index b) {
             const Vec3& xb = midPos_[b];
             for (unsigned mask = planes; mask; mask = (mask - 1) & planes) {
+                if ((mask & (mask - 1)) && !commuting(mask)) continue;
                 bool inside = true;
                 for (Index j = 0; j < entries && inside; ++j)
                     if ((mask >> j) & 1u) inside = (plane(L.wallStart[a] + j) - xb).dot(L.wallOutward[L.wallStart[a] + j]) > 0;

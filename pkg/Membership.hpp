@@ -43,35 +43,29 @@ struct SphereLinks {
     }
 };
 
-// Image of point x across the planes of sphere a's wall entries in mask (see SphereLinks::mirrorMask), the
-// plane of entry k through planePoint(k) with unit normal L.wallOutward[k].
+// Calls f(k) for each of sphere a's wall entries k in mask (see SphereLinks::mirrorMask), in entry order.
+template <class F>
+void forEachReflection(const SphereLinks& L, Index a, unsigned mask, F&& f) {
+    for (Index j = 0; mask; ++j, mask >>= 1)
+        if (mask & 1u) f(L.wallStart[a] + j);
+}
+// Image of point x across those planes, the plane of entry k through planePoint(k) with unit normal
+// L.wallOutward[k].
 template <class PlanePoint>
 Vec3 imageAcross(const SphereLinks& L, Index a, unsigned mask, Vec3 x, PlanePoint&& planePoint) {
-    for (Index j = 0; mask; ++j, mask >>= 1)
-        if (mask & 1u) {
-            const Index k = L.wallStart[a] + j;
-            x += 2 * (planePoint(k) - x).dot(L.wallOutward[k]) * L.wallOutward[k];
-        }
+    forEachReflection(L, a, mask, [&](Index k) { x += 2 * (planePoint(k) - x).dot(L.wallOutward[k]) * L.wallOutward[k]; });
     return x;
 }
 // The displacement of that image when x moves by u and the plane of entry k by wallDisp(k).
 template <class WallDisp>
 Vec3 imageDisplacement(const SphereLinks& L, Index a, unsigned mask, Vec3 u, WallDisp&& wallDisp) {
-    for (Index j = 0; mask; ++j, mask >>= 1)
-        if (mask & 1u) {
-            const Index k = L.wallStart[a] + j;
-            u -= 2 * (u - wallDisp(k)).dot(L.wallOutward[k]) * L.wallOutward[k];
-        }
+    forEachReflection(L, a, mask, [&](Index k) { u -= 2 * (u - wallDisp(k)).dot(L.wallOutward[k]) * L.wallOutward[k]; });
     return u;
 }
-// A force on the image as it acts on the ball: the transpose of the image's linear part, the reflections
-// in reverse order.
+// A force on the image as it acts on the ball: the transpose of the image's linear part. Reflections about
+// planes through the origin are symmetric, and those of a box's walls commute, so their order does not matter.
 inline Vec3 forceFromImage(const SphereLinks& L, Index a, unsigned mask, Vec3 f) {
-    for (Index j = 7; j >= 0; --j)
-        if ((mask >> j) & 1u) {
-            const Vec3& nrm = L.wallOutward[L.wallStart[a] + j];
-            f -= 2 * f.dot(nrm) * nrm;
-        }
+    forEachReflection(L, a, mask, [&](Index k) { f -= 2 * f.dot(L.wallOutward[k]) * L.wallOutward[k]; });
     return f;
 }
 

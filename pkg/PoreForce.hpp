@@ -27,12 +27,10 @@ struct PoreForceInput {
 // A pressure u as an image across sphere a's walls in mask (SphereLinks::mirrorMask) carries it: reflected
 // oddly about a drained wall's pressure, evenly at a closed wall (the Darcy network's images).
 inline double imagePressure(const PoreForceInput& in, Index a, unsigned mask, double u) {
-    const SphereLinks& L = in.links;
-    for (Index j = 0; mask; ++j, mask >>= 1) {
-        if (!(mask & 1u)) continue;
-        const Wall& wall = in.walls[L.wall[L.wallStart[a] + j]];
+    forEachReflection(in.links, a, mask, [&](Index k) {
+        const Wall& wall = in.walls[in.links.wall[k]];
         if (wall.drained) u = 2 * wall.drainedPressure - u;
-    }
+    });
     return u;
 }
 

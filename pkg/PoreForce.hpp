@@ -101,7 +101,7 @@ public:
 std::unique_ptr<PoreForceModel> makePoreForceModel(ForceModel kind);
 
 // Pressure gradient of sphere a fitted to its member balls' pressures with the strain fit's weights (reuses
-// its inverse and centroid). Inline, so that the force models' loops inline it.
+// its inverse and centroid), and with wall images to theirs (imagePressure). Inline, so that the force models' loops inline it.
 inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
     const SphereLinks& L = in.links;
     const Vec3& origin = in.refPos[a];
@@ -113,7 +113,7 @@ inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
         const Index b = L.other[k];
         moment += (w ? w[b] * in.pressure[b] : in.pressure[b]) * (in.refPos[b] - origin - centroid);
     }
-    if (!L.mirrorStart.empty())
+    if (L.mirrors())
         for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) {
             const Index b = L.mirrorBall[m];
             const unsigned mask = L.mirrorMask[m];

@@ -2,7 +2,6 @@
 
 namespace msflow {
 
-
 void WorkPoreForce::compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
                             std::vector<Vec3>& wallForce) const {
     ConsistentPoreForce::compute(in, area, ballForce, wallForce);  // the walls' forces; the balls' are redone

@@ -134,7 +134,7 @@ void Membership::refreshWalls(const std::vector<Vec3>& pos, const std::vector<Ve
 
 // Judged at mid-increment like the members. An image across planes the ball lies inside of is never
 // nearer to A than the ball is (for planes whose normals are parallel or perpendicular, as a box's), so the
-// images are looked for among A's members and A itself. Counted, then filled, so that the order is the serial one.
+// images are looked for among A's members and A itself.
 void Membership::refreshMirrors(const std::vector<double>& radius, const std::vector<double>& rho) {
     SphereLinks& L = links_;
     const Index n = Index(midPos_.size());
@@ -179,21 +179,36 @@ void Membership::refreshMirrors(const std::vector<double>& radius, const std::ve
             if (L.member[k]) consider(L.other[k]);
         return planes;
     };
-#pragma omp parallel for schedule(static)
-    for (Index a = 0; a < n; ++a) {
-        Index count = 0;
-        const unsigned planes = visit(a, [&](Index, unsigned) { ++count; });
-        for (Index j = 0; j < 8; ++j)
-            if ((planes >> j) & 1u) L.wallMirrored[L.wallStart[a] + j] = 1;
-        L.mirrorStart[a + 1] = count;
-    }
-    for (Index a = 0; a < n; ++a) L.mirrorStart[a + 1] += L.mirrorStart[a];
-    L.mirrorBall.resize(size_t(L.mirrorStart[n]));
-    L.mirrorMask.resize(size_t(L.mirrorStart[n]));
-#pragma omp parallel for schedule(static)
-    for (Index a = 0; a < n; ++a) {
-        Index at = L.mirrorStart[a];
-        visit(a, [&](Index b, unsigned mask) { L.mirrorBall[at] = b, L.mirrorMask[at] = (unsigned char)mask, ++at; });
+    // Each thread takes a contiguous block of spheres and collects its images; joining the blocks in thread
+    // order gives the serial order whatever the thread count (as refreshWalls does).
+#pragma omp parallel
+    {
+        const ThreadBlock block = threadBlock(n);
+        const Index lo = block.lo, hi = block.hi;
+#pragma omp single
+        threadMirrors_.resize(block.threads);
+        MirrorEntries& mine = threadMirrors_[block.thread];
+        mine.ball.clear();
+        mine.mask.clear();
+        for (Index a = lo; a < hi; ++a) {
+            const Index before = Index(mine.ball.size());
+            const unsigned planes = visit(a, [&](Index b, unsigned mask) {
+                mine.ball.push_back(b);
+                mine.mask.push_back((unsigned char)mask);
+            });
+            for (Index j = 0; j < 8; ++j)
+                if ((planes >> j) & 1u) L.wallMirrored[L.wallStart[a] + j] = 1;
+            L.mirrorStart[a + 1] = Index(mine.ball.size()) - before;  // a count until the prefix sum below
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            for (Index a = 0; a < n; ++a) L.mirrorStart[a + 1] += L.mirrorStart[a];
+            L.mirrorBall.resize(size_t(L.mirrorStart[n]));
+            L.mirrorMask.resize(size_t(L.mirrorStart[n]));
+        }
+        std::copy(mine.ball.begin(), mine.ball.end(), L.mirrorBall.begin() + L.mirrorStart[lo]);
+        std::copy(mine.mask.begin(), mine.mask.end(), L.mirrorMask.begin() + L.mirrorStart[lo]);
     }
 }
 

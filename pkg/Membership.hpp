@@ -95,6 +95,11 @@ private:
         std::vector<Vec3> foot, outward;
     };
     std::vector<WallEntries> threadWalls_;
+    struct MirrorEntries {  // one thread's images while refreshMirrors runs (scratch)
+        std::vector<Index> ball;
+        std::vector<unsigned char> mask;
+    };
+    std::vector<MirrorEntries> threadMirrors_;
     CandidateLists candidates_;
     std::vector<Vec3> halfwayWallPos_, midPos_;
     std::vector<Wall> midWalls_;

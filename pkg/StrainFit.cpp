@@ -307,17 +307,17 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         }
         out.ballInverse[a] = f.inverse;
         out.ballCentroid[a] = f.centroid;
-        if (L.wallStart[a + 1] > L.wallStart[a]) {
-            for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
-                if (mirrored && L.wallMirrored[k]) continue;
-                const Vec3& nrm = L.wallOutward[k];
-                const Vec3& dw = wallDisp[L.wall[k]];
-                const Vec3 x = L.wallFoot[k] - dw - origin;
-                const Vec3 fitted = f.meanDisp + f.gradient * (x - f.centroid);
-                s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm, out.wallWeight);
-            }
-            solveGradient(s, f);
+        bool feet = false;  // a wall represented by its foot point (none when images stand for every wall)
+        for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
+            if (mirrored && L.wallMirrored[k]) continue;
+            const Vec3& nrm = L.wallOutward[k];
+            const Vec3& dw = wallDisp[L.wall[k]];
+            const Vec3 x = L.wallFoot[k] - dw - origin;
+            const Vec3 fitted = f.meanDisp + f.gradient * (x - f.centroid);
+            s.add(x, nrm.dot(dw) * nrm + fitted - nrm.dot(fitted) * nrm, out.wallWeight);
+            feet = true;
         }
+        if (feet) solveGradient(s, f);
         out.degenerate[a] = f.degenerate;
         degenerateCount += f.degenerate ? 1 : 0;
         out.sparse[a] = f.degenerate || s.points < kMinFitPoints || s.n * s.n < kMinFitPoints * s.squares || shapeFactor(f.scatter) < kMinShape;

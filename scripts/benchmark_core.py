@@ -67,41 +67,41 @@ def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False):
             "meanLinks": d["meanLinks"], "substeps": d["substeps"], "rebuilds": d["membershipRebuilds"]}
 
 
-def graded_costs(args):
-    """Equal balls and each grading timed in turns; the least disturbed (minimum) figure of each, and the ratios."""
-    fuzzes = [0.0] + [float(f) for f in args.fuzz.split(",") if float(f) != 0.0]
+def costs_in_turns(args, variants):
+    """Each size's core cost for every variant (keyword arguments of core_cost), timed in turns --rounds times;
+    {size: [the least disturbed (minimum) run of each variant]}."""
     if args.threads:
         _core.setThreads(args.threads)
+    best = {}
+    for n in [int(s) for s in args.sizes.split(",")]:
+        runs = [None] * len(variants)
+        for _ in range(args.rounds):
+            for k, kw in enumerate(variants):
+                r = core_cost(n, args.updates, **kw)
+                if runs[k] is None or r["minPerSphere_us"] < runs[k]["minPerSphere_us"]:
+                    runs[k] = r
+        best[n] = runs
+    return best
+
+
+def graded_costs(args):
+    """Equal balls and each grading timed in turns, and the ratios."""
+    fuzzes = [0.0] + [float(f) for f in args.fuzz.split(",") if float(f) != 0.0]
     print(f"msflow {msflow.__version__}: core threads {_core.threads()}; gradings {fuzzes} in turns, {args.rounds} rounds",
           flush=True)
-    for n in [int(s) for s in args.sizes.split(",")]:
-        best = {f: None for f in fuzzes}
-        for _ in range(args.rounds):
-            for f in fuzzes:
-                r = core_cost(n, args.updates, fuzz=f)
-                if best[f] is None or r["minPerSphere_us"] < best[f]["minPerSphere_us"]:
-                    best[f] = r
-        for f in fuzzes:
-            r, mt = best[f], best[f]["minStages_us"]
+    for n, runs in costs_in_turns(args, [{"fuzz": f} for f in fuzzes]).items():
+        for f, r in zip(fuzzes, runs):
+            mt = r["minStages_us"]
             print(f"  {n:>7} spheres, rRelFuzz {f:g}: {r['minPerSphere_us']:.3f} us per sphere per update (fit {mt[1]:.3f}, "
                   f"membership {mt[0]:.3f}, Darcy {mt[3]:.3f}, forces {mt[4]:.3f}; {r['meanLinks']:.1f} links per sphere), "
-                  f"{r['minPerSphere_us'] / best[0.0]['minPerSphere_us']:.2f} x equal balls", flush=True)
+                  f"{r['minPerSphere_us'] / runs[0]['minPerSphere_us']:.2f} x equal balls", flush=True)
 
 
 def wall_image_costs(args):
-    """The core with and without wall images timed in turns; the least disturbed figure of each, and the ratio."""
-    if args.threads:
-        _core.setThreads(args.threads)
+    """The core with and without wall images timed in turns, and the ratio."""
     print(f"msflow {msflow.__version__}: core threads {_core.threads()}; wall images off and on in turns, "
           f"{args.rounds} rounds", flush=True)
-    for n in [int(s) for s in args.sizes.split(",")]:
-        best = {}
-        for _ in range(args.rounds):
-            for images in (False, True):
-                r = core_cost(n, args.updates, wallImages=images)
-                if images not in best or r["minPerSphere_us"] < best[images]["minPerSphere_us"]:
-                    best[images] = r
-        off, on = best[False], best[True]
+    for n, (off, on) in costs_in_turns(args, [{"wallImages": False}, {"wallImages": True}]).items():
         print(f"  {n:>7} spheres: {off['minPerSphere_us']:.3f} us per sphere per update with the walls' foot points, "
               f"{on['minPerSphere_us']:.3f} with wall images (membership {off['minStages_us'][0]:.3f} -> "
               f"{on['minStages_us'][0]:.3f}, fit {off['minStages_us'][1]:.3f} -> {on['minStages_us'][1]:.3f}, forces "

@@ -25,6 +25,16 @@ from .engine import MeasurementSphereFlowEngine
 CHECKS = (0.2, 0.5, 1.0, 2.0)
 
 
+def _insert(fluid, damping=None):
+    """The engine just before NewtonIntegrator, as YADE's FlowEngine goes; *damping*, if given, set on it."""
+    engines = list(O.engines)
+    at = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    if damping is not None:
+        engines[at].damping = damping
+    engines.insert(at, fluid)
+    O.engines = engines
+
+
 def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, law="porosity", mode="auto", every=0,
         servo="msflow", checks=CHECKS, **engine):
     """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
@@ -43,11 +53,7 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=mode, every=every, pressureLaw=law,
                                         fluidModulus=fluidModulus, permeability=permeability(),
                                         drainedWalls=[tsc.wall_top_id], **engine)
-    engines = list(O.engines)
-    at = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
-    engines[at].damping = damping
-    engines.insert(at, fluid)
-    O.engines = engines
+    _insert(fluid, damping)
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
     try:
@@ -103,9 +109,7 @@ def frozen(fluidModulus, steps=40000, law="porosity", start=1e3, checks=(0.2, 0.
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode="coupled", every=1, pressureLaw=law,
                                         fluidModulus=fluidModulus, permeability=cv * 1000 * 9.81 / stiffness,
                                         drainedWalls=[tsc.wall_top_id], **engine)
-    engines = list(O.engines)
-    engines.insert([j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
-    O.engines = engines
+    _insert(fluid)
     O.run(1, True)
     fluid.setPressures(np.full(len(fluid.pressures()), start))
     t0, samples = O.time, {}

@@ -112,7 +112,8 @@ def wall_image_costs(args):
 def dry_dem_cost(n_balls=2000, steps=400):
     """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
     from yade import O
-    from msflow.benchmark_scene import consolidatedBox, contactsPerBall, startShear
+    from msflow.benchmark_scene import consolidatedBox, startShear
+    from msflow.scene_bodies import contactsPerBall
     triax, n = consolidatedBox(n_balls)
     consolidated, contacts = triax.meanStress, contactsPerBall(n)
     startShear(triax)

@@ -32,7 +32,8 @@ from yade import O
 from yade.wrapper import NewtonIntegrator, Sphere
 
 from msflow import MeasurementSphereFlowEngine, _core
-from msflow.benchmark_scene import consolidatedBox, contactsPerBall, startShear
+from msflow.benchmark_scene import consolidatedBox, startShear
+from msflow.scene_bodies import contactsPerBall
 
 
 def prepared(scene, engine_kw):

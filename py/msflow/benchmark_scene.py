@@ -64,5 +64,3 @@ def startShear(triax, velocity=0.01):
     triax.goal2 = -velocity / triax.height
 
 
-def contactsPerBall(nBalls):
-    return 2.0 * sum(1 for i in O.interactions if i.isReal) / nBalls

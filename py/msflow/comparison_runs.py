@@ -135,7 +135,8 @@ def scaling(n_balls, methods, steps, warmup=200, consolidate_steps=10000, partia
     random packing loaded by the walls for at most *consolidate_steps*, the same box on every machine) sheared
     at 0.01 m/s, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
     after each method (a crash keeps the ones before).  YADE's per-engine timing is on for every method."""
-    from .benchmark_scene import consolidatedBox, contactsPerBall, startShear
+    from .benchmark_scene import consolidatedBox, startShear
+    from .scene_bodies import contactsPerBall
     t0 = time.perf_counter()
     triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=math.inf, maxSteps=consolidate_steps, start='relaxed')
     res = {'balls': n, 'consolidate_s': time.perf_counter() - t0, 'consolidate_steps': O.iter, 'steps': steps,

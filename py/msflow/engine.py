@@ -27,7 +27,7 @@ from . import divergence
 from . import engine_list
 from . import fluid_stiffness
 from .drainage import drainageNumber, pickMode
-from .scene_bodies import SceneBodies
+from .scene_bodies import SceneBodies, contactsPerBall
 from .servo_check import check as checkServo
 
 _engines = weakref.WeakValueDictionary()
@@ -526,9 +526,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                                  self._damping(), self.forceModel, contacts, self._wallImages())
 
     def _contactsPerBall(self):
-        """Real interactions (ball-ball and ball-wall) per ball, twice counted; None without balls."""
-        balls = len(self._bodies.ballIds)
-        return 2.0 * sum(1 for i in O.interactions if i.isReal) / balls if balls else None
+        return contactsPerBall(len(self._bodies.ballIds))
 
     def _wallStresses(self, balls, wallPos):
         """Normal stress [Pa] of the contacts on each wall of a closed cell (the force on it less this engine's

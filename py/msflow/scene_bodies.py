@@ -18,6 +18,12 @@ from yade.wrapper import Box, Facet, Sphere
 from . import _core
 
 
+def contactsPerBall(nBalls):
+    """Real interactions of the scene (ball-ball and ball-wall) per ball, twice counted: a frictional packing at
+    rest has about 4 to 6, a cloud of balls flying about next to none; None without balls."""
+    return 2.0 * sum(1 for i in O.interactions if i.isReal) / nBalls if nBalls else None
+
+
 def _vec(v):
     return np.array([v[0], v[1], v[2]], dtype=float)
 

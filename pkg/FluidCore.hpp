@@ -90,6 +90,10 @@ public:
     // The measured disorder ratio is part of the state: restore it with the pressures to continue a run.
     double disorderRatio() const { return homogenization_.ratio; }
     void setDisorderRatio(double ratio);
+    // K_f v [N per m of v]: the pore forces, as a stiffness (-dF/dx), that displacing the balls by v from the last
+    // update's configuration, walls held, adds through the undrained pressure term (FluidSpring.cpp). No state
+    // changes; the leapfrog step's bound reads the largest eigenvalue of this operator.
+    std::vector<Vec3> fluidStiffnessProduct(const std::vector<Vec3>& v) const;
     // 2 / lambda_max of the last update's Darcy network [s] (infinite if nothing can flow).
     double criticalStep() const;
     // Fluid volume sum V_A p_A / M_A [m3] on the last network.

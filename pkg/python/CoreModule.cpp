@@ -206,6 +206,9 @@ void setReference(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallP
 np::ndarray pressures(BoundCore& c) { return fromScalars(ready(c).pressures()); }
 np::ndarray ballForces(BoundCore& c) { return fromVec3(ready(c).ballForces()); }
 np::ndarray wallForces(BoundCore& c) { return fromVec3(ready(c).wallForces()); }
+np::ndarray fluidStiffnessProduct(BoundCore& c, const np::ndarray& v) {
+    return fromVec3(ready(c).fluidStiffnessProduct(toVec3(v, "displacements")));
+}
 np::ndarray volumetricIncrements(BoundCore& c) { return fromScalars(ready(c).volumetricIncrements()); }
 np::ndarray volumetricStrains(BoundCore& c) { return fromScalars(ready(c).volumetricStrains()); }
 np::ndarray solidFractions(BoundCore& c) { return fromScalars(ready(c).solidFractions()); }
@@ -340,6 +343,7 @@ BOOST_PYTHON_MODULE(_core) {
         .def("setPressures", &setPressures)
         .def("ballForces", &ballForces)
         .def("wallForces", &wallForces)
+        .def("fluidStiffnessProduct", &fluidStiffnessProduct)
         .def("volumetricIncrements", &volumetricIncrements)
         .def("volumetricStrains", &volumetricStrains)
         .def("setVolumetricStrains", &setVolumetricStrains)

@@ -241,6 +241,14 @@ class FluidCore(_core.CoreImpl):
             return _core.threads()
         return self._threads or _autoThreads(self.ballCount())
 
+    def fluidStiffnessProduct(self, displacements):
+        """K_f v [N] for a displacement field v (n, 3) [m] of the balls, walls held: minus the pore forces that
+        the undrained pressure term alone adds when the balls move by v from the last update's configuration,
+        linearised (the core's own strain fit, pressure law and force model). Changes no state; needs one
+        :meth:`step` first. Its largest eigenvalue over the masses bounds the DEM step
+        (:func:`msflow.fluid_stiffness.largestEigenvalue`)."""
+        return super().fluidStiffnessProduct(as_points(displacements, "displacements", self.ballCount()))
+
     def setPressures(self, pressures):
         """Impose the pore pressure of every sphere [Pa]."""
         super().setPressures(as_scalars(pressures, "pressures", self.ballCount()))

@@ -184,7 +184,8 @@ class MeasurementSphereFlowEngine(PyRunner):
         first = self._bodies is None
         rho = core.sphereRadii()  # fixed until the next rebuild: auto's grain scale reads it at every judgement
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
-                             _newton=None, _bound=None, _preparedStress=None,
+                             _newton=None, _bound=None, _preparedStress=None, _stepMeasured=False,
+                             _fluidEigenvalue=None,
                              _meanSphereRadius=float(np.mean(rho)) if len(rho) else 0.0)
         contacts = self._contactsPerBall() if first else None
         if contacts is not None and contacts < divergence.MIN_CONTACTS:
@@ -215,27 +216,46 @@ class MeasurementSphereFlowEngine(PyRunner):
                       f"{divergence.MIN_DAMPING:g}: the seepage force's one-sided fits at the walls can feed the balls "
                       "energy that nothing takes away; wallImages=True fits them two-sided (doc/method.md section 10); "
                       "the run stops if its pressures diverge")
+        self._setEvery()
+        self.__dict__["_judged"] = self._judgement()
+
+    def _setEvery(self):
         every = self._chooseEvery()
         if self._every is not None and every != self._every:
             self._log(f"MeasurementSphereFlowEngine: every {self._every} -> {every} (O.dt {O.dt:.3g} s, damping "
                       f"{self._damping():g})")
-        self.__dict__.update(_every=every, _judged=self._judgement())
+        self.__dict__["_every"] = every
         self.iterPeriod = every
 
     def _checkTimeStep(self):
-        """Stop before a leapfrog step that the contacts and the fluid's spring together make unstable."""
-        crit = fluid_stiffness.criticalStep(self._bodies.masses, self._bodies.contactStiffness(), self._ballStiffness())
-        self.__dict__["_stableDt"] = crit
+        """Stop before a leapfrog step that the contacts and the fluid's spring together make unstable. Before the
+        core's first update each ball's own spring is all there is to go on; from then on the fluid's stiffness
+        is measured on the core's linearised update (its largest eigenvalue: collective motions of neighbours load
+        the fluid several times more than one ball does, msflow.fluid_stiffness), at each judgement and once
+        right after the first update."""
+        masses, contacts = self._bodies.masses, self._bodies.contactStiffness()
+        measured = self._core is not None and self._mode != "lumped" and self._core.diagnostics()["updates"] > 0
+        if measured:
+            lam = fluid_stiffness.largestEigenvalue(self._core.fluidStiffnessProduct, masses)
+            crit = fluid_stiffness.coupledCriticalStep(masses, contacts, lam)
+            spring = (f"the fluid's stiffness, measured on its update, has a largest eigenvalue of {lam:.3g} 1/s2 over "
+                      f"the ball masses")
+        else:
+            crit = fluid_stiffness.criticalStep(masses, contacts, self._ballStiffness())
+            spring = f"the fluid is a spring of up to {float(np.max(self._ballStiffness(), initial=0)):.3g} N/m on a ball"
+        # (measured only once passed: a run stopped here stops again at its next update)
+        self.__dict__.update(_stableDt=crit, _stepMeasured=measured and O.dt <= crit,
+                             _fluidEigenvalue=lam if measured else None)
         if O.dt > crit:
             raise RuntimeError(
                 f"MeasurementSphereFlowEngine: O.dt = {O.dt:.3g} s exceeds {crit:.3g} s, the critical step of the balls' "
-                f"contacts and the pore fluid together (the fluid is a spring of up to "
-                f"{float(np.max(self._ballStiffness(), initial=0)):.3g} N/m on a ball: msflow.fluid_stiffness). Set "
+                f"contacts and the pore fluid together ({spring}: msflow.fluid_stiffness). Set "
                 f"O.dt below {crit:.3g} s (YADE's usual margin: {0.5 * crit:.3g} s), or lower fluidModulus.")
 
     def _chooseEvery(self):
         """The interval asked for, or the one that keeps the held pore forces stable (msflow.fluid_stiffness)."""
-        safe = fluid_stiffness.stableEvery(self._bodies.masses, self._ballStiffness(), O.dt, self._damping())
+        safe = fluid_stiffness.stableEvery(self._bodies.masses, self._ballStiffness(), O.dt, self._damping(),
+                                           fluidEigenvalue=self.__dict__.get("_fluidEigenvalue"))
         self.__dict__["_stableEvery"] = safe
         return self.every if self.every > 0 else safe
 
@@ -327,6 +347,10 @@ class MeasurementSphereFlowEngine(PyRunner):
                                                     pending["wallPos"], wallForces)
         else:
             ballForces, wallForces = pending["forces"]
+        if not self.__dict__.get("_stepMeasured") and self._mode != "lumped":
+            # The first update's core can measure the fluid's stiffness: check O.dt and choose the interval again.
+            self._checkTimeStep()
+            self._setEvery()
         if pending["background"]:
             self._checkWallsStill(pending["wallPos"])
         self._checkBounded(pending["balls"], pending["wallPos"])

@@ -16,6 +16,15 @@ axis, K_c = max over axes of sum kn n_axis^2, plus k_f) coupled to neighbours li
 ball: :func:`criticalStep`. For a ball of 6 contacts of stiffness kn and no fluid that is sqrt(m / kn), about
 twice YADE's PWaveTimeStep, so a scene at a usual O.dt passes until the fluid is of the contacts' order.
 
+That k_f is only the diagonal of the fluid's stiffness matrix K_f. A sphere's strain reads its ~30 members at
+once and its pressure pushes them all, so neighbours moving against each other load the fluid far more than
+one ball alone: in the oedometer column of :mod:`msflow.oedometer_scene` the largest eigenvalue of m^-1 K_f is
+about 8 x k_f / m (doc/method.md section 10), and a closed column whose O.dt passed the bound above diverged
+within 20 steps. Once the core has stepped, :func:`largestEigenvalue` measures that eigenvalue on the core's
+own linearised update (``FluidCore.fluidStiffnessProduct``), and :func:`coupledCriticalStep` bounds the step by
+omega_max^2 <= max(2 K_c / m) + lambda_f (the contacts' Gershgorin bound plus the fluid's eigenvalue: Weyl's
+inequality for the symmetric parts).
+
 The update interval. Between updates the pore forces are held (a zero-order hold), so the fluid's spring acts
 with a mean delay of (k - 1) dt / 2 against forces that the contacts update every step. A delayed spring is a
 negative dashpot: an oscillation grows at the rate sigma = omega_f^2 (k - 1) dt / 4, whatever the contacts
@@ -53,14 +62,52 @@ def criticalStep(masses, contactStiffness, fluidStiffness):
     return float(np.min(np.sqrt(2 * m[ok] / k[ok]))) if ok.any() else math.inf
 
 
-def stableEvery(masses, fluidStiffness, dt, damping, safety=0.2, cap=50):
+def largestEigenvalue(product, masses, iterations=30, seed=1):
+    """lambda_f [1/s^2], the largest modulus of an eigenvalue of m^-1 K_f, by power iteration on the symmetric
+    scaling m^-1/2 K_f m^-1/2. *product* maps an (n, 3) displacement field v to K_f v [N] (the core's
+    ``fluidStiffnessProduct``); *masses* (n,). From below: the iterate's growth ||A v|| / ||v|| after
+    *iterations* products, which within 30 is within a few per cent of the dense eigenvalue on the scenes of
+    tests/py/test_fluid_stiffness.py. 0 without balls or without a fluid."""
+    m = np.asarray(masses, float)
+    if not len(m) or not np.all(m > 0):
+        return 0.0
+    scale = 1 / np.sqrt(m)[:, None]
+    v = np.random.default_rng(seed).standard_normal((len(m), 3))
+    growth = 0.0
+    for _ in range(iterations):
+        norm = float(np.linalg.norm(v))
+        if norm == 0:
+            return 0.0
+        v = v / norm
+        v = scale * np.asarray(product(scale * v), float)
+        growth = float(np.linalg.norm(v))
+    return growth
+
+
+def coupledCriticalStep(masses, contactStiffness, fluidEigenvalue):
+    """Largest stable leapfrog step [s] with the fluid's measured eigenvalue *fluidEigenvalue* [1/s^2]
+    (:func:`largestEigenvalue`): 2 / sqrt(max over balls of 2 K_c / m + lambda_f)."""
+    m = np.asarray(masses, float)
+    k = np.asarray(contactStiffness, float)
+    ok = m > 0
+    contacts = float(np.max(2 * k[ok] / m[ok], initial=0.0)) if ok.any() else 0.0
+    total = contacts + max(float(fluidEigenvalue), 0.0)
+    return 2 / math.sqrt(total) if total > 0 else math.inf
+
+
+def stableEvery(masses, fluidStiffness, dt, damping, safety=0.2, cap=50, fluidEigenvalue=None):
     """DEM steps between fluid updates: the largest k with k omega_f dt <= 2 safety and (k - 1) omega_f dt <=
-    damping / pi for every ball (module docstring), between 1 and *cap*."""
+    damping / pi for every ball (module docstring), between 1 and *cap*. omega_f is the stiffest ball's
+    sqrt(k_f / m), or sqrt(*fluidEigenvalue*) once that is measured (:func:`largestEigenvalue`): the fastest
+    mode of the held spring is the collective one."""
     m, k = np.asarray(masses, float), np.asarray(fluidStiffness, float)
     ok = m > 0
     if not ok.any() or dt <= 0:
         return 1
-    x = float(np.sqrt(k[ok] / m[ok]).max()) * dt  # omega_f dt of the stiffest ball
+    if fluidEigenvalue is not None:
+        x = math.sqrt(max(float(fluidEigenvalue), 0.0)) * dt
+    else:
+        x = float(np.sqrt(k[ok] / m[ok]).max()) * dt  # omega_f dt of the stiffest ball
     if x <= 0:
         return cap
     held = math.floor(2 * safety / x)

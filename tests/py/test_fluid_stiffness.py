@@ -76,3 +76,58 @@ def test_the_ball_spring_is_the_modulus_times_the_area_squared_over_the_sphere()
     r, rho, modulus = 0.005, 0.01, 1e7
     assert fs.ballStiffness(modulus, [r], [rho])[0] == pytest.approx(modulus * (math.pi * r * r) ** 2 / (4 / 3 * math.pi * rho**3))
     assert fs.wallStiffness(2e6, 0.01, 0.04, 0.001) == pytest.approx(2e6 * 0.01 * 0.04 / 0.001)
+
+
+def resting_core(forceModel, n=160, seed=5):
+    """A core on a relaxed packing in its box, stepped once at rest (no Darcy: the undrained spring alone)."""
+    from msflow import FluidCore, _core
+    from conftest import box_planes
+    r = 0.005
+    side = (n * 4 / 3 * math.pi * r**3 / 0.55) ** (1 / 3)
+    pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), r, 0.0, seed, 300)
+    core = FluidCore(fluidModulus=1e8, permeability=0.0, darcy=False, pressureLaw="porosity", wallImages=True,
+                     forceModel=forceModel)
+    core.setBalls(pos, radii)
+    core.setWalls(planes=box_planes(np.zeros(3), np.full(3, side)))
+    core.step(pos, 0.0)
+    return core, 2650 * 4 / 3 * math.pi * np.asarray(radii) ** 3, np.asarray(radii)
+
+
+def dense_stiffness(core):
+    n = core.ballCount()
+    columns = []
+    for j in range(3 * n):
+        e = np.zeros(3 * n)
+        e[j] = 1.0
+        columns.append(np.asarray(core.fluidStiffnessProduct(e.reshape(n, 3))).reshape(-1))
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize("model", ["consistent", "work"])
+def test_the_measured_eigenvalue_is_the_dense_ones_and_far_above_one_balls_spring(model):
+    core, masses, radii = resting_core(model)
+    scale = np.repeat(1 / np.sqrt(masses), 3)
+    dense = float(np.abs(np.linalg.eigvals(scale[:, None] * dense_stiffness(core) * scale[None, :])).max())
+    lam = fs.largestEigenvalue(core.fluidStiffnessProduct, masses)
+    assert 0.9 * dense <= lam <= 1.001 * dense  # power iteration approaches it from below
+    own = fs.ballStiffness(1e8 / (1 - core.solidFractions()), radii, core.sphereRadii()) / masses
+    assert lam > 3 * own.max()  # why the measured eigenvalue, not each ball's own spring, bounds the step
+
+
+def test_leapfrog_on_the_fluids_spring_is_stable_below_the_coupled_critical_step_only():
+    # The work model's spring is symmetric (no flutter): leapfrog on m x'' = -K_f x, integrated with the
+    # dense operator, is bounded just below coupledCriticalStep and blows up just above it.
+    core, masses, _ = resting_core("work")
+    K = dense_stiffness(core)
+    m = np.repeat(masses, 3)
+    crit = fs.coupledCriticalStep(masses, np.zeros(len(masses)), fs.largestEigenvalue(core.fluidStiffnessProduct, masses))
+
+    def grows(dt):
+        x = np.random.default_rng(2).standard_normal(len(m))
+        v = np.zeros(len(m))
+        for _ in range(3000):
+            v -= dt * (K @ x) / m
+            x += dt * v
+        return not np.all(np.abs(x) < 100)
+
+    assert not grows(0.95 * crit) and grows(1.1 * crit)

@@ -8,7 +8,7 @@ import pytest
 from yade import O
 
 from engine_scene import add_engine, hold_rattlers, saved_loose_box
-from msflow import divergence, fluid_stiffness
+from msflow import coupling_spectrum, divergence, fluid_stiffness
 from msflow.paper import PAPER_FLUID_MODULUS
 
 WATER = 2.2e9
@@ -90,6 +90,22 @@ def test_a_dem_step_above_the_critical_step_of_contacts_and_fluid_stops_with_a_c
     tsc = scene.cell.controller()
     tsc.stressMask, tsc.goal1, tsc.goal2, tsc.goal3 = 0, 0.0, 0.0, 0.0
     O.dt = 0.5 * expected
+    # After its first update the engine measures the fluid's stiffness on the core (collective motions of
+    # neighbours, several times one ball's own spring) and stops again: the bound, by hand, from the dense
+    # fluid matrix's largest eigenvalue (msflow.coupling_spectrum) and the contacts' 2 K_c / m.
+    with pytest.raises(RuntimeError):
+        O.run(5, True)
+    message = str(fluid.lastError)
+    assert "measured on its update" in message and fluid.updates == 0
+    with pytest.raises(RuntimeError):  # and stops again, O.dt unchanged
+        O.run(5, True)
+    dense = float(np.abs(coupling_spectrum.eigenvalues(
+        coupling_spectrum.fluidMatrix(fluid._core.fluidStiffnessProduct, len(ids)), m)).max())
+    measured = 2 / math.sqrt(np.max(2 * kc.max(axis=1) / m) + dense)
+    stated = float(re.search(r"exceeds ([0-9.e+-]+) s", message).group(1))
+    assert measured < 0.5 * expected
+    assert stated == pytest.approx(measured, rel=0.02)  # power iteration, from below, within 2 %
+    O.dt = 0.5 * measured
     O.run(5, True)
     assert fluid.updates >= 1 and fluid.lastError is None
 
@@ -120,7 +136,11 @@ def test_the_interval_follows_the_damping_and_is_rechosen_when_it_changes(scene)
     masses = np.array([O.bodies[i].state.mass for i in scene.ball_ids])
     k = fluid_stiffness.ballStiffness(fluid.fluidModulus, [O.bodies[i].shape.radius for i in scene.ball_ids],
                                       fluid._core.sphereRadii())
-    assert fluid.chosenEvery == fluid_stiffness.stableEvery(masses, k, O.dt, newton.damping)
+    lam = fluid_stiffness.largestEigenvalue(fluid._core.fluidStiffnessProduct, masses)
+    assert fluid._fluidEigenvalue == pytest.approx(lam)  # measured after the first update
+    assert lam > 3 * np.max(k / masses)  # the collective mode, several times one ball's own spring
+    assert fluid.chosenEvery == fluid_stiffness.stableEvery(masses, k, O.dt, newton.damping, fluidEigenvalue=lam)
+    assert fluid.chosenEvery <= fluid_stiffness.stableEvery(masses, k, O.dt, newton.damping)
     assert not fluid._core.wallImages  # damped: the walls' foot points, as every figure of doc/ was measured
     newton.damping = 0.0
     O.run(fluid.chosenEvery + 1, True)

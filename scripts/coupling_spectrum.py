@@ -1,0 +1,120 @@
+"""The linearised fluid-skeleton system of the oedometer column: its leapfrog step, static and flutter modes.
+
+    yade -n -x scripts/coupling_spectrum.py [--multipliers 1,10,100] [--configs consistent:images,...]
+
+The column of :mod:`msflow.oedometer_scene` (1,000 balls at 10 kPa, every wall held and closed, no Darcy
+flow: the undrained spring, as a sealed scene has it) with Ew set to each multiplier times its constrained
+modulus M (the porosity law). For each force model and wall treatment (--configs, model:images or
+model:foot) the script builds the fluid's stiffness matrix K_f column by column from the core's own
+linearised update (FluidCore.fluidStiffnessProduct), the contacts' K_c from YADE's interactions, and the
+eigenvalues of m^-1 (K_c + K_f) (msflow.coupling_spectrum). It prints: the fluid's largest eigenvalue over
+the stiffest ball's own spring k_f / m (the estimate the DEM-step check used before it measured); the
+critical step exactly, as the engine now bounds it, and from each ball's own spring, next to O.dt; the real
+negative modes (static instability); and the flutter modes' largest need of local damping, pi g / omega,
+with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, and every figure's). The
+table comes under a provenance line, ready for doc/method.md section 10.
+"""
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+from yade import O
+
+from msflow import coupling_spectrum as cs, fluid_stiffness, oedometer_scene as scene, provenance
+from msflow.consolidation import _insert
+from msflow.engine import MeasurementSphereFlowEngine
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
+
+
+def arguments(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--multipliers", default="1,10,100", help="Ew over the constrained modulus M")
+    p.add_argument("--configs", default="consistent:images,consistent:foot,work:images",
+                   help="force model and wall treatment, model:images or model:foot, comma-separated")
+    p.add_argument("--damping", type=float, default=0.2, help="NewtonIntegrator damping (the engine reads it)")
+    p.add_argument("--nBalls", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
+    return p.parse_args(argv)
+
+
+def column(args):
+    path = os.path.join(args.cache, f"column-{args.nBalls}-{args.seed}-kn{scene.KN:.3g}.yade.gz")
+    if os.path.exists(path):
+        O.load(path)
+    else:
+        os.makedirs(args.cache, exist_ok=True)
+        scene.build(args.nBalls, args.seed, progress=lambda line: print(line, flush=True))
+        O.save(path)
+    O.saveTmp("column")
+
+
+def contacts(bodies):
+    """K_c of the scene's real contacts, in the engine's ball order."""
+    row = {int(b): k for k, b in enumerate(bodies.ballIds)}
+    pairs, normals, kn, ks = [], [], [], []
+    for i in O.interactions:
+        if i.isReal:
+            pairs.append((row.get(i.id1, -1), row.get(i.id2, -1)))
+            normals.append(tuple(i.geom.normal))
+            kn.append(i.phys.kn)
+            ks.append(i.phys.ks)
+    return cs.contactMatrix(len(row), pairs, normals, kn, ks)
+
+
+def case(modulus, multiplier, model, images, damping):
+    O.loadTmp("column")
+    tsc = scene.controller()
+    tsc.dead = True  # every wall held
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, pressureLaw="porosity",
+                                        fluidModulus=multiplier * modulus, permeability=0.0, mode="coupled", every=1,
+                                        forceModel=model, wallImages=images)
+    _insert(fluid, damping)
+    try:
+        O.run(1, True)
+    except RuntimeError:
+        pass  # the DEM-step check refused O.dt: its core has stepped, which is all the spectrum needs
+    bodies, core = fluid._bodies, fluid._core
+    masses = bodies.masses
+    Kf = cs.fluidMatrix(core.fluidStiffnessProduct, len(masses))
+    fluidTop = float(np.abs(cs.eigenvalues(Kf, masses)).max())
+    own = float(np.max(fluid._ballStiffness() / masses))
+    lam = cs.eigenvalues(contacts(bodies) + Kf, masses)
+    need = cs.dampingNeeded(lam)
+    finite = need[np.isfinite(need)]
+    worst = int(np.argmax(np.where(np.isfinite(need), need, -1)))
+    perBall = fluid_stiffness.criticalStep(masses, bodies.contactStiffness(), fluid._ballStiffness())
+    return dict(ratio=fluidTop / own, exact=cs.criticalStep(lam), engine=fluid._stableDt, perBall=perBall,
+                negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),
+                omega=float(abs(np.sqrt(complex(lam[worst])).real)), over02=int(np.sum(need > 0.2)),
+                over07=int(np.sum(need > 0.7)), modes=len(lam))
+
+
+def main(argv):
+    args = arguments(argv)
+    column(args)
+    tsc = scene.controller()
+    modulus = scene.constrainedModulus(tsc, 1e3)
+    O.loadTmp("column")
+    print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/coupling_spectrum.py"] + list(argv)), flush=True)
+    print(f"column: {args.nBalls} balls, every wall held and closed, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
+          f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
+    print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | critical step "
+          "[us]: exact / engine / from each ball's own spring (O.dt) | real negative modes | flutter: largest "
+          "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all) | wall time |")
+    print("|---|---|---|---|---|---|---|---|")
+    for multiplier in (float(m) for m in args.multipliers.split(",")):
+        for config in args.configs.split(","):
+            model, walls = config.split(":")
+            clock = time.time()
+            r = case(modulus, multiplier, model, walls == "images", args.damping)
+            print(f"| {multiplier:g} | {model}, {'wall images' if walls == 'images' else 'foot points'} | {r['ratio']:.1f} | "
+                  f"{1e6 * r['exact']:.1f} / {1e6 * r['engine']:.1f} / {1e6 * r['perBall']:.1f} ({1e6 * O.dt:.1f}) | "
+                  f"{r['negative']} | {r['need']:.3g} ({r['omega']:.3g}) | {r['over02']} / {r['over07']} ({r['modes']}) | "
+                  f"{time.time() - clock:.0f} s |", flush=True)
+
+
+main(sys.argv[1:])

@@ -39,8 +39,9 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
         servo="msflow", checks=CHECKS, **engine):
     """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
     *peak*, *rise*, *settlement*, *mode*, *every*, *wallImages* (as the engine chose), *dt* (O.dt, lowered to
-    half the critical step when the fluid needs it), *error* (the engine's message if the run stopped, else
-    None), *seconds*. *engine* takes any other attribute of the engine."""
+    half the engine's critical step, as measured after its first update, when it was above that), *error*
+    (the engine's message if the run stopped, else None), *seconds*. *engine* takes any other attribute of
+    the engine."""
     tsc = scene.controller()
     n = scene.porosity(tsc)
     stiffness = fluidModulus / n if law == "porosity" else fluidModulus
@@ -56,17 +57,21 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     _insert(fluid, damping)
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
-    try:
-        O.run(1, True)
-    except RuntimeError:
-        # A fluid stiff enough to need a shorter DEM step than the column's: take YADE's usual half of the
-        # critical step the engine names, and the permeability that reaches the time factor in as many steps.
+    # A fluid stiff enough to need a shorter DEM step than the column's: YADE's usual half of the critical step
+    # the engine names, and the permeability that reaches the time factor in as many steps. The engine names a
+    # first bound from each ball's own spring and, after its first update, the measured one (lower): a step
+    # above half of either is lowered, so that the run keeps YADE's margin on the measured bound too.
+    for _ in range(3):
+        try:
+            O.run(1, True)
+        except RuntimeError:
+            if not fluid.__dict__.get("_stableDt") or O.dt <= fluid._stableDt:
+                raise  # not the DEM-step check
         critical = fluid.__dict__.get("_stableDt")
-        if not critical or O.dt <= critical:
-            raise
+        if not critical or fluid.updates and O.dt <= 0.5 * critical * (1 + 1e-9):
+            break
         O.dt = 0.5 * critical
         fluid.permeability = permeability()
-        O.run(1, True)
     cv = timeFactor * h * h / (steps * O.dt)
     h0 = scene.height(tsc)
     scene.loadStep(tsc, step)

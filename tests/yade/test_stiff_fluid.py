@@ -8,7 +8,7 @@ import pytest
 from yade import O
 
 from engine_scene import add_engine, hold_rattlers, saved_loose_box
-from msflow import coupling_spectrum, divergence, fluid_stiffness
+from msflow import coupling_spectrum, divergence, fluid_stiffness, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 
 WATER = 2.2e9
@@ -163,19 +163,28 @@ def isotropic_step(scene, fluid_kw=None, dsig=2000.0, steps=30000):
     return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
 
 
+DENSE = "stiff-fluid-dense"
+
+
+@pytest.fixture(scope="module")
+def dense_box():
+    """The paper's dense specimen in the box cell (seed 1), kept in memory as DENSE."""
+    spec = specimen.prepare("box", "dense", seed=1)
+    O.saveTmp(DENSE)
+    return spec
+
+
 @pytest.mark.parametrize("modulus", [PAPER_FLUID_MODULUS, WATER])
-def test_skempton_b_at_the_papers_and_waters_modulus(scene, modulus):
+def test_skempton_b_at_the_papers_and_waters_modulus(dense_box, modulus):
     # B = du / dsigma = 1 / (1 + K_skel / Ew) (paper law), K_skel measured by the same step dry on this box.
-    strain, _ = isotropic_step(scene)
+    # On the dense box (measured: 0.8395 against 0.8384 at water's modulus). Not on the loose one: there, at
+    # water's modulus, a strain of 1e-7 is 220 Pa, and the loose skeleton's creep under the step sets B
+    # (measured 0.987 after the other tests of this file had run, 1.18 alone; doc/method.md section 10).
+    O.loadTmp(DENSE)
+    strain, _ = isotropic_step(dense_box)
     k_skel = 2000.0 / strain
-    O.loadTmp(TMP)
-    _, u = isotropic_step(scene, dict(fluidModulus=modulus, mode="coupled"))
+    O.loadTmp(DENSE)
+    _, u = isotropic_step(dense_box, dict(fluidModulus=modulus, mode="coupled"))
     expected = 1 / (1 + k_skel / modulus)
     print(f"\nEw {modulus:.3g} Pa: K_skel {k_skel:.3g} Pa, B {u / 2000:.4f}, expected {expected:.4f}")
-    if modulus == WATER:
-        # Measured 0.987 against the formula's 0.912 (doc/method.md section 10): at water's modulus the
-        # skeleton strains by 1e-6, 25 x less than in the dry step that measured K_skel, and there it takes
-        # less of the load than that K says. Held here: the issue's B above 0.98, and no more than the step.
-        assert 0.98 < u / 2000.0 <= 1.0
-    else:
-        assert u / 2000.0 == pytest.approx(expected, rel=0.05)
+    assert u / 2000.0 == pytest.approx(expected, rel=0.05)

@@ -216,15 +216,11 @@ class MeasurementSphereFlowEngine(PyRunner):
                       f"{divergence.MIN_DAMPING:g}: the seepage force's one-sided fits at the walls can feed the balls "
                       "energy that nothing takes away; wallImages=True fits them two-sided (doc/method.md section 10); "
                       "the run stops if its pressures diverge")
-        self._setEvery()
-        self.__dict__["_judged"] = self._judgement()
-
-    def _setEvery(self):
         every = self._chooseEvery()
         if self._every is not None and every != self._every:
             self._log(f"MeasurementSphereFlowEngine: every {self._every} -> {every} (O.dt {O.dt:.3g} s, damping "
                       f"{self._damping():g})")
-        self.__dict__["_every"] = every
+        self.__dict__.update(_every=every, _judged=self._judgement())
         self.iterPeriod = every
 
     def _checkTimeStep(self):
@@ -254,8 +250,7 @@ class MeasurementSphereFlowEngine(PyRunner):
 
     def _chooseEvery(self):
         """The interval asked for, or the one that keeps the held pore forces stable (msflow.fluid_stiffness)."""
-        safe = fluid_stiffness.stableEvery(self._bodies.masses, self._ballStiffness(), O.dt, self._damping(),
-                                           fluidEigenvalue=self.__dict__.get("_fluidEigenvalue"))
+        safe = fluid_stiffness.stableEvery(self._bodies.masses, self._ballStiffness(), O.dt, self._damping())
         self.__dict__["_stableEvery"] = safe
         return self.every if self.every > 0 else safe
 
@@ -348,9 +343,7 @@ class MeasurementSphereFlowEngine(PyRunner):
         else:
             ballForces, wallForces = pending["forces"]
         if not self.__dict__.get("_stepMeasured") and self._mode != "lumped":
-            # The first update's core can measure the fluid's stiffness: check O.dt and choose the interval again.
-            self._checkTimeStep()
-            self._setEvery()
+            self._checkTimeStep()  # the first update's core can measure the fluid's stiffness: check O.dt again
         if pending["background"]:
             self._checkWallsStill(pending["wallPos"])
         self._checkBounded(pending["balls"], pending["wallPos"])

@@ -95,19 +95,18 @@ def coupledCriticalStep(masses, contactStiffness, fluidEigenvalue):
     return 2 / math.sqrt(total) if total > 0 else math.inf
 
 
-def stableEvery(masses, fluidStiffness, dt, damping, safety=0.2, cap=50, fluidEigenvalue=None):
+def stableEvery(masses, fluidStiffness, dt, damping, safety=0.2, cap=50):
     """DEM steps between fluid updates: the largest k with k omega_f dt <= 2 safety and (k - 1) omega_f dt <=
-    damping / pi for every ball (module docstring), between 1 and *cap*. omega_f is the stiffest ball's
-    sqrt(k_f / m), or sqrt(*fluidEigenvalue*) once that is measured (:func:`largestEigenvalue`): the fastest
-    mode of the held spring is the collective one."""
+    damping / pi for every ball (module docstring), between 1 and *cap*. omega_f is the stiffest ball's own
+    sqrt(k_f / m), not the measured collective one (:func:`largestEigenvalue`, about 2.9 x higher in the
+    boxes): with it the documents' interval at the paper's modulus would fall from 38 to 13 and every coupled
+    figure would move; at the own spring's omega the damping still outweighs the held spring's delay by
+    about 4 / 2.9 = 1.4 instead of 4 (doc/method.md section 10)."""
     m, k = np.asarray(masses, float), np.asarray(fluidStiffness, float)
     ok = m > 0
     if not ok.any() or dt <= 0:
         return 1
-    if fluidEigenvalue is not None:
-        x = math.sqrt(max(float(fluidEigenvalue), 0.0)) * dt
-    else:
-        x = float(np.sqrt(k[ok] / m[ok]).max()) * dt  # omega_f dt of the stiffest ball
+    x = float(np.sqrt(k[ok] / m[ok]).max()) * dt  # omega_f dt of the stiffest ball
     if x <= 0:
         return cap
     held = math.floor(2 * safety / x)

@@ -22,8 +22,8 @@ one ball alone: in the oedometer column of :mod:`msflow.oedometer_scene` the lar
 about 8 x k_f / m (doc/method.md section 10), and a closed column whose O.dt passed the bound above diverged
 within 20 steps. Once the core has stepped, :func:`largestEigenvalue` measures that eigenvalue on the core's
 own linearised update (``FluidCore.fluidStiffnessProduct``), and :func:`coupledCriticalStep` bounds the step by
-omega_max^2 <= max(2 K_c / m) + lambda_f (the contacts' Gershgorin bound plus the fluid's eigenvalue: Weyl's
-inequality for the symmetric parts).
+omega_max^2 <= max(2 K_c / m) + lambda_f: the two tops added, a bound for symmetric matrices (Weyl's
+inequality; K_f is not quite symmetric), 2 % below the exact step where the fluid dominates the column.
 
 The update interval. Between updates the pore forces are held (a zero-order hold), so the fluid's spring acts
 with a mean delay of (k - 1) dt / 2 against forces that the contacts update every step. A delayed spring is a
@@ -63,14 +63,16 @@ def criticalStep(masses, contactStiffness, fluidStiffness):
 
 
 def largestEigenvalue(product, masses, iterations=30, seed=1):
-    """lambda_f [1/s^2], the largest modulus of an eigenvalue of m^-1 K_f, by power iteration on the symmetric
-    scaling m^-1/2 K_f m^-1/2. *product* maps an (n, 3) displacement field v to K_f v [N] (the core's
-    ``fluidStiffnessProduct``); *masses* (n,). From below: the iterate's growth ||A v|| / ||v|| after
-    *iterations* products, which within 30 is within a few per cent of the dense eigenvalue on the scenes of
-    tests/py/test_fluid_stiffness.py. 0 without balls or without a fluid."""
+    """lambda_f [1/s^2], the largest modulus of an eigenvalue of m^-1 K_f, by power iteration on the similar
+    matrix m^-1/2 K_f m^-1/2. *product* maps an (n, 3) displacement field v to K_f v [N] (the core's
+    ``fluidStiffnessProduct``); *masses* (n,), all > 0. The iterate's growth ||A v|| / ||v|| after *iterations*
+    products, from a seeded random start: from below, within 0.1 % of the dense eigenvalue on the box of
+    tests/py/test_fluid_stiffness.py and 1.2 % in the oedometer column. 0 without balls or without a fluid."""
     m = np.asarray(masses, float)
-    if not len(m) or not np.all(m > 0):
+    if not len(m):
         return 0.0
+    if not np.all(m > 0):
+        raise ValueError("masses: every ball's mass must be > 0")
     scale = 1 / np.sqrt(m)[:, None]
     v = np.random.default_rng(seed).standard_normal((len(m), 3))
     growth = 0.0

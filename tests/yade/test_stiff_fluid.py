@@ -13,6 +13,7 @@ from msflow.paper import PAPER_FLUID_MODULUS
 
 WATER = 2.2e9
 TMP = "stiff-fluid"
+DENSE = "stiff-fluid-dense"
 
 
 @pytest.fixture(scope="module")
@@ -160,9 +161,6 @@ def isotropic_step(scene, fluid_kw=None, dsig=2000.0, steps=30000):
     tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - dsig
     O.run(steps, True)
     return (v0 - cell.volume()) / v0, fluid.meanPressure() if fluid else 0.0
-
-
-DENSE = "stiff-fluid-dense"
 
 
 @pytest.fixture(scope="module")

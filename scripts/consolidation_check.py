@@ -21,7 +21,6 @@ import argparse
 import math
 import os
 import sys
-import time
 
 from yade import O
 
@@ -56,20 +55,6 @@ def arguments(argv):
     return p.parse_args(argv)
 
 
-def column(args):
-    kn = args.kn or scene.KN
-    path = os.path.join(args.cache, f"column-{args.nBalls}-{args.seed}-kn{kn:.3g}.yade.gz")
-    if os.path.exists(path):
-        O.load(path)
-    else:
-        os.makedirs(args.cache, exist_ok=True)
-        t = time.time()
-        scene.build(args.nBalls, args.seed, kn=kn, progress=lambda line: print(line, flush=True))
-        O.save(path)
-        print(f"built the column in {time.time() - t:.0f} s: {path}", flush=True)
-    O.saveTmp("column")
-
-
 def consolidate(args, modulus, multiplier, damping):
     O.loadTmp("column")
     scene_dt = O.dt
@@ -93,10 +78,7 @@ def consolidate(args, modulus, multiplier, damping):
 
 def main(argv):
     args = arguments(argv)
-    column(args)
-    tsc = scene.controller()
-    modulus = scene.constrainedModulus(tsc, args.step)
-    O.loadTmp("column")
+    modulus = scene.measured(args.cache, args.nBalls, args.seed, args.kn or scene.KN, args.step)
     tsc = scene.controller()
     print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/consolidation_check.py"] + list(argv)), flush=True)
     print(f"column: {args.nBalls} balls, height {scene.height(tsc):.4f} m, porosity {scene.porosity(tsc):.3f}, "

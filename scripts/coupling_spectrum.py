@@ -8,8 +8,9 @@ modulus M (the porosity law). For each force model and wall treatment (--configs
 model:foot) the script builds the fluid's stiffness matrix K_f column by column from the core's own
 linearised update (FluidCore.fluidStiffnessProduct), the contacts' K_c from YADE's interactions, and the
 eigenvalues of m^-1 (K_c + K_f) (msflow.coupling_spectrum). It prints: the fluid's largest eigenvalue over
-the stiffest ball's own spring k_f / m (the estimate the DEM-step check used before it measured); the
-critical step exactly, as the engine now bounds it, and from each ball's own spring, next to O.dt; the real
+the stiffest ball's own spring k_f / m (the estimate the DEM-step check used before it measured); how close
+the engine's 30 products of power iteration come to that eigenvalue, and in what time; the critical step
+exactly, as the engine now bounds it, and from each ball's own spring, next to O.dt; the real
 negative modes (static instability); and the flutter modes' largest need of local damping, pi g / omega,
 with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, and every figure's). The
 table comes under a provenance line, ready for doc/method.md section 10.
@@ -41,17 +42,6 @@ def arguments(argv):
     return p.parse_args(argv)
 
 
-def column(args):
-    path = os.path.join(args.cache, f"column-{args.nBalls}-{args.seed}-kn{scene.KN:.3g}.yade.gz")
-    if os.path.exists(path):
-        O.load(path)
-    else:
-        os.makedirs(args.cache, exist_ok=True)
-        scene.build(args.nBalls, args.seed, progress=lambda line: print(line, flush=True))
-        O.save(path)
-    O.saveTmp("column")
-
-
 def contacts(bodies):
     """K_c of the scene's real contacts, in the engine's ball order."""
     row = {int(b): k for k, b in enumerate(bodies.ballIds)}
@@ -81,13 +71,16 @@ def case(modulus, multiplier, model, images, damping):
     masses = bodies.masses
     Kf = cs.fluidMatrix(core.fluidStiffnessProduct, len(masses))
     fluidTop = float(np.abs(cs.eigenvalues(Kf, masses)).max())
+    clock = time.perf_counter()
+    power = fluid_stiffness.largestEigenvalue(core.fluidStiffnessProduct, masses)  # as the engine's check does
+    powerTime = time.perf_counter() - clock
     own = float(np.max(fluid._ballStiffness() / masses))
     lam = cs.eigenvalues(contacts(bodies) + Kf, masses)
     need = cs.dampingNeeded(lam)
     finite = need[np.isfinite(need)]
     worst = int(np.argmax(np.where(np.isfinite(need), need, -1)))
     perBall = fluid_stiffness.criticalStep(masses, bodies.contactStiffness(), fluid._ballStiffness())
-    return dict(ratio=fluidTop / own, exact=cs.criticalStep(lam), engine=fluid._stableDt, perBall=perBall,
+    return dict(ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._stableDt, perBall=perBall,
                 negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),
                 omega=float(abs(np.sqrt(complex(lam[worst])).real)), over02=int(np.sum(need > 0.2)),
                 over07=int(np.sum(need > 0.7)), modes=len(lam))
@@ -95,23 +88,21 @@ def case(modulus, multiplier, model, images, damping):
 
 def main(argv):
     args = arguments(argv)
-    column(args)
-    tsc = scene.controller()
-    modulus = scene.constrainedModulus(tsc, 1e3)
-    O.loadTmp("column")
+    modulus = scene.measured(args.cache, args.nBalls, args.seed)
     print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/coupling_spectrum.py"] + list(argv)), flush=True)
     print(f"column: {args.nBalls} balls, every wall held and closed, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
     print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | critical step "
           "[us]: exact / engine / from each ball's own spring (O.dt) | real negative modes | flutter: largest "
           "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all) | wall time |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for multiplier in (float(m) for m in args.multipliers.split(",")):
         for config in args.configs.split(","):
             model, walls = config.split(":")
             clock = time.time()
             r = case(modulus, multiplier, model, walls == "images", args.damping)
             print(f"| {multiplier:g} | {model}, {'wall images' if walls == 'images' else 'foot points'} | {r['ratio']:.1f} | "
+                  f"{r['power']:.3f} ({1e3 * r['powerTime']:.0f} ms) | "
                   f"{1e6 * r['exact']:.1f} / {1e6 * r['engine']:.1f} / {1e6 * r['perBall']:.1f} ({1e6 * O.dt:.1f}) | "
                   f"{r['negative']} | {r['need']:.3g} ({r['omega']:.3g}) | {r['over02']} / {r['over07']} ({r['modes']}) | "
                   f"{time.time() - clock:.0f} s |", flush=True)

@@ -13,6 +13,8 @@ M by a dry load step; :func:`loadStep` raises the top wall's stress with the flu
 :func:`slab` reads the pressures near the closed bottom, where Terzaghi's curve is steepest in time.
 """
 import math
+import os
+import time
 
 import numpy as np
 from yade import O, pack, utils
@@ -59,6 +61,25 @@ def build(nBalls=1000, seed=1, confining=10e3, aspect=2.0, kn=KN, maxSteps=30000
     specimen.set_friction(0.6, 0.0)
     O.run(2000, True)
     return oedometer(tsc)
+
+
+def measured(folder, nBalls=1000, seed=1, kn=KN, step=1e3):
+    """The column of *nBalls* balls (*seed*, contacts *kn*) in the scene, loaded from *folder* or built and saved
+    there the first time, kept as ``O.saveTmp('column')``; returns its constrained modulus M [Pa], measured by a
+    dry step of *step* [Pa] on a copy (the scene is the saved column again afterwards). The scripts' common start."""
+    path = os.path.join(folder, f"column-{nBalls}-{seed}-kn{kn:.3g}.yade.gz")
+    if os.path.exists(path):
+        O.load(path)
+    else:
+        os.makedirs(folder, exist_ok=True)
+        t = time.time()
+        build(nBalls, seed, kn=kn, progress=lambda line: print(line, flush=True))
+        O.save(path)
+        print(f"built the column in {time.time() - t:.0f} s: {path}", flush=True)
+    O.saveTmp("column")
+    modulus = constrainedModulus(controller(), step)
+    O.loadTmp("column")
+    return modulus
 
 
 def controller():

@@ -92,7 +92,8 @@ def main(argv):
     print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/coupling_spectrum.py"] + list(argv)), flush=True)
     print(f"column: {args.nBalls} balls, every wall held and closed, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
-    print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | critical step "
+    print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | the engine's "
+          "power iteration / that eigenvalue (its time) | critical step "
           "[us]: exact / engine / from each ball's own spring (O.dt) | real negative modes | flutter: largest "
           "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all) | wall time |")
     print("|---|---|---|---|---|---|---|---|---|")

@@ -3,7 +3,7 @@
 // A ball's own spring, M (pi r^2)^2 / V_s (msflow.fluid_stiffness), is the diagonal of K_f. But a sphere's
 // strain reads all its members at once and its pressure pushes all of them, so K_f couples every ball with
 // the ~30 it shares spheres with, and its largest eigenvalue, which bounds the leapfrog step, comes from
-// neighbours moving against each other: about 8 x the diagonal in a loose box of equal balls (doc/method.md
+// neighbours moving against each other: about 8 x the diagonal in the oedometer column (doc/method.md
 // section 10). No closed form follows the fit's weights, images and sparse spheres, so the product is the
 // fluid update itself, linearised: the strain fit of v, the undrained pressure law, the pore-force model.
 #include <algorithm>

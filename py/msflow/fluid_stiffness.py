@@ -19,11 +19,11 @@ twice YADE's PWaveTimeStep, so a scene at a usual O.dt passes until the fluid is
 That k_f is only the diagonal of the fluid's stiffness matrix K_f. A sphere's strain reads its ~30 members at
 once and its pressure pushes them all, so neighbours moving against each other load the fluid far more than
 one ball alone: in the oedometer column of :mod:`msflow.oedometer_scene` the largest eigenvalue of m^-1 K_f is
-about 8 x k_f / m (doc/method.md section 10), and a closed column whose O.dt passed the bound above diverged
-within 20 steps. Once the core has stepped, :func:`largestEigenvalue` measures that eigenvalue on the core's
+about 8 x k_f / m (doc/method.md section 10, scripts/coupling_spectrum.py), and a closed column whose O.dt
+passed the bound above was above its exact critical step. Once the core has stepped, :func:`largestEigenvalue` measures that eigenvalue on the core's
 own linearised update (``FluidCore.fluidStiffnessProduct``), and :func:`coupledCriticalStep` bounds the step by
 omega_max^2 <= max(2 K_c / m) + lambda_f: the two tops added, a bound for symmetric matrices (Weyl's
-inequality; K_f is not quite symmetric), 2 % below the exact step where the fluid dominates the column.
+inequality; K_f is not quite symmetric), compared with the exact step by scripts/coupling_spectrum.py.
 
 The update interval. Between updates the pore forces are held (a zero-order hold), so the fluid's spring acts
 with a mean delay of (k - 1) dt / 2 against forces that the contacts update every step. A delayed spring is a
@@ -66,8 +66,9 @@ def largestEigenvalue(product, masses, iterations=30, seed=1):
     """lambda_f [1/s^2], the largest modulus of an eigenvalue of m^-1 K_f, by power iteration on the similar
     matrix m^-1/2 K_f m^-1/2. *product* maps an (n, 3) displacement field v to K_f v [N] (the core's
     ``fluidStiffnessProduct``); *masses* (n,), all > 0. The iterate's growth ||A v|| / ||v|| after *iterations*
-    products, from a seeded random start: from below, within 0.1 % of the dense eigenvalue on the box of
-    tests/py/test_fluid_stiffness.py and 1.2 % in the oedometer column. 0 without balls or without a fluid."""
+    products, from a seeded random start, from below: within 10 % of the dense eigenvalue, as
+    tests/py/test_fluid_stiffness.py asserts (scripts/coupling_spectrum.py prints it for the oedometer
+    column). 0 without balls or without a fluid."""
     m = np.asarray(masses, float)
     if not len(m):
         return 0.0
@@ -100,10 +101,10 @@ def coupledCriticalStep(masses, contactStiffness, fluidEigenvalue):
 def stableEvery(masses, fluidStiffness, dt, damping, safety=0.2, cap=50):
     """DEM steps between fluid updates: the largest k with k omega_f dt <= 2 safety and (k - 1) omega_f dt <=
     damping / pi for every ball (module docstring), between 1 and *cap*. omega_f is the stiffest ball's own
-    sqrt(k_f / m), not the measured collective one (:func:`largestEigenvalue`, about 2.9 x higher in the
-    boxes): with it the documents' interval at the paper's modulus would fall from 38 to 13 and every coupled
-    figure would move; at the own spring's omega the damping still outweighs the held spring's delay by
-    about 4 / 2.9 = 1.4 instead of 4 (doc/method.md section 10)."""
+    sqrt(k_f / m), not the measured collective one (:func:`largestEigenvalue`, sqrt(8.2) = 2.9 x higher in the
+    oedometer column): with it the documents' interval at the paper's modulus would shrink by about that
+    factor and every coupled figure would move; at the own spring's omega the damping still outweighs the
+    held spring's delay by about 4 / 2.9 = 1.4 instead of 4 (doc/method.md section 10)."""
     m, k = np.asarray(masses, float), np.asarray(fluidStiffness, float)
     ok = m > 0
     if not ok.any() or dt <= 0:

@@ -174,9 +174,9 @@ def dense_box():
 @pytest.mark.parametrize("modulus", [PAPER_FLUID_MODULUS, WATER])
 def test_skempton_b_at_the_papers_and_waters_modulus(dense_box, modulus):
     # B = du / dsigma = 1 / (1 + K_skel / Ew) (paper law), K_skel measured by the same step dry on this box.
-    # On the dense box (measured: 0.8395 against 0.8384 at water's modulus). Not on the loose one: there, at
-    # water's modulus, a strain of 1e-7 is 220 Pa, and the loose skeleton's creep under the step sets B
-    # (measured 0.987 after the other tests of this file had run, 1.18 alone; doc/method.md section 10).
+    # On the dense box. Not on the loose one: there, at water's modulus, a strain of 1e-7 is 220 Pa, and the
+    # loose skeleton's creep under the step sets B, which then depended on the tests run before it in this
+    # file (doc/method.md section 10, item 6).
     O.loadTmp(DENSE)
     strain, _ = isotropic_step(dense_box)
     k_skel = 2000.0 / strain

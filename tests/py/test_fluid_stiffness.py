@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from msflow import fluid_stiffness as fs
+from msflow import coupling_spectrum, fluid_stiffness as fs
 
 
 def held_oscillator(every, damping, kc=0.0, kf=1.0, m=1.0, dt=0.002, periods=40):
@@ -94,20 +94,13 @@ def resting_core(forceModel, n=160, seed=5):
 
 
 def dense_stiffness(core):
-    n = core.ballCount()
-    columns = []
-    for j in range(3 * n):
-        e = np.zeros(3 * n)
-        e[j] = 1.0
-        columns.append(np.asarray(core.fluidStiffnessProduct(e.reshape(n, 3))).reshape(-1))
-    return np.array(columns).T
+    return coupling_spectrum.fluidMatrix(core.fluidStiffnessProduct, core.ballCount())
 
 
 @pytest.mark.parametrize("model", ["consistent", "work"])
 def test_the_measured_eigenvalue_is_the_dense_ones_and_far_above_one_balls_spring(model):
     core, masses, radii = resting_core(model)
-    scale = np.repeat(1 / np.sqrt(masses), 3)
-    dense = float(np.abs(np.linalg.eigvals(scale[:, None] * dense_stiffness(core) * scale[None, :])).max())
+    dense = float(np.abs(coupling_spectrum.eigenvalues(dense_stiffness(core), masses)).max())
     lam = fs.largestEigenvalue(core.fluidStiffnessProduct, masses)
     assert 0.9 * dense <= lam <= 1.001 * dense  # power iteration approaches it from below
     own = fs.ballStiffness(1e8 / (1 - core.solidFractions()), radii, core.sphereRadii()) / masses

@@ -49,12 +49,15 @@ void FluidCore::setParameters(const Parameters& params) {
 void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>& radius) {
     requireSize(radius.size(), pos.size(), "radii");
     requireFinite(pos, "positions");
-    double sum = 0;
+    double sum = 0, cubes = 0;
     for (size_t i = 0; i < radius.size(); ++i) {
         if (!std::isfinite(radius[i]) || radius[i] <= 0)
             throw std::invalid_argument("radii: entry " + std::to_string(i) + " must be finite and > 0, got " + std::to_string(radius[i]));
         sum += radius[i];
+        cubes += radius[i] * radius[i] * radius[i];
     }
+    ballVolumeSum_ = cubes;
+    volumeConstraint_ = CellVolumeConstraint();
     radius_ = radius;
     meanRadius_ = radius.empty() ? 0 : sum / double(radius.size());
     measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
@@ -77,6 +80,7 @@ void FluidCore::setWalls(const std::vector<Wall>& walls) {
     for (size_t w = 0; w < walls.size(); ++w) refWallPos_[w] = walls[w].position;
     wallForce_.assign(walls.size(), Vec3::Zero());
     wettedArea_.assign(walls.size(), 0.0);
+    volumeConstraint_ = CellVolumeConstraint();
     membership_.invalidate();
     haveNetwork_ = false;
 }
@@ -93,6 +97,12 @@ void FluidCore::setDisorderRatio(double ratio) {
         throw std::invalid_argument("disorderRatio: must be in (0, 1], got " + std::to_string(ratio));
     homogenization_.ratio = ratio;
     homogenized_ = true;
+}
+
+void FluidCore::setCellVolume(double volume) {
+    if (!std::isnan(volume) && !(std::isfinite(volume) && volume > 0))
+        throw std::invalid_argument("cellVolume: must be > 0 (or NaN: none recorded), got " + std::to_string(volume));
+    volumeConstraint_.volume = volume;
 }
 
 void FluidCore::setVolumetricStrains(const std::vector<double>& e) {
@@ -168,6 +178,9 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
     const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_, wallDisp_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
+    if (params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent)
+        volumeConstraint_.apply(params_, walls_, pos, radius_, ballVolumeSum_, fit_.volumetricIncrement, solidFraction_,
+                                pressure_, wallForce_);
     diag_.timeForces = secondsSince(clock);
 
     for (Index i = 0; i < n; ++i) cumulativeStrain_[i] += fit_.volumetricIncrement[i];

@@ -1,5 +1,6 @@
 // One fluid update of the measurement-sphere method, stage by stage:
-//   membership -> strain fit -> solid fraction -> undrained pressure term -> Darcy exchange -> pore forces.
+//   membership -> strain fit -> solid fraction -> undrained pressure term -> Darcy exchange -> pore forces
+//   -> cell-volume constraint (a closed cell's uniform pressure correction, with its wall forces).
 // Arrays in (ball centres, radii, wall body positions), arrays out (pressures, forces, strains, diagnostics).
 #pragma once
 #include <memory>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "CellVolumeConstraint.hpp"
 #include "DarcyExchange.hpp"
 #include "NetworkHomogenization.hpp"
 #include "PoreForce.hpp"
@@ -75,6 +77,9 @@ public:
     const std::vector<double>& wettedAreas() const { return wettedArea_; }
     const std::vector<unsigned char>& degenerate() const { return fit_.degenerate; }
     const std::vector<unsigned char>& sparse() const { return fit_.sparse; }
+    // The closed cell's volume at the last update, the cell-volume constraint's state [m3] (NaN: none yet).
+    double cellVolume() const { return volumeConstraint_.volume; }
+    void setCellVolume(double volume);
     const std::vector<Vec3>& referencePositions() const { return refPos_; }
     const std::vector<Vec3>& referenceWallPositions() const { return refWallPos_; }
     // Restores the reference configuration saved with a scene (for save / reload).
@@ -110,6 +115,7 @@ private:
     std::unique_ptr<PoreForceModel> forceModel_;
     std::vector<double> radius_, sphereRadius_;
     double meanRadius_ = 0;
+    double ballVolumeSum_ = 0;  // sum r^3: the cell-volume constraint's weights and the cell's porosity
     std::vector<Vec3> refPos_, disp_, refX_;
     std::vector<Wall> walls_;
     std::vector<Vec3> refWallPos_, wallDisp_, wallInward_;
@@ -117,6 +123,7 @@ private:
     std::vector<Vec3> ballForce_, wallForce_;
     Membership membership_;
     StrainFitResult fit_;
+    CellVolumeConstraint volumeConstraint_;
     DarcyNetwork network_;
     bool haveNetwork_ = false;
     bool homogenized_ = false;

@@ -26,6 +26,7 @@ struct Parameters {
     bool substepping = true;                          // split the Darcy step below its stability limit
     bool networkCorrection = true;                    // scale conductances so the network has permeability k
     bool wallImages = false;                          // plane walls enter the fits as mirror images (Membership.hpp)
+    bool cellVolumeConstraint = true;                 // a closed cell's mean pressure follows its volume (CellVolumeConstraint.hpp)
     ForceModel forceModel = ForceModel::Consistent;
     PressureLawKind pressureLaw = PressureLawKind::Paper;
 

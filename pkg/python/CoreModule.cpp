@@ -86,23 +86,61 @@ np::ndarray fromIntegers(const std::vector<T>& v) {
     return a;
 }
 
-void setParameters(BoundCore& c, double fluidModulus, double permeability, double fluidDensity, double gravity, double sphereFactor,
-                   double skin, bool darcy, bool substepping, bool networkCorrection, bool wallImages, const std::string& forceModel,
-                   const std::string& pressureLaw, const std::string& sphereRadius) {
+// The core's parameters by name, one row each: setParameters (from a dict) and defaultParameters read the
+// same table, so a parameter is named here once (py/msflow/core.py's table is held to it by a test).
+struct ParameterField {
+    const char* name;
+    double Parameters::*real = nullptr;
+    bool Parameters::*flag = nullptr;
+    // a named choice: its name from the parameters, and the parameters' field from a name
+    std::string (*choiceName)(const Parameters&) = nullptr;
+    void (*setChoice)(Parameters&, const std::string&) = nullptr;
+};
+
+const std::vector<ParameterField>& parameterFields() {
+    static const std::vector<ParameterField> fields = {
+        {"fluidModulus", &Parameters::fluidModulus},
+        {"permeability", &Parameters::permeability},
+        {"fluidDensity", &Parameters::fluidDensity},
+        {"gravity", &Parameters::gravity},
+        {"sphereFactor", &Parameters::sphereFactor},
+        {"skin", &Parameters::skin},
+        {"darcy", nullptr, &Parameters::darcy},
+        {"substepping", nullptr, &Parameters::substepping},
+        {"networkCorrection", nullptr, &Parameters::networkCorrection},
+        {"wallImages", nullptr, &Parameters::wallImages},
+        {"cellVolumeConstraint", nullptr, &Parameters::cellVolumeConstraint},
+        {"forceModel", nullptr, nullptr, [](const Parameters& p) { return forceModelName(p.forceModel); },
+         [](Parameters& p, const std::string& v) { p.forceModel = forceModelFromName(v); }},
+        {"pressureLaw", nullptr, nullptr, [](const Parameters& p) { return pressureLawName(p.pressureLaw); },
+         [](Parameters& p, const std::string& v) { p.pressureLaw = pressureLawFromName(v); }},
+        {"sphereRadius", nullptr, nullptr, [](const Parameters& p) { return sphereRadiusRuleName(p.sphereRadius); },
+         [](Parameters& p, const std::string& v) { p.sphereRadius = sphereRadiusRuleFromName(v); }},
+    };
+    return fields;
+}
+
+// Every parameter must be given (py/msflow/core.py passes its whole table), so none is left at a stale value.
+void setParameters(BoundCore& c, const bp::dict& values) {
     Parameters p;
-    p.fluidModulus = fluidModulus;
-    p.permeability = permeability;
-    p.fluidDensity = fluidDensity;
-    p.gravity = gravity;
-    p.sphereFactor = sphereFactor;
-    p.skin = skin;
-    p.darcy = darcy;
-    p.substepping = substepping;
-    p.networkCorrection = networkCorrection;
-    p.wallImages = wallImages;
-    p.forceModel = forceModelFromName(forceModel);
-    p.pressureLaw = pressureLawFromName(pressureLaw);
-    p.sphereRadius = sphereRadiusRuleFromName(sphereRadius);
+    for (const ParameterField& f : parameterFields()) {
+        if (!values.has_key(f.name)) throw std::invalid_argument(std::string(f.name) + ": missing");
+        const bp::object v = values[f.name];
+        if (f.real) {
+            bp::extract<double> x(v);
+            if (!x.check()) throw std::invalid_argument(std::string(f.name) + ": expected a number");
+            p.*f.real = x();
+        } else if (f.flag) {
+            if (!PyBool_Check(v.ptr())) throw std::invalid_argument(std::string(f.name) + ": expected True or False");
+            p.*f.flag = v.ptr() == Py_True;
+        } else {
+            bp::extract<std::string> x(v);
+            if (!x.check()) throw std::invalid_argument(std::string(f.name) + ": expected a string");
+            f.setChoice(p, x());
+        }
+    }
+    if (bp::len(values) != long(parameterFields().size()))
+        throw std::invalid_argument("setParameters: unknown parameter among " + std::string(bp::extract<std::string>(bp::str(values.keys()))));
     ready(c).setParameters(p);
 }
 
@@ -110,19 +148,11 @@ void setParameters(BoundCore& c, double fluidModulus, double permeability, doubl
 bp::dict defaultParameters() {
     const Parameters p;
     bp::dict d;
-    d["fluidModulus"] = p.fluidModulus;
-    d["permeability"] = p.permeability;
-    d["fluidDensity"] = p.fluidDensity;
-    d["gravity"] = p.gravity;
-    d["sphereFactor"] = p.sphereFactor;
-    d["skin"] = p.skin;
-    d["darcy"] = p.darcy;
-    d["substepping"] = p.substepping;
-    d["networkCorrection"] = p.networkCorrection;
-    d["wallImages"] = p.wallImages;
-    d["forceModel"] = forceModelName(p.forceModel);
-    d["pressureLaw"] = pressureLawName(p.pressureLaw);
-    d["sphereRadius"] = sphereRadiusRuleName(p.sphereRadius);
+    for (const ParameterField& f : parameterFields()) {
+        if (f.real) d[f.name] = p.*f.real;
+        else if (f.flag) d[f.name] = p.*f.flag;
+        else d[f.name] = f.choiceName(p);
+    }
     return d;
 }
 
@@ -216,6 +246,8 @@ np::ndarray sphereRadii(BoundCore& c) { return fromScalars(ready(c).sphereRadii(
 np::ndarray wettedAreas(BoundCore& c) { return fromScalars(ready(c).wettedAreas()); }
 np::ndarray degenerate(BoundCore& c) { return fromIntegers(ready(c).degenerate()); }
 np::ndarray sparse(BoundCore& c) { return fromIntegers(ready(c).sparse()); }
+double cellVolume(BoundCore& c) { return ready(c).cellVolume(); }
+void setCellVolume(BoundCore& c, double volume) { ready(c).setCellVolume(volume); }
 np::ndarray referencePositions(BoundCore& c) { return fromVec3(ready(c).referencePositions()); }
 np::ndarray referenceWallPositions(BoundCore& c) { return fromVec3(ready(c).referenceWallPositions()); }
 
@@ -357,6 +389,8 @@ BOOST_PYTHON_MODULE(_core) {
         .def("setReference", &setReference)
         .def("links", &links)
         .def("cellGeometry", &cellGeometry)
+        .def("cellVolume", &cellVolume)
+        .def("setCellVolume", &setCellVolume)
         .def("diagnostics", &diagnostics)
         .def("criticalStep", +[](BoundCore& c) { return ready(c).criticalStep(); })
         .def("disorderRatio", +[](BoundCore& c) { return ready(c).disorderRatio(); })

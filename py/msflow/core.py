@@ -27,6 +27,11 @@ CORE_PARAMETERS = {
                    "mirror images of the sphere's members (pressure reflected evenly at a closed wall, oddly about a "
                    "drained wall's) instead of as one foot point: the seepage force by a wall then stays bounded "
                    "without damping (doc/method.md section 10)"),
+    "cellVolumeConstraint": (True, "-", "with the consistent force model and walls that close a cell, shift every "
+                             "pressure by one amount at each update so that the mean pressure follows the cell's "
+                             "volume change (-Ew dV/V by volume weight; porosity law: -(Ew/n) dV/V by pore volume): the "
+                             "spheres' overlapping, one-sided strains at the walls do not sum to it. It changes no ball "
+                             "force, only the walls' (doc/method.md section 7)"),
     "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -(V/phi) grad u on balls: V the "
                    "ball's volume, phi its sphere's solid fraction), 'work' (the same walls; balls: the virtual work of "
                    "the pressures on the strain measure, conservative but it pushes the balls by a wall: doc/method.md "
@@ -124,7 +129,7 @@ class FluidCore(_core.CoreImpl):
         object.__setattr__(self, "_threads", None if n is None else int(n))
 
     def _apply(self, values):
-        for name in ("darcy", "substepping", "networkCorrection", "wallImages"):
+        for name in ("darcy", "substepping", "networkCorrection", "wallImages", "cellVolumeConstraint"):
             if not isinstance(values[name], (bool, np.bool_)):
                 raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
         for name in ("forceModel", "pressureLaw", "sphereRadius"):
@@ -136,9 +141,10 @@ class FluidCore(_core.CoreImpl):
                 numbers[name] = float(values[name])
             except (TypeError, ValueError):
                 raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
-        self.setParameters(numbers["fluidModulus"], numbers["permeability"], numbers["fluidDensity"], numbers["gravity"],
-                           numbers["sphereFactor"], numbers["skin"], bool(values["darcy"]), bool(values["substepping"]),
-                           bool(values["networkCorrection"]), bool(values["wallImages"]), values["forceModel"], values["pressureLaw"], values["sphereRadius"])
+        flags = {name: bool(values[name]) for name in ("darcy", "substepping", "networkCorrection", "wallImages",
+                                                       "cellVolumeConstraint")}
+        choices = {name: values[name] for name in ("forceModel", "pressureLaw", "sphereRadius")}
+        self.setParameters(dict(numbers, **flags, **choices))
 
     def __getattr__(self, name):
         values = self.__dict__.get("_values", {})

@@ -171,7 +171,7 @@ class MeasurementSphereFlowEngine(PyRunner):
                          gravity=self.gravity, sphereFactor=self.sphereFactor, sphereRadius=self.sphereRadius,
                          darcy=(mode != "undrained"),
                          substepping=self.substepping, networkCorrection=self.networkCorrection,
-                         wallImages=self._wallImages(),
+                         wallImages=self._wallImages(), cellVolumeConstraint=self.cellVolumeConstraint,
                          forceModel=self.forceModel, pressureLaw=self.pressureLaw)
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
@@ -183,7 +183,7 @@ class MeasurementSphereFlowEngine(PyRunner):
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
         first = self._bodies is None
         rho = core.sphereRadii()  # fixed until the next rebuild: auto's grain scale reads it at every judgement
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _cellVolume=None, _judged=None,
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None,
                              _newton=None, _bound=None, _preparedStress=None, _stepMeasured=False,
                              _fluidEigenvalue=None,
                              _meanSphereRadius=float(np.mean(rho)) if len(rho) else 0.0)
@@ -320,7 +320,6 @@ class MeasurementSphereFlowEngine(PyRunner):
         if self._mode == "lumped":
             pending["forces"] = (None, self._lumpedForces(balls, wallPos))
         else:
-            pending["constrained"] = self._constrained()
             pending["background"] = background and self._overlapping()
             self._core.threads = self._coreThreads(pending["background"])  # the core may be new since last time
             if pending["background"]:
@@ -337,9 +336,6 @@ class MeasurementSphereFlowEngine(PyRunner):
         t1 = time.perf_counter()
         if pending["forces"] is None:
             ballForces, wallForces = self._core.ballForces(), self._core.wallForces()  # waits for the core
-            if pending["constrained"]:
-                wallForces = self._followCellVolume(self._core.volumetricIncrements(), pending["balls"],
-                                                    pending["wallPos"], wallForces)
         else:
             ballForces, wallForces = pending["forces"]
         if not self.__dict__.get("_stepMeasured") and self._mode != "lumped":
@@ -467,44 +463,6 @@ class MeasurementSphereFlowEngine(PyRunner):
             self._build()
             self._core.setPressures(pressures)
 
-    def _constrained(self):
-        return self.cellVolumeConstraint and self.forceModel == "consistent" and self._core.wallCount() > 0
-
-    def _followCellVolume(self, strainIncrements, balls, wallPos, wallForces):
-        """Shift all pressures so that the strain term of this update changes the fluid content of the spheres
-        as the cell's volume change dV/V says, not as the mean of the spheres' strains does; Darcy's exchange
-        (and the fluid it lets out through drained walls) is kept as computed.
-
-        Paper law: the volume-weighted mean pressure moves by -Ew dV/V. Porosity law: the pore-volume-weighted
-        mean moves by -(Ew / n) dV/V, n the cell's porosity (ball volume over the walls' polyhedron). A uniform
-        shift leaves every gradient, hence every ball force, as it was; the closed walls take shift x area
-        (a drained wall's pressure is held)."""
-        try:
-            areas, inward, volume = self._core.cellGeometry(wallPos, self._interior(balls, wallPos))
-        except ValueError:  # an open cell has no volume to follow
-            return wallForces
-        previous = self.__dict__.get("_cellVolume")
-        self.__dict__["_cellVolume"] = volume
-        weight = self._bodies.volumeWeights
-        if previous is None or not len(weight):
-            return wallForces
-        strain = (volume - previous) / previous
-        if self.pressureLaw == "paper":
-            shift = -self.fluidModulus * (strain - float(np.dot(weight, strainIncrements)) / self._bodies.volumeWeightSum)
-        else:  # the strain term was -(Ew / n_A) de_A; the Darcy exchange conserves sum V_A n_A p_A
-            porosity = np.maximum(1.0 - self._core.solidFractions(), 0.01)
-            shift = -self.fluidModulus * (strain / self._cellPorosity(volume)
-                                          - float(np.dot(weight, strainIncrements) / np.dot(weight, porosity)))
-        shifted = self._core.pressures() + shift
-        if not (math.isfinite(shift) and np.isfinite(shifted).all()):
-            raise FloatingPointError(self._divergence("the cell-volume constraint", f"the cell's volume went from "
-                                                      f"{previous:.4g} to {volume:.4g} m3"))
-        self._core.setPressures(shifted)
-        if self.drainedWalls:
-            drained = set(self.drainedWalls)
-            areas = areas * np.array([int(i) not in drained for i in self._bodies.coreWallIds()], dtype=float)
-        return wallForces - (shift * areas)[:, None] * inward
-
     def _checkBounded(self, balls, wallPos):
         """Stop the run, naming the likely cause, once a pressure is past what the scene can hold (msflow.divergence)."""
         if self._mode == "lumped":
@@ -557,14 +515,6 @@ class MeasurementSphereFlowEngine(PyRunner):
         if self._wallForces is not None and np.shape(self._wallForces) == forces.shape:
             forces = forces - self._wallForces
         return np.abs(np.einsum("ij,ij->i", forces, inward)) / np.maximum(areas, 1e-300)
-
-    def _divergence(self, where, what):
-        """The message for a run whose pressures grew without bound before the core saw a non-finite one."""
-        u = np.abs(self._core.pressures())
-        k = int(np.argmax(u)) if len(u) else 0
-        return (f"MeasurementSphereFlowEngine: non-finite pressure in {where} after update {self._updates + 1}: {what}, "
-                f"and the largest pore pressure is {u[k] if len(u) else 0.0:.3g} Pa, in the sphere of ball "
-                f"{int(self._bodies.ballIds[k]) if len(u) else -1}. Likely cause: " + "; ".join(self._likelyCauses()) + ".")
 
     def _cellPorosity(self, volume):
         """1 - ball volume / cell volume, floored at 0.01."""
@@ -696,7 +646,8 @@ class MeasurementSphereFlowEngine(PyRunner):
                  previousWalls=self.__dict__.get("_previousWalls", np.zeros((0, 3))),
                  meta=np.array([repr({"mode": self._mode, "every": self._every, "lastTime": self._lastTime,
                                       "updates": self._updates, "lumped": self._lumped,
-                                      "cellVolume": self.__dict__.get("_cellVolume"),
+                                      # (None, not NaN, before the first constrained update: literal_eval reads no nan)
+                                      "cellVolume": None if math.isnan(core.cellVolume()) else core.cellVolume(),
                                       "iterLast": self.iterLast, "nDone": self.nDone})]))
         return base64.b64encode(buf.getvalue()).decode("ascii")
 
@@ -711,7 +662,8 @@ class MeasurementSphereFlowEngine(PyRunner):
         core.setDisorderRatio(float(data["disorder"][0]))
         meta = ast.literal_eval(str(data["meta"][0]))
         self.__dict__.update(_mode=meta["mode"], _every=meta["every"], _lastTime=meta["lastTime"],
-                             _updates=meta["updates"], _lumped=meta["lumped"], _cellVolume=meta["cellVolume"])
+                             _updates=meta["updates"], _lumped=meta["lumped"])
+        core.setCellVolume(float("nan") if meta["cellVolume"] is None else meta["cellVolume"])
         if "previousWalls" in data.files and len(data["previousWalls"]):  # (scenes saved before it was kept)
             self.__dict__["_previousWalls"] = data["previousWalls"]
 

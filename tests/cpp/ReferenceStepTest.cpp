@@ -1,7 +1,8 @@
 // Regression check of the optimised fluid update: FluidCore::step against a straightforward (slow) version of
 // the same update written out here, stage by stage, the way the core computed it before it was optimised
 // (flag tests in every loop, one pass per stage, serial sums). The two must agree to round-off over many
-// updates of a moving packing, with a drained wall (mirror images with held pressures) and both pressure laws.
+// updates of a moving packing, with a drained wall (mirror images with held pressures) and both pressure laws,
+// the cell-volume constraint included (its plain form reads the box's volume as a product of its extents).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -281,6 +282,34 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     return out;
 }
 
+// The cell-volume constraint written out for the box of boxWalls (order -x +x -y +y -z +z), whose volume and
+// face areas are products of its extents: shift every pressure so that the strain term moves the volume-weighted
+// mean by -Ew dV/V (paper law) or the pore-volume-weighted mean by -(Ew / n_cell) dV/V (porosity law).
+void referenceConstraint(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& refWallPos,
+                         const std::vector<Vec3>& wallPos, const std::vector<double>& r, Reference& out) {
+    auto extents = [](const std::vector<Vec3>& w) {
+        return Vec3(w[1][0] - w[0][0], w[3][1] - w[2][1], w[5][2] - w[4][2]);
+    };
+    const Vec3 before = extents(refWallPos), now = extents(wallPos);
+    const double v0 = before.prod(), v1 = now.prod(), strain = (v1 - v0) / v0;
+    double sumW = 0, sumWE = 0, sumWN = 0;
+    for (size_t a = 0; a < r.size(); ++a) {
+        const double w = r[a] * r[a] * r[a];
+        sumW += w;
+        sumWE += w * out.increment[a];
+        sumWN += w * std::max(1.0 - out.phi[a], 0.01);
+    }
+    const double nCell = std::max(1.0 - 4.0 / 3.0 * M_PI * sumW / v1, 0.01);
+    const double shift = params.pressureLaw == PressureLawKind::Paper ? -params.fluidModulus * (strain - sumWE / sumW)
+                                                                      : -params.fluidModulus * (strain / nCell - sumWE / sumWN);
+    for (double& p : out.pressure) p += shift;
+    for (size_t w = 0; w < walls.size(); ++w) {
+        const int axis = int(w / 2);
+        const double area = now.prod() / now[axis];
+        if (!walls[w].drained) out.wallForce[w] -= (shift * area) * walls[w].normal;
+    }
+}
+
 double maxRelative(const std::vector<double>& a, const std::vector<double>& b) {
     double scale = 0, diff = 0;
     for (size_t i = 0; i < a.size(); ++i) {
@@ -329,7 +358,8 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
         }
         for (auto& x : wallPos) x = centre + (1 - 2e-5) * (x - centre);
         core.step(pos, wallPos, dt);
-        const Reference ref = referenceStep(core, refPos, pos, refWallPos, wallPos, before, dt);
+        Reference ref = referenceStep(core, refPos, pos, refWallPos, wallPos, before, dt);
+        if (update > 0) referenceConstraint(params, s.walls, refWallPos, wallPos, s.packing.radii, ref);  // the first records V
         EXPECT_EQ(core.diagnostics().substeps, ref.substeps);
         EXPECT_EQ(core.diagnostics().sparseSpheres, ref.sparse);
         sparse = std::max(sparse, ref.sparse);
@@ -344,9 +374,11 @@ TEST_P(ReferenceStep, OptimisedUpdateMatchesTheStraightforwardOneToRoundOff) {
                 "%.2e, ball force %.2e, wall force %.2e, strain %.2e, solid fraction %.2e\n",
                 substeps, sparse, worstP, worstF, worstW, worstE, worstPhi);
     EXPECT_GT(substeps, 1);
-    EXPECT_LT(worstP, 1e-12);
+    // The constraint's dV/V (6e-5 per update here) is a difference of two volumes computed in two ways (the core's
+    // polyhedron, the reference's product of extents): their round-off of 1e-16 is 2e-12 of dV/V, and of the shift.
+    EXPECT_LT(worstP, 1e-11);
     EXPECT_LT(worstF, 1e-12);
-    EXPECT_LT(worstW, 1e-12);
+    EXPECT_LT(worstW, 1e-11);
     EXPECT_LT(worstE, 1e-12);
     EXPECT_LT(worstPhi, 1e-12);
 }

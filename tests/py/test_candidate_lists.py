@@ -22,7 +22,8 @@ def packing(n=3000, seed=4):
 
 
 def undrained_core(pos, radii, points, normals):
-    core = msflow.FluidCore(darcy=False, fluidModulus=PAPER_FLUID_MODULUS)
+    # (no cell-volume constraint: a fresh core's first update only records the cell's volume)
+    core = msflow.FluidCore(darcy=False, fluidModulus=PAPER_FLUID_MODULUS, cellVolumeConstraint=False)
     core.setBalls(pos, radii)
     core.setWalls(planes=(points, normals))
     return core

@@ -85,6 +85,7 @@ def test_state_round_trip_reproduces_the_next_update(lattice_box):
     b.setPressures(a.pressures())
     b.setVolumetricStrains(a.volumetricStrains())
     b.setDisorderRatio(a.disorderRatio())
+    b.setCellVolume(a.cellVolume())  # the cell-volume constraint's state: without it b's next update only records it
     a.step(moves[1], 1e-5)
     b.step(moves[1], 1e-5)
     assert np.array_equal(a.pressures(), b.pressures())

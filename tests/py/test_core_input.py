@@ -94,7 +94,16 @@ def test_cpp_layer_refuses_bad_arrays_without_crashing():
         raw.setBalls(np.zeros((2, 6))[:, ::2], np.ones(2))
     with pytest.raises(ValueError, match="radii"):
         raw.setBalls(np.zeros((2, 3)), np.array([1.0, -1.0]))
+    good = dict(_core.defaultParameters())
     with pytest.raises(ValueError, match="fluidModulus"):
-        raw.setParameters(-1.0, 1e-3, 1000.0, 9.81, 2.0, 0.5, True, True, True, False, "consistent", "paper", "packing")
+        raw.setParameters(dict(good, fluidModulus=-1.0))
+    with pytest.raises(ValueError, match="darcy: expected True or False"):
+        raw.setParameters(dict(good, darcy=1))
+    with pytest.raises(ValueError, match="forceModel: expected a string"):
+        raw.setParameters(dict(good, forceModel=3))
+    with pytest.raises(ValueError, match="skin: missing"):
+        raw.setParameters({k: v for k, v in good.items() if k != "skin"})
+    with pytest.raises(ValueError, match="unknown parameter"):
+        raw.setParameters(dict(good, colour="red"))
     with pytest.raises(RuntimeError, match="step"):
         raw.criticalStep()

@@ -1,0 +1,68 @@
+#include "CellVolumeConstraint.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "FluidCore.hpp"
+#include "WettedArea.hpp"
+
+namespace msflow {
+
+namespace {
+// A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too).
+Vec3 interiorPoint(const std::vector<Wall>& walls, const std::vector<Vec3>& pos) {
+    Vec3 c = Vec3::Zero();
+    if (!pos.empty()) {
+        const double w = 1.0 / double(pos.size());
+        for (const Vec3& x : pos) c += w * x;
+        return c;
+    }
+    for (const Wall& wall : walls) c += wall.position;
+    return c / double(walls.size());
+}
+
+double cellPorosity(double ballVolumeSum, double volume) {
+    return std::max(1.0 - 4.0 / 3.0 * M_PI * ballVolumeSum / volume, 0.01);
+}
+}  // namespace
+
+double CellVolumeConstraint::apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
+                                   const std::vector<double>& radius, double ballVolumeSum,
+                                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
+                                   std::vector<double>& pressure, std::vector<Vec3>& wallForce) {
+    if (walls.empty()) return 0;
+    CellGeometry cell;
+    try {
+        cell = closedCellGeometry(walls, interiorPoint(walls, pos));
+    } catch (const std::invalid_argument&) {
+        return 0;  // an open cell has no volume to follow
+    }
+    const double previous = volume;
+    volume = cell.volume;
+    if (!std::isfinite(previous) || radius.empty()) return 0;
+    const double strain = (cell.volume - previous) / previous;
+    // sum w de over the balls, w = r^3 (each sphere's share of the mixture), and the porosity law's sum w n
+    double weightedStrain = 0, weightedPorosity = 0;
+    for (size_t i = 0; i < radius.size(); ++i) {
+        const double w = radius[i] * radius[i] * radius[i];
+        weightedStrain += w * strainIncrement[i];
+        if (params.pressureLaw == PressureLawKind::Porosity) weightedPorosity += w * std::max(1.0 - solidFraction[i], 0.01);
+    }
+    const double shift = params.pressureLaw == PressureLawKind::Paper
+                             ? -params.fluidModulus * (strain - weightedStrain / ballVolumeSum)
+                             : -params.fluidModulus * (strain / cellPorosity(ballVolumeSum, cell.volume) - weightedStrain / weightedPorosity);
+    if (!std::isfinite(shift)) {
+        std::ostringstream s;
+        s << "msflow: non-finite pressure shift in the cell-volume constraint: the cell's volume went from " << previous
+          << " to " << cell.volume << " m3. Likely cause: a diverging DEM state (check the DEM time step and the walls)";
+        throw NumericalFailure(s.str());
+    }
+    for (double& p : pressure) p += shift;
+    for (size_t w = 0; w < walls.size(); ++w)
+        if (!walls[w].drained) wallForce[w] -= (shift * cell.area[w]) * cell.inward[w];
+    return shift;
+}
+
+}  // namespace msflow

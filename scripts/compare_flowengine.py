@@ -7,7 +7,8 @@ stability and scaling, on the paper's box specimen, in one command.
 It writes ``<out>/comparison.md``, the figures ``<out>/figures/comparison/*.png`` and the raw results
 ``<out>/figures/comparison/*.csv`` (``<out>`` defaults to the repository's ``doc/``; ``--quick`` writes to
 ``/tmp/msflow-comparison-quick`` unless ``--out`` is given).  Every run is a separate YADE process (this script
-with ``--worker``), so that a segfault or an abort is recorded as 'crashed' and the comparison carries on.
+with ``--worker``), so that a segfault or an abort is recorded as 'crashed' and the comparison carries on.  The
+report is the package ``scripts/comparison`` next to this script (``--report-from`` rewrites it alone).
 
 What is run (see the CONFIG table below for the numbers of each mode):
   1. the loose and dense box specimens of the paper (msflow.specimen.prepare), saved once;
@@ -25,30 +26,19 @@ import subprocess
 import sys
 import time
 
-from msflow.paper import PAPER_FLUID_MODULUS
-
 # Under ``yade -x`` the script is exec'd with YADE's own globals, where __file__ is /usr/bin/yade: take this file's
 # path from the code object instead.
 SCRIPT = os.path.abspath((lambda: None).__code__.co_filename)
 HERE = os.path.dirname(SCRIPT)
 REPO = os.path.dirname(HERE)
+# The report is a package next to this script, not part of the installed msflow, and yade -x does not put the
+# script's directory on the path.
+sys.path.insert(0, HERE)
 
-DRY, CV, AUTO = {'kind': 'dry'}, {'kind': 'cv'}, {'kind': 'msflow'}
+from comparison.lookup import (AUTO, COUPLED_EVERY_1, CV, DRY, DRY_AGAIN, FLOWENGINE_FINEST, NOISE,  # noqa: E402
+                               coupled, flowengine)
 
-
-def coupled(every, **kw):
-    return dict({'kind': 'msflow', 'mode': 'coupled', 'every': every}, **kw)
-
-
-def flowengine(preset, **kw):
-    return dict({'kind': 'flowengine', 'preset': preset}, **kw)
-
-
-MSFLOW_REF, FLOWENGINE_REF = coupled(1), flowengine('finest')
-# The same lumped run with Ew changed by 0.1 %: its distance to auto is the floor below which two runs of this
-# chaotic system cannot be told apart; and the dry run again at the end, for the timing noise of the machine.
-NOISE = {'kind': 'msflow', 'fluidModulus': PAPER_FLUID_MODULUS * 1.001, 'name': 'msflow auto, Ew x1.001 (noise floor)'}
-DRY_AGAIN = {'kind': 'dry', 'name': 'dry drained (repeat)'}
+MSFLOW_REF, FLOWENGINE_REF = COUPLED_EVERY_1, FLOWENGINE_FINEST
 
 CONFIG = {
     'full': dict(
@@ -264,8 +254,8 @@ def drive(args):
 
     with open(os.path.join(work, 'results.json'), 'w') as f:
         json.dump(results, f)
-    from msflow import comparison_report
-    path = comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
+    from comparison import report
+    path = report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
     print('compare_flowengine: wrote %s in %.0f s' % (path, time.time() - t_start), flush=True)
     return results
 
@@ -316,9 +306,9 @@ def main(argv):
         with open(args.report_from) as f:
             results = json.load(f)
         results.setdefault('finished', os.path.getmtime(args.report_from))  # runs before 'finished' was kept
-        from msflow import comparison_report
+        from comparison import report
         out = os.path.abspath(args.out or os.path.join(REPO, 'doc'))
-        print('compare_flowengine: wrote %s' % comparison_report.write(results, out, MSFLOW_REF, FLOWENGINE_REF))
+        print('compare_flowengine: wrote %s' % report.write(results, out, MSFLOW_REF, FLOWENGINE_REF))
         return results
     args.command = ' '.join(['yade -n -x scripts/compare_flowengine.py'] + list(argv))
     return drive(args)

@@ -1,15 +1,20 @@
 """Smoke test of scripts/compare_flowengine.py --quick: one command writes the report, its figures and CSVs, and the
-numbers in them are finite (the full comparison is run by hand; see doc/comparison.md)."""
+numbers in them are finite (the full comparison is run by hand; see doc/comparison.md).  The report itself
+(scripts/comparison, outside the installed package) must not change the results it is given, so that the
+report rewritten from results.json is the one the run wrote."""
 import csv
+import json
 import math
 import os
 import shutil
 import subprocess
+import sys
 
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCRIPT = os.path.join(REPO, 'scripts', 'compare_flowengine.py')
+sys.path.insert(0, os.path.join(REPO, 'scripts'))
 
 
 @pytest.fixture(scope='module')
@@ -72,3 +77,17 @@ def test_quick_maps_and_scaling_have_every_cell(quick):
     measured = [s for s in scaling if s['status'] == 'ok']
     assert {s['method'] for s in measured} >= {'dry drained', 'msflow auto'}
     assert all(_finite(s['ns_per_ball_step']) and float(s['ns_per_ball_step']) > 0 for s in measured)
+
+
+def test_the_report_from_results_json_is_the_report_of_the_run(quick, tmp_path):
+    from comparison import report
+    from comparison.lookup import COUPLED_EVERY_1, FLOWENGINE_FINEST
+    out, _ = quick
+    with open(out / 'work' / 'results.json') as f:
+        results = json.load(f)
+    before = json.dumps(results)
+    for n in (1, 2):  # twice from the same dict: the first report must leave nothing behind that the second reads
+        path = report.write(results, str(tmp_path / str(n)), COUPLED_EVERY_1, FLOWENGINE_FINEST)
+        assert json.dumps(results) == before, 'the report changed its input'
+        with open(path) as f:
+            assert f.read() == (out / 'comparison.md').read_text(), n

@@ -1,0 +1,64 @@
+"""The verdict (:func:`verdict`): per method, what it resolves, what it costs in the shear runs, where it breaks
+on the stability maps, and what it fits."""
+from msflow.comparison_methods import FLOWENGINE_PRESETS
+
+from .analysis import map_failures, shear_costs
+from .fmt import table
+from .lookup import AUTO, CV, DRY, coupled, flowengine
+
+#: How the verdict names a map cell's status.
+STATUS_WORDS = {'error': 'stops with a clear error'}
+#: How many failing map cells the verdict names.
+NAMED_FAILURES = 6
+
+
+def verdict(data, out):
+    rows = [
+        ['dry drained', 'no pore pressure (drained limit)', _cost(data, DRY), 'n/a',
+         'drained tests; the cost floor'],
+        ['constant volume', 'incompressible undrained limit only: u from the lateral walls, no fluid modulus, no '
+         'flow', _cost(data, CV), 'n/a', 'undrained tests with a stiff fluid; no partial drainage'],
+        ['msflow auto', 'the mode the scene needs (lumped here: one pressure of the closed cell, u = -Ew eps_v)',
+         _cost(data, AUTO), _breaks(data, _is_auto), 'closed cells whose drainage time is far below the loading time'],
+        ['msflow coupled', 'per-sphere pressures and Darcy flow between measurement spheres (the paper\'s method)',
+         ', '.join('every %d: %s' % (e, _cost(data, coupled(e))) for e in (1, 5, 20, 50)),
+         _breaks(data, _is_coupled), 'partial drainage, drained boundaries, local pressure fields, liquefaction'],
+        ['FlowEngine', 'pore-scale pressure per Delaunay pore, implicit flow, compressible fluid',
+         ', '.join('%s: %s' % (p, _cost(data, flowengine(p))) for p in FLOWENGINE_PRESETS),
+         _breaks(data, lambda c: c['method'].get('kind') == 'flowengine'),
+         'pore-scale flow, six axis-aligned walls (a box), spheres only'],
+    ]
+    text = table(['method', 'resolves', 'cost (x dry, shear runs)', 'where it breaks (stability map)', 'fits'], rows)
+    return '\n'.join(['## Verdict\n', text + '\n']), []
+
+
+def _is_auto(c):
+    return c['method'].get('kind') == 'msflow' and c['method'].get('mode', 'auto') == 'auto'
+
+
+def _is_coupled(c):
+    return c['method'].get('kind') == 'msflow' and c['method'].get('mode') == 'coupled'
+
+
+def _cost(data, method):
+    """The range of the method's cost over dry in the shear runs."""
+    vals = shear_costs(data, method)
+    if not vals:
+        return 'n/a'
+    lo, hi = '%.2f' % min(vals), '%.2f' % max(vals)
+    return lo if lo == hi else '%s-%s' % (lo, hi)
+
+
+def _breaks(data, pred):
+    """The map cells selected by *pred* that failed, the first few named."""
+    bad, n = map_failures(data, pred)
+    if not bad:
+        return 'stable on all %d map cells' % n if n else 'not mapped'
+    return '; '.join(_failure(c) for c in bad[:NAMED_FAILURES]) + (' ...' if len(bad) > NAMED_FAILURES else '')
+
+
+def _failure(c):
+    return '%s%s at %sx%g%s' % (STATUS_WORDS.get(c['status'], c['status']),
+                               ' (%s)' % c['label'] if c['method'].get('multithread') else '',
+                               'dt x%g, modulus ' % c['dt'] if c['dt'] != 1 else 'modulus ', c['modulus'],
+                               '' if c.get('substepping', True) else ', no substepping')

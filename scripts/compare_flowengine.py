@@ -118,8 +118,8 @@ class Driver(object):
         status, message = 'ok', ''
         with open(log_path, 'w') as log:
             try:
-                proc = subprocess.run([self.yade, '-n', '-x', SCRIPT, '--worker', job_path,
-                                       result_path], stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env, timeout=timeout)
+                proc = subprocess.run([self.yade, '-n', '-x', SCRIPT, '--worker', job_path, result_path], stdout=log,
+                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env, timeout=timeout)
                 if proc.returncode != 0 or not os.path.exists(result_path):
                     status = 'crashed'
                     message = 'process ended with code %d%s' % (proc.returncode, _tail(log_path))
@@ -153,7 +153,8 @@ def _failed_run(method, status, message, extra=None):
     return out
 
 
-def drive(args):
+def _config(args):
+    """The mode's CONFIG with the command line's overrides."""
     cfg = dict(CONFIG['quick' if args.quick else 'full'])
     for key in ('strain', 'map_steps', 'jobs', 'lateral_friction'):
         if getattr(args, key) is not None:
@@ -162,32 +163,57 @@ def drive(args):
         cfg['scenes'] = args.scenes.split(',')
     if args.scaling is not None:
         cfg['scaling'] = [tuple(int(v) for v in s.split(':')) for s in args.scaling.split(',') if s]
+    return cfg
+
+
+def drive(args):
+    """Run every job of the comparison, keep the results in ``<work>/results.json`` and write the report."""
+    cfg = _config(args)
+    mode = 'quick' if args.quick else 'full'
     out = os.path.abspath(args.out or (os.path.join(REPO, 'doc') if not args.quick else '/tmp/msflow-comparison-quick'))
-    work = os.path.abspath(args.work or os.path.join('/tmp', 'msflow-comparison-work-' + ('quick' if args.quick else 'full')))
-    yade = args.yade or os.environ.get('YADE') or shutil.which('yade') or 'yade'
-    drv = Driver(work, yade)
+    work = os.path.abspath(args.work or os.path.join('/tmp', 'msflow-comparison-work-' + mode))
+    drv = Driver(work, args.yade or os.environ.get('YADE') or shutil.which('yade') or 'yade')
     t_start = time.time()
-    results = {'mode': 'quick' if args.quick else 'full', 'config': cfg, 'command': args.command,
-               'specimens': {}, 'shear': {}, 'map_msflow': [], 'map_flowengine': [], 'scaling': [],
-               'timings': {}}
+    results = {'mode': mode, 'config': cfg, 'command': args.command, 'specimens': {}, 'shear': {},
+               'map_msflow': [], 'map_flowengine': [], 'scaling': [], 'timings': {}}
     from msflow import provenance
     results['code_state'] = provenance.code_state(REPO)
     results['load_average'] = {'start': list(os.getloadavg())}
-    print('compare_flowengine: %s mode, work files in %s' % (results['mode'], work), flush=True)
+    print('compare_flowengine: %s mode, work files in %s' % (mode, work), flush=True)
+    for job, timing in ((prepare_specimens, 'specimens_s'), (shear_all, 'shear_s'), (stability_maps, 'maps_s'),
+                        (scaling_boxes, 'scaling_s')):
+        t0 = time.time()
+        job(drv, cfg, results)
+        results['timings'][timing] = time.time() - t0
+    results['timings']['total_s'] = time.time() - t_start
+    results['finished'] = time.time()
+    results['load_average']['end'] = list(os.getloadavg())
+    with open(os.path.join(work, 'results.json'), 'w') as f:
+        json.dump(results, f)
+    path = write_report(results, out)
+    print('compare_flowengine: wrote %s in %.0f s' % (path, time.time() - t_start), flush=True)
+    return results
 
-    # 1. specimens
-    t0 = time.time()
+
+def write_report(results, out):
+    """The report in *out* from *results*; imported here, not at the top, as the workers do not need it."""
+    from comparison import report
+    return report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
+
+
+def prepare_specimens(drv, cfg, results):
+    """1. The specimens, saved once: a specimen that cannot be prepared stops the comparison."""
     for state in cfg['scenes']:
-        path = os.path.join(work, '%s.yade.gz' % state)
+        path = os.path.join(drv.work, '%s.yade.gz' % state)
         st, msg, res, _ = drv.run({'type': 'prepare', 'state': state, 'seed': cfg['seed'], 'path': path}, 600,
                                   'prepare-' + state)
         if st != 'ok':
             raise RuntimeError('could not prepare the %s specimen: %s' % (state, msg))
         results['specimens'][state] = res
-    results['timings']['specimens_s'] = time.time() - t0
 
-    # 2. shear with every method
-    t0 = time.time()
+
+def shear_all(drv, cfg, results):
+    """2. Shear of every specimen with every method; a run that fails is kept with its status."""
     tasks, owners = [], []
     for state in cfg['scenes']:
         results['shear'][state] = []
@@ -202,37 +228,54 @@ def drive(args):
             res = _failed_run(method, st, msg)
         res['process_s'] = el
         results['shear'][state].append(res)
-    results['timings']['shear_s'] = time.time() - t0
 
-    # 3. stability maps (loose specimen, or the first scene)
-    t0 = time.time()
+
+def stability_maps(drv, cfg, results):
+    """3. The stability maps, on the loose specimen (or the first scene)."""
     state = 'loose' if 'loose' in cfg['scenes'] else cfg['scenes'][0]
     spec_path = results['specimens'][state]['path']
+    tasks, cells = _msflow_map_tasks(cfg, spec_path)
+    more_tasks, more_cells = _flowengine_map_tasks(cfg, spec_path)
+    for (key, method, coords), (st, msg, res, el) in zip(cells + more_cells, drv.run_all(tasks + more_tasks,
+                                                                                         cfg['jobs'])):
+        results[key].append(_map_cell(method, st, msg, res, el, **coords))
+
+
+def _map_job(cfg, spec_path, method, mult, **extra):
+    return dict({'type': 'shear', 'specimen_path': spec_path, 'method': method, 'strain': 1.0, 'points': 10,
+                 'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}}, **extra,
+                lateral_friction=cfg['lateral_friction'])
+
+
+def _msflow_map_tasks(cfg, spec_path):
+    """msflow's map: update interval x fluid modulus, with and without Darcy sub-stepping."""
     tasks, cells = [], []
     for sub in cfg['map_substepping']:
         for method in cfg['map_msflow']:
             for mult in cfg['map_moduli']:
                 m = dict(method, substepping=sub)
-                job = {'type': 'shear', 'specimen_path': spec_path, 'method': m, 'strain': 1.0, 'points': 10,
-                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult},
-                       'lateral_friction': cfg['lateral_friction']}
-                tasks.append((job, cfg['map_timeout'], 'map-%s-x%g' % (_slug(m), mult)))
+                tasks.append((_map_job(cfg, spec_path, m, mult), cfg['map_timeout'], 'map-%s-x%g' % (_slug(m), mult)))
                 cells.append(('map_msflow', m, dict(modulus=mult, dt=1.0, substepping=sub)))
+    return tasks, cells
+
+
+def _flowengine_map_tasks(cfg, spec_path):
+    """FlowEngine's map: time step x fluid modulus, with the dry control at each time step."""
+    tasks, cells = [], []
     for dt in cfg['map_dt']:
         extra = [(flowengine('default', multithread=True), [1])] if dt == 1.0 and cfg.get('map_multithread') else []
         for method, moduli in [(DRY, [1]), (flowengine('default'), cfg['map_moduli'])] + extra:
             for mult in moduli:
-                job = {'type': 'shear', 'specimen_path': spec_path, 'method': method, 'strain': 1.0, 'points': 10,
-                       'max_steps': cfg['map_steps'], 'multipliers': {'modulus': mult}, 'dt_multiplier': dt,
-                       'lateral_friction': cfg['lateral_friction']}
+                job = _map_job(cfg, spec_path, method, mult, dt_multiplier=dt)
                 tasks.append((job, cfg['map_timeout'], 'map-%s-dt%g-x%g' % (_slug(method), dt, mult)))
                 cells.append(('map_flowengine', method, dict(modulus=mult, dt=dt)))
-    for (key, method, coords), (st, msg, res, el) in zip(cells, drv.run_all(tasks, cfg['jobs'])):
-        results[key].append(_map_cell(method, st, msg, res, el, **coords))
-    results['timings']['maps_s'] = time.time() - t0
+    return tasks, cells
 
-    # 4. scaling
-    t0 = time.time()
+
+def scaling_boxes(drv, cfg, results):
+    """4. Scaling on dry boxes, one process per size (run alone: their costs are the figure); the methods a
+    failed process did not reach are kept as missing."""
+    from msflow.comparison_methods import label
     for n, steps in cfg['scaling']:
         job = {'type': 'scaling', 'n_balls': n, 'methods': cfg['scaling_methods'], 'steps': steps,
                'consolidate_steps': cfg['scaling_consolidate_steps']}
@@ -240,24 +283,12 @@ def drive(args):
         res = res or {'balls': n, 'runs': []}
         done = len(res['runs'])
         for method in cfg['scaling_methods'][done:]:
-            from msflow.comparison_methods import label
             res['runs'].append({'method': method, 'label': label(method), 'status': st if st != 'ok' else 'missing',
                                 'message': msg})
         for r in res['runs']:
             r.setdefault('status', 'ok')
         res['requested_balls'] = n
         results['scaling'].append(res)
-    results['timings']['scaling_s'] = time.time() - t0
-    results['timings']['total_s'] = time.time() - t_start
-    results['finished'] = time.time()
-    results['load_average']['end'] = list(os.getloadavg())
-
-    with open(os.path.join(work, 'results.json'), 'w') as f:
-        json.dump(results, f)
-    from comparison import report
-    path = report.write(results, out, MSFLOW_REF, FLOWENGINE_REF)
-    print('compare_flowengine: wrote %s in %.0f s' % (path, time.time() - t_start), flush=True)
-    return results
 
 
 def _map_cell(method, st, msg, res, elapsed, **coords):
@@ -285,7 +316,8 @@ def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--quick', action='store_true', help='smoke mode: 1%% strain, loose only, tiny maps (< 5 min)')
     ap.add_argument('--out', help='directory receiving comparison.md and figures/comparison/ (default: doc/)')
-    ap.add_argument('--work', help='directory for specimens, job files, logs and results.json (default: /tmp/msflow-comparison-work-<mode>)')
+    ap.add_argument('--work', help='directory for specimens, job files, logs and results.json '
+                    '(default: /tmp/msflow-comparison-work-<mode>)')
     ap.add_argument('--yade', help='YADE executable for the worker processes (default: yade on PATH)')
     ap.add_argument('--strain', type=float, help='override the axial strain of the shear runs')
     ap.add_argument('--map-steps', dest='map_steps', type=int, help='override the DEM steps of a stability-map run')
@@ -306,9 +338,8 @@ def main(argv):
         with open(args.report_from) as f:
             results = json.load(f)
         results.setdefault('finished', os.path.getmtime(args.report_from))  # runs before 'finished' was kept
-        from comparison import report
         out = os.path.abspath(args.out or os.path.join(REPO, 'doc'))
-        print('compare_flowengine: wrote %s' % report.write(results, out, MSFLOW_REF, FLOWENGINE_REF))
+        print('compare_flowengine: wrote %s' % write_report(results, out))
         return results
     args.command = ' '.join(['yade -n -x scripts/compare_flowengine.py'] + list(argv))
     return drive(args)

@@ -74,13 +74,13 @@ def case(modulus, multiplier, model, images, damping):
     clock = time.perf_counter()
     power = fluid_stiffness.largestEigenvalue(core.fluidStiffnessProduct, masses)  # as the engine's check does
     powerTime = time.perf_counter() - clock
-    own = float(np.max(fluid._ballStiffness() / masses))
+    own = float(np.max(fluid._checks.ballStiffness(fluid) / masses))
     lam = cs.eigenvalues(contacts(bodies) + Kf, masses)
     need = cs.dampingNeeded(lam)
     finite = need[np.isfinite(need)]
     worst = int(np.argmax(np.where(np.isfinite(need), need, -1)))
-    perBall = fluid_stiffness.criticalStep(masses, bodies.contactStiffness(), fluid._ballStiffness())
-    return dict(ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._stableDt, perBall=perBall,
+    perBall = fluid_stiffness.criticalStep(masses, bodies.contactStiffness(), fluid._checks.ballStiffness(fluid))
+    return dict(ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._checks.stableDt, perBall=perBall,
                 negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),
                 omega=float(abs(np.sqrt(complex(lam[worst])).real)), over02=int(np.sum(need > 0.2)),
                 over07=int(np.sum(need > 0.7)), modes=len(lam))

@@ -65,9 +65,9 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
         try:
             O.run(1, True)
         except RuntimeError:
-            if not fluid.__dict__.get("_stableDt") or O.dt <= fluid._stableDt:
+            if not fluid._checks.stableDt or O.dt <= fluid._checks.stableDt:
                 raise  # not the DEM-step check
-        critical = fluid.__dict__.get("_stableDt")
+        critical = fluid._checks.stableDt
         if not critical or fluid.updates and O.dt <= 0.5 * critical * (1 + 1e-9):
             break
         O.dt = 0.5 * critical

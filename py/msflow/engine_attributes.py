@@ -7,6 +7,11 @@ from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 MODES = ("auto", "coupled", "undrained", "lumped")
 
+#: The attributes the engine hands to its core as they are (darcy and wallImages it chooses itself: darcy off in
+#: mode 'undrained', wallImages by NewtonIntegrator's damping when None).
+CORE_SHARED = ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "sphereRadius", "substepping",
+               "networkCorrection", "cellVolumeConstraint", "forceModel", "pressureLaw")
+
 
 def _number(low=None, low_open=False, allow_zero=True):
     def check(name, value):

@@ -24,3 +24,8 @@ def test_the_engine_attributes_shared_with_the_core_have_its_defaults():
 def test_the_defaults_are_the_papers_values():
     assert CORE_PARAMETERS["fluidModulus"][0] == PAPER_FLUID_MODULUS == 2.0 * 10**6.5
     assert CORE_PARAMETERS["permeability"][0] == PAPER_PERMEABILITY == 1e-3
+
+
+def test_the_engine_hands_its_core_every_shared_attribute_but_the_two_it_chooses():
+    from msflow.engine_attributes import ATTRIBUTES, CORE_SHARED
+    assert set(CORE_SHARED) == (set(ATTRIBUTES) & set(CORE_PARAMETERS)) - {"wallImages", "darcy"}

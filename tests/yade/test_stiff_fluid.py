@@ -139,7 +139,7 @@ def test_the_interval_follows_the_damping_and_is_rechosen_when_it_changes(scene)
                                       fluid._core.sphereRadii())
     assert fluid.chosenEvery == fluid_stiffness.stableEvery(masses, k, O.dt, newton.damping)
     lam = fluid_stiffness.largestEigenvalue(fluid._core.fluidStiffnessProduct, masses)
-    assert fluid._fluidEigenvalue == pytest.approx(lam)  # measured after the first update, for the DEM step
+    assert fluid._checks.fluidEigenvalue == pytest.approx(lam)  # measured after the first update, for the DEM step
     assert lam > 3 * np.max(k / masses)  # the collective mode, several times one ball's own spring
     assert not fluid._core.wallImages  # damped: the walls' foot points, as every figure of doc/ was measured
     newton.damping = 0.0

@@ -1,0 +1,103 @@
+"""What a user asks the engine between steps: pressures, strains, forces, diagnostics, timers, saving.
+
+Every query first completes an update begun at the start of the step (:mod:`msflow.overlap`), so it answers
+for the state the step will use."""
+import math
+
+import numpy as np
+from yade import O
+
+from . import engine_state
+
+
+class EngineQueries(object):
+    """The query methods of :class:`msflow.MeasurementSphereFlowEngine` (a mixin: it reads the engine's parts)."""
+
+    def _ready(self):
+        if self._pending is not None:  # a query between the start of the step and the engine: finish the update
+            self._complete()
+        if self._core is None:
+            self._build()
+
+    def pressures(self):
+        """Pore pressure [Pa] of every body, indexed by body id (NaN for bodies that are not balls)."""
+        self._ready()
+        out = np.full(max(len(O.bodies), int(self._bodies.ballIds.max(initial=-1)) + 1), np.nan)
+        if self._mode == "lumped" and self._lumped.pressure is not None:
+            out[self._bodies.ballIds] = self._lumped.pressure
+        else:
+            out[self._bodies.ballIds] = self._core.pressures()
+        return out
+
+    def pressure(self, id):
+        """Pore pressure [Pa] of the measurement sphere of ball ``id``."""
+        p = self.pressures()
+        if id < 0 or id >= len(p) or not math.isfinite(p[id]):
+            raise ValueError(f"id: body {id} is not a ball the engine sees")
+        return float(p[id])
+
+    def meanPressure(self):
+        """Mean pore pressure [Pa] over the balls, each weighted by its volume (r^3): a ball's share of the
+        mixture volume, and the mean that the cell-volume constraint holds at -Ew dV/V (paper law). For equal
+        balls it is the plain mean; in a graded packing the plain mean would count a fine ball's sphere, a
+        fraction of a coarse one's volume, as much as the coarse one."""
+        self._ready()
+        if self._mode == "lumped" and self._lumped.pressure is not None:
+            return float(self._lumped.pressure)
+        weight = self._bodies.volumeWeights
+        if not len(weight):
+            return 0.0
+        return float(np.dot(weight, self._core.pressures()) / self._bodies.volumeWeightSum)
+
+    def wallForce(self, id):
+        """Pore force [N] the fluid puts on wall ``id`` at the last update."""
+        self._ready()
+        ids = self._bodies.coreWallIds().tolist()
+        if id not in ids:
+            raise ValueError(f"id: body {id} is not a wall the engine sees")
+        if self._wallForces is None:
+            return (0.0, 0.0, 0.0)
+        return tuple(self._wallForces[ids.index(id)])
+
+    def volumetricStrain(self, id):
+        """Cumulative volumetric strain of the measurement sphere of ball ``id`` (expansion positive)."""
+        self._ready()
+        rows = {int(i): k for k, i in enumerate(self._bodies.ballIds)}
+        if id not in rows:
+            raise ValueError(f"id: body {id} is not a ball the engine sees")
+        return float(self._core.volumetricStrains()[rows[id]])
+
+    def setPressures(self, values):
+        """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id."""
+        self._ready()
+        v = np.asarray(values, dtype=float)
+        p = np.full(len(self._bodies.ballIds), float(v)) if v.ndim == 0 else v[self._bodies.ballIds]
+        self._core.setPressures(p)
+        self._lumped.set(p.mean())
+
+    def diagnostics(self):
+        """The core's diagnostics of the last update, with the engine's mode and interval."""
+        self._ready()
+        d = dict(self._core.diagnostics())
+        d.update(mode=self._mode, every=self._every, drainageNumber=self._choice.drainage,
+                 balls=len(self._bodies.ballIds), walls=len(self._bodies.wallIds),
+                 overlappedUpdates=self._overlap.overlapped)
+        return d
+
+    def timers(self):
+        """Wall time [s] spent since the last resetTimers() in gathering positions, in the fluid model and in
+        setting forces, with the number of updates since then."""
+        return dict(self._timers, updates=self._updates - self.__dict__.get("_updatesAtReset", 0))
+
+    def resetTimers(self):
+        self.__dict__.update(_timers=dict.fromkeys(("gather", "core", "scatter"), 0.0), _updatesAtReset=self._updates)
+
+    def criticalStep(self):
+        """Largest stable explicit Darcy step [s] of the last update's sphere network."""
+        self._ready()
+        return self._core.criticalStep()
+
+    def saveScene(self, path):
+        """O.save(path) with the fluid state in the scene's tags; O.load(path) then O.run() carries on."""
+        self._ready()
+        engine_state.save(self, path)

@@ -1,0 +1,37 @@
+"""The lumped model: one pore pressure for a closed cell, with no Darcy flow inside it.
+
+When the cell drains much faster than it is loaded (``auto`` picks it from the drainage number, or
+``mode='lumped'``), the pressure field is flat and one value carries it: du = -Ew dV/V from the walls' polyhedron,
+the walls loaded by u x area, the balls by nothing (a uniform pressure has no gradient)."""
+import math
+
+
+class LumpedCell(object):
+    """The cell's one pressure and the volume it was last updated at; ``state`` (a dict, or None before the first
+    update) is what the engine saves with the scene."""
+
+    def __init__(self, state=None):
+        self.state = state
+
+    @property
+    def pressure(self):
+        """u [Pa], or None before the first update."""
+        return None if self.state is None else self.state["u"]
+
+    def set(self, u):
+        if self.state is not None:
+            self.state["u"] = float(u)
+
+    def wallForces(self, core, wallPos, interior, modulus, initial=None):
+        """Update u from the cell's volume change since the last call and return the pore forces on the walls
+        [N] (rows of ``core``'s walls); the first call starts from *initial* (default 0) at the volume it finds.
+        FloatingPointError if u is no longer finite."""
+        areas, inward, volume = core.cellGeometry(wallPos, interior)
+        if self.state is None:
+            self.state = {"u": 0.0 if initial is None else initial, "volume": volume}
+        state = self.state
+        state["u"] -= modulus * (volume - state["volume"]) / state["volume"]
+        state["volume"] = volume
+        if not math.isfinite(state["u"]):
+            raise FloatingPointError("MeasurementSphereFlowEngine (lumped): non-finite pore pressure; check the walls")
+        return -(state["u"] * areas)[:, None] * inward

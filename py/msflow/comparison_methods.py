@@ -21,6 +21,7 @@ import math
 from yade import O
 from yade.wrapper import InteractionLoop, NewtonIntegrator, PyRunner
 
+from . import runners
 from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 
@@ -94,7 +95,6 @@ def start_shear(cell, velocity, constant_volume=False):
 
 class _VolumeKeeper(object):
     """Side walls of a :class:`msflow.cells.BoxCell` moved so that the volume stays at its value at shear start."""
-    registry = {}
 
     def __init__(self, cell, period=4):
         self.cell, self.period, self.volume = cell, period, cell.volume()
@@ -103,8 +103,7 @@ class _VolumeKeeper(object):
         tsc = self.cell.controller()
         tsc.wall_left_activated = tsc.wall_right_activated = False
         tsc.wall_front_activated = tsc.wall_back_activated = False
-        _VolumeKeeper.registry[self.cell.label] = self
-        cmd = 'import msflow.comparison_methods as m; m._VolumeKeeper.registry[%r].step()' % self.cell.label
+        cmd = runners.command(self, runners.new_key(self.cell.label + '_volume'), 'step')
         _insert_before_newton(PyRunner(command=cmd, iterPeriod=self.period, initRun=True, label='cv_servo'))
 
     def step(self):

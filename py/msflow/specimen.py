@@ -460,16 +460,8 @@ def _prepare_once(cell, state, seed, n_balls, p):
     scale = p['scale'] or ((1.0 / (1.0 + p['e_target'])) / p['initial_fraction']) ** (1.0 / 3.0)
     mu = p['compaction_friction']
     wmat = wall_material(r0, p['compaction_wall_friction'])
-    if cell == 'cylinder':
-        c = cells.CylinderCell(CELL_DIAMETER, CELL_HEIGHT, scale=scale, material=wmat, kn=KN)
-        ce = c.engines(CONFINING, gain=p['servo_gain'], max_rate=p['compaction_rate'],
-                       period=p['servo_period'])
-    elif cell == 'box':
-        c = cells.BoxCell(0.5 * CELL_DIAMETER * math.sqrt(math.pi), CELL_HEIGHT, scale=scale,
-                          material=wmat)
-        ce = c.engines(CONFINING, max_vel=p['compaction_rate'] * CELL_HEIGHT * scale)
-    else:
-        raise ValueError("cell must be 'cylinder' or 'box'")
+    c, ce = cells.kind(cell).for_specimen(CELL_DIAMETER, CELL_HEIGHT, scale, wmat, KN, CONFINING,
+                                          p['compaction_rate'], p['servo_gain'], p['servo_period'])
     pos = random_cloud(c, radii, rng)
     if s > 0 or psd is not None:
         mats = [ball_material(r, mu) for r in radii]

@@ -12,15 +12,8 @@ A specimen is made in four stages, all with YADE's own :yref:`FrictMat`,
    at the confining stress (all wall stresses within *tol_stress*, unbalanced force below
    *tol_unbalanced*).
 
-Contact stiffness.  YADE 2023.02a's :yref:`Ip2_FrictMat_FrictMat_FrictPhys` computes
-``kn = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2)`` and ``ks = 2 E1 R1 v1 E2 R2 v2 / (E1 R1 v1 + E2 R2 v2)``
-(E = ``young``, v = ``poisson``, R = ``refR1``/``refR2`` of the contact geometry).  For
-sphere-sphere and box-sphere contacts R is the sphere radius (for box-sphere both R1 and R2 are
-the sphere's; a facet-sphere contact would use R1 = twice the sphere radius).  So a ball of radius
-r gets ``young = kn/r`` and ``poisson = ks/kn = 0.5``, which gives exactly ``kn`` and ``ks = kn/2``
-for every ball-ball pair, whatever the radii; box walls get ``young = kn/r_mean`` which is exact
-for monodisperse balls (with a size spread s the ball-wall kn is within +-s/2 of kn).
-:func:`contact_stiffness_check` measures it on live contacts.
+The contact law's materials and their stiffness: :mod:`msflow.materials`; the search for the
+compaction friction that gives the target void ratio: :mod:`msflow.specimen_targeting`.
 
 Void ratio is reported two ways: over the whole cell (ball volume / cell volume), the definition
 of a laboratory specimen and the one the targets refer to, and over an inner region more than
@@ -36,18 +29,16 @@ from yade import O, utils
 from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Box_Aabb,
                           InteractionLoop, Ig2_Sphere_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom,
                           Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack,
-                          NewtonIntegrator, FrictMat)
+                          NewtonIntegrator)
 
 from . import cells, grading
-from .paper import PAPER_NORMAL_STIFFNESS
+from . import specimen_targeting as targeting
+from .materials import (BALL_DENSITY, FRICTION, KN, KS_OVER_KN, ball_material, contact_stiffness_check,  # noqa: F401
+                        set_friction, set_lateral_friction, wall_material)
 
-#: Ball diameter [m], density [kg/m^3], contact stiffnesses [N/m], friction, confinement [Pa]
-#: of the paper's Table 1 and triaxial section.
+#: Ball diameter [m] and confinement [Pa] of the paper's Table 1 and triaxial section (its density,
+#: stiffnesses and friction: :mod:`msflow.materials`).
 BALL_DIAMETER = 0.01
-BALL_DENSITY = 2570.0
-KN = PAPER_NORMAL_STIFFNESS
-KS_OVER_KN = 0.5
-FRICTION = 0.6
 CONFINING = 20e3
 #: Nominal cell size [m]: cylinder diameter 0.05 and height 0.1; the box has the same volume.
 CELL_DIAMETER = 0.05
@@ -116,61 +107,6 @@ class Specimen(object):
         return ('Specimen(%s %s, seed=%d, n=%d, e0_cell=%.3f, e0_inner=%.3f)'
                 % (self.state, self.cell.kind, self.seed, self.n_balls, self.e0_cell,
                    self.e0_inner))
-
-
-# --- materials and friction ---------------------------------------------------------------------
-def ball_material(radius, friction, kn=KN, ks_over_kn=KS_OVER_KN, density=BALL_DENSITY):
-    """Append and return the id of a :yref:`FrictMat` giving exactly *kn*, *ks* with any ball."""
-    return O.materials.append(FrictMat(young=kn / radius, poisson=ks_over_kn, density=density,
-                                       frictionAngle=math.atan(friction), label=''))
-
-
-def wall_material(mean_radius, friction, kn=KN, ks_over_kn=KS_OVER_KN):
-    """Append and return the id of the :yref:`FrictMat` of box walls (exact for radius *mean_radius*)."""
-    return O.materials.append(FrictMat(young=kn / mean_radius, poisson=ks_over_kn, density=0.0,
-                                       frictionAngle=math.atan(friction), label='walls'))
-
-
-def set_friction(mu, wall_mu=None):
-    """Set the friction coefficient of every material and existing contact to *mu*, except the
-    wall material and ball-wall contacts, which get *wall_mu* (default: *mu*).  YADE's
-    :yref:`Ip2_FrictMat_FrictMat_FrictPhys` uses the smaller of the two materials' angles."""
-    wall_mu = mu if wall_mu is None else wall_mu
-    walls = set()
-    for m in O.materials:
-        m.frictionAngle = math.atan(wall_mu if m.label == 'walls' else mu)
-    for b in O.bodies:
-        if b.material.label == 'walls':
-            walls.add(b.id)
-    for i in O.interactions:
-        if i.isReal:
-            w = i.id1 in walls or i.id2 in walls
-            i.phys.tangensOfFrictionAngle = min(mu, wall_mu) if w else mu
-
-
-def set_lateral_friction(cell, mu):
-    """Give the lateral wall of *cell* (everything but its two platens) its own friction *mu*: a copy of
-    the wall material labelled 'lateral walls', and the same coefficient on its existing contacts (the
-    platens keep theirs).  A rigid lateral wall with friction carries axial load by shear, as a silo
-    does; a laboratory membrane deforms with the soil and carries none."""
-    lateral = [i for i in cell.wall_ids if i not in (cell.top_id, cell.bottom_id)]
-    base = O.bodies[lateral[0]].material
-    m = O.materials.append(FrictMat(young=base.young, poisson=base.poisson, density=base.density,
-                                    frictionAngle=math.atan(mu), label='lateral walls'))
-    for i in lateral:
-        O.bodies[i].material = O.materials[m]
-    ids = set(lateral)
-    for i in O.interactions:
-        if i.isReal and (i.id1 in ids or i.id2 in ids):
-            i.phys.tangensOfFrictionAngle = min(mu, FRICTION)
-    return m
-
-
-def contact_stiffness_check():
-    """(kn min, kn max, ks/kn min, ks/kn max) over the real contacts [N/m], [-]."""
-    kn = [i.phys.kn for i in O.interactions if i.isReal]
-    r = [i.phys.ks / i.phys.kn for i in O.interactions if i.isReal]
-    return min(kn), max(kn), min(r), max(r)
 
 
 # --- scene pieces -------------------------------------------------------------------------------
@@ -289,7 +225,7 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
         weightless, so the 20 kPa is uniform; the paper's self-weight would add ~1.5 kPa over the
         height).
 
-    Targeting the void ratio (see :func:`_target_knob`): with *e_tolerance* (default
+    Targeting the void ratio (:mod:`msflow.specimen_targeting`): with *e_tolerance* (default
     :data:`E_TOLERANCE`; ``None`` disables targeting, and it is disabled by default when
     *n_balls* is given, since the ball count then does not follow *e_target*) the specimen is
     prepared up to *max_attempts* times from the *same* random cloud (same seed), only the
@@ -300,6 +236,20 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
     knob values and void ratios are in ``spec.params['targeting']``; ``spec.timings['attempts']``
     and ``spec.timings['targeting_s']`` give their number and total time.
     """
+    p = _parameters(state, n_balls, overrides)
+    if not p['e_tolerance'] or p['max_attempts'] <= 1:
+        spec = _prepare_once(cell, state, seed, n_balls, p)
+        spec.timings['attempts'] = 1
+    else:
+        spec = _prepare_targeted(cell, state, seed, n_balls, p, verbose)
+    _finish(spec)
+    if verbose:
+        print(spec, spec.timings)
+    return spec
+
+
+def _parameters(state, n_balls, overrides):
+    """The preparation's parameters: :data:`DEFAULTS`, then the protocol of *state*, then *overrides*."""
     p = dict(DEFAULTS)
     p.update(PROTOCOLS[state])
     p.update(overrides)
@@ -307,63 +257,27 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
         p['psd'] = [[float(x) for x in row] for row in grading.check_psd(*p['psd'])]
     if 'e_tolerance' not in overrides and n_balls is not None:
         p['e_tolerance'] = None
-    tol, knob = p['e_tolerance'], p['target_knob']
-    if not tol or p['max_attempts'] <= 1:
-        spec = _prepare_once(cell, state, seed, n_balls, p)
-        spec.timings['attempts'] = 1
-        _finish(spec)
-        if verbose:
-            print(spec, spec.timings)
-        return spec
+    return p
+
+
+def _prepare_targeted(cell, state, seed, n_balls, p, verbose):
+    """:func:`prepare` with its void ratio targeted: the attempts of :func:`msflow.specimen_targeting.search`,
+    each kept in memory (``O.saveTmp``), and the scene of the one nearest the target loaded again."""
     t0 = time.time()
-    lo, hi = p['knob_range']
-    attempts, tried = [], []
-    x = p[knob]
-    rate = p['compaction_rate']
-    fallback = False
-    reason = None
-    for k in range(p['max_attempts']):
-        q = dict(p)
-        q[knob] = x
-        q['compaction_rate'] = rate
+    knob = p['target_knob']
+
+    def attempt(k, q):
         spec = _prepare_once(cell, state, seed, n_balls, q)
         e = void_ratio_cell(spec.cell, spec.ball_ids)
         mark = 'msflow_attempt%d' % k
         O.saveTmp(mark)
-        attempts.append(dict(attempt=k, knob=knob, value=x, compaction_rate=rate, e0_cell=e,
-                             converged=bool(spec.converged),
-                             total_s=spec.timings['total_s'], mark=mark, cell_info=spec.cell.info(),
-                             timings=dict(spec.timings)))
-        if verbose:
-            print('  attempt %d: %s = %.4g, compaction_rate %.3g -> e0_cell %.3f (%.1f s)%s'
-                  % (k, knob, x, rate, e, spec.timings['total_s'], '' if spec.converged else ' NOT CONVERGED'),
-                  flush=True)
-        if abs(e - p['e_target']) <= tol:
-            reason = 'within tolerance'
-            break
-        if not spec.converged:
-            reason = 'attempt did not converge; targeting stopped'
-            break
-        if fallback:
-            reason = 'out of reach: knob at its bound, also with compaction_rate %.3g' % rate
-            break
-        tried.append((x, e))
-        xn, why = _target_knob(tried, p['e_target'], lo, hi, p['knob_slope'])
-        if xn is None:
-            f = p['fallback_rate_factor'] if why.startswith('out of reach') else None
-            if not f:
-                reason = why
-                break
-            # the knob is at its bound: one more attempt there with the compaction rate scaled
-            # (faster compaction leaves a looser packing)
-            fallback = True
-            x = hi if e < p['e_target'] else lo
-            rate = p['compaction_rate'] * f
-        else:
-            x = xn
-    else:
-        reason = 'max_attempts (%d) reached' % p['max_attempts']
-    best = min(attempts, key=lambda a: abs(a['e0_cell'] - p['e_target']))
+        return spec, dict(attempt=k, knob=knob, value=q[knob], compaction_rate=q['compaction_rate'], e0_cell=e,
+                          converged=bool(spec.converged),
+                          total_s=spec.timings['total_s'], mark=mark, cell_info=spec.cell.info(),
+                          timings=dict(spec.timings))
+
+    spec, attempts, reason = targeting.search(p, attempt, verbose)
+    best = targeting.best_of(attempts, p['e_target'])
     if best is not attempts[-1]:
         O.loadTmp(best['mark'])
         c = cells.restore(best['cell_info'])
@@ -373,70 +287,10 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
         O.run(1, True)     # O.saveTmp keeps no forces: one step makes the wall stresses valid again
     spec.params[knob] = best['value']
     spec.params['compaction_rate'] = best['compaction_rate']
-    within = abs(best['e0_cell'] - p['e_target']) <= tol
-    spec.params['targeting'] = dict(
-        knob=knob, e_target=p['e_target'], e_tolerance=tol, knob_range=[lo, hi],
-        attempts=[dict((kk, a[kk]) for kk in ('attempt', 'value', 'compaction_rate', 'e0_cell', 'converged',
-                                               'total_s'))
-                  for a in attempts],
-        chosen=best['attempt'], within_tolerance=bool(within),
-        stop_reason=reason)
+    spec.params['targeting'] = targeting.record(p, attempts, best, reason)
     spec.timings.update(attempts=len(attempts), chosen_attempt=best['attempt'],
                         targeting_s=time.time() - t0)
-    _finish(spec)
-    if verbose:
-        print(spec, spec.timings)
     return spec
-
-
-def _target_knob(tried, e_target, lo, hi, slope):
-    """Next value of the knob (compaction friction mu), or (None, reason) if there is none.
-
-    e0_cell rises with mu, steeply near 0 and flattening above ~0.5 (doc/specimens.md), roughly
-    linearly in sqrt(mu).  So the search runs in u = sqrt(mu): with one attempt, a step of
-    (e_target - e) / *slope* (slope de/du measured over seeds); with more, a secant through the
-    two attempts nearest the target, or regula falsi inside a bracket (an attempt below and one
-    above the target), kept 10 % inside the bracket.  A knob at a bound of [*lo*, *hi*] whose
-    attempt is still on the wrong side means the target is out of reach with this knob."""
-    ulo, uhi = math.sqrt(lo), math.sqrt(hi)
-    pts = [(math.sqrt(x), e) for x, e in tried]
-    below = [pe for pe in pts if pe[1] < e_target]
-    above = [pe for pe in pts if pe[1] > e_target]
-    if below and above:
-        a = max(below, key=lambda pe: pe[1])    # nearest from below
-        b = min(above, key=lambda pe: pe[1])    # nearest from above
-        if abs(b[0] - a[0]) < 1e-3:
-            return None, 'bracket collapsed (knob %.4g): e0 is not a smooth function of the knob here' % (a[0] ** 2)
-        if b[1] - a[1] > 1e-9:
-            u = a[0] + (e_target - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-        else:
-            u = 0.5 * (a[0] + b[0])
-        u0, u1 = sorted((a[0], b[0]))
-        u = min(max(u, u0 + 0.1 * (u1 - u0)), u1 - 0.1 * (u1 - u0))
-        return u * u, None
-    u_last, e_last = pts[-1]
-    if len(pts) >= 2:
-        (ua, ea), (ub, eb) = sorted(pts, key=lambda pe: abs(pe[1] - e_target))[:2]
-        s = (eb - ea) / (ub - ua) if abs(ub - ua) > 1e-9 else 0.0
-        if not s > 0.25 * slope:          # too flat, wrong sign or noise: fall back on the mean slope
-            s = slope
-        u = ua + (e_target - ea) / s
-    else:
-        u = u_last + (e_target - e_last) / slope
-    if e_last < e_target and max(pu for pu, _ in pts) >= uhi - 1e-9:
-        return None, ('out of reach: e0_cell %.3f < target %.3f at the largest knob value %.3g'
-                      % (max(pe[1] for pe in pts), e_target, hi))
-    if e_last > e_target and min(pu for pu, _ in pts) <= ulo + 1e-9:
-        return None, ('out of reach: e0_cell %.3f > target %.3f at the smallest knob value %.3g'
-                      % (min(pe[1] for pe in pts), e_target, lo))
-    u = min(max(u, ulo), uhi)
-    if any(abs(u - pu) < 1e-3 for pu, _ in pts):
-        # a repeat would give the same specimen (deterministic): e0 is not monotone in the knob
-        # here (noise of a few balls' rearrangements), so try the bound on the target's side
-        u = uhi if e_last < e_target else ulo
-        if any(abs(u - pu) < 1e-3 for pu, _ in pts):
-            return None, 'no untried knob value left towards the target'
-    return u * u, None
 
 
 def _finish(spec):

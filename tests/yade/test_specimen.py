@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from yade import O, Vector3
 
-from msflow import specimen, stress
+from msflow import specimen, specimen_targeting, stress
 from msflow.paper import PAPER_NORMAL_STIFFNESS
 
 pytestmark = pytest.mark.filterwarnings('ignore::DeprecationWarning')
@@ -35,13 +35,13 @@ def test_reproducible_from_seed():
 def test_target_knob_steps():
     """The void-ratio search (no simulation): first step from the mean slope in sqrt(mu), regula
     falsi inside a bracket, and 'out of reach' once the knob is at a bound on the wrong side."""
-    x, why = specimen._target_knob([(0.6, 0.93)], 1.03, 0.0, 2.0, 0.25)
+    x, why = specimen_targeting.next_knob([(0.6, 0.93)], 1.03, 0.0, 2.0, 0.25)
     assert why is None and x > 0.6
-    x, why = specimen._target_knob([(0.6, 0.93), (1.5, 1.10)], 1.03, 0.0, 2.0, 0.25)
+    x, why = specimen_targeting.next_knob([(0.6, 0.93), (1.5, 1.10)], 1.03, 0.0, 2.0, 0.25)
     assert why is None and 0.6 < x < 1.5
-    x, why = specimen._target_knob([(0.02, 0.86), (0.0, 0.85)], 0.80, 0.0, 0.6, 0.25)
+    x, why = specimen_targeting.next_knob([(0.02, 0.86), (0.0, 0.85)], 0.80, 0.0, 0.6, 0.25)
     assert x is None and 'out of reach' in why
-    x, why = specimen._target_knob([(0.02, 0.86)], 0.80, 0.0, 0.6, 0.25)
+    x, why = specimen_targeting.next_knob([(0.02, 0.86)], 0.80, 0.0, 0.6, 0.25)
     assert why is None and x == 0.0
 
 

@@ -11,6 +11,8 @@ default), ``undrained``, ``lumped`` and ``auto``; or no fluid at all: ``dry`` (d
 and ``constant-volume`` (the cell keeps its volume: the standard dry emulation of an undrained test; the pore
 pressure reported is then the equivalent one, confining stress minus the lateral wall stress).
 
+The options and their checks are in :mod:`msflow.triaxial_options`.
+
 Writes to ``--out`` (default ``results/<state>``): history.csv, summary.json, contacts_final.csv, figures
 (stress_path.png, pore_pressure.png, deviator.png, terzaghi.png, contact_network.png), vtk/balls_*.vtk and
 specimen.yade.gz (the consolidated specimen, reusable with ``--specimen``).
@@ -24,94 +26,27 @@ Walls: the platens have the paper's friction 0.6; the lateral wall is frictionle
 (``--lateral-friction``), standing for a membrane: with the paper's 0.6 on rigid lateral walls the side walls
 carry most of the axial load by friction and the loose specimen dilates (doc/validation.md).
 """
-import argparse
 import math
 import os
-import sys
 import time
 
 import numpy as np
 from yade import O
 from yade.wrapper import NewtonIntegrator, PyRunner
 
-from . import grading
+from . import runners
 from . import specimen as specimens
 from . import stress
+from . import triaxial_options as options
 from . import triaxial_output as output
 from . import triaxial_plots as plots
 from . import triaxial_session as session
 from . import vtk_output
-from .paper import PAPER_FLUID_MODULUS
-
-FLUID_MODES = ('coupled', 'undrained', 'lumped', 'auto')
-DRY_MODES = ('dry', 'constant-volume')
+from .triaxial_options import DRY_MODES, FLUID_MODES, grading_of, parse, parser  # noqa: F401
 
 #: The paper's results (its text and Figs. 5-7), for the summary and doc/validation.md.
 PAPER = {'loose': {'final_p_eff': 5e3, 'max_contact_force': 2.6},
          'dense': {'final_p_eff': 130e3, 'max_contact_force': 87.7}}
-
-
-def parser(state):
-    ap = argparse.ArgumentParser(prog='triaxial_%s.py' % state,
-                                 description="Undrained triaxial test on the paper's %s specimen." % state)
-    ap.add_argument('--out', default=None, help='output directory (default results/%s)' % state)
-    ap.add_argument('--seed', type=int, default=1, help='packing seed (default 1)')
-    ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
-    ap.add_argument('--specimen', default=None, help='a specimen.yade.gz saved by an earlier run or by scripts/make_specimens.py '
-                                                       '(skips preparation; --cell and --seed are then its own)')
-    ap.add_argument('--rRelFuzz', type=float, default=0.0,
-                    help="graded balls: radii uniform in r (1 +- rRelFuzz), as YADE's makeCloud (default 0: the paper's equal balls)")
-    ap.add_argument('--psd', default=None, metavar='D1,D2,...:F1,F2,...',
-                    help="graded balls from a grading curve: sieve diameters [m] and passing mass fractions, as makeCloud's "
-                         "psdSizes:psdCumm, e.g. 0.006,0.01,0.014:0,0.5,1")
-    ap.add_argument('--mode', choices=FLUID_MODES + DRY_MODES, default='coupled')
-    ap.add_argument('--strain', type=float, default=0.20, help='axial strain to reach (default 0.20)')
-    ap.add_argument('--velocity', type=float, default=0.01, help='top platen speed [m/s] (default 0.01)')
-    ap.add_argument('--fluid-modulus', type=float, default=PAPER_FLUID_MODULUS,
-                    help='Ew [Pa] (default: the paper\'s 2.0e6.5)')
-    ap.add_argument('--permeability', type=float, default=1e-3, help='k [m/s] (default 1e-3)')
-    ap.add_argument('--lateral-friction', type=float, default=0.0,
-                    help='friction coefficient between balls and the lateral wall while shearing (default 0: a '
-                         'membrane; the paper gives 0.6 for all walls, see doc/validation.md); platens keep 0.6')
-    ap.add_argument('--every', type=int, default=0, help='DEM steps between fluid updates (0: automatic)')
-    ap.add_argument('--record', type=float, default=0.001, help='axial strain between history rows')
-    ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')
-    ap.add_argument('--vtk', type=float, default=0.02, help='axial strain between VTK files (0: none)')
-    ap.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
-    ap.add_argument('--interactive', action='store_true',
-                    help='build the scene and leave it paused at the YADE prompt (run yade without -x); '
-                         'O.run() then runs the test')
-    ap.add_argument('--no-colour', dest='colour', action='store_false',
-                    help='with a display, do not colour the balls by pore pressure in the 3D view '
-                         '(refreshed at every history row)')
-    return ap
-
-
-def _check(args):
-    for name in ('strain', 'velocity', 'fluid_modulus', 'record', 'progress'):
-        v = getattr(args, name)
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError('--%s: must be a positive number, got %r' % (name.replace('_', '-'), v))
-    if not (math.isfinite(args.lateral_friction) and args.lateral_friction >= 0):
-        raise ValueError('--lateral-friction: must be >= 0, got %r' % args.lateral_friction)
-    if not (math.isfinite(args.permeability) and args.permeability >= 0):
-        raise ValueError('--permeability: must be >= 0, got %r' % args.permeability)
-    if args.strain >= 0.5:
-        raise ValueError('--strain: %g would squeeze the specimen to less than half its height' % args.strain)
-    if args.every < 0:
-        raise ValueError('--every: must be >= 0 (0: automatic)')
-    if not (math.isfinite(args.rRelFuzz) and 0 <= args.rRelFuzz < 1):
-        raise ValueError('--rRelFuzz: must be in [0, 1), got %r' % args.rRelFuzz)
-    if args.psd is not None and args.rRelFuzz:
-        raise ValueError('--psd and --rRelFuzz: give one grading, not both')
-    grading_of(args)  # a malformed --psd stops here, before the specimen is made
-
-
-def grading_of(args):
-    """The specimen's grading options from --rRelFuzz / --psd (empty: the paper's equal balls)."""
-    if args.psd is not None:
-        return {'psd': grading.parse_psd(args.psd)}
-    return {'size_spread': args.rRelFuzz} if args.rRelFuzz else {}
 
 
 def _add_fluid(args):
@@ -240,7 +175,7 @@ class Run(object):
             self.next_vtk = args.vtk
         global current
         current = self
-        self.recorder = PyRunner(command="__import__('msflow.triaxial', fromlist=['current']).current.record()",
+        self.recorder = PyRunner(command=runners.command(self, runners.new_key('recorder'), 'record'),
                                  iterPeriod=steps_per_row, iterLast=O.iter - 1, nDone=1, label='recorder')
         # iterLast: it runs inside the step that O.iter counts after it; nDone 1: a PeriodicEngine that never
         # ran takes its first check as its start
@@ -369,20 +304,7 @@ class Run(object):
                               title='%s, %.0f %% axial strain' % (self.state, 100 * h['axial_strain'][-1]))
 
 
-def parse(ap, argv, check):
-    """*argv* (default ``sys.argv[1:]``) parsed by *ap* and checked by *check* (which raises ValueError); a bad
-    option ends the script with argparse's message and status 2."""
-    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        check(args)
-        if args.interactive and session.exits_after_script():
-            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
-    except ValueError as e:
-        ap.error(str(e))
-    return args
-
-
-#: The run the ``recorder`` PyRunner records (the last one started).
+#: The last run started, for the prompt (its ``recorder`` reaches it through :mod:`msflow.runners`).
 current = None
 
 
@@ -392,7 +314,7 @@ def main(state, argv=None):
     Under ``yade -x`` (or plain Python) the test runs to the end. Under ``yade`` without ``-x`` it runs to
     the end and leaves the scene alive at the prompt; with ``--interactive`` it stops after building the
     scene, paused, and ``O.run()`` at the prompt runs the test. Either way the session prints what to type."""
-    args = parse(parser(state), argv, _check)
+    args = parse(parser(state), argv, options.check)
     run = Run(state, args)
     run.start()
     run.finish_when_done = args.interactive

@@ -1,0 +1,92 @@
+"""The options of the triaxial scripts (``scripts/triaxial_loose.py``, ``scripts/triaxial_dense.py``;
+:mod:`msflow.triaxial`) and their checks: a bad option ends the script with argparse's message before any
+specimen is made.
+"""
+import argparse
+import math
+import sys
+
+from . import grading
+from . import triaxial_session as session
+from .paper import PAPER_FLUID_MODULUS
+
+FLUID_MODES = ('coupled', 'undrained', 'lumped', 'auto')
+DRY_MODES = ('dry', 'constant-volume')
+
+
+def parser(state):
+    """The argument parser of ``scripts/triaxial_<state>.py``."""
+    ap = argparse.ArgumentParser(prog='triaxial_%s.py' % state,
+                                 description="Undrained triaxial test on the paper's %s specimen." % state)
+    ap.add_argument('--out', default=None, help='output directory (default results/%s)' % state)
+    ap.add_argument('--seed', type=int, default=1, help='packing seed (default 1)')
+    ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
+    ap.add_argument('--specimen', default=None, help='a specimen.yade.gz saved by an earlier run or by scripts/make_specimens.py '
+                                                       '(skips preparation; --cell and --seed are then its own)')
+    ap.add_argument('--rRelFuzz', type=float, default=0.0,
+                    help="graded balls: radii uniform in r (1 +- rRelFuzz), as YADE's makeCloud (default 0: the paper's equal balls)")
+    ap.add_argument('--psd', default=None, metavar='D1,D2,...:F1,F2,...',
+                    help="graded balls from a grading curve: sieve diameters [m] and passing mass fractions, as makeCloud's "
+                         "psdSizes:psdCumm, e.g. 0.006,0.01,0.014:0,0.5,1")
+    ap.add_argument('--mode', choices=FLUID_MODES + DRY_MODES, default='coupled')
+    ap.add_argument('--strain', type=float, default=0.20, help='axial strain to reach (default 0.20)')
+    ap.add_argument('--velocity', type=float, default=0.01, help='top platen speed [m/s] (default 0.01)')
+    ap.add_argument('--fluid-modulus', type=float, default=PAPER_FLUID_MODULUS,
+                    help='Ew [Pa] (default: the paper\'s 2.0e6.5)')
+    ap.add_argument('--permeability', type=float, default=1e-3, help='k [m/s] (default 1e-3)')
+    ap.add_argument('--lateral-friction', type=float, default=0.0,
+                    help='friction coefficient between balls and the lateral wall while shearing (default 0: a '
+                         'membrane; the paper gives 0.6 for all walls, see doc/validation.md); platens keep 0.6')
+    ap.add_argument('--every', type=int, default=0, help='DEM steps between fluid updates (0: automatic)')
+    ap.add_argument('--record', type=float, default=0.001, help='axial strain between history rows')
+    ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')
+    ap.add_argument('--vtk', type=float, default=0.02, help='axial strain between VTK files (0: none)')
+    ap.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    ap.add_argument('--interactive', action='store_true',
+                    help='build the scene and leave it paused at the YADE prompt (run yade without -x); '
+                         'O.run() then runs the test')
+    ap.add_argument('--no-colour', dest='colour', action='store_false',
+                    help='with a display, do not colour the balls by pore pressure in the 3D view '
+                         '(refreshed at every history row)')
+    return ap
+
+
+def check(args):
+    """Raise ValueError for an option out of its range (the message names the option)."""
+    for name in ('strain', 'velocity', 'fluid_modulus', 'record', 'progress'):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError('--%s: must be a positive number, got %r' % (name.replace('_', '-'), v))
+    if not (math.isfinite(args.lateral_friction) and args.lateral_friction >= 0):
+        raise ValueError('--lateral-friction: must be >= 0, got %r' % args.lateral_friction)
+    if not (math.isfinite(args.permeability) and args.permeability >= 0):
+        raise ValueError('--permeability: must be >= 0, got %r' % args.permeability)
+    if args.strain >= 0.5:
+        raise ValueError('--strain: %g would squeeze the specimen to less than half its height' % args.strain)
+    if args.every < 0:
+        raise ValueError('--every: must be >= 0 (0: automatic)')
+    if not (math.isfinite(args.rRelFuzz) and 0 <= args.rRelFuzz < 1):
+        raise ValueError('--rRelFuzz: must be in [0, 1), got %r' % args.rRelFuzz)
+    if args.psd is not None and args.rRelFuzz:
+        raise ValueError('--psd and --rRelFuzz: give one grading, not both')
+    grading_of(args)  # a malformed --psd stops here, before the specimen is made
+
+
+def grading_of(args):
+    """The specimen's grading options from --rRelFuzz / --psd (empty: the paper's equal balls)."""
+    if args.psd is not None:
+        return {'psd': grading.parse_psd(args.psd)}
+    return {'size_spread': args.rRelFuzz} if args.rRelFuzz else {}
+
+
+def parse(ap, argv, check):
+    """*argv* (default ``sys.argv[1:]``) parsed by *ap* and checked by *check* (which raises ValueError); a bad
+    option ends the script with argparse's message and status 2."""
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        check(args)
+        if args.interactive and session.exits_after_script():
+            raise ValueError('--interactive: leaves the scene paused at the YADE prompt; run yade without -x')
+    except ValueError as e:
+        ap.error(str(e))
+    return args

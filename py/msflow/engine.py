@@ -14,7 +14,6 @@ lumped model (:mod:`msflow.lumped`), the checks (:mod:`msflow.engine_checks`), t
 import time
 import uuid
 import warnings
-import weakref
 
 import numpy as np
 from yade import O
@@ -23,6 +22,7 @@ from yade.wrapper import NewtonIntegrator
 from . import divergence
 from . import engine_attributes as spec
 from . import engine_state
+from . import runners
 from .core import FluidCore
 from .engine_checks import EngineChecks
 from .engine_queries import EngineQueries
@@ -32,12 +32,10 @@ from .mode_choice import ModeChoice
 from .overlap import Overlap, coreThreads
 from .scene_bodies import SceneBodies, contactsPerBall
 
-_engines = weakref.WeakValueDictionary()  # the live engines by key; the scene holds them (they are in O.engines)
-
-
 def _run(key):
-    """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load)."""
-    eng = _engines.get(key)
+    """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load, or
+    O.loadTmp: the engine in O.engines is then a plain PyRunner, whatever msflow.runners still holds)."""
+    eng = runners.get(key) if runners.registered(key) else None
     if eng is None or not any(e is eng for e in O.engines):
         eng = engine_state.restored(MeasurementSphereFlowEngine, key)
     _reporting(eng, eng._fluidStep)
@@ -45,7 +43,7 @@ def _run(key):
 
 def _launch(key):
     """Entry point of the PyRunner that starts an overlapped update at the beginning of a DEM step."""
-    eng = _engines.get(key)
+    eng = runners.get(key) if runners.registered(key) else None
     if eng is not None:  # after O.load the engine is restored by its own first call, which runs in step
         _reporting(eng, lambda: eng._overlap.launch(eng))
 
@@ -76,7 +74,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
                              _lumped=LumpedCell(), _choice=ModeChoice(), _checks=EngineChecks(), _overlap=Overlap(key),
                              _ballForces=None, _wallForces=None, _pendingState=None, _pending=None,
                              _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
-        _engines[key] = self
+        runners.register(self, key)  # (its command names the key: msflow.runners keeps it while the scene runs it)
 
     chosenMode = property(lambda self: self._mode)
     chosenEvery = property(lambda self: self._every)

@@ -48,10 +48,20 @@ def ballStiffness(modulus, radii, sphereRadii):
     return modulus * (math.pi * r**2) ** 2 / (4 / 3 * math.pi * rho**3)
 
 
+def cellCoupling(modulus, volume):
+    """M / V [Pa/m3]: how much the pressure of a closed cell's fluid (stiffness *modulus* [Pa], *volume* [m3])
+    rises per m3 its walls take from it; 0 without a fluid or a volume. Wall w moved out by d_w changes the
+    pressure by -(M / V) sum_j A_j d_j, so the fluid's stiffness matrix on the walls is (M / V) A_w A_j: the one
+    definition behind the engine's servo check (:func:`wallStiffness`) and the cells' servo
+    (:func:`msflow.wall_servo.displacements`)."""
+    return modulus / volume if modulus > 0 and volume > 0 else 0.0
+
+
 def wallStiffness(modulus, area, servoedArea, volume):
     """k_w [N/m] of a closed cell's fluid (stiffness *modulus* [Pa], *volume* [m3]) on a wall of *area* [m2]
-    when the servoed walls, of total *servoedArea* [m2], move together."""
-    return modulus * area * servoedArea / volume
+    when the servoed walls, of total *servoedArea* [m2], move together: the row sum of :func:`cellCoupling`'s
+    matrix over them."""
+    return cellCoupling(modulus, volume) * area * servoedArea
 
 
 def criticalStep(masses, contactStiffness, fluidStiffness):

@@ -27,6 +27,8 @@ M comes from the MeasurementSphereFlowEngine in O.engines, unless the cell sets 
 import numpy as np
 from yade import O
 
+from .fluid_stiffness import cellCoupling
+
 
 def fluidModulus(porosity):
     """M [Pa] of the live MeasurementSphereFlowEngine in O.engines (0 when there is none, or it is dead)."""
@@ -48,7 +50,7 @@ def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0):
     e, a = np.asarray(errors, float), np.asarray(areas, float)
     k = np.asarray(stiffness, float)
     k = np.maximum(k, max(1e-6 * float(k.max(initial=0.0)), 1e-30))
-    c = modulus / volume if modulus > 0 and volume > 0 else 0.0
+    c = cellCoupling(modulus, volume)
     e = e - c * volumeChange
     s = float(np.sum(a * a * e / k)) / (1.0 + c * float(np.sum(a * a / k)))
     return a / k * (e - c * s)

@@ -1,0 +1,73 @@
+"""The engine's parts that need no YADE scene: the lumped model and auto's judgement, on a core's box."""
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import msflow
+from conftest import box_planes
+from msflow.drainage import drainageNumber
+from msflow.lumped import LumpedCell
+from msflow.mode_choice import ModeChoice, closesCell
+
+
+def box_core(lattice_box, walls=6):
+    pos, r, lo, hi = lattice_box
+    points, normals = box_planes(lo, hi)
+    core = msflow.FluidCore()
+    core.setBalls(pos, r)
+    core.setWalls(planes=(points[:walls], normals[:walls]))
+    return core, pos, points[:walls].copy(), hi
+
+
+def test_the_lumped_pressure_is_ew_times_the_cells_compression_and_loads_the_walls(lattice_box):
+    core, pos, walls, hi = box_core(lattice_box)
+    cell, ew = LumpedCell(), 1e6
+    interior = pos.mean(axis=0)
+    assert cell.pressure is None
+    first = cell.wallForces(core, walls, interior, ew, initial=50.0)
+    assert cell.pressure == 50.0 and np.allclose(first[5], [0, 0, 50.0 * hi[0] * hi[1]])
+    walls[5, 2] -= 0.01 * hi[2]  # the top moves in by 1 % of the height: dV/V = -0.01
+    forces = cell.wallForces(core, walls, interior, ew)
+    u = 50.0 + ew * 0.01
+    assert cell.pressure == pytest.approx(u, rel=1e-12)
+    # u x area on each wall, outwards: the top is pushed up, the -x wall towards -x
+    assert forces[5] == pytest.approx([0, 0, u * hi[0] * hi[1]], rel=1e-12)
+    assert forces[0] == pytest.approx([-u * hi[1] * 0.99 * hi[2], 0, 0], rel=1e-12)
+    cell.set(7.0)
+    assert cell.state == {"u": 7.0, "volume": pytest.approx(0.99 * np.prod(hi))}
+    walls[5, 2] = math.nan
+    with pytest.raises((FloatingPointError, ValueError)):
+        cell.wallForces(core, walls, interior, ew)
+
+
+def settings(**kw):
+    base = dict(permeability=1e-3, fluidModulus=6.3e6, fluidDensity=1000.0, gravity=9.81, drainedWalls=[],
+                lumpedBelow=0.1, undrainedAbove=10.0)
+    base.update(kw)
+    return SimpleNamespace(**base)
+
+
+def test_auto_reads_the_topology_at_a_scan_and_the_loading_rate_at_each_judgement(lattice_box):
+    core, pos, walls, hi = box_core(lattice_box)
+    assert closesCell(core, pos, walls) and not closesCell(box_core(lattice_box, walls=5)[0], pos, walls[:5])
+    choice = ModeChoice()
+    choice.scanned(core, pos, walls)
+    assert choice.closed and choice.meanSphereRadius == pytest.approx(float(np.mean(core.sphereRadii())))
+    s = settings()
+    mode, _ = choice.judge(s, None, pos, walls, 0.0)  # no earlier walls: a standing cell
+    assert choice.drainage == 0.0 and mode == "lumped"
+    moved = walls.copy()
+    moved[5, 2] -= 1e-4  # in 1 ms: a strain rate of 1e-4 / 1e-3 / extent
+    mode, why = choice.judge(s, "lumped", pos, moved, 1e-3)
+    extent = float(np.ptp(pos, axis=0).max())
+    c = s.permeability * s.fluidModulus / (s.fluidDensity * s.gravity)
+    assert choice.drainage == pytest.approx(drainageNumber(extent, c, 1e-4 / 1e-3 / extent))
+    assert np.array_equal(choice.previousWalls, moved)
+    tight = settings(permeability=1e-9)
+    moved2 = moved.copy()
+    moved2[5, 2] -= 1e-4
+    # drainage number ~1e6 and still ~1e4 at the grain scale: no fluid moves even between neighbours
+    assert choice.judge(tight, "coupled", pos, moved2, 1e-3)[0] == "undrained"
+    assert choice.judge(settings(permeability=0.0), "coupled", pos, moved2, 1e-3)[0] == "undrained"

@@ -7,7 +7,8 @@ Each DIR is a checkout with its build (DIR/build/python). The two run benchmark_
 times each, on the same saved box (the benchmark's --scene, built by the first run), so that a drift of the
 machine's speed falls on both; the table gives each run's median over the rounds: the fluid / dry ratio and
 the engine's work per ball per update (gather, fluid model, scatter: the Python side and, with overlap,
-YADE's wait for the core). Defaults: 2,000 balls, a relaxed box consolidated 10,000 steps, coupled every 1
+YADE's wait for the core), and their sum: the first numpy and core calls after a DEM step run cold, so work
+moved from one of them to another moves that cost with it. Defaults: 2,000 balls, a relaxed box consolidated 10,000 steps, coupled every 1
 and 5 and auto, 2 pairs a run.
 """
 import argparse
@@ -49,12 +50,13 @@ def medians(rounds):
 
 
 def table(before, after):
-    lines = ["| run | build | wall time / dry | gather | fluid model (with overlap: YADE's wait) | scatter |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| run | build | wall time / dry | gather | fluid model (with overlap: YADE's wait) | scatter | sum |",
+             "|---|---|---|---|---|---|---|"]
     for name in before:
         for label, m in (("before", before[name]), ("after", after.get(name))):
             if m is not None:
-                lines.append(f"| {name} | {label} | {m[0]:.3f} | " + " | ".join(f"{m[1][s]:.3f} us" for s in STAGES) + " |")
+                lines.append(f"| {name} | {label} | {m[0]:.3f} | " + " | ".join(f"{m[1][s]:.3f} us" for s in STAGES)
+                             + f" | {sum(m[1].values()):.3f} us |")
     return "\n".join(lines)
 
 

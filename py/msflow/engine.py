@@ -236,9 +236,9 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
     @staticmethod
     def _interior(balls, wallPos):
         """A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too)."""
-        if balls is not None and len(balls):
-            return np.full(len(balls), 1.0 / len(balls)) @ balls  # a product: a third of mean(axis=0)'s time
-        return wallPos.mean(axis=0)
+        points = balls if balls is not None and len(balls) else wallPos
+        # a product: a third of mean(axis=0)'s time, and a tenth of it as the first numpy call after a DEM step
+        return np.full(len(points), 1.0 / len(points)) @ points
 
     def _scatter(self, ballForces, wallForces):
         """Pore forces as permanent forces: they act at every DEM step until the next update."""

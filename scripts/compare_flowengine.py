@@ -76,6 +76,8 @@ def worker(job_path, result_path):
         res = runs.scaling(partial_path=result_path + '.partial', **job)
     else:
         raise ValueError(kind)
+    from yade import O, config
+    res['process'] = {'threads': O.numThreads, 'yade_version': config.version}
     with open(result_path, 'w') as f:
         json.dump(res, f)
 
@@ -179,6 +181,8 @@ def drive(args):
     from msflow import provenance
     results['code_state'] = provenance.code_state(REPO)
     results['load_average'] = {'start': list(os.getloadavg())}
+    # the workers get OMP_NUM_THREADS=1 unless it is set (Driver._run); each records its own thread count
+    results['machine'] = {'cpu_count': os.cpu_count(), 'omp_num_threads': os.environ.get('OMP_NUM_THREADS')}
     print('compare_flowengine: %s mode, work files in %s' % (mode, work), flush=True)
     for job, timing in ((prepare_specimens, 'specimens_s'), (shear_all, 'shear_s'), (stability_maps, 'maps_s'),
                         (scaling_boxes, 'scaling_s')):
@@ -303,7 +307,8 @@ def _map_cell(method, st, msg, res, elapsed, **coords):
                     max_abs_u=max((abs(r['u']) for r in rows), default=float('nan')),
                     final_u=rows[-1]['u'] if rows else float('nan'),
                     ns_per_ball_step=res.get('ns_per_ball_step'), lateral_error=res.get('lateral_error'),
-                    wall_stiffness=res.get('wall_stiffness'))
+                    wall_stiffness=res.get('wall_stiffness'), settings=res.get('settings'),
+                    process=res.get('process'))
     return cell
 
 

@@ -16,10 +16,14 @@ from . import comparison_methods as cm
 from . import specimen as specimen_mod
 from . import stress
 
-#: A run is called diverged when a sample is non-finite, a ball moves faster than MAX_SPEED [m/s] (the walls
-#: move at 0.01 m/s) or |u| or p' exceeds MAX_STRESS_FACTOR x the confining stress.
+#: The speed [m/s] at which the top wall shears the specimen, and the benchmark boxes of :func:`scaling`.
+SHEAR_VELOCITY = 0.01
+#: A run is called diverged when a sample is non-finite, a ball moves faster than MAX_SPEED [m/s] (100 x the
+#: walls' SHEAR_VELOCITY) or |u| or p' exceeds MAX_STRESS_FACTOR x the confining stress.
 MAX_SPEED = 1.0
 MAX_STRESS_FACTOR = 50.0
+#: DEM steps each method of :func:`scaling` runs before its cost is measured.
+SCALING_WARMUP = 200
 
 
 def _max_ball_speed(ball_ids):
@@ -45,11 +49,35 @@ def _wall_stiffness(cell, balls, method, multipliers):
     lo, hi = cell.bounds()
     d = hi - lo
     area = d[0] * d[1]
-    ew = 0.0
-    if method['kind'] in ('msflow', 'flowengine'):
-        ew = method.get('fluidModulus', cm.EW_PAPER) * dict(multipliers or {}).get('modulus', 1.0)
     return {'contacts': float(np.mean([contactStiffness(w) for w in side])),
-            'fluid': wallStiffness(ew, area, 4 * area, cell.volume())}
+            'fluid': wallStiffness(_fluid_modulus(method, multipliers) or 0.0, area, 4 * area, cell.volume())}
+
+
+def _fluid_modulus(method, multipliers):
+    """Ew [Pa] of a fluid *method* (for FlowEngine the Ew its K_f = Ew n0 matches), None without a fluid."""
+    if method['kind'] not in ('msflow', 'flowengine'):
+        return None
+    return method.get('fluidModulus', cm.EW_PAPER) * dict(multipliers or {}).get('modulus', 1.0)
+
+
+def _settings(cell, ball_ids, method, multipliers, velocity, stress_factor):
+    """How the shear was set up, read from its scene where the scene holds it: what the report says of the runs
+    (the confining stress, friction and damping as the saved specimen has them, the fluid's modulus and
+    permeability, the cell's size and the divergence detector's limits)."""
+    from yade.wrapper import NewtonIntegrator
+    lo, hi = cell.bounds()
+    newton = [e for e in O.engines if isinstance(e, NewtonIntegrator)]
+    side = [i for i in cell.wall_ids if i not in (cell.top_id, cell.bottom_id)]
+
+    def mu(i):
+        return math.tan(O.bodies[i].material.frictionAngle)
+    fluid = method['kind'] in ('msflow', 'flowengine')
+    return {'velocity': velocity, 'confining': cell.target, 'damping': newton[0].damping if newton else None,
+            'friction': {'balls': mu(ball_ids[0]), 'platens': mu(cell.top_id), 'side walls': mu(side[0])},
+            'fluid_modulus': _fluid_modulus(method, multipliers),
+            'permeability': method.get('permeability', cm.K_PAPER) if fluid else None,
+            'extent': float(max(hi - lo)), 'height': cell.height(),
+            'divergence': {'max_speed': MAX_SPEED, 'stress_factor': stress_factor}}
 
 
 def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
@@ -66,7 +94,7 @@ def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
     return None
 
 
-def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier=1.0, multipliers=None,
+def shear(specimen_path, method, strain, velocity=SHEAR_VELOCITY, points=50, dt_multiplier=1.0, multipliers=None,
           max_steps=None, stress_factor=MAX_STRESS_FACTOR, lateral_friction=None):
     """Shear the specimen saved at *specimen_path* with *method* to axial *strain* (or *max_steps* DEM steps),
     sampling *points* times.  Returns status ('stable', 'diverged' or 'error'), the samples, and the cost.
@@ -87,7 +115,8 @@ def shear(specimen_path, method, strain, velocity=0.01, points=50, dt_multiplier
     out = {'method': method, 'label': cm.label(method), 'balls': len(balls), 'dt': O.dt,
            'dt_multiplier': dt_multiplier, 'multipliers': dict(multipliers or {}), 'e0_cell': spec.e0_cell,
            'state': spec.state, 'porosity0': cm.porosity(cell, balls), 'status': 'stable', 'message': '',
-           'rows': [], 'wall_stiffness': stiff, 'lateral_friction': lateral_friction}
+           'rows': [], 'wall_stiffness': stiff, 'lateral_friction': lateral_friction,
+           'settings': _settings(cell, balls, method, multipliers, velocity, stress_factor)}
     first = _sample(method, fluid, cell, balls)
     first['u'] = 0.0 if method['kind'] != 'cv' else first['u']  # excess pore pressure at shear start (FlowEngine: NaN until it ran)
     out['rows'].append(first)
@@ -122,7 +151,8 @@ def msflow_info(fluid):
     """What msflow's engine chose and where its time went."""
     from .drainage import pickMode
     info = {'chosen_mode': fluid.chosenMode, 'chosen_every': fluid.chosenEvery,
-            'drainage_number': fluid.drainageNumber, 'timers': dict(fluid.timers())}
+            'drainage_number': fluid.drainageNumber, 'timers': dict(fluid.timers()),
+            'mean_members': _mean_members(fluid)}
     if fluid.mode == 'auto' and fluid.drainageNumber == fluid.drainageNumber:
         info['why'] = pickMode(fluid.drainageNumber, None, permeability=fluid.permeability,
                                drained=bool(fluid.drainedWalls), closed=True, lumpedBelow=fluid.lumpedBelow,
@@ -130,25 +160,36 @@ def msflow_info(fluid):
     return info
 
 
-def scaling(n_balls, methods, steps, warmup=200, consolidate_steps=10000, partial_path=None, seed=1):
+def _mean_members(fluid):
+    """Balls per measurement sphere at the core's last update (None if the engine stopped before it had one)."""
+    try:
+        return fluid.diagnostics().get('meanMembers') or None
+    except (FloatingPointError, RuntimeError, ValueError):
+        return None
+
+
+def scaling(n_balls, methods, steps, warmup=SCALING_WARMUP, consolidate_steps=10000, partial_path=None, seed=1,
+            velocity=SHEAR_VELOCITY):
     """Cost per ball-step of each of *methods* on a dry box of *n_balls* (:mod:`msflow.benchmark_scene`: a relaxed
     random packing loaded by the walls for at most *consolidate_steps*, the same box on every machine) sheared
-    at 0.01 m/s, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
+    at *velocity*, over *steps* DEM steps after *warmup*.  With *partial_path*, the results so far are written there
     after each method (a crash keeps the ones before).  YADE's per-engine timing is on for every method."""
     from .benchmark_scene import consolidatedBox, startShear
     from .scene_bodies import contactsPerBall
     t0 = time.perf_counter()
     triax, n = consolidatedBox(n_balls, seed=seed, maxSeconds=math.inf, maxSteps=consolidate_steps, start='relaxed')
     res = {'balls': n, 'consolidate_s': time.perf_counter() - t0, 'consolidate_steps': O.iter, 'steps': steps,
-           'mean_stress': -triax.meanStress, 'contacts_per_ball': contactsPerBall(n), 'runs': []}
+           'mean_stress': -triax.meanStress, 'contacts_per_ball': contactsPerBall(n), 'runs': [],
+           'warmup': warmup, 'velocity': velocity, 'confining': -triax.goal1}
     O.saveTmp('msflow-comparison-scaling')
     for method in methods:
         O.loadTmp('msflow-comparison-scaling')
         triax = [e for e in O.engines if e.label == 'triax'][0]
-        startShear(triax)
+        startShear(triax, velocity)
         O.run(1, True)
         vb = sum(4.0 / 3.0 * math.pi * b.shape.radius ** 3 for b in O.bodies if b.shape.__class__.__name__ == 'Sphere')
         n0 = 1.0 - vb / (triax.width * triax.height * triax.depth)
+        res.setdefault('solid_fraction', 1.0 - n0)  # when the shear starts (the same for every method)
         fluid = None
         if method['kind'] != 'dry':
             # a cost measurement on a box consolidated for a bounded wall time: the servo check is off (its

@@ -23,10 +23,12 @@ def flowengine(preset, **kw):
 COUPLED_EVERY_1, FLOWENGINE_DEFAULT, FLOWENGINE_FINEST = coupled(1), flowengine('default'), flowengine('finest')
 
 NOISE_MARK = 'noise floor'
-# The same lumped run with Ew changed by 0.1 %: its distance to auto is the floor below which two runs of this
-# chaotic system cannot be told apart; and the dry run again at the end, for the timing noise of the machine.
-NOISE = {'kind': 'msflow', 'fluidModulus': PAPER_FLUID_MODULUS * 1.001,
-         'name': 'msflow auto, Ew x1.001 (%s)' % NOISE_MARK}
+#: The noise floor is the same auto run with Ew times this: its distance to auto is the floor below which two
+#: runs of this chaotic system cannot be told apart (the report reads the factor from the run's own method).
+NOISE_FACTOR = 1.001
+# And the dry run again at the end, for the timing noise of the machine.
+NOISE = {'kind': 'msflow', 'fluidModulus': PAPER_FLUID_MODULUS * NOISE_FACTOR,
+         'name': 'msflow auto, Ew x%g (%s)' % (NOISE_FACTOR, NOISE_MARK)}
 DRY_AGAIN = {'kind': 'dry', 'name': 'dry drained (repeat)'}
 
 

@@ -7,5 +7,7 @@ methods the script runs and the report looks up; :mod:`comparison.analysis` deri
 ratios, noise floors) without changing the results it is given; one function per section of the document turns
 them into text (:mod:`comparison.header`, :mod:`comparison.shear`, :mod:`comparison.maps`,
 :mod:`comparison.scaling`, :mod:`comparison.targets`, :mod:`comparison.verdict`), with the figures in
-:mod:`comparison.figures` and the CSV files in :mod:`comparison.csvfiles`.
+:mod:`comparison.figures` and the CSV files in :mod:`comparison.csvfiles`.  What the prose says of how the runs
+were made (stresses, speeds, moduli, versions, thread counts, limits) comes from :mod:`comparison.facts`: from the
+results, or from the library constant that set it, never typed into the text.
 """

@@ -9,11 +9,15 @@ import math
 import numpy as np
 
 from msflow import comparison_metrics as metrics
+from msflow import specimen
 from msflow.comparison_methods import EW_PAPER
 
 from .lookup import AUTO, DRY, dry_repeat, find, has_rows, noise_run
 
-CONFINING = 20e3
+#: The confining stress [Pa] of the runs that did not record theirs (``settings['confining']``).
+CONFINING = specimen.CONFINING
+#: A sample whose total lateral stress is off the confining stress by more than this share is a spike.
+SPIKE_TOLERANCE = 0.05
 #: A stable run whose total lateral stress left 20 kPa by more than this is marked 'BC lost'.
 BC_LOST = 0.10
 #: The strain of the full mode's shear runs, against which a reduced run's duration is scaled.
@@ -45,8 +49,13 @@ def _analysed(runs, msflow_ref, fe_ref):
 
 def _distance(run, ref):
     if ref is not None and ref.get('rows') and run.get('rows'):
-        return metrics.distance(run, ref, CONFINING)
+        return metrics.distance(run, ref, confining(ref))
     return dict(_NO_DISTANCE)
+
+
+def confining(run):
+    """The confining stress [Pa] the run recorded, else :data:`CONFINING`."""
+    return (run.get('settings') or {}).get('confining') or CONFINING
 
 
 def dry_cost(runs):
@@ -65,7 +74,7 @@ def noise_distance(runs):
     dict), or None if either did not sample."""
     a, nz = find(runs, AUTO), noise_run(runs)
     if has_rows(a, nz):
-        return metrics.distance(nz, a, CONFINING)
+        return metrics.distance(nz, a, confining(a))
     return None
 
 
@@ -85,15 +94,15 @@ def timing_noise(runs):
 
 def matched_law_rms(run):
     """RMS over the samples of (u - Ew eps_v) / confining: how far a fluid run is from the closed cell's law."""
-    ew = run['method'].get('fluidModulus', EW_PAPER)
-    res = [(row['u'] - ew * row['volumetric_strain']) / CONFINING for row in run['rows']]
+    ew = (run.get('settings') or {}).get('fluid_modulus') or run['method'].get('fluidModulus', EW_PAPER)
+    res = [(row['u'] - ew * row['volumetric_strain']) / confining(run) for row in run['rows']]
     return float(np.sqrt(np.mean(np.square(res))))
 
 
-def lateral_spikes(run, tolerance=0.05):
+def lateral_spikes(run, tolerance=SPIKE_TOLERANCE):
     """The samples after the first at which the total lateral stress was more than *tolerance* off the
     confining stress."""
-    return [row for row in run['rows'][1:] if abs(row['sigma_lateral'] / CONFINING - 1.0) > tolerance]
+    return [row for row in run['rows'][1:] if abs(row['sigma_lateral'] / confining(run) - 1.0) > tolerance]
 
 
 def lost_lateral(cell):

@@ -4,6 +4,7 @@ import os
 
 import numpy as np
 
+from . import facts
 from .analysis import BC_LOST, lost_lateral, noise_floor
 from .lookup import DRY, find, is_dry_repeat, is_noise
 
@@ -82,11 +83,12 @@ def curves(data, figdir):
             ax[2].plot(np.array([row['p_eff'] for row in r['rows']]) / 1e3,
                        np.array([row['q'] for row in r['rows']]) / 1e3, **kw)
         _clip_to_fluid_runs(ax, runs)
-        ax[0].set(xlabel='axial strain [%]', ylabel='pore pressure u [kPa] (cv: 20 kPa - sigma\'_3)')
+        ax[0].set(xlabel='axial strain [%]', ylabel='pore pressure u [kPa] (cv: %s - sigma\'_3)'
+                  % facts.kpa(facts.confining(data)))
         ax[1].set(xlabel='axial strain [%]', ylabel="mean effective stress p' [kPa] (Love-Weber)")
         ax[2].set(xlabel="p' [kPa]", ylabel='deviator q [kPa] (walls)')
         ax[0].legend(fontsize=7, loc='lower left')
-        fig.suptitle('%s box specimen, undrained shear at 0.01 m/s' % state)
+        fig.suptitle('%s box specimen, undrained shear at %g m/s' % (state, facts.velocity(data)))
         paths.append(_save(fig, figdir, 'curves_%s.png' % state))
     return paths
 
@@ -102,7 +104,8 @@ def speed_accuracy(data, figdir):
     for j, ref in enumerate(('msflow coupled every 1 (finest)', 'FlowEngine finest')):
         for i, xl in enumerate(('cost [ns per ball-step]', 'wall time of the shear run [s]')):
             a = ax[i, j]
-            a.set(xscale='log', yscale='log', xlabel=xl, ylabel="distance d of (u, p') / 20 kPa to %s" % ref)
+            a.set(xscale='log', yscale='log', xlabel=xl,
+                  ylabel="distance d of (u, p') / %s to %s" % (facts.kpa(facts.confining(data)), ref))
             a.grid(True, which='both', alpha=0.3)
     ax[0, 0].legend(fontsize=7, title='o loose, ^ dense; dotted: dry cost', title_fontsize=7)
     fig.suptitle('Speed against accuracy (d floored at 1e-3 on the log scale: a reference against itself)')
@@ -242,8 +245,10 @@ def scaling(data, figdir):
         st = _style(method)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], color=st['color'], ls=st['ls'], marker=st['marker'],
                 label=lab + (' (floor)' if method['kind'] == 'dry' else ''))
+    th = facts.threads(data['scaling'])
     ax.set(xscale='log', yscale='log', xlabel='balls N', ylabel='cost [ns per ball-step]',
-           title='Scaling on the dry benchmark box (1 thread)')
+           title='Scaling on the dry benchmark box%s' % (' (%s thread%s)' % (' or '.join(str(t) for t in th),
+                                                                            '' if th == [1] else 's') if th else ''))
     ax.grid(True, which='both', alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, figdir, 'scaling.png')

@@ -1,7 +1,7 @@
 """The section on the stability maps (:func:`stability`)."""
 import math
 
-from . import figures
+from . import facts, figures
 from .analysis import wall_stiffness_ratio
 from .fmt import f, figdir, image, mode_every, table
 from .lookup import main_scene
@@ -10,20 +10,31 @@ from .lookup import main_scene
 def stability(data, out):
     """What the statuses mean, the maps, and every cell with its numbers."""
     paths = figures.maps(data, figdir(out))
+    limits = facts.divergence(data['map_msflow'] + data['map_flowengine'])
     L = ['## Stability maps\n',
          'Short runs of the %s specimen (%d DEM steps each, one YADE process each) at the fluid modulus times '
-         '1 ... 1000 (msflow\'s Ew, FlowEngine\'s K_f). **stable**: finite and bounded; **diverged**: a sample '
-         'was non-finite, a ball moved faster than 1 m/s, or |u| or p\' exceeded 50 x 20 kPa (the script\'s '
+         '%s (msflow\'s Ew, FlowEngine\'s K_f). **stable**: finite and bounded; **diverged**: %s (the script\'s '
          'detector: a silent divergence); **error**: the engine stopped with an exception (msflow names the '
          'sphere with a non-finite pressure); **crashed**: the process died (segfault, abort); **timeout**. '
          'msflow rows without `every` use its automatic interval; the label under each status is the mode and '
-         'interval msflow used.\n' % (main_scene(data['shear']), data['config']['map_steps'])]
+         'interval msflow used.\n' % (main_scene(data['shear']), data['config']['map_steps'],
+                                      ', '.join('%g' % m for m in facts.moduli(data)), _diverged(data, limits))]
     L += [image(p, out) for p in paths]
     rows = [_msflow_row(c) for c in data['map_msflow']] + [_flowengine_row(c) for c in data['map_flowengine']]
     L.append(table(['map', 'method', 'substepping', 'modulus', 'dt', 'status', 'mode/every', 'max |u| [kPa]',
                     'max lateral error [%]', 'fluid / contact wall stiffness', 'ns/ball-step', 'message'], rows) + '\n')
-    L.append(COLUMNS)
+    version = facts.yade_version(data)
+    L.append(COLUMNS % (facts.kpa(facts.confining(data)), facts.kpa(facts.confining(data)),
+                        'YADE %s\'s' % version if version else 'YADE\'s', facts.engine_default('servoLimit')))
     return '\n'.join(L), paths
+
+
+def _diverged(data, limits):
+    """What the divergence detector of the map runs looked for."""
+    items = ['a sample was non-finite', 'a ball moved faster than %g m/s' % limits['max_speed']]
+    if limits.get('stress_factor'):
+        items.append('|u| or p\' exceeded %g x %s' % (limits['stress_factor'], facts.kpa(facts.confining(data))))
+    return ', '.join(items[:-1]) + ', or ' + items[-1]
 
 
 def _measured(c):
@@ -51,12 +62,12 @@ def _flowengine_row(c):
 
 
 COLUMNS = (
-    '*max lateral error*: the largest |sigma_3 - 20 kPa| / 20 kPa of the total lateral wall stress over the '
+    '*max lateral error*: the largest |sigma_3 - %s| / %s of the total lateral wall stress over the '
     'samples: a run can stay finite and still lose its boundary condition (the controller cannot hold the '
     'total stress against a stiff fluid). *fluid / contact wall stiffness*: when the four side walls (area A '
     'each) move together, each feels the closed cell\'s fluid as a spring Ew A (4 A) / V (K_f / n in place of '
     'Ew for FlowEngine), while the `TriaxialStressController` that moves them estimates a wall\'s stiffness '
-    'from its loaded contacts only (sum of kn, measured at the start of each run; YADE 2023.02a\'s controller '
+    'from its loaded contacts only (sum of kn, measured at the start of each run; %s controller '
     'has no fluid term). Its servo step then overshoots, and when the skeleton liquefies the contact '
     'stiffness collapses and the walls swing. msflow checks this ratio at its first update and stops with a '
-    'RuntimeError above `servoLimit` (default 0.15, `msflow.servo_check`).\n')
+    'RuntimeError above `servoLimit` (default %g, `msflow.servo_check`).\n')

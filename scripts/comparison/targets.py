@@ -2,7 +2,7 @@
 whether it is met: True, False, or None when the measurement cannot decide) and said by another."""
 import math
 
-from .analysis import full_estimate_s, lost_lateral, noise_floor, per_ball_step_ns, reduced, scaling_at
+from .analysis import FULL_STRAIN, full_estimate_s, lost_lateral, noise_floor, per_ball_step_ns, reduced, scaling_at
 from .fmt import f, table
 from .lookup import AUTO, DRY, FLOWENGINE_DEFAULT, find, has_rows
 from .maps import stiffness_ratio_text
@@ -65,11 +65,11 @@ def added_cost_text(m):
         return COST_TARGET, None, 'not measured: a run is missing at %d balls' % s['balls']
     auto = m['auto']
     txt = ('on the %d-ball box, msflow auto (%s, every %s) costs %.3f x dry (adds %+.1f %%), FlowEngine default '
-           '%.2f x dry (adds %+.0f %%): msflow adds %.3g of what FlowEngine adds (target <= 0.1)'
+           '%.2f x dry (adds %+.0f %%): msflow adds %.3g of what FlowEngine adds (target <= %g)'
            % (s['balls'], auto.get('chosen_mode'), auto.get('chosen_every'), m['x_auto'], 100 * m['add_auto'],
-              m['x_fe'], 100 * m['add_fe'], m['ratio']))
+              m['x_fe'], 100 * m['add_fe'], m['ratio'], COST_SHARE))
     if m['met'] is None:
-        txt += ('; auto measured cheaper than dry: on this loaded machine the timing noise of these short runs '
+        txt += ('; auto measured cheaper than dry: the timing noise of these short runs on this machine '
                 'exceeds the cost auto adds, so this measurement does not decide the target')
     elif not m['met']:
         txt += '; missed by a factor %.2f' % (m['add_auto'] / (COST_SHARE * m['add_fe'])) + _where_time(auto, s)
@@ -160,8 +160,8 @@ def duration_text(data):
     lim = TIME_LIMITS['full'] if data['mode'] == 'full' else TIME_LIMITS['quick']
     if reduced(data):
         est = full_estimate_s(data, tot)
-        return ('full mode under 60 min', est < lim if est < 0.8 * lim or est > 1.2 * lim else None,
-                'not run as such: this reduced run took %.1f min (%s); scaled to 10 %% strain, about %.0f min on '
-                'the machine as loaded' % (tot / 60, data['command'], est / 60))
+        return ('full mode under %d min' % (lim // 60), est < lim if est < 0.8 * lim or est > 1.2 * lim else None,
+                'not run as such: this reduced run took %.1f min (%s); scaled to %.0f %% strain, about %.0f min on '
+                'the machine as loaded' % (tot / 60, data['command'], 100 * FULL_STRAIN, est / 60))
     return ('%s mode under %d min' % (data['mode'], lim // 60), tot < lim,
             'this run took %.1f min (%s)' % (tot / 60, data['command']))

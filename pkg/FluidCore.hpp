@@ -41,7 +41,7 @@ struct Diagnostics {
     double meanLinks = 0;           // Darcy neighbours per sphere
     double meanMembers = 0;         // ball members per sphere (the ball itself included)
     double meanWallMembers = 0;     // walls per sphere
-    // Wall time of the stages of the last update [s].
+    // Wall time of the stages of the last update [s] (forces: with the cell-volume constraint after them).
     double timeMembership = 0, timeStrainFit = 0, timePressure = 0, timeDarcy = 0, timeForces = 0;
     // The same summed over every update since the core was made [s] (benchmarks difference them).
     double totalMembership = 0, totalStrainFit = 0, totalPressure = 0, totalDarcy = 0, totalForces = 0;

@@ -174,11 +174,16 @@ def sensitivity_section(out, seeds, w):
     w('')
 
 
+def seed_runs(out, seeds):
+    """The runs of *seeds* in *out* that wrote a summary: state -> list of (seed, (summary, history))."""
+    runs = {st: [(k, load(out, '%s_seed%d' % (st, k))) for k in seeds] for st in ('loose', 'dense')}
+    return {st: [(k, r) for k, r in v if r is not None] for st, v in runs.items()}
+
+
 def graded_section(out, seeds, w, figdir, rel, equal):
     """The graded specimens' runs in *out* (``--graded``), against the equal balls' *equal* runs (state -> list of
     (seed, run)), under their own provenance line: they ran on another commit than the rest."""
-    runs = {st: [(k, load(out, '%s_seed%d' % (st, k))) for k in seeds] for st in ('loose', 'dense')}
-    runs = {st: [(k, r) for k, r in v if r is not None] for st, v in runs.items()}
+    runs = seed_runs(out, seeds)
     if not runs['loose'] and not runs['dense']:
         return
     info = run_info(out)
@@ -230,15 +235,9 @@ def run_info(out):
         return json.load(f)
 
 
-def report(out, doc, seeds, strain, cross_strain, graded_out=None):
-    figdir = os.path.join(os.path.dirname(doc), 'figures', 'validation')
-    os.makedirs(figdir, exist_ok=True)
-    rel = os.path.relpath(figdir, os.path.dirname(doc))
-    lines = []
-    w = lines.append
-    runs = {st: [(k, load(out, '%s_seed%d' % (st, k))) for k in seeds] for st in ('loose', 'dense')}
-    runs = {st: [(k, r) for k, r in v if r is not None] for st, v in runs.items()}
-    m = {st: [metrics(*r) for _, r in v] for st, v in runs.items()}
+def seed_figures(out, runs, figdir, seeds):
+    """Each state's stress paths and pore pressures over *runs* (state -> list of (seed, run)); with both states
+    run, the first seed's on the same axes, and its contact networks and Terzaghi residuals."""
     for st in ('loose', 'dense'):
         hs = [('seed %d, e0 %.2f' % (k, r[0]['e0_cell']), r[1]) for k, r in runs[st]]
         if hs:
@@ -255,6 +254,9 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
                                   os.path.join(figdir, '%s_contact_network.png' % st), title='%s seed %d, end' % (st, k))
             plots.terzaghi(runs[st][0][1][1], os.path.join(figdir, '%s_terzaghi.png' % st), CONFINING)
 
+
+def introduction(out, strain, w):
+    """The title, the provenance of the runs in *out* and what they ran."""
     w('# Validation: undrained triaxial tests against the reference paper\n')
     info = run_info(out)
     w(info['header'])
@@ -265,11 +267,14 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
       'to %.0f %% axial strain. Void ratio: whole cell (`e0_cell`, the paper\'s definition for a specimen) and more than '
       'one ball diameter from every wall (`e0_inner`); see doc/specimens.md.\n'
       % (info['wall_time'], info['jobs'], info['omp_threads'], info['cores'], os.path.relpath(out, ROOT), 100 * strain))
-    w('## Against the paper (seeds %s)\n' % ', '.join(str(k) for k, _ in runs['loose']))
+
+
+def paper_table(L, D, w):
+    """The measured figures over the seeds (the :func:`metrics` of the loose *L* and dense *D* runs) beside the
+    paper's and the issue's targets."""
     w('Mean (min..max) over the seeds. Pore pressure u as a fraction of the confining pressure.\n')
     w('| quantity | loose: measured | loose: paper | loose: target | dense: measured | dense: paper | dense: target |')
     w('|---|---|---|---|---|---|---|')
-    L, D = m['loose'], m['dense']
 
     def col(ms, key, scale=1.0, digits=2):
         return fmt([x[key] for x in ms], scale, digits)
@@ -284,24 +289,42 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
     w('| final max contact force [N] | %s | 2.6 | 1..10 | %s | 87.7 | 40..180 |' % (col(L, 'fmax_final', 1, 2), col(D, 'fmax_final', 1, 1)))
     w('| max abs Terzaghi residual / confining | %s | | < 0.10 | %s | | < 0.10 |' % (col(L, 'terzaghi', 1, 3), col(D, 'terzaghi', 1, 3)))
     w('')
+
+
+def missed_targets(state, x):
+    """The names of the issue's targets that a run of *state* with :func:`metrics` *x* missed."""
+    if state == 'loose':
+        checks = {'e0': abs(x['e0_cell'] - 1.03) <= 0.02, 'u 2%': x['u_2pct'] >= 0.8,
+                  'u stays': x['u_min_after_2pct'] >= 0.8, "p'": x['p_final'] <= 10e3,
+                  'force': 1 <= x['fmax_final'] <= 10}
+    else:
+        checks = {'e0': abs(x['e0_cell'] - 0.80) <= 0.02, 'u<0': x['u_final'] < 0,
+                  "p'": 65e3 <= x['p_final'] <= 260e3, 'force': 40 <= x['fmax_final'] <= 180}
+    checks['Terzaghi'] = x['terzaghi'] < 0.10
+    return [c for c, ok in checks.items() if not ok]
+
+
+def seed_table(runs, m, w):
+    """Each seed's run of *runs* (state -> list of (seed, run)), its :func:`metrics` in *m*, against the targets."""
     w('Per seed, against the targets of the issue:\n')
     w('| run | e0_cell | u/conf at 2 % | min u/conf after 2 % | final p\' [kPa] | final max force [N] | Terzaghi | verdict |')
     w('|---|---|---|---|---|---|---|---|')
-    for st, ms in (('loose', L), ('dense', D)):
-        for (k, _), x in zip(runs[st], ms):
-            if st == 'loose':
-                checks = {'e0': abs(x['e0_cell'] - 1.03) <= 0.02, 'u 2%': x['u_2pct'] >= 0.8,
-                          'u stays': x['u_min_after_2pct'] >= 0.8, "p'": x['p_final'] <= 10e3,
-                          'force': 1 <= x['fmax_final'] <= 10}
-            else:
-                checks = {'e0': abs(x['e0_cell'] - 0.80) <= 0.02, 'u<0': x['u_final'] < 0,
-                          "p'": 65e3 <= x['p_final'] <= 260e3, 'force': 40 <= x['fmax_final'] <= 180}
-            checks['Terzaghi'] = x['terzaghi'] < 0.10
-            missed = [c for c, ok in checks.items() if not ok]
+    for st in ('loose', 'dense'):
+        for (k, _), x in zip(runs[st], m[st]):
+            missed = missed_targets(st, x)
             w('| %s seed %d | %.3f | %.2f | %.2f | %.1f | %.2f | %.3f | %s |'
               % (st, k, x['e0_cell'], x['u_2pct'], x['u_min_after_2pct'], x['p_final'] / 1e3, x['fmax_final'],
                  x['terzaghi'], 'all met' if not missed else 'missed: ' + ', '.join(missed)))
     w('')
+
+
+def paper_section(runs, rel, w):
+    """The seeds' runs (state -> list of (seed, run)) against the paper: over the seeds, per seed, and the figures
+    of :func:`seed_figures` (in *rel*, relative to the document)."""
+    m = {st: [metrics(*r) for _, r in v] for st, v in runs.items()}
+    w('## Against the paper (seeds %s)\n' % ', '.join(str(k) for k, _ in runs['loose']))
+    paper_table(m['loose'], m['dense'], w)
+    seed_table(runs, m, w)
     for st in ('loose', 'dense'):
         w('![%s stress paths](%s/%s_stress_path.png) ![%s pore pressure](%s/%s_pore_pressure.png)\n'
           % (st, rel, st, st, rel, st))
@@ -310,6 +333,9 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
     w('![both](%s/loose_dense_stress_path.png) ![both](%s/loose_dense_pore_pressure.png)\n' % (rel, rel))
     w('![loose forces](%s/loose_contact_network.png) ![dense forces](%s/dense_contact_network.png)\n' % (rel, rel))
 
+
+def terzaghi_section(rel, w):
+    """How the Terzaghi residual is measured, and its figures (in *rel*)."""
     w('## Terzaghi\'s principle in the discrete model\n')
     w('Each history row compares the mean total stress the walls put on the specimen (`boundary_mean_stress`: '
       'the boundary average -1/(3V) sum f.(x - x0) of the wall-ball contact forces, friction included, and of the '
@@ -320,6 +346,9 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
       'our runs; see below).\n')
     w('![loose](%s/loose_terzaghi.png) ![dense](%s/dense_terzaghi.png)\n' % (rel, rel))
 
+
+def wall_friction_section(out, seeds, w):
+    """The first seed's runs with a frictionless lateral wall against those with the paper's 0.6 on it."""
     w('## Lateral wall friction: the paper\'s 0.6 against a membrane\n')
     w('The paper gives friction 0.6 for ball and wall elements. On rigid lateral walls that move only radially, '
       'the balls slide down along them as the top platen descends, and the side walls carry axial load by '
@@ -340,6 +369,32 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
                  r[1]['top_stress'][-1] / 1e3, r[1]['bottom_stress'][-1] / 1e3))
     w('')
 
+
+def cross_check(out, state, seed, cross_strain):
+    """The coupled runs of *state* and *seed* at Ew x1, x10 and x100 against its constant-volume run, over axial
+    strain [0, *cross_strain*]: (the constant-volume run, the coupled runs, their :func:`path_distance` to it, their
+    volumetric strains and shear wall times up to *cross_strain*); None if a run is missing."""
+    cv = load(out, '%s_constant_volume' % state)
+    seq = [load(out, '%s_seed%d' % (state, seed))] + [load(out, '%s_Ew_x%d' % (state, f)) for f in (10, 100)]
+    if cv is None or any(r is None for r in seq):
+        return None
+    dist = [path_distance(r[1], cv[1], cross_strain) for r in seq]
+    evs = [output.value_at(r[1], cross_strain, 'volumetric_strain') for r in seq]
+    # the x1 runs went on to --strain: their wall time is counted over the cross-check's range only
+    walls = [r[0]['wall_time_shear_s'] * min(1.0, cross_strain / r[1]['axial_strain'][-1]) for r in seq]
+    return cv, seq, dist, evs, walls
+
+
+def cross_check_figure(state, cv, seq, cross_strain, path):
+    """The stress paths of :func:`cross_check`'s runs up to *cross_strain*, into *path*."""
+    hs = [('Ew x1', seq[0][1]), ('Ew x10', seq[1][1]), ('Ew x100', seq[2][1]), ('constant volume, no fluid', cv[1])]
+    hs = [(lab, {k: v[v_ok] for k, v in h.items()}) for lab, h in hs
+          for v_ok in [h['axial_strain'] <= cross_strain + 1e-9]]
+    plots.stress_path(hs, path, title='%s: towards constant volume' % state)
+
+
+def cross_check_section(out, seeds, cross_strain, figdir, rel, w):
+    """The first seed's coupled runs as Ew grows against constant volume without fluid (:func:`cross_check`)."""
     w('## Cross-check: constant-volume shearing without fluid\n')
     w('The same specimens (seed %d) sheared at constant volume with no fluid (the standard DEM emulation of an '
       'undrained test; its pore pressure is the equivalent one, confining minus lateral wall stress), against the '
@@ -350,25 +405,19 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
     w('| state | Ew x1 | Ew x10 | Ew x100 | volumetric strain at the end, x1 / x10 / x100 | wall time x1 / x10 / x100 / constant volume [s] |')
     w('|---|---|---|---|---|---|')
     for st in ('loose', 'dense'):
-        cv = load(out, '%s_constant_volume' % st)
-        seq = [load(out, '%s_seed%d' % (st, seeds[0]))] + [load(out, '%s_Ew_x%d' % (st, f)) for f in (10, 100)]
-        if cv is None or any(r is None for r in seq):
+        c = cross_check(out, st, seeds[0], cross_strain)
+        if c is None:
             continue
-        dist = [path_distance(r[1], cv[1], cross_strain) for r in seq]
-        evs = [output.value_at(r[1], cross_strain, 'volumetric_strain') for r in seq]
-        walls = [r[0]['wall_time_shear_s'] * min(1.0, cross_strain / r[1]['axial_strain'][-1]) for r in seq]
+        cv, seq, dist, evs, walls = c
         w('| %s | %s | %.2g / %.2g / %.2g | %.0f / %.0f / %.0f / %.0f |'
           % ((st, ' | '.join('%.3g (%.2f)' % d for d in dist)) + tuple(evs) + tuple(walls) + (cv[0]['wall_time_shear_s'],)))
-        hs = [('Ew x1', seq[0][1]), ('Ew x10', seq[1][1]), ('Ew x100', seq[2][1]), ('constant volume, no fluid', cv[1])]
-        hs = [(lab, {k: v[v_ok] for k, v in h.items()}) for lab, h in hs
-              for v_ok in [h['axial_strain'] <= cross_strain + 1e-9]]
-        plots.stress_path(hs, os.path.join(figdir, '%s_constant_volume.png' % st), title='%s: towards constant volume' % st)
+        cross_check_figure(st, cv, seq, cross_strain, os.path.join(figdir, '%s_constant_volume.png' % st))
     w('\n(wall times of the x1 runs are scaled to the cross-check\'s strain range.)\n')
     w('![loose](%s/loose_constant_volume.png) ![dense](%s/dense_constant_volume.png)\n' % (rel, rel))
 
-    sensitivity_section(out, seeds, w)
-    if graded_out:
-        graded_section(graded_out, seeds, w, figdir, rel, runs)
+
+def wall_time_section(out, seeds, w):
+    """The first seed's wall times with the fluid, dry and at constant volume."""
     w('## Wall times (this machine, 2 cores, runs two at a time)\n')
     w('| run | DEM steps | shear [s] | preparation [s] | fluid update every |')
     w('|---|---|---|---|---|')
@@ -379,10 +428,36 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
                 w('| %s | %d | %.0f | %.0f | %s |' % (name, r[0]['dem_steps'], r[0]['wall_time_shear_s'],
                                                      r[0]['wall_time_preparation_s'], r[0].get('engine_every', '-')))
     w('')
+
+
+def discussion(doc, w):
+    """The discussion written by hand beside *doc* (validation-discussion.md), if there is one."""
     notes = os.path.join(os.path.dirname(doc), 'validation-discussion.md')
     if os.path.exists(notes):
         with open(notes) as f:
             w(f.read())
+
+
+def report(out, doc, seeds, strain, cross_strain, graded_out=None):
+    """Write *doc* and its figures (figures/validation/ beside it) from the runs in *out*, and from the graded
+    runs in *graded_out* if given."""
+    figdir = os.path.join(os.path.dirname(doc), 'figures', 'validation')
+    os.makedirs(figdir, exist_ok=True)
+    rel = os.path.relpath(figdir, os.path.dirname(doc))
+    lines = []
+    w = lines.append
+    runs = seed_runs(out, seeds)
+    seed_figures(out, runs, figdir, seeds)
+    introduction(out, strain, w)
+    paper_section(runs, rel, w)
+    terzaghi_section(rel, w)
+    wall_friction_section(out, seeds, w)
+    cross_check_section(out, seeds, cross_strain, figdir, rel, w)
+    sensitivity_section(out, seeds, w)
+    if graded_out:
+        graded_section(graded_out, seeds, w, figdir, rel, runs)
+    wall_time_section(out, seeds, w)
+    discussion(doc, w)
     with open(doc, 'w') as f:
         f.write('\n'.join(lines) + '\n')
     print('validate_triaxial: wrote %s and figures in %s' % (doc, figdir))

@@ -100,7 +100,17 @@ def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
     return spent[dryScene], spent[wetScene], fluid
 
 
-def main(argv):
+#: The runs to time: name -> (label, the fluid engine's attributes). The control runs the dry scene against
+#: itself: what the method of measuring alone makes of no change.
+RUNS = {"control": ("control: dry against dry", None), "every1": ("coupled, every 1", dict(mode="coupled", every=1)),
+        "every1-nooverlap": ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
+        "every5": ("coupled, every 5", dict(mode="coupled", every=5)),
+        "every20": ("coupled, every 20", dict(mode="coupled", every=20)),
+        "undrained": ("undrained", dict(mode="undrained")), "auto": ("auto", dict())}
+
+
+def parser():
+    """The command line of this script."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--balls", type=int, default=2000)
     ap.add_argument("--fuzz", type=float, default=0.0, help="graded balls: radii uniform in r (1 +- fuzz), makeCloud's rRelFuzz")
@@ -118,12 +128,18 @@ def main(argv):
                     "every20, undrained, auto (default all)")
     ap.add_argument("--memory", action="store_true", help="also measure the coupled engine's resident memory per ball")
     ap.add_argument("--json", default=None)
-    args = ap.parse_args(argv)
-    if min(args.repeats, args.steps, args.chunk) < 1:
-        ap.error("--repeats, --steps and --chunk must be at least 1")
-    scene = args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
-                           f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}"
-                           f"{'-relaxed' if args.start == 'relaxed' else ''}.yade.gz")
+    return ap
+
+
+def scenePath(args):
+    """Where the box of *args* is kept: --scene, else a name under results/ that tells the boxes apart."""
+    return args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
+                          f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}"
+                          f"{'-relaxed' if args.start == 'relaxed' else ''}.yade.gz")
+
+
+def box(scene, args):
+    """The consolidated box in O, read from *scene* or built as *args* say and saved there: (triax, balls)."""
     if os.path.exists(scene):
         O.load(scene)
         triax = [e for e in O.engines if e.label == "triax"][0]
@@ -134,71 +150,109 @@ def main(argv):
                                    start=args.start)
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
+    return triax, n
+
+
+def chosenRuns(ap, runs):
+    """The names of :data:`RUNS` in --runs *runs* (all if None); an unknown one ends the script."""
+    chosen = runs.split(",") if runs else list(RUNS)
+    unknown = set(chosen) - set(RUNS)
+    if unknown:
+        ap.error(f"--runs: unknown {sorted(unknown)}; choose from {', '.join(RUNS)}")
+    return chosen
+
+
+def addCounts(fluid, timers, stages, rebuilt):
+    """Add *fluid*'s timers, core stage times since :func:`prepared` and membership counts to the sums."""
+    for k, v in fluid.timers().items():
+        timers[k] += v
+    now = stageTotals(fluid)
+    for k in STAGES:
+        stages[k] += now[k] - fluid.__dict__["_stagesAtReset"][k]
+    if fluid.chosenMode in ("coupled", "undrained"):
+        d = fluid.diagnostics()
+        for k in rebuilt:  # counted since the engine was made: the 200 steps of prepared() included
+            rebuilt[k] += d.get(k, 0)
+
+
+def timedRun(kw, args, dryScene, wetScene):
+    """One run, its engine attributes *kw* (None: the control), timed in --repeats pairs: ({the pairs' dry and
+    fluid wall times, the fluid's timers, stage times and membership counts summed over the pairs}, the last
+    pair's engine)."""
+    rebuilt = dict.fromkeys(("membershipRebuilds", "membershipLocalRebuilds", "updates"), 0)
+    dries, walls, timers = [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
+    stages = dict.fromkeys(STAGES, 0.0)
+    for _ in range(args.repeats):
+        wet_kw = None if kw is None else dict(kw, threads=args.threads)
+        dry, wall, fluid = timed_pair(args.steps, wet_kw, dryScene, wetScene, args.chunk)
+        dries.append(dry)
+        walls.append(wall)
+        if fluid is not None:
+            addCounts(fluid, timers, stages, rebuilt)
+    return dict(dries=dries, walls=walls, timers=timers, stages=stages, rebuilt=rebuilt), fluid
+
+
+def ratioRow(label, t):
+    """The run's fluid / dry wall-time ratio, over all pairs and per pair, from :func:`timedRun`'s sums *t*: the
+    control's whole row, the first entries of a fluid run's."""
+    return {"run": label, "ratio": sum(t["walls"]) / sum(t["dries"]),
+            "pairRatios": [wall / dry for dry, wall in zip(t["dries"], t["walls"])]}
+
+
+def fluidRow(label, t, fluid, n):
+    """A fluid run's row from :func:`timedRun`'s sums *t* and last engine *fluid*, on a box of *n* balls."""
+    timers, stages, rebuilt = t["timers"], t["stages"], t["rebuilt"]
+    updates = timers["updates"]
+    spent = timers["gather"] + timers["core"] + timers["scatter"]
+    return {**ratioRow(label, t),
+            "mode": fluid.chosenMode, "every": fluid.chosenEvery,
+            "shares": {k: timers[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},
+            "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
+            "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
+            "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")},
+            "stagesPerBallPerUpdate_ns": {k: 1e9 * stages[k] / max(updates, 1) / n for k in STAGES},
+            "rebuildsPer100": 100.0 * rebuilt["membershipRebuilds"] / max(rebuilt["updates"], 1),
+            "localRebuildsPer100": 100.0 * rebuilt["membershipLocalRebuilds"] / max(rebuilt["updates"], 1)}
+
+
+def rowLines(row):
+    """The printed lines of a :func:`ratioRow` (the control) or :func:`fluidRow`."""
+    label, ratios = row["run"], row["pairRatios"]
+    if "mode" not in row:  # the control, which has no fluid to describe
+        return [f"  {label:>28}: {row['ratio']:.3f} x (pairs {min(ratios):.3f}-{max(ratios):.3f})"]
+    sh, pb = row["shares"], row["perBallPerUpdate_us"]
+    lines = [f"  {label:>28}: {row['ratio']:.3f} x dry (pairs {min(ratios):.3f}-{max(ratios):.3f}; "
+             f"mode {row['mode']}, every {row['every']}); fluid update {row['fluidPerUpdate_us']:.0f} us: gather "
+             f"{sh.get('gather', 0):.0%}, model {sh.get('core', 0):.0%}, scatter {sh.get('scatter', 0):.0%}; core on "
+             f"{row['coreThreads']} thread(s), {row['overlapped']:.0%} of updates overlapped",
+             f"  {'':>28}  per ball per update: gather {pb['gather']:.3f} us, model {pb['core']:.3f} us "
+             f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us; candidate lists rebuilt at "
+             f"{row['rebuildsPer100']:.0f} and searched around fast balls at {row['localRebuildsPer100']:.0f} of 100 "
+             "updates"]
+    if any(row["stagesPerBallPerUpdate_ns"].values()):
+        lines.append(f"  {'':>28}  core stages, ns per ball per update: " + ", ".join(
+            f"{k} {v:.0f}" for k, v in row["stagesPerBallPerUpdate_ns"].items()))
+    return lines
+
+
+def main(argv):
+    """Time the chosen runs on the box, a row each (printed, and with --json written with the dry timings)."""
+    ap = parser()
+    args = ap.parse_args(argv)
+    if min(args.repeats, args.steps, args.chunk) < 1:
+        ap.error("--repeats, --steps and --chunk must be at least 1")
+    triax, n = box(scenePath(args), args)
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "
           f"per ball; YADE threads {_core.threads()}", flush=True)
     O.saveTmp("msflow-benchmark")
     dryScene, wetScene = O.thisScene, O.addScene()
     rows, dryAll = [], []
-    # The control runs the dry scene against itself: what the method of measuring alone makes of no change.
-    runs = {"control": ("control: dry against dry", None), "every1": ("coupled, every 1", dict(mode="coupled", every=1)),
-            "every1-nooverlap": ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
-            "every5": ("coupled, every 5", dict(mode="coupled", every=5)),
-            "every20": ("coupled, every 20", dict(mode="coupled", every=20)),
-            "undrained": ("undrained", dict(mode="undrained")), "auto": ("auto", dict())}
-    chosen = args.runs.split(",") if args.runs else list(runs)
-    unknown = set(chosen) - set(runs)
-    if unknown:
-        ap.error(f"--runs: unknown {sorted(unknown)}; choose from {', '.join(runs)}")
-    for label, kw in (runs[k] for k in chosen):
-        rebuilt = dict.fromkeys(("membershipRebuilds", "membershipLocalRebuilds", "updates"), 0)
-        ratios, dries, walls, timers = [], [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
-        stages = dict.fromkeys(STAGES, 0.0)
-        for _ in range(args.repeats):
-            wet_kw = None if kw is None else dict(kw, threads=args.threads)
-            dry, wall, fluid = timed_pair(args.steps, wet_kw, dryScene, wetScene, args.chunk)
-            ratios.append(wall / dry)
-            dries.append(dry)
-            walls.append(wall)
-            dryAll.append(1e6 * dry / args.steps / n)
-            for k, v in (fluid.timers().items() if fluid is not None else ()):
-                timers[k] += v
-            if fluid is not None:
-                now = stageTotals(fluid)
-                for k in STAGES:
-                    stages[k] += now[k] - fluid.__dict__["_stagesAtReset"][k]
-            if fluid is not None and fluid.chosenMode in ("coupled", "undrained"):
-                d = fluid.diagnostics()
-                for k in rebuilt:  # counted since the engine was made: the 200 steps of prepared() included
-                    rebuilt[k] += d.get(k, 0)
-        if fluid is None:
-            rows.append({"run": label, "ratio": sum(walls) / sum(dries), "pairRatios": ratios})
-            print(f"  {label:>28}: {rows[-1]['ratio']:.3f} x (pairs {min(ratios):.3f}-{max(ratios):.3f})", flush=True)
-            continue
-        updates = timers["updates"]
-        spent = timers["gather"] + timers["core"] + timers["scatter"]
-        row = {"run": label, "ratio": sum(walls) / sum(dries), "pairRatios": ratios, "mode": fluid.chosenMode,
-               "every": fluid.chosenEvery,
-               "shares": {k: timers[k] / spent for k in ("gather", "core", "scatter")} if spent > 0 else {},
-               "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
-               "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
-               "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")},
-               "stagesPerBallPerUpdate_ns": {k: 1e9 * stages[k] / max(updates, 1) / n for k in STAGES},
-               "rebuildsPer100": 100.0 * rebuilt["membershipRebuilds"] / max(rebuilt["updates"], 1),
-               "localRebuildsPer100": 100.0 * rebuilt["membershipLocalRebuilds"] / max(rebuilt["updates"], 1)}
-        rows.append(row)
-        sh = row["shares"]
-        print(f"  {label:>28}: {row['ratio']:.3f} x dry (pairs {min(ratios):.3f}-{max(ratios):.3f}; "
-              f"mode {row['mode']}, every {row['every']}); fluid update {row['fluidPerUpdate_us']:.0f} us: gather "
-              f"{sh.get('gather', 0):.0%}, model {sh.get('core', 0):.0%}, scatter {sh.get('scatter', 0):.0%}; core on "
-              f"{row['coreThreads']} thread(s), {row['overlapped']:.0%} of updates overlapped", flush=True)
-        pb = row["perBallPerUpdate_us"]
-        print(f"  {'':>28}  per ball per update: gather {pb['gather']:.3f} us, model {pb['core']:.3f} us "
-              f"(YADE's wait, when overlapped), scatter {pb['scatter']:.3f} us; candidate lists rebuilt at "
-              f"{row['rebuildsPer100']:.0f} and searched around fast balls at {row['localRebuildsPer100']:.0f} of 100 "
-              "updates", flush=True)
-        if any(row["stagesPerBallPerUpdate_ns"].values()):
-            print(f"  {'':>28}  core stages, ns per ball per update: " + ", ".join(
-                f"{k} {v:.0f}" for k, v in row["stagesPerBallPerUpdate_ns"].items()), flush=True)
+    for label, kw in (RUNS[k] for k in chosenRuns(ap, args.runs)):
+        t, fluid = timedRun(kw, args, dryScene, wetScene)
+        dryAll += [1e6 * dry / args.steps / n for dry in t["dries"]]
+        rows.append(ratioRow(label, t) if fluid is None else fluidRow(label, t, fluid, n))
+        for line in rowLines(rows[-1]):
+            print(line, flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
           flush=True)
     memory = enginePerBall(n, dryScene, wetScene) if args.memory else None

@@ -65,7 +65,8 @@ def clear_pore_forces(ids):
     return PyRunner(command="msflow_clear_pore_forces()", iterPeriod=1)
 
 
-def main():
+def parser():
+    """The command line of this script."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--fuzz", default="0.3", help="makeCloud's rRelFuzz (0: equal balls); a comma-separated list runs each")
     ap.add_argument("--modes", default="auto,undrained,coupled1,coupled5",
@@ -85,48 +86,85 @@ def main():
                     help="the user's grown box (agitated), or a relaxed packing consolidated to rest")
     ap.add_argument("--balls", type=int, default=700, help="balls of the relaxed box")
     ap.add_argument("--markdown", help="also write the results as a markdown table to this file")
-    args = ap.parse_args()
+    return ap
+
+
+def prepare(fuzz, seed, args, extra):
+    """The box of *fuzz* and *seed* in O, its balls stopped with --rest, described in a line: (ids, porosity,
+    contacts per ball)."""
+    ids = packing(fuzz, seed, args.dense, args.cache, args.start, args.balls)
+    if args.rest:
+        for i in ids:
+            O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    n = graded_scene.porosity(ids)
+    z = graded_scene.contacts_per_ball(ids)
+    state = ('dense' if args.dense else 'loose') if args.start == 'grown' else 'at rest'
+    print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
+          f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, "
+          f"engine {extra or 'defaults'}", flush=True)
+    return ids, n, z
+
+
+def engine_kw(m, args, extra):
+    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps)."""
+    kw = dict(mode=m.rstrip("0123456789"), pressureLaw=args.law, permeability=args.permeability, verbose=False)
+    if m.startswith("coupled"):
+        kw["every"] = int(m[len("coupled"):] or 1)
+    kw.update(extra)
+    return kw
+
+
+def mode_line(m, d, ev, s, wall, dry):
+    """The printed line of mode *m*: the engine's diagnostics *d*, the strain *ev*, :func:`graded_scene.summary`'s
+    *s*, and the wall time *wall* against the dry compression's *dry*."""
+    return (f"  {m:10s} {d['mode']:9s} every {d['every']:3d}: ev {100 * ev:.3f}%, mean / M ev {s['mean']:.3f} "
+            f"(plain {s['plainMean']:.3f}), pressures {s['minimum'] / 1e3:.0f}..{s['maximum'] / 1e3:.0f} kPa, "
+            f"spread {s['spread']:.1f} x M ev, within 50%: {100 * s['within']:.0f}%, "
+            f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry); "
+            f"interior {s['interior'][0]}: spread {s['interior'][1]:.1f}, within {100 * s['interior'][2]:.0f}%; "
+            f"wall {s['wall'][0]}: spread {s['wall'][1]:.1f}, within {100 * s['wall'][2]:.0f}%")
+
+
+def dry_compression():
+    """Keep the box as it is (for every mode) and compress it without fluid: the wall time [s], also printed."""
+    O.saveTmp("graded")
+    O.loadTmp("graded")
+    t0 = time.time()
+    graded_scene.compress(None)
+    dry = time.time() - t0
+    print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps", flush=True)
+    return dry
+
+
+def compress_mode(m, args, extra, ids, n, dry):
+    """Compress the kept box with the fluid in mode *m* and print its line; the mode's entries of a row of
+    :func:`write_markdown`: (chosen mode, every, the pressures' summary, sparse spheres, wall time over *dry*),
+    or ("stopped", 0, the engine's error, 0, 0.0) when the engine stopped the run."""
+    O.loadTmp("graded")
+    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, args, extra))
+    t0 = time.time()
+    try:
+        ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
+    except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
+        print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
+        return "stopped", 0, str(fluid.lastError), 0, 0.0
+    wall = time.time() - t0
+    d = fluid.diagnostics()
+    s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))
+    print(mode_line(m, d, ev, s, wall, dry), flush=True)
+    return d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry
+
+
+def main():
+    """Every fuzz, seed and mode of the command line, a line each; with --markdown, their table."""
+    args = parser().parse_args()
     rows = []
     extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
     for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
-        ids = packing(fuzz, seed, args.dense, args.cache, args.start, args.balls)
-        if args.rest:
-            for i in ids:
-                O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
-        n = graded_scene.porosity(ids)
-        z = graded_scene.contacts_per_ball(ids)
-        print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
-              f"{('dense' if args.dense else 'loose') if args.start == 'grown' else 'at rest'}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, engine {extra or 'defaults'}", flush=True)
-        O.saveTmp("graded")
-        O.loadTmp("graded")
-        t0 = time.time()
-        graded_scene.compress(None)
-        dry = time.time() - t0
-        print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps", flush=True)
+        ids, n, z = prepare(fuzz, seed, args, extra)
+        dry = dry_compression()
         for m in args.modes.split(","):
-            O.loadTmp("graded")
-            kw = dict(mode=m.rstrip("0123456789"), pressureLaw=args.law, permeability=args.permeability, verbose=False)
-            if m.startswith("coupled"):
-                kw["every"] = int(m[len("coupled"):] or 1)
-            kw.update(extra)
-            fluid = MeasurementSphereFlowEngine(label="fluid", **kw)
-            t0 = time.time()
-            try:
-                ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
-            except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
-                print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
-                rows.append((fuzz, seed, len(ids), n, z, m, "stopped", 0, str(fluid.lastError), 0, 0.0))
-                continue
-            wall = time.time() - t0
-            d = fluid.diagnostics()
-            s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))
-            print(f"  {m:10s} {d['mode']:9s} every {d['every']:3d}: ev {100 * ev:.3f}%, mean / M ev {s['mean']:.3f} "
-                  f"(plain {s['plainMean']:.3f}), pressures {s['minimum'] / 1e3:.0f}..{s['maximum'] / 1e3:.0f} kPa, "
-                  f"spread {s['spread']:.1f} x M ev, within 50%: {100 * s['within']:.0f}%, "
-                  f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry); "
-                  f"interior {s['interior'][0]}: spread {s['interior'][1]:.1f}, within {100 * s['interior'][2]:.0f}%; "
-                  f"wall {s['wall'][0]}: spread {s['wall'][1]:.1f}, within {100 * s['wall'][2]:.0f}%", flush=True)
-            rows.append((fuzz, seed, len(ids), n, z, m, d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry))
+            rows.append((fuzz, seed, len(ids), n, z, m) + compress_mode(m, args, extra, ids, n, dry))
     if args.markdown:
         write_markdown(args, extra, rows)
 

@@ -35,6 +35,49 @@ def _insert(fluid, damping=None):
     O.engines = engines
 
 
+def _lowerDt(fluid, permeability):
+    """Run the first steps of the inserted engine *fluid*, lowering O.dt to half the engine's critical step while
+    it is above that, and setting the engine's permeability again for the new O.dt (*permeability* gives it)."""
+    # A fluid stiff enough to need a shorter DEM step than the column's: YADE's usual half of the critical step
+    # the engine names, and the permeability that reaches the time factor in as many steps. The engine names a
+    # first bound from each ball's own spring and, after its first update, the measured one (lower): a step
+    # above half of either is lowered, so that the run keeps YADE's margin on the measured bound too.
+    for _ in range(3):
+        try:
+            O.run(1, True)
+        except RuntimeError:
+            if not fluid._checks.stableDt or O.dt <= fluid._checks.stableDt:
+                raise  # not the DEM-step check
+        critical = fluid._checks.stableDt
+        if not critical or fluid.updates and O.dt <= 0.5 * critical * (1 + 1e-9):
+            break
+        O.dt = 0.5 * critical
+        fluid.permeability = permeability()
+
+
+def _consolidate(fluid, tsc, timeFactorAt, timeFactor, chunk, step, u0, checks):
+    """Run the loaded column in runs of *chunk* steps until the time factor, *timeFactorAt* (the time since the
+    load step), reaches *timeFactor*: (*samples*, *peak*, *rise*, *error*) as :func:`run` returns them (the pressures
+    over the load *step*, the bottom's over the initial excess pressure *u0*)."""
+    t0 = O.time
+    samples, peak, previous, rise, error = {}, 0.0, math.inf, 0.0, None
+    try:
+        while timeFactorAt(O.time - t0) < timeFactor:
+            O.run(chunk, True)
+            T = timeFactorAt(O.time - t0)
+            u, _ = scene.slab(fluid, tsc)
+            if T > 0.01:
+                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / step)
+                rise = max(rise, (u - previous) / step)
+                previous = min(previous, u)
+            for c in checks:
+                if c not in samples and T >= c:
+                    samples[c] = u / u0
+    except Exception as err:  # the run stopped: report it
+        error = str(fluid.lastError or err)
+    return samples, peak, rise, error
+
+
 def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, law="porosity", mode="auto", every=0,
         servo="msflow", checks=CHECKS, **engine):
     """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
@@ -57,40 +100,13 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     _insert(fluid, damping)
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
-    # A fluid stiff enough to need a shorter DEM step than the column's: YADE's usual half of the critical step
-    # the engine names, and the permeability that reaches the time factor in as many steps. The engine names a
-    # first bound from each ball's own spring and, after its first update, the measured one (lower): a step
-    # above half of either is lowered, so that the run keeps YADE's margin on the measured bound too.
-    for _ in range(3):
-        try:
-            O.run(1, True)
-        except RuntimeError:
-            if not fluid._checks.stableDt or O.dt <= fluid._checks.stableDt:
-                raise  # not the DEM-step check
-        critical = fluid._checks.stableDt
-        if not critical or fluid.updates and O.dt <= 0.5 * critical * (1 + 1e-9):
-            break
-        O.dt = 0.5 * critical
-        fluid.permeability = permeability()
+    _lowerDt(fluid, permeability)
     cv = timeFactor * h * h / (steps * O.dt)
     h0 = scene.height(tsc)
     scene.loadStep(tsc, step)
-    t0, clock = O.time, time.time()
-    samples, peak, previous, rise, error = {}, 0.0, math.inf, 0.0, None
-    try:
-        while (O.time - t0) * cv / h**2 < timeFactor:
-            O.run(max(1, steps // 400), True)
-            T = (O.time - t0) * cv / h**2
-            u, _ = scene.slab(fluid, tsc)
-            if T > 0.01:
-                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / step)
-                rise = max(rise, (u - previous) / step)
-                previous = min(previous, u)
-            for c in checks:
-                if c not in samples and T >= c:
-                    samples[c] = u / u0
-    except Exception as err:  # the run stopped: report it
-        error = str(fluid.lastError or err)
+    clock = time.time()
+    samples, peak, rise, error = _consolidate(fluid, tsc, lambda t: t * cv / h**2, timeFactor, max(1, steps // 400),
+                                              step, u0, checks)
     settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
     return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
                 settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery,

@@ -8,35 +8,51 @@ from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 # name: (default, unit, documentation). One table gives the constructor, the checks and the docstring.
 CORE_PARAMETERS = {
-    "fluidModulus": (PAPER_FLUID_MODULUS, "Pa", "modulus Ew linking volumetric strain to pore pressure, du = -Ew deps_v "
-                     "(compression raises the pressure); the paper's Table 1 value, 2.0x10^6.5 Pa"),
-    "permeability": (PAPER_PERMEABILITY, "m/s", "bulk (hydraulic) permeability k of Darcy's law; 0 closes every sphere"),
-    "fluidDensity": (1000.0, "kg/m3", "fluid density rho_w (converts k into k/(rho_w g))"),
-    "gravity": (9.81, "m/s2", "gravitational acceleration g in k/(rho_w g)"),
-    "sphereFactor": (2.0, "-", "f: a ball's measurement sphere reaches (f - 1) radii beyond it (the paper: radius 2R)"),
-    "sphereRadius": ("packing", "-", "how f sizes each sphere: 'packing' r + (f - 1) r_mean (the shell measured in the "
-                     "packing's mean radius), 'ball' f r (the paper's rule as written); the same for equal radii"),
-    "skin": (0.1, "mean radii", "smallest neighbour-list skin: a ball's candidates are kept until it moved half the "
-             "skin, then it alone is searched again; the skin widens (up to 1 mean radius) where full rebuilds come "
-             "often, and never changes the results (doc/method.md, section 1)"),
-    "darcy": (True, "-", "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
-    "substepping": (True, "-", "split each Darcy step below its stability bound (False: one step, which may diverge)"),
-    "networkCorrection": (True, "-", "scale conductances so the sphere network has the input permeability "
-                          "(False: the paper's pi r^2 / L as written; see doc/method.md)"),
-    "wallImages": (False, "-", "plane walls enter the strain and pressure-gradient fits of the spheres they cut as the "
-                   "mirror images of the sphere's members (pressure reflected evenly at a closed wall, oddly about a "
-                   "drained wall's) instead of as one foot point: the seepage force by a wall then stays bounded "
-                   "without damping (doc/method.md section 10)"),
-    "cellVolumeConstraint": (True, "-", "with the consistent force model and walls that close a cell, shift every "
-                             "pressure by one amount at each update so that the mean pressure follows the cell's "
-                             "volume change (-Ew dV/V by volume weight; porosity law: -(Ew/n) dV/V by pore volume): the "
-                             "spheres' overlapping, one-sided strains at the walls do not sum to it. It changes no ball "
-                             "force, only the walls' (doc/method.md section 7)"),
-    "forceModel": ("consistent", "-", "'consistent' (u x area on walls, seepage force -(V/phi) grad u on balls: V the "
-                   "ball's volume, phi its sphere's solid fraction), 'work' (the same walls; balls: the virtual work of "
-                   "the pressures on the strain measure, conservative but it pushes the balls by a wall: doc/method.md "
-                   "section 10) or 'paper' (the paper's area formulas)"),
-    "pressureLaw": ("paper", "-", "'paper' (du = -Ew deps_v) or 'porosity' (du = -(Ew/n) deps_v, n the sphere's porosity)"),
+    "fluidModulus": (PAPER_FLUID_MODULUS, "Pa",
+        "Modulus Ew of the pore fluid: a measurement sphere's pore pressure changes by -Ew x its volumetric strain "
+        "(compression raises it). The reference paper's Table 1 value (its text says 2.3x10^6.5 Pa, for air in the "
+        "water)."),
+    "permeability": (PAPER_PERMEABILITY, "m/s",
+        "Bulk (hydraulic) permeability k of Darcy's law between measurement spheres; 0: no flow."),
+    "fluidDensity": (1000.0, "kg/m3",
+        "Fluid density rho_w, converting k into k/(rho_w g)."),
+    "gravity": (9.81, "m/s2",
+        "g in k/(rho_w g) (the fluid carries no weight: pressures are excess)."),
+    "sphereFactor": (2.0, "-",
+        "f: a ball's measurement sphere reaches (f - 1) radii beyond the ball (the paper: radius 2R)."),
+    "sphereRadius": ("packing", "-",
+        "How sphereFactor sizes each sphere: 'packing', r + (f - 1) r_mean (the shell around the ball measured in the "
+        "packing's mean radius, so that a fine ball's sphere holds as many neighbours as any), or 'ball', f r (the "
+        "paper's rule as written, which leaves a fine ball of a graded packing a sphere of 2-5 members: doc/method.md)."
+        " Equal radii: the same spheres."),
+    "skin": (0.1, "mean radii",
+        "smallest neighbour-list skin: a ball's candidates are kept until it moved half the skin, then it alone is "
+        "searched again; the skin widens (up to 1 mean radius) where full rebuilds come often, and never changes the "
+        "results (doc/method.md, section 1)"),
+    "darcy": (True, "-",
+        "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
+    "substepping": (True, "-",
+        "Split each Darcy step below its stability bound."),
+    "networkCorrection": (True, "-",
+        "Give the sphere network the input permeability (see doc/method.md)."),
+    "wallImages": (False, "-",
+        "plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror images of the "
+        "sphere's members (pressure reflected evenly at a closed wall, oddly about a drained wall's) instead of as one "
+        "foot point: the seepage force by a wall then stays bounded without damping (doc/method.md section 10)"),
+    "cellVolumeConstraint": (True, "-",
+        "with the consistent force model and walls that close a cell, shift every pressure by one amount at each update"
+        " so that the mean pressure follows the cell's volume change (-Ew dV/V by volume weight; porosity law: -(Ew/n) "
+        "dV/V by pore volume): the spheres' overlapping, one-sided strains at the walls do not sum to it. It changes no"
+        " ball force, only the walls' (doc/method.md section 7)"),
+    "forceModel": ("consistent", "-",
+        "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, phi its "
+        "sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run at walls can gain "
+        "energy unless wallImages is set, doc/method.md section 10); 'work': the same walls, and on balls the virtual "
+        "work of the pressures' deviation from their mean on the strain measure, a conservative coupling that pushes "
+        "the balls by a wall onto it or off it (a consolidation drains far too fast: a finding, not a model to use); "
+        "'paper': the paper's area formulas as written (see doc/method.md)."),
+    "pressureLaw": ("paper", "-",
+        "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
 }
 
 

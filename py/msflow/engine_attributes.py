@@ -1,9 +1,10 @@
 """The attributes of :class:`msflow.MeasurementSphereFlowEngine`, declared once (as YADE declares an engine's
 attributes in one table): name, default, unit, documentation and check. The constructor, the ValueErrors
-and the docstring are all made from this table."""
+and the docstring are all made from this table; the attributes the core shares take their default, unit and
+documentation from the core's table, so each is written once in Python."""
 import math
 
-from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
+from .core import CORE_PARAMETERS
 
 MODES = ("auto", "coupled", "undrained", "lumped")
 
@@ -68,23 +69,21 @@ def _ids(name, value):
     return ids
 
 
+def _shared(name, check):
+    """An attribute the engine hands its core as it is: default, unit and documentation from the core's table
+    (msflow.core.CORE_PARAMETERS, held to the C++ defaults by tests/py/test_parameter_tables.py), the check here."""
+    default, unit, doc = CORE_PARAMETERS[name]
+    return default, unit, check, doc
+
+
 # name: (default, unit, check, documentation)
 ATTRIBUTES = {
-    "fluidModulus": (PAPER_FLUID_MODULUS, "Pa", _number(0, low_open=True),
-                     "Modulus Ew of the pore fluid: a measurement sphere's pore pressure changes by -Ew x its "
-                     "volumetric strain (compression raises it). The reference paper's Table 1 value (its text "
-                     "says 2.3x10^6.5 Pa, for air in the water)."),
-    "permeability": (PAPER_PERMEABILITY, "m/s", _number(0),
-                     "Bulk (hydraulic) permeability k of Darcy's law between measurement spheres; 0: no flow."),
-    "fluidDensity": (1000.0, "kg/m3", _number(0, low_open=True), "Fluid density rho_w, converting k into k/(rho_w g)."),
-    "gravity": (9.81, "m/s2", _number(0, low_open=True), "g in k/(rho_w g) (the fluid carries no weight: pressures are excess)."),
-    "sphereFactor": (2.0, "-", _number(1),
-                     "f: a ball's measurement sphere reaches (f - 1) radii beyond the ball (the paper: radius 2R)."),
-    "sphereRadius": ("packing", "-", _choice(("packing", "ball")),
-                     "How sphereFactor sizes each sphere: 'packing', r + (f - 1) r_mean (the shell around the ball measured "
-                     "in the packing's mean radius, so that a fine ball's sphere holds as many neighbours as any), or "
-                     "'ball', f r (the paper's rule as written, which leaves a fine ball of a graded packing a sphere of "
-                     "2-5 members: doc/method.md). Equal radii: the same spheres."),
+    "fluidModulus": _shared("fluidModulus", _number(0, low_open=True)),
+    "permeability": _shared("permeability", _number(0)),
+    "fluidDensity": _shared("fluidDensity", _number(0, low_open=True)),
+    "gravity": _shared("gravity", _number(0, low_open=True)),
+    "sphereFactor": _shared("sphereFactor", _number(1)),
+    "sphereRadius": _shared("sphereRadius", _choice(("packing", "ball"))),
     "mode": ("auto", "-", _choice(MODES),
              "What to model: 'coupled' (per-sphere pressures and Darcy flow, the paper's method), 'undrained' "
              "(per-sphere pressures, no flow), 'lumped' (one pressure for a closed cell whose drainage time is far "
@@ -95,18 +94,10 @@ ATTRIBUTES = {
               "feeds oscillations; the interval is the largest that NewtonIntegrator's damping outweighs by 4x (1 "
               "without damping) and that keeps the held spring stable, at most 50. Re-chosen when O.dt or the "
               "damping changes."),
-    "forceModel": ("consistent", "-", _choice(("consistent", "work", "paper")),
-                   "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, "
-                   "phi its sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run "
-                   "at walls can gain energy unless wallImages is set, doc/method.md section 10); 'work': the same "
-                   "walls, and on balls the virtual work of the pressures' deviation from their mean on the strain "
-                   "measure, a conservative coupling that pushes the balls by a wall onto it or off it (a "
-                   "consolidation drains far too fast: a finding, not a model to use); 'paper': the paper's area "
-                   "formulas as written (see doc/method.md)."),
-    "pressureLaw": ("paper", "-", _choice(("paper", "porosity")),
-                    "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
-    "substepping": (True, "-", _flag, "Split each Darcy step below its stability bound."),
-    "networkCorrection": (True, "-", _flag, "Give the sphere network the input permeability (see doc/method.md)."),
+    "forceModel": _shared("forceModel", _choice(("consistent", "work", "paper"))),
+    "pressureLaw": _shared("pressureLaw", _choice(("paper", "porosity"))),
+    "substepping": _shared("substepping", _flag),
+    "networkCorrection": _shared("networkCorrection", _flag),
     "wallImages": (None, "-", _flagOrAuto,
                    "Let plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror "
                    "images of the sphere's members, each moving as its ball's image does, with the pressure reflected "
@@ -115,12 +106,7 @@ ATTRIBUTES = {
                    "NewtonIntegrator's damping is below 0.5, where the one-sided fits made an undamped consolidation "
                    "diverge, off above it, where every figure of doc/ was measured (chosen again when the damping "
                    "changes; doc/method.md sections 2 and 10). Plane walls only; facets keep their foot points."),
-    "cellVolumeConstraint": (True, "-", _flag,
-                             "In a cell closed by walls (consistent forces), let the strain term change the spheres' fluid "
-                             "content by the cell's volume change from the walls, the spheres' strains only redistributing it; "
-                             "Darcy's exchange, and the fluid it lets out through drained walls, is kept: the mean of the "
-                             "spheres' strains is not a volume average when the skeleton deforms non-uniformly (see "
-                             "doc/method.md)."),
+    "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
     "drainedWalls": ([], "body ids", _ids, "Walls at which the pore pressure is held at drainedPressure."),
     "drainedPressure": (0.0, "Pa", _number(), "Pore pressure held at the drained walls."),
     "ballIds": (None, "body ids", _ids, "Balls the fluid acts on; None: every Sphere in the scene."),

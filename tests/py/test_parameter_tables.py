@@ -1,5 +1,7 @@
-"""The parameters are declared in three places (the C++ Parameters struct, the core's Python table, the engine's
-attributes); their defaults must agree, or a core made from Python and one made from the engine would differ."""
+"""A parameter is written in the C++ Parameters struct (with its default), named in the binding's table, and
+declared once in Python: the core's table, from which the engine's attributes that the core shares take their
+default, unit and documentation. These tests hold the three together: a core made from Python and one made from
+the engine must not differ."""
 from msflow import _core
 from msflow.core import CORE_PARAMETERS
 from msflow.paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
@@ -29,3 +31,10 @@ def test_the_defaults_are_the_papers_values():
 def test_the_engine_hands_its_core_every_shared_attribute_but_the_two_it_chooses():
     from msflow.engine_attributes import ATTRIBUTES, CORE_SHARED
     assert set(CORE_SHARED) == (set(ATTRIBUTES) & set(CORE_PARAMETERS)) - {"wallImages", "darcy"}
+
+
+def test_the_engine_documents_a_shared_attribute_as_the_core_does():
+    from msflow.engine_attributes import ATTRIBUTES, CORE_SHARED
+    for name in CORE_SHARED:
+        default, unit, _, doc = ATTRIBUTES[name]
+        assert (default, unit, doc) == CORE_PARAMETERS[name], name

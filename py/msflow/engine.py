@@ -32,6 +32,7 @@ from .mode_choice import ModeChoice
 from .overlap import Overlap, coreThreads
 from .scene_bodies import SceneBodies, contactsPerBall
 
+
 def _run(key):
     """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load, or
     O.loadTmp: the engine in O.engines is then a plain PyRunner, whatever msflow.runners still holds)."""

@@ -112,7 +112,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None)
         self._checks.rebuilt()
-        self._choice.scanned(core, balls, wallPos)
+        self._choice.scanned(core, self._interior(balls, wallPos), wallPos)
         contacts = contactsPerBall(len(bodies.ballIds)) if first else None
         if contacts is not None and contacts < divergence.MIN_CONTACTS:
             # A cloud's measurement spheres read balls flying past each other as strain: say so, at once.

@@ -8,11 +8,10 @@ import numpy as np
 from .drainage import drainageNumber, pickMode
 
 
-def closesCell(core, balls, wallPos):
-    """Whether the core's walls at *wallPos* close a cell around the balls (or around the walls' centre)."""
+def closesCell(core, interior, wallPos):
+    """Whether the core's walls at *wallPos* close a cell around the point *interior*."""
     if not len(wallPos):
         return False
-    interior = balls.mean(axis=0) if balls is not None and len(balls) else wallPos.mean(axis=0)
     try:
         core.cellGeometry(wallPos, interior)
     except ValueError:
@@ -30,9 +29,10 @@ class ModeChoice(object):
         self.closed = False
         self.meanSphereRadius = 0.0
 
-    def scanned(self, core, balls, wallPos):
-        """After the engine (re)built its core: the topology and the grain scale, fixed until the next scan."""
-        self.closed = closesCell(core, balls, wallPos)
+    def scanned(self, core, interior, wallPos):
+        """After the engine (re)built its core: the topology (walls at *wallPos* around the point *interior*) and
+        the grain scale, fixed until the next scan."""
+        self.closed = closesCell(core, interior, wallPos)
         rho = core.sphereRadii()
         self.meanSphereRadius = float(np.mean(rho)) if len(rho) else 0.0
 

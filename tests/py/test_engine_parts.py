@@ -51,9 +51,10 @@ def settings(**kw):
 
 def test_auto_reads_the_topology_at_a_scan_and_the_loading_rate_at_each_judgement(lattice_box):
     core, pos, walls, hi = box_core(lattice_box)
-    assert closesCell(core, pos, walls) and not closesCell(box_core(lattice_box, walls=5)[0], pos, walls[:5])
+    centre = pos.mean(axis=0)
+    assert closesCell(core, centre, walls) and not closesCell(box_core(lattice_box, walls=5)[0], centre, walls[:5])
     choice = ModeChoice()
-    choice.scanned(core, pos, walls)
+    choice.scanned(core, pos.mean(axis=0), walls)
     assert choice.closed and choice.meanSphereRadius == pytest.approx(float(np.mean(core.sphereRadii())))
     s = settings()
     mode, _ = choice.judge(s, None, pos, walls, 0.0)  # no earlier walls: a standing cell

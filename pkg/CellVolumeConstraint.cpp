@@ -28,20 +28,21 @@ double cellPorosity(double ballVolumeSum, double volume) {
 }
 }  // namespace
 
-double CellVolumeConstraint::apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
-                                   const std::vector<double>& radius, double ballVolumeSum,
-                                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
-                                   std::vector<double>& pressure, std::vector<Vec3>& wallForce) {
-    if (walls.empty()) return 0;
-    CellGeometry cell;
+CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& params, const std::vector<Wall>& walls,
+                                                            const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                                                            double ballVolumeSum, const std::vector<double>& strainIncrement,
+                                                            const std::vector<double>& solidFraction) {
+    Shift out;
+    if (walls.empty()) return out;
     try {
-        cell = closedCellGeometry(walls, interiorPoint(walls, pos));
+        out.cell = closedCellGeometry(walls, interiorPoint(walls, pos));
     } catch (const std::invalid_argument&) {
-        return 0;  // an open cell has no volume to follow
+        return out;  // an open cell has no volume to follow
     }
+    const CellGeometry& cell = out.cell;
     const double previous = volume;
     volume = cell.volume;
-    if (!std::isfinite(previous) || radius.empty()) return 0;
+    if (!std::isfinite(previous) || radius.empty()) return out;
     const double strain = (cell.volume - previous) / previous;
     // sum w de over the balls, w = r^3 (each sphere's share of the mixture), and the porosity law's sum w n
     double weightedStrain = 0, weightedPorosity = 0;
@@ -50,18 +51,36 @@ double CellVolumeConstraint::apply(const Parameters& params, const std::vector<W
         weightedStrain += w * strainIncrement[i];
         if (params.pressureLaw == PressureLawKind::Porosity) weightedPorosity += w * std::max(1.0 - solidFraction[i], 0.01);
     }
-    const double shift = params.pressureLaw == PressureLawKind::Paper
-                             ? -params.fluidModulus * (strain - weightedStrain / ballVolumeSum)
-                             : -params.fluidModulus * (strain / cellPorosity(ballVolumeSum, cell.volume) - weightedStrain / weightedPorosity);
-    if (!std::isfinite(shift)) {
+    out.value = params.pressureLaw == PressureLawKind::Paper
+                    ? -params.fluidModulus * (strain - weightedStrain / ballVolumeSum)
+                    : -params.fluidModulus * (strain / cellPorosity(ballVolumeSum, cell.volume) - weightedStrain / weightedPorosity);
+    if (!std::isfinite(out.value)) {
         std::ostringstream s;
         s << "msflow: non-finite pressure shift in the cell-volume constraint: the cell's volume went from " << previous
           << " to " << cell.volume << " m3. Likely cause: a diverging DEM state (check the DEM time step and the walls)";
         throw NumericalFailure(s.str());
     }
-    for (double& p : pressure) p += shift;
+    return out;
+}
+
+double CellVolumeConstraint::apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
+                                   const std::vector<double>& radius, double ballVolumeSum,
+                                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
+                                   std::vector<double>& pressure, std::vector<Vec3>& wallForce) {
+    const Shift s = shiftFor(params, walls, pos, radius, ballVolumeSum, strainIncrement, solidFraction);
+    if (s.value == 0) return 0;
+    for (double& p : pressure) p += s.value;
     for (size_t w = 0; w < walls.size(); ++w)
-        if (!walls[w].drained) wallForce[w] -= (shift * cell.area[w]) * cell.inward[w];
+        if (!walls[w].drained) wallForce[w] -= (s.value * s.cell.area[w]) * s.cell.inward[w];
+    return s.value;
+}
+
+double CellVolumeConstraint::applyToPressures(const Parameters& params, const std::vector<Wall>& walls,
+                                              const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                                              double ballVolumeSum, const std::vector<double>& strainIncrement,
+                                              const std::vector<double>& solidFraction, std::vector<double>& pressure) {
+    const double shift = shiftFor(params, walls, pos, radius, ballVolumeSum, strainIncrement, solidFraction).value;
+    for (double& p : pressure) p += shift;
     return shift;
 }
 

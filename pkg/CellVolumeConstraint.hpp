@@ -17,6 +17,7 @@
 #include "Parameters.hpp"
 #include "Types.hpp"
 #include "Walls.hpp"
+#include "WettedArea.hpp"
 
 namespace msflow {
 
@@ -30,6 +31,20 @@ struct CellVolumeConstraint {
     double apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
                  const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
                  const std::vector<double>& solidFraction, std::vector<double>& pressure, std::vector<Vec3>& wallForce);
+    // The same shift of pressure alone, for a force stage that comes after it and gives the walls their share.
+    double applyToPressures(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
+                            const std::vector<double>& radius, double ballVolumeSum,
+                            const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
+                            std::vector<double>& pressure);
+
+private:
+    struct Shift {
+        double value = 0;  // [Pa]
+        CellGeometry cell;
+    };
+    Shift shiftFor(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
+                   const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
+                   const std::vector<double>& solidFraction);
 };
 
 }  // namespace msflow

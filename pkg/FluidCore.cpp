@@ -1,5 +1,6 @@
 #include "FluidCore.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -43,6 +44,7 @@ void FluidCore::setParameters(const Parameters& params) {
     law_ = makePressureLaw(params.pressureLaw);
     forceModel_ = makePoreForceModel(params.forceModel);
     membership_.setMirrors(params.wallImages);
+    if (!params_.cavitates()) std::fill(cavitation_.vapour.begin(), cavitation_.vapour.end(), 0.0);
     haveNetwork_ = false;
 }
 
@@ -65,6 +67,7 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     const size_t n = pos.size();
     pressure_.assign(n, 0.0);
     cumulativeStrain_.assign(n, 0.0);
+    cavitation_.vapour.assign(n, 0.0);
     ballForce_.assign(n, Vec3::Zero());
     fit_ = StrainFitResult();
     fitWeights(radius_, fit_.weight, fit_.wallWeight);
@@ -103,6 +106,13 @@ void FluidCore::setCellVolume(double volume) {
     if (!std::isnan(volume) && !(std::isfinite(volume) && volume > 0))
         throw std::invalid_argument("cellVolume: must be > 0 (or NaN: none recorded), got " + std::to_string(volume));
     volumeConstraint_.volume = volume;
+}
+
+void FluidCore::setVapour(const std::vector<double>& v) {
+    requireSize(v.size(), radius_.size(), "vapour");
+    for (double x : v)
+        if (!(std::isfinite(x) && x >= 0)) throw std::invalid_argument("vapour: must be finite and >= 0, got " + std::to_string(x));
+    cavitation_.vapour = v;
 }
 
 void FluidCore::setVolumetricStrains(const std::vector<double>& e) {
@@ -172,13 +182,24 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
     }
     diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
+    const bool constrained = params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent;
+    diag_.cavitatedSpheres = 0;
+    if (params_.cavitates()) {
+        // The cell's volume change goes to the fluid before the floor splits it into liquid and vapour, and the
+        // forces then see the pressures the fluid holds (without a floor the shift comes after them: it moves
+        // no ball force, only the walls').
+        if (constrained)
+            volumeConstraint_.applyToPressures(params_, walls_, pos, radius_, ballVolumeSum_, fit_.volumetricIncrement,
+                                               solidFraction_, pressure_);
+        diag_.cavitatedSpheres = cavitation_.apply(params_.minimumPressure, pressure_);
+    }
     diag_.timeDarcy = secondsSince(clock);
 
     wallInward_ = wallInwardNormals(L, pos, walls_);
     if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
     const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_, wallDisp_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
-    if (params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent)
+    if (constrained && !params_.cavitates())
         volumeConstraint_.apply(params_, walls_, pos, radius_, ballVolumeSum_, fit_.volumetricIncrement, solidFraction_,
                                 pressure_, wallForce_);
     diag_.timeForces = secondsSince(clock);
@@ -211,6 +232,7 @@ void FluidCore::exchange(double dt) {
     if (!haveNetwork_) throw std::runtime_error("exchange: no Darcy network: call step() first, with darcy on and permeability > 0");
     diag_.substeps = exchangeFluid(network_, membership_.links(), dt, params_.substepping, pressure_, scratch_);
     diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
+    if (params_.cavitates()) diag_.cavitatedSpheres = cavitation_.apply(params_.minimumPressure, pressure_);
     checkFinite();
 }
 

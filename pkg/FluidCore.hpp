@@ -1,6 +1,7 @@
 // One fluid update of the measurement-sphere method, stage by stage:
 //   membership -> strain fit -> solid fraction -> undrained pressure term -> Darcy exchange -> pore forces
 //   -> cell-volume constraint (a closed cell's uniform pressure correction, with its wall forces).
+// With a pressure floor (cavitation) the constraint and then the floor come before the pore forces instead.
 // Arrays in (ball centres, radii, wall body positions), arrays out (pressures, forces, strains, diagnostics).
 #pragma once
 #include <memory>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "Cavitation.hpp"
 #include "CellVolumeConstraint.hpp"
 #include "DarcyExchange.hpp"
 #include "NetworkHomogenization.hpp"
@@ -32,6 +34,7 @@ struct Diagnostics {
     long substeps = 0;              // Darcy sub-steps in the last update
     long degenerateSpheres = 0;     // spheres whose member set did not span 3D in the last update
     long sparseSpheres = 0;         // spheres that took their neighbours' strain in the last update (StrainFit.hpp)
+    long cavitatedSpheres = 0;      // spheres held at the pressure floor with vapour after the last update (Cavitation.hpp)
     double stableStep = 0;          // bound of the explicit Darcy step in the last update [s]
     double networkCorrection = 1;   // conductance factor that gives the network the input permeability
     double meanFieldCorrection = 1; // its mean-field part
@@ -80,6 +83,9 @@ public:
     // The closed cell's volume at the last update, the cell-volume constraint's state [m3] (NaN: none yet).
     double cellVolume() const { return volumeConstraint_.volume; }
     void setCellVolume(double volume);
+    // Per sphere, the vapour of a cavitated fluid [Pa of its pressure below the floor] (Cavitation.hpp): state.
+    const std::vector<double>& vapour() const { return cavitation_.vapour; }
+    void setVapour(const std::vector<double>& v);
     const std::vector<Vec3>& referencePositions() const { return refPos_; }
     const std::vector<Vec3>& referenceWallPositions() const { return refWallPos_; }
     // Restores the reference configuration saved with a scene (for save / reload).
@@ -124,6 +130,7 @@ private:
     Membership membership_;
     StrainFitResult fit_;
     CellVolumeConstraint volumeConstraint_;
+    Cavitation cavitation_;
     DarcyNetwork network_;
     bool haveNetwork_ = false;
     bool homogenized_ = false;

@@ -1,6 +1,7 @@
 #include "Parameters.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace msflow {
@@ -21,6 +22,9 @@ void Parameters::validate() const {
     requireFinitePositive(sphereFactor, "sphereFactor", false);
     if (sphereFactor < 1.0) throw std::invalid_argument("sphereFactor: a measurement sphere must contain its ball (>= 1), got " + std::to_string(sphereFactor));
     requireFinitePositive(skin, "skin", true);
+    if (std::isnan(minimumPressure) || minimumPressure > 0 || minimumPressure == std::numeric_limits<double>::infinity())
+        throw std::invalid_argument("minimumPressure: must be <= 0 (an excess pressure: cavitation pressure - back pressure), "
+                                    "or -inf for none, got " + std::to_string(minimumPressure));
 }
 
 ForceModel forceModelFromName(const std::string& name) {

@@ -1,6 +1,7 @@
 // Physical and numerical parameters of one fluid core, with the checks that turn bad input into a
 // std::invalid_argument naming the parameter (the binding maps it to Python's ValueError).
 #pragma once
+#include <limits>
 #include <string>
 
 #include "SphereRadius.hpp"
@@ -27,6 +28,9 @@ struct Parameters {
     bool networkCorrection = true;                    // scale conductances so the network has permeability k
     bool wallImages = false;                          // plane walls enter the fits as mirror images (Membership.hpp)
     bool cellVolumeConstraint = true;                 // a closed cell's mean pressure follows its volume (CellVolumeConstraint.hpp)
+    // The lowest excess pore pressure the fluid takes, cavitation pressure - back pressure [Pa] (Cavitation.hpp);
+    // -infinity: no cavitation.
+    double minimumPressure = -std::numeric_limits<double>::infinity();
     ForceModel forceModel = ForceModel::Consistent;
     PressureLawKind pressureLaw = PressureLawKind::Paper;
 
@@ -34,6 +38,8 @@ struct Parameters {
     void validate() const;
 
     // k / (rho_w g): Darcy's law as flux = kappa * area * pressure difference / length [m2/(Pa s)].
+    bool cavitates() const { return minimumPressure > -std::numeric_limits<double>::infinity(); }
+
     double darcyMobility() const { return permeability / (fluidDensity * gravity); }
 };
 

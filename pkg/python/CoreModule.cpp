@@ -110,6 +110,7 @@ const std::vector<ParameterField>& parameterFields() {
         {"networkCorrection", nullptr, &Parameters::networkCorrection},
         {"wallImages", nullptr, &Parameters::wallImages},
         {"cellVolumeConstraint", nullptr, &Parameters::cellVolumeConstraint},
+        {"minimumPressure", &Parameters::minimumPressure},
         {"forceModel", nullptr, nullptr, [](const Parameters& p) { return forceModelName(p.forceModel); },
          [](Parameters& p, const std::string& v) { p.forceModel = forceModelFromName(v); }},
         {"pressureLaw", nullptr, nullptr, [](const Parameters& p) { return pressureLawName(p.pressureLaw); },
@@ -247,6 +248,8 @@ np::ndarray wettedAreas(BoundCore& c) { return fromScalars(ready(c).wettedAreas(
 np::ndarray degenerate(BoundCore& c) { return fromIntegers(ready(c).degenerate()); }
 np::ndarray sparse(BoundCore& c) { return fromIntegers(ready(c).sparse()); }
 double cellVolume(BoundCore& c) { return ready(c).cellVolume(); }
+np::ndarray vapour(BoundCore& c) { return fromScalars(ready(c).vapour()); }
+void setVapour(BoundCore& c, const np::ndarray& v) { ready(c).setVapour(toScalars(v, "vapour")); }
 void setCellVolume(BoundCore& c, double volume) { ready(c).setCellVolume(volume); }
 np::ndarray referencePositions(BoundCore& c) { return fromVec3(ready(c).referencePositions()); }
 np::ndarray referenceWallPositions(BoundCore& c) { return fromVec3(ready(c).referenceWallPositions()); }
@@ -274,6 +277,7 @@ bp::dict diagnostics(BoundCore& c) {
     out["substeps"] = d.substeps;
     out["degenerateSpheres"] = d.degenerateSpheres;
     out["sparseSpheres"] = d.sparseSpheres;
+    out["cavitatedSpheres"] = d.cavitatedSpheres;
     out["stableStep"] = d.stableStep;
     out["networkCorrection"] = d.networkCorrection;
     out["lastDt"] = d.lastDt;
@@ -390,6 +394,8 @@ BOOST_PYTHON_MODULE(_core) {
         .def("links", &links)
         .def("cellGeometry", &cellGeometry)
         .def("cellVolume", &cellVolume)
+        .def("vapour", &vapour)
+        .def("setVapour", &setVapour)
         .def("setCellVolume", &setCellVolume)
         .def("diagnostics", &diagnostics)
         .def("criticalStep", +[](BoundCore& c) { return ready(c).criticalStep(); })

@@ -44,6 +44,11 @@ CORE_PARAMETERS = {
         " so that the mean pressure follows the cell's volume change (-Ew dV/V by volume weight; porosity law: -(Ew/n) "
         "dV/V by pore volume): the spheres' overlapping, one-sided strains at the walls do not sum to it. It changes no"
         " ball force, only the walls' (doc/method.md section 7)"),
+    "minimumPressure": (float("-inf"), "Pa",
+        "the lowest excess pore pressure the fluid takes: cavitation pressure - back pressure (about -100 kPa for "
+        "water with no back pressure applied). A sphere pulled below it stays at it and keeps the rest as vapour, "
+        "which compression or inflow fills before its pressure rises again (vapour()); the cell-volume constraint and "
+        "the floor then come before the pore forces. -inf: no cavitation (doc/method.md section 11)"),
     "forceModel": ("consistent", "-",
         "'consistent': u x wetted area on walls, seepage force -(V/phi) grad u on balls (V the ball's volume, phi its "
         "sphere's solid fraction; Terzaghi's principle holds; below damping 0.5 an undamped run at walls can gain "
@@ -152,7 +157,7 @@ class FluidCore(_core.CoreImpl):
             if not isinstance(values[name], str):
                 raise ValueError(f"{name}: expected a string, got {values[name]!r}")
         numbers = {}
-        for name in ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "skin"):
+        for name in ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "skin", "minimumPressure"):
             try:
                 numbers[name] = float(values[name])
             except (TypeError, ValueError):
@@ -272,8 +277,12 @@ class FluidCore(_core.CoreImpl):
         return super().fluidStiffnessProduct(as_points(displacements, "displacements", self.ballCount()))
 
     def setPressures(self, pressures):
-        """Impose the pore pressure of every sphere [Pa]."""
+        """Impose the pore pressure of every sphere [Pa] (its vapour, if cavitated, is kept: see setVapour)."""
         super().setPressures(as_scalars(pressures, "pressures", self.ballCount()))
+
+    def setVapour(self, vapour):
+        """Impose every sphere's vapour [Pa below minimumPressure, >= 0]: the state that vapour() reads."""
+        super().setVapour(as_scalars(vapour, "vapour", self.ballCount()))
 
     def exchange(self, dt):
         """Darcy exchange alone over ``dt`` [s] on the network of the last update."""

@@ -92,7 +92,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         """Scan the scene and make the core; keeps pressures of balls that survive a rescan."""
         old = None
         if self._core is not None and self._bodies is not None:
-            old = dict(zip(self._bodies.ballIds.tolist(), self._core.pressures().tolist()))
+            ids = self._bodies.ballIds.tolist()
+            old = (dict(zip(ids, self._core.pressures().tolist())), dict(zip(ids, self._core.vapour().tolist())))
         first = self._bodies is None
         bodies = SceneBodies(self.ballIds, self.wallIds, warn=self._log if first else None)
         drained = set(self.drainedWalls)
@@ -101,7 +102,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             raise ValueError(f"drainedWalls: {sorted(unknown)} are not walls the engine sees")
         mode = self.mode if self.mode != "auto" else (self._mode or "coupled")
         core = FluidCore(**{name: getattr(self, name) for name in spec.CORE_SHARED}, darcy=(mode != "undrained"),
-                         wallImages=self._wallImages())
+                         wallImages=self._wallImages(),
+                         minimumPressure=spec.minimumPressure(self.cavitationPressure, self.backPressure))
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
         coreIds = bodies.coreWallIds()
@@ -109,7 +111,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
                       facetPositions=wallPos[len(bodies.planeIndex):], drained=[int(i) in drained for i in coreIds],
                       drainedPressures=[self.drainedPressure] * len(coreIds))
         if old:
-            core.setPressures([old.get(int(i), 0.0) for i in bodies.ballIds])
+            core.setPressures([old[0].get(int(i), 0.0) for i in bodies.ballIds])
+            core.setVapour([old[1].get(int(i), 0.0) for i in bodies.ballIds])
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None)
         self._checks.rebuilt()
         self._choice.scanned(core, self._interior(balls, wallPos), wallPos)
@@ -186,7 +189,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         pending = dict(balls=balls, wallPos=wallPos, gather=t1 - t0, forces=None, background=False)
         if self._mode == "lumped":
             pending["forces"] = (None, self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos),
-                                                               self.fluidModulus))
+                                                               self.fluidModulus, floor=self._core.minimumPressure))
         else:
             pending["background"] = background and self._overlap.wanted(self)
             self._core.threads = coreThreads(self.threads, self._every, pending["background"])
@@ -223,16 +226,20 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         """Change mode keeping the fluid state: a lumped pressure spreads to every sphere, and back."""
         if self._mode == "lumped" and self._lumped.pressure is not None:
             self._core.setPressures(np.full(self._core.ballCount(), self._lumped.pressure))
+            self._core.setVapour(np.full(self._core.ballCount(), self._lumped.vapour))
         previous = self._mode
         self.__dict__["_mode"] = mode
         if mode == "lumped":
-            u = float(np.mean(self._core.pressures())) if self._core.ballCount() and previous is not None else 0.0
+            spread = self._core.ballCount() and previous is not None
+            u = float(np.mean(self._core.pressures())) if spread else 0.0
             self._lumped.state = None
             self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos), self.fluidModulus, initial=u)
+            self._lumped.set(u, float(np.mean(self._core.vapour())) if spread else 0.0)
         else:
-            pressures = self._core.pressures()
+            pressures, vapour = self._core.pressures(), self._core.vapour()
             self._build()
             self._core.setPressures(pressures)
+            self._core.setVapour(vapour)
 
     @staticmethod
     def _interior(balls, wallPos):

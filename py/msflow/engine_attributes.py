@@ -28,6 +28,24 @@ def _number(low=None, low_open=False, allow_zero=True):
     return check
 
 
+def _numberOrNone(name, value):
+    return None if value is None else _number()(name, value)
+
+
+def minimumPressure(cavitationPressure, backPressure):
+    """The lowest excess pore pressure [Pa] the core lets the fluid take: cavitationPressure - backPressure, both
+    absolute; -inf without cavitation. ValueError naming the attribute for a pair that makes no sense."""
+    if cavitationPressure is None:
+        return float("-inf")
+    if backPressure is None:
+        raise ValueError("cavitationPressure: needs backPressure, the absolute pore pressure at zero excess pressure "
+                         "(one atmosphere, 101.3e3 Pa, with no back pressure applied)")
+    if cavitationPressure > backPressure:
+        raise ValueError(f"cavitationPressure: must not exceed backPressure ({backPressure!r} Pa), got "
+                         f"{cavitationPressure!r}: the water would cavitate at rest")
+    return float(cavitationPressure) - float(backPressure)
+
+
 def _choice(options):
     def check(name, value):
         if value not in options:
@@ -107,6 +125,17 @@ ATTRIBUTES = {
                    "diverge, off above it, where every figure of doc/ was measured (chosen again when the damping "
                    "changes; doc/method.md sections 2 and 10). Plane walls only; facets keep their foot points."),
     "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
+    "cavitationPressure": (None, "Pa", _numberOrNone,
+                           "Absolute pressure at which the pore water cavitates (about 2.3 kPa, water's vapour pressure at "
+                           "20 C; 0 is as good at the scale of soil stresses). A sphere whose fluid is pulled below it "
+                           "holds it and keeps the rest as vapour, which compression or inflow fills before its pressure "
+                           "rises again, so the suction a dilating specimen builds is capped as in laboratory tests. "
+                           "Needs backPressure. None (default): the fluid takes any suction, as in the paper "
+                           "(doc/method.md section 11)."),
+    "backPressure": (None, "Pa", _numberOrNone,
+                     "Absolute pore pressure at zero excess pressure: the back pressure of a laboratory test, or one "
+                     "atmosphere (101.3e3) with none applied. The engine's pressures stay excess pressures; the fluid "
+                     "cavitates at cavitationPressure - backPressure. Used only with cavitationPressure."),
     "drainedWalls": ([], "body ids", _ids, "Walls at which the pore pressure is held at drainedPressure."),
     "drainedPressure": (0.0, "Pa", _number(), "Pore pressure held at the drained walls."),
     "ballIds": (None, "body ids", _ids, "Balls the fluid acts on; None: every Sphere in the scene."),

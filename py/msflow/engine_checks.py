@@ -58,8 +58,8 @@ class EngineChecks(object):
 
     @staticmethod
     def cellPorosity(eng, volume):
-        """1 - ball volume / cell volume, floored at 0.01."""
-        return max(1.0 - 4.0 / 3.0 * math.pi * eng._bodies.volumeWeightSum / volume, 0.01)
+        """The cell's porosity (fluid_stiffness.cellPorosity) from the engine's balls."""
+        return fluid_stiffness.cellPorosity(4.0 / 3.0 * math.pi * eng._bodies.volumeWeightSum, volume)
 
     def timeStep(self, eng):
         """Stop before a leapfrog step that the contacts and the fluid's spring together make unstable. Before the

@@ -68,11 +68,13 @@ class EngineQueries(object):
         return float(self._core.volumetricStrains()[rows[id]])
 
     def setPressures(self, values):
-        """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id."""
+        """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id (any vapour of a
+        cavitated fluid is gone: the fluid holds these pressures)."""
         self._ready()
         v = np.asarray(values, dtype=float)
         p = np.full(len(self._bodies.ballIds), float(v)) if v.ndim == 0 else v[self._bodies.ballIds]
         self._core.setPressures(p)
+        self._core.setVapour(np.zeros(len(p)))
         self._lumped.set(p.mean())
 
     def diagnostics(self):

@@ -27,7 +27,7 @@ def encode(eng):
     """The engine's fluid state as text for O.tags."""
     buf = io.BytesIO()
     core = eng._core
-    np.savez(buf, values=np.array([repr(eng._values)]), ballIds=eng._bodies.ballIds, pressures=core.pressures(),
+    np.savez(buf, values=np.array([repr(eng._values)]), ballIds=eng._bodies.ballIds, pressures=core.pressures(), vapour=core.vapour(),
              strains=core.volumetricStrains(), reference=core.referencePositions(),
              wallReference=core.referenceWallPositions(), disorder=np.array([core.disorderRatio()]),
              # auto's loading rate compares the walls with these: without them its first judgement after a
@@ -55,6 +55,8 @@ def apply(eng, text):
     core = eng._core
     core.setReference(data["reference"], data["wallReference"])
     core.setPressures(data["pressures"])
+    if "vapour" in data.files:  # (scenes saved before cavitation was modelled have none)
+        core.setVapour(data["vapour"])
     core.setVolumetricStrains(data["strains"])
     core.setDisorderRatio(float(data["disorder"][0]))
     meta = ast.literal_eval(str(data["meta"][0]))

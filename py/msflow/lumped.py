@@ -18,19 +18,27 @@ class LumpedCell(object):
         """u [Pa], or None before the first update."""
         return None if self.state is None else self.state["u"]
 
-    def set(self, u):
-        if self.state is not None:
-            self.state["u"] = float(u)
+    @property
+    def vapour(self):
+        """The vapour of a cavitated cell [Pa below the floor], 0 if none."""
+        return 0.0 if self.state is None else self.state.get("vapour", 0.0)
 
-    def wallForces(self, core, wallPos, interior, modulus, initial=None):
+    def set(self, u, vapour=0.0):
+        if self.state is not None:
+            self.state["u"], self.state["vapour"] = float(u), float(vapour)
+
+    def wallForces(self, core, wallPos, interior, modulus, initial=None, floor=float("-inf")):
         """Update u from the cell's volume change since the last call and return the pore forces on the walls
         [N] (rows of ``core``'s walls); the first call starts from *initial* (default 0) at the volume it finds.
-        FloatingPointError if u is no longer finite."""
+        Below *floor* [Pa] the fluid cavitates as the core's does (pkg/Cavitation.hpp): u stays at the floor and
+        the rest is kept as vapour, filled first when the cell is compressed again. FloatingPointError if u is no
+        longer finite."""
         areas, inward, volume = core.cellGeometry(wallPos, interior)
         if self.state is None:
             self.state = {"u": 0.0 if initial is None else initial, "volume": volume}
         state = self.state
-        state["u"] -= modulus * (volume - state["volume"]) / state["volume"]
+        liquid = state["u"] - state.get("vapour", 0.0) - modulus * (volume - state["volume"]) / state["volume"]
+        state["u"], state["vapour"] = (floor, floor - liquid) if liquid < floor else (liquid, 0.0)
         state["volume"] = volume
         if not math.isfinite(state["u"]):
             raise FloatingPointError("MeasurementSphereFlowEngine (lumped): non-finite pore pressure; check the walls")

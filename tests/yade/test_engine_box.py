@@ -78,6 +78,36 @@ def test_isotropic_compression_at_constant_strain_rate_gives_ew_times_the_box_st
     assert ratios == pytest.approx([1.0] * 4, rel=0.10)
 
 
+# -- 1b. closed and dilated past the cavitation floor: the fluid holds the floor ---------------------------------
+@pytest.mark.parametrize("mode", ["lumped", "undrained", "coupled"])
+def test_a_dilated_closed_box_cavitates_at_the_floor_and_no_sphere_goes_below(scene, mode):
+    # The walls move out at 0.1/s per axis: after 4,000 steps the box has gained 0.27 % of its volume, which
+    # would pull a free fluid to -17 kPa. Water that cavitates at 0 absolute under a back pressure of 5 kPa
+    # stops at -5 kPa, every sphere of it (up to a few interior spheres that the skeleton compressed).
+    cell = scene.cell
+    tsc = cell.controller()
+    tsc.stressMask = 0
+    tsc.goal1 = tsc.goal2 = tsc.goal3 = 0.0
+    fluid = add_engine(mode=mode, cavitationPressure=0.0, backPressure=5e3)
+    O.run(1, True)
+    v0 = cell.volume()
+    tsc.goal1 = tsc.goal2 = tsc.goal3 = 0.1
+    O.run(4000, True)
+    assert (cell.volume() - v0) / v0 > 2e-3
+    u = fluid.pressures()[scene.ball_ids]
+    assert u.min() >= -5e3 - 1e-9
+    assert fluid.meanPressure() == pytest.approx(-5e3, rel=0.02)
+    if mode != "lumped":
+        assert fluid.diagnostics()["cavitatedSpheres"] > 0.9 * len(scene.ball_ids)
+
+
+def test_cavitation_needs_the_back_pressure(scene):
+    fluid = add_engine(mode="coupled", cavitationPressure=0.0)
+    with pytest.raises(RuntimeError):
+        O.run(1, True)
+    assert isinstance(fluid.lastError, ValueError) and "backPressure" in str(fluid.lastError)
+
+
 # -- 2. one drained wall: Terzaghi's consolidation of the free skeleton ----------------------------------------
 def test_drained_top_wall_consolidates_the_free_skeleton_as_terzaghi_says(scene):
     # Terzaghi's problem: laterally confined (x, z walls held), a total stress step dsig on the platens held

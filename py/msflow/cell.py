@@ -23,6 +23,7 @@ import math
 from yade import O, Vector3
 from yade.wrapper import Sphere
 
+from . import fluid_stiffness
 from . import runners
 
 
@@ -88,7 +89,7 @@ class Cell(object):
         if cached is None or cached[0] != len(O.bodies):
             cached = self._balls = (len(O.bodies), sum(4.0 / 3.0 * math.pi * b.shape.radius ** 3 for b in O.bodies
                                                        if isinstance(b.shape, Sphere)))
-        return max(1.0 - cached[1] / self.volume(), 0.01)
+        return fluid_stiffness.cellPorosity(cached[1], self.volume())
 
     def fluid_servo(self):
         """Let the cell's servo count the pore fluid's spring (:mod:`msflow.wall_servo`); the cylinder always does."""

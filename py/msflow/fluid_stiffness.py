@@ -48,6 +48,13 @@ def ballStiffness(modulus, radii, sphereRadii):
     return modulus * (math.pi * r**2) ** 2 / (4 / 3 * math.pi * rho**3)
 
 
+def cellPorosity(ballVolume, volume):
+    """n = 1 - ball volume / cell volume, floored at 0.01 (a cell packed solid still holds some fluid): the porosity
+    law's M = Ew / n for a closed cell, in the engine's checks and the cells' servo alike (the core's cell-volume
+    constraint computes it the same way, pkg/CellVolumeConstraint.cpp)."""
+    return max(1.0 - ballVolume / volume, 0.01)
+
+
 def cellCoupling(modulus, volume):
     """M / V [Pa/m3]: how much the pressure of a closed cell's fluid (stiffness *modulus* [Pa], *volume* [m3])
     rises per m3 its walls take from it; 0 without a fluid or a volume. Wall w moved out by d_w changes the

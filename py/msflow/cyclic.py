@@ -35,6 +35,7 @@ from yade import O
 
 from . import specimen as specimens
 from . import triaxial
+from . import triaxial_options
 from . import triaxial_output as output
 from . import triaxial_plots as plots
 from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
@@ -72,6 +73,7 @@ def parser():
     ap.add_argument('--permeability', type=float, default=PAPER_PERMEABILITY)
     ap.add_argument('--lateral-friction', type=float, default=0.0)
     ap.add_argument('--every', type=int, default=0)
+    triaxial_options.add_fluid_options(ap)
     ap.add_argument('--no-plots', action='store_true')
     ap.add_argument('--interactive', action='store_true')
     ap.add_argument('--no-colour', dest='colour', action='store_false')
@@ -94,6 +96,7 @@ def _check(args):
         args.vtk_at = sorted(float(x) for x in args.vtk_cycles.split(',') if x.strip())
     except ValueError:
         raise ValueError('--vtk-cycles: comma-separated numbers of cycles, got %r' % args.vtk_cycles)
+    triaxial_options.check_fluid(args)
     if args.quick:
         args.max_cycles = 1
 

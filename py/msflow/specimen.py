@@ -65,7 +65,7 @@ DEFAULTS = dict(compaction_wall_friction=0.0, psd=None, scale=None, initial_frac
                 tol_unbalanced=0.01, max_steps=400000, dt_factor=0.5, gravity=0.0,
                 compaction_damping=0.3, servo_gain=1.0, servo_period=4,
                 e_tolerance=E_TOLERANCE, max_attempts=4, target_knob='compaction_friction',
-                knob_range=(0.0, 1.0), knob_slope=0.25, fallback_rate_factor=None)
+                knob_range=(0.0, 1.0), knob_slope=0.25, fallback_rate_factor=None, e_measure='cell')
 
 
 class Specimen(object):
@@ -229,7 +229,8 @@ def prepare(cell='cylinder', state='loose', seed=1, n_balls=None, verbose=False,
     :data:`E_TOLERANCE`; ``None`` disables targeting, and it is disabled by default when
     *n_balls* is given, since the ball count then does not follow *e_target*) the specimen is
     prepared up to *max_attempts* times from the *same* random cloud (same seed), only the
-    compaction friction changing, until ``|e0_cell - e_target| <= e_tolerance``; if the friction
+    compaction friction changing, until ``|e0_cell - e_target| <= e_tolerance`` (``e0_inner`` with
+    *e_measure* ``'inner'``; the ball count still follows *e_target* as a whole-cell void ratio); if the friction
     reaches a bound of *knob_range* first, one more attempt is made there with *compaction_rate*
     times *fallback_rate_factor* (loose x3, dense /3).  The attempt nearest the target is kept.  Every attempt is a deterministic function of (seed, the previous
     attempts' results), so the whole sequence is reproducible from the seed.  The attempts, their
@@ -268,10 +269,11 @@ def _prepare_targeted(cell, state, seed, n_balls, p, verbose):
 
     def attempt(k, q):
         spec = _prepare_once(cell, state, seed, n_balls, q)
-        e = void_ratio_cell(spec.cell, spec.ball_ids)
+        e_cell = void_ratio_cell(spec.cell, spec.ball_ids)
+        e = e_cell if q['e_measure'] == 'cell' else void_ratio_inner(spec.cell, spec.ball_ids, spec.inner_margin)
         mark = 'msflow_attempt%d' % k
         O.saveTmp(mark)
-        return spec, dict(attempt=k, knob=knob, value=q[knob], compaction_rate=q['compaction_rate'], e0_cell=e,
+        return spec, dict(attempt=k, knob=knob, value=q[knob], compaction_rate=q['compaction_rate'], e0=e, e0_cell=e_cell,
                           converged=bool(spec.converged),
                           total_s=spec.timings['total_s'], mark=mark, cell_info=spec.cell.info(),
                           timings=dict(spec.timings))

@@ -1,5 +1,6 @@
 """Targeting a specimen's void ratio: the search over the compaction friction that
-:func:`msflow.specimen.prepare` runs, attempt after attempt, until e0_cell is near its target.
+:func:`msflow.specimen.prepare` runs, attempt after attempt, until the void ratio it targets (e0_cell, or e0_inner
+with ``e_measure='inner'``) is near its target.
 
 Every attempt prepares the specimen from the *same* random cloud (same seed), only the targeted knob (and,
 as a last resort, the compaction rate) changing, so every attempt is a deterministic function of the seed
@@ -18,7 +19,7 @@ def search(p, attempt, verbose=False):
     *e_tolerance*, *max_attempts*, *knob_range*, *knob_slope*, *compaction_rate*, *fallback_rate_factor*).
     *attempt(k, q)*: prepares attempt *k* with parameters *q* (*p* with the knob and the compaction rate of
     this attempt) and returns (specimen, record), the record a dict with at least 'value' (the knob),
-    'compaction_rate', 'e0_cell', 'converged' and 'total_s'.  If the knob reaches a bound of *knob_range* with
+    'compaction_rate', 'e0' (the targeted void ratio), 'e0_cell', 'converged' and 'total_s'.  If the knob reaches a bound of *knob_range* with
     the target still out of reach, one more attempt is made there with *compaction_rate* times
     *fallback_rate_factor* (faster compaction leaves a looser packing)."""
     knob, tol, e_target = p['target_knob'], p['e_tolerance'], p['e_target']
@@ -33,10 +34,11 @@ def search(p, attempt, verbose=False):
         q['compaction_rate'] = rate
         spec, a = attempt(k, q)
         attempts.append(a)
-        e = a['e0_cell']
+        e = a['e0']
         if verbose:
-            print('  attempt %d: %s = %.4g, compaction_rate %.3g -> e0_cell %.3f (%.1f s)%s'
-                  % (k, knob, x, rate, e, a['total_s'], '' if a['converged'] else ' NOT CONVERGED'), flush=True)
+            print('  attempt %d: %s = %.4g, compaction_rate %.3g -> e0 (%s) %.3f (%.1f s)%s'
+                  % (k, knob, x, rate, p['e_measure'], e, a['total_s'], '' if a['converged'] else ' NOT CONVERGED'),
+                  flush=True)
         if abs(e - e_target) <= tol:
             return spec, attempts, 'within tolerance'
         if not a['converged']:
@@ -58,17 +60,18 @@ def search(p, attempt, verbose=False):
 
 
 def best_of(attempts, e_target):
-    """The attempt whose e0_cell is nearest *e_target* (the first of equals)."""
-    return min(attempts, key=lambda a: abs(a['e0_cell'] - e_target))
+    """The attempt whose targeted void ratio is nearest *e_target* (the first of equals)."""
+    return min(attempts, key=lambda a: abs(a['e0'] - e_target))
 
 
 def record(p, attempts, best, reason):
     """The search as kept in ``spec.params['targeting']`` (plain JSON)."""
     lo, hi = p['knob_range']
-    within = abs(best['e0_cell'] - p['e_target']) <= p['e_tolerance']
+    within = abs(best['e0'] - p['e_target']) <= p['e_tolerance']
     return dict(
-        knob=p['target_knob'], e_target=p['e_target'], e_tolerance=p['e_tolerance'], knob_range=[lo, hi],
-        attempts=[dict((kk, a[kk]) for kk in ('attempt', 'value', 'compaction_rate', 'e0_cell', 'converged',
+        knob=p['target_knob'], e_target=p['e_target'], e_measure=p['e_measure'], e_tolerance=p['e_tolerance'],
+        knob_range=[lo, hi],
+        attempts=[dict((kk, a[kk]) for kk in ('attempt', 'value', 'compaction_rate', 'e0', 'e0_cell', 'converged',
                                                'total_s'))
                   for a in attempts],
         chosen=best['attempt'], within_tolerance=bool(within),

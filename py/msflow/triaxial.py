@@ -42,7 +42,7 @@ from . import triaxial_output as output
 from . import triaxial_plots as plots
 from . import triaxial_session as session
 from . import vtk_output
-from .triaxial_options import DRY_MODES, FLUID_MODES, grading_of, parse, parser  # noqa: F401
+from .triaxial_options import DRY_MODES, FLUID_MODES, grading_of, parse, parser, preparation_of  # noqa: F401
 
 #: The paper's results (its text and Figs. 5-7), for the summary and doc/validation.md.
 PAPER = {'loose': {'final_p_eff': 5e3, 'max_contact_force': 2.6},
@@ -52,7 +52,9 @@ PAPER = {'loose': {'final_p_eff': 5e3, 'max_contact_force': 2.6},
 def _add_fluid(args):
     from .engine import MeasurementSphereFlowEngine
     fluid = MeasurementSphereFlowEngine(mode=args.mode, fluidModulus=args.fluid_modulus,
-                                        permeability=args.permeability, every=args.every, label='fluid')
+                                        permeability=args.permeability, every=args.every, label='fluid',
+                                        forceModel=args.force_model, cavitationPressure=args.cavitation_pressure,
+                                        backPressure=args.back_pressure)
     engines = list(O.engines)
     engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
     O.engines = engines
@@ -92,7 +94,7 @@ class Run(object):
             if self.spec.state != state:
                 raise ValueError('--specimen: %s holds a %s specimen, not a %s one' % (args.specimen, self.spec.state, state))
         else:
-            self.spec = specimens.prepare(args.cell, state, seed=args.seed, **grading_of(args))
+            self.spec = specimens.prepare(args.cell, state, seed=args.seed, **preparation_of(args))
             specimens.save(self.spec, os.path.join(self.out, 'specimen.yade.gz'))  # reusable with --specimen
         self.prep_time = time.time() - t0
         self.cell, self.ids = self.spec.cell, self.spec.ball_ids

@@ -37,6 +37,12 @@ def parser(state):
     ap.add_argument('--lateral-friction', type=float, default=0.0,
                     help='friction coefficient between balls and the lateral wall while shearing (default 0: a '
                          'membrane; the paper gives 0.6 for all walls, see doc/validation.md); platens keep 0.6')
+    add_fluid_options(ap)
+    ap.add_argument('--e0-inner', type=float, default=None, metavar='E',
+                    help='prepare the specimen to this void ratio measured more than one ball diameter from every '
+                         'wall (e0_inner) instead of the protocol\'s whole-cell e0; the ball count stays the '
+                         "protocol's, and its friction search may go up to 1.0 with a faster compaction as a last "
+                         'resort (the inner void ratio lies about 0.1 below the cell\'s: doc/specimens.md)')
     ap.add_argument('--every', type=int, default=0, help='DEM steps between fluid updates (0: automatic)')
     ap.add_argument('--record', type=float, default=0.001, help='axial strain between history rows')
     ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')
@@ -49,6 +55,31 @@ def parser(state):
                     help='with a display, do not colour the balls by pore pressure in the 3D view '
                          '(refreshed at every history row)')
     return ap
+
+
+def add_fluid_options(ap):
+    """The options that shape the fluid engine beyond its modulus and permeability (triaxial and cyclic scripts)."""
+    ap.add_argument('--force-model', choices=('consistent', 'paper'), default='consistent',
+                    help="pore forces: 'consistent' (default; Terzaghi's principle holds) or the paper's area formulas "
+                         "(doc/method.md)")
+    ap.add_argument('--cavitation-pressure', type=float, default=None, metavar='PA',
+                    help='absolute pressure [Pa] at which the pore water cavitates (e.g. 0); needs --back-pressure '
+                         '(default: none, the fluid takes any suction, as in the paper)')
+    ap.add_argument('--back-pressure', type=float, default=None, metavar='PA',
+                    help='absolute pore pressure [Pa] at zero excess pressure (101.3e3: one atmosphere, no back '
+                         'pressure applied); used with --cavitation-pressure')
+
+
+def check_fluid(args):
+    """ValueError for a bad pair of the cavitation options (the message names them)."""
+    if args.cavitation_pressure is None:
+        return
+    if args.back_pressure is None:
+        raise ValueError('--cavitation-pressure: needs --back-pressure (101.3e3: one atmosphere, none applied)')
+    if not (math.isfinite(args.cavitation_pressure) and math.isfinite(args.back_pressure)
+            and 0 <= args.cavitation_pressure <= args.back_pressure):
+        raise ValueError('--cavitation-pressure, --back-pressure: need 0 <= cavitation pressure <= back pressure '
+                         '(absolute), got %r and %r' % (args.cavitation_pressure, args.back_pressure))
 
 
 def check(args):
@@ -70,6 +101,20 @@ def check(args):
     if args.psd is not None and args.rRelFuzz:
         raise ValueError('--psd and --rRelFuzz: give one grading, not both')
     grading_of(args)  # a malformed --psd stops here, before the specimen is made
+    check_fluid(args)
+    if args.e0_inner is not None:
+        if args.specimen:
+            raise ValueError('--e0-inner: prepares a specimen; --specimen loads one (give one of them)')
+        if not (math.isfinite(args.e0_inner) and 0.3 < args.e0_inner < 2):
+            raise ValueError('--e0-inner: a void ratio in (0.3, 2), got %r' % args.e0_inner)
+
+
+def preparation_of(args):
+    """The specimen's preparation options: its grading, and with --e0-inner the void ratio targeted inside."""
+    out = grading_of(args)
+    if getattr(args, 'e0_inner', None) is not None:  # (the cyclic script has no --e0-inner)
+        out.update(e_target=args.e0_inner, e_measure='inner', knob_range=(0.0, 1.0), fallback_rate_factor=3.0)
+    return out
 
 
 def grading_of(args):

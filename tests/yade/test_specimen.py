@@ -1,6 +1,8 @@
 """YADE tests of msflow specimens, cells and stress measures (run inside YADE, see
 tests/yade/run_pytest.py).  Each preparation takes 10-30 s; specimens are shared per module."""
 
+import math
+
 import numpy as np
 import pytest
 from yade import O, Vector3
@@ -43,6 +45,23 @@ def test_target_knob_steps():
     assert x is None and 'out of reach' in why
     x, why = specimen_targeting.next_knob([(0.02, 0.86)], 0.80, 0.0, 0.6, 0.25)
     assert why is None and x == 0.0
+
+
+def test_the_search_targets_the_measure_it_is_given():
+    """The search (no simulation) on a made-up packing whose void ratio inside lies 0.12 below the cell's, rising
+    with the friction: aimed at e0_inner 0.80 it stops where the inner value is within tolerance, not the cell's."""
+    p = dict(specimen.DEFAULTS, **specimen.PROTOCOLS['dense'])
+    p.update(e_target=0.80, e_measure='inner', knob_range=(0.0, 1.0), fallback_rate_factor=3.0)
+
+    def attempt(k, q):
+        e_cell = 0.80 + 0.2 * math.sqrt(q['compaction_friction'])
+        return None, dict(attempt=k, value=q['compaction_friction'], compaction_rate=q['compaction_rate'],
+                          e0=e_cell - 0.12, e0_cell=e_cell, converged=True, total_s=0.0)
+    _, attempts, reason = specimen_targeting.search(p, attempt)
+    best = specimen_targeting.best_of(attempts, 0.80)
+    assert reason == 'within tolerance' and abs(best['e0'] - 0.80) <= p['e_tolerance']
+    assert best['e0_cell'] > 0.90
+    assert specimen_targeting.record(p, attempts, best, reason)['e_measure'] == 'inner'
 
 
 def test_explicit_n_balls_disables_targeting():

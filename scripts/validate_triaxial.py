@@ -2,6 +2,7 @@
 
     /usr/bin/python3 scripts/validate_triaxial.py [--jobs 2] [--seeds 1,2,3] [--strain 0.2] [--out results/validation]
                                                   [--doc doc/validation.md] [--report-only] [--graded 0.3]
+                                                  [--dense-gap]
 
 Runs, each as its own ``yade -n -x scripts/triaxial_<state>.py`` process (``--jobs`` at a time):
   * loose and dense, every seed, the full method (``--mode coupled``), cylindrical cell;
@@ -10,7 +11,8 @@ Runs, each as its own ``yade -n -x scripts/triaxial_<state>.py`` process (``--jo
     modulus x10 and x100 (the cross-check: the fluid-coupled path must approach the constant-volume one);
   * seed 1 without the fluid engine (drained, lateral stress held), for the wall times.
 ``--graded FUZZ`` runs instead loose and dense on every seed with graded balls (``--rRelFuzz FUZZ``) into
-``--graded-out``; the report then has a section on them, under the provenance of their own run.
+``--graded-out``; the report then has a section on them, under the provenance of their own run. ``--dense-gap`` runs instead the
+dense test with one change at a time (:mod:`dense_gap`), from the main run's specimens, into ``--dense-gap-out``.
 Then writes the tables, figures (doc/figures/validation/) and doc/validation.md from what the runs wrote.
 ``--report-only`` redraws from existing results.
 """
@@ -22,6 +24,7 @@ import subprocess
 import sys
 import time
 
+import dense_gap
 from msflow import provenance
 from validation_report import EW, ROOT, SENSITIVITY, report  # (scripts/ is on sys.path: this script's folder)
 
@@ -66,8 +69,8 @@ def run_job(out, job):
     os.makedirs(d, exist_ok=True)
     cmd = (['yade', '-n', '-x'] + yade_args + [os.path.join(HERE, 'triaxial_%s.py' % state), '--out', d,
                                                 '--progress', '0.05'] + options)
-    if base:
-        cmd += ['--specimen', os.path.join(out, base, 'specimen.yade.gz')]
+    if base:  # another run's name in *out*, or a specimen's path
+        cmd += ['--specimen', base if os.path.isabs(base) else os.path.join(out, base, 'specimen.yade.gz')]
     t0 = time.time()
     with open(os.path.join(d, 'log.txt'), 'w') as log:
         rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
@@ -77,8 +80,8 @@ def run_job(out, job):
 
 
 def run_all(out, jobs, workers):
-    first = [j for j in jobs if j[3] is None]
-    later = [j for j in jobs if j[3] is not None]
+    first = [j for j in jobs if j[3] is None or os.path.isabs(j[3])]  # (a path: a specimen of an earlier run)
+    later = [j for j in jobs if j not in first]
     with concurrent.futures.ThreadPoolExecutor(workers) as pool:
         failed = [n for n, rc in pool.map(lambda j: run_job(out, j), first) if rc]
         failed += [n for n, rc in pool.map(lambda j: run_job(out, j), later) if rc]
@@ -98,11 +101,18 @@ def main():
     ap.add_argument('--graded', type=float, default=None, metavar='FUZZ',
                     help='run only the graded specimens (radii r (1 +- FUZZ)), into --graded-out, then report everything')
     ap.add_argument('--graded-out', default=os.path.join(ROOT, 'results', 'validation-graded'))
+    ap.add_argument('--dense-gap', action='store_true',
+                    help='run only the dense test with one change at a time (scripts/dense_gap.py), from the specimens '
+                         'of --out, into --dense-gap-out, then report everything')
+    ap.add_argument('--dense-gap-out', default=os.path.join(ROOT, 'results', 'validation-dense-gap'))
     args = ap.parse_args()
     seeds = [int(s) for s in args.seeds.split(',')]
     if not args.report_only:
-        out = args.graded_out if args.graded is not None else args.out
+        if args.graded is not None and args.dense_gap:
+            ap.error('--graded and --dense-gap: one set of runs at a time')
+        out = args.graded_out if args.graded is not None else args.dense_gap_out if args.dense_gap else args.out
         jobs = (graded_jobs(seeds, args.strain, args.graded) if args.graded is not None
+                else dense_gap.jobs(seeds, args.strain, args.out) if args.dense_gap
                 else job_list(seeds, args.strain, args.cross_strain))
         t0 = time.time()
         header = provenance.header(ROOT, ['/usr/bin/python3', 'scripts/validate_triaxial.py'] + sys.argv[1:])
@@ -114,7 +124,7 @@ def main():
                        'jobs': '%d runs at a time' % args.jobs,
                        'omp_threads': os.environ.get('OMP_NUM_THREADS', "YADE's default"),
                        'rRelFuzz': args.graded, 'failed': failed}, f, indent=1)
-    report(args.out, args.doc, seeds, args.strain, args.cross_strain, args.graded_out)
+    report(args.out, args.doc, seeds, args.strain, args.cross_strain, args.graded_out, args.dense_gap_out)
 
 
 if __name__ == '__main__':

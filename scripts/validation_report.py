@@ -9,6 +9,7 @@ import os
 
 import numpy as np
 
+import dense_gap
 from msflow import triaxial_output as output
 from msflow import triaxial_plots as plots
 from msflow.paper import PAPER_FLUID_MODULUS
@@ -363,9 +364,9 @@ def discussion(doc, w):
             w(f.read())
 
 
-def report(out, doc, seeds, strain, cross_strain, graded_out=None):
+def report(out, doc, seeds, strain, cross_strain, graded_out=None, dense_gap_out=None):
     """Write *doc* and its figures (figures/validation/ beside it) from the runs in *out*, and from the graded
-    runs in *graded_out* if given."""
+    runs in *graded_out* and the dense gap's in *dense_gap_out* if given."""
     figdir = os.path.join(os.path.dirname(doc), 'figures', 'validation')
     os.makedirs(figdir, exist_ok=True)
     rel = os.path.relpath(figdir, os.path.dirname(doc))
@@ -379,6 +380,8 @@ def report(out, doc, seeds, strain, cross_strain, graded_out=None):
     wall_friction_section(out, seeds, w)
     cross_check_section(out, seeds, cross_strain, figdir, rel, w)
     sensitivity_section(out, seeds, w)
+    if dense_gap_out:
+        dense_gap.section(load, run_info, dense_gap_out, out, seeds, strain, figdir, rel, w)
     if graded_out:
         graded_section(graded_out, seeds, w, figdir, rel, runs)
     wall_time_section(out, seeds, w)

@@ -4,21 +4,28 @@ Run headless with YADE::
 
     yade -n -x scripts/make_specimens.py [--out DIR] [--seeds 1,2,3] [--cells cylinder,box]
                                          [--states loose,dense] [--e-tolerance 0.02|none]
-                                         [--max-attempts 4]
+                                         [--max-attempts 4] [--json FILE]
+    /usr/bin/python3 scripts/specimens_report.py FILE [FILE ...]   # doc/specimens.md's measured section
 
 Prints, per specimen, the void ratio over the whole cell and over the inner region (more than one
 ball diameter from every wall), the ball count, the wall stresses and the preparation time; then
 mean and spread per cell and state.  Each specimen is targeted at its protocol's e0 (see
 :func:`msflow.specimen.prepare`): the attempts (compaction friction -> e0_cell) are printed too.  With ``--out`` each specimen is saved with ``O.save`` as
-``DIR/<state>_<cell>_seed<k>.yade.gz`` (reload it with :func:`msflow.specimen.load`).
+``DIR/<state>_<cell>_seed<k>.yade.gz`` (reload it with :func:`msflow.specimen.load`).  With ``--json`` every
+specimen's figures, attempts and times go to FILE, with the run's provenance, for scripts/specimens_report.py.
 """
 import argparse
+import json
 import os
 import sys
+import time
 
 import numpy as np
 
-from msflow import specimen
+from msflow import provenance, specimen
+
+# Under ``yade -x`` __file__ is /usr/bin/yade (YADE execs the script in its own globals): the code object knows.
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
 
 ap = argparse.ArgumentParser()
 ap.add_argument('--out', default=None)
@@ -28,7 +35,11 @@ ap.add_argument('--states', default='loose,dense')
 ap.add_argument('--e-tolerance', default=None,
                 help="tolerance on e0_cell of the targeting (default: the library's, 0.02); 'none' disables it")
 ap.add_argument('--max-attempts', type=int, default=None)
+ap.add_argument('--json', default=None, help='write every specimen\'s figures and the provenance to this file')
 args = ap.parse_args(sys.argv[1:])
+header = provenance.header(REPO, ['yade', '-n', '-x', 'scripts/make_specimens.py'] + sys.argv[1:])
+t_start = time.time()
+records = []
 
 kw = {}
 if args.e_tolerance is not None:
@@ -56,6 +67,9 @@ for state in args.states.split(','):
                          tg['chosen'], 'within tolerance' if tg['within_tolerance'] else 'OUT OF TOLERANCE',
                          tg['stop_reason'], t['targeting_s']), flush=True)
             rows.append((state, cell, sp.e0_cell, sp.e0_inner, t.get('targeting_s', t['total_s'])))
+            records.append(dict(state=state, cell=cell, seed=seed, n_balls=sp.n_balls, e0_cell=sp.e0_cell,
+                                e0_inner=sp.e0_inner, e_target=sp.params['e_target'], converged=bool(sp.converged),
+                                time_s=t.get('targeting_s', t['total_s']), targeting=tg))
             if args.out:
                 os.makedirs(args.out, exist_ok=True)
                 specimen.save(sp, os.path.join(args.out, '%s_%s_seed%d.yade.gz' % (state, cell, seed)))
@@ -67,3 +81,6 @@ for state in args.states.split(','):
         print('%-5s %-8s  %.3f (%.3f..%.3f)      %.3f (%.3f..%.3f)        %.1f'
               % (state, cell, r[:, 0].mean(), r[:, 0].min(), r[:, 0].max(), r[:, 1].mean(),
                  r[:, 1].min(), r[:, 1].max(), r[:, 2].mean()))
+if args.json:
+    with open(args.json, 'w') as f:
+        json.dump(dict(header=header, wall_time_s=time.time() - t_start, specimens=records), f, indent=1)

@@ -44,7 +44,10 @@ def render(runs):
     lines = [BEGIN, '']
     for r in runs:
         lines.append(r['header'].strip())
-    lines.append('')
+        if r.get('source'):  # make_specimens.py --saved: the specimens of an earlier run, reported again
+            lines.append('(its specimens were prepared by this run, and their times are its own: %s)'
+                         % r['source'].strip().strip('*'))
+        lines.append('')
     specs = [s for r in runs for s in r['specimens']]
     lines += ['| state | cell | balls | e0_cell mean (min..max) | e0_inner mean (min..max) | seeds within +-%.2f of '
               'the target | time per specimen, mean (all attempts) [s] |' % TOLERANCE, '|---|---|---|---|---|---|---|']

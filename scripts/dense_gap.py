@@ -13,6 +13,7 @@ import numpy as np
 
 from msflow import triaxial_output as output
 from msflow import triaxial_plots as plots
+from msflow import vtk_output
 from msflow.paper import PAPER_TEXT_FLUID_MODULUS
 
 #: The issue's bands around the paper's dense result: final p' [Pa] and final largest contact force [N].
@@ -82,23 +83,59 @@ def _runs(load, out, name, seeds):
     return [(k, r) for k, r in runs if r is not None]
 
 
-def after_ten_percent(default, w):
+def localisation(before, after, reach=1.6, share=0.2):
+    """How much of the shear between two ball configurations (positions, same balls in the same order) the most
+    sheared *share* of the balls carry: each ball's displacement gradient is fitted by least squares to its
+    neighbours within *reach* ball diameters, its deviatoric strain measured as sqrt(2/3 e':e'); returns the
+    *share* most strained balls' part of the sum. A uniform shear gives little more than *share* (plus the fits'
+    noise); a band through the specimen, where most of the slip concentrates, gives much more."""
+    d = np.asarray(after) - np.asarray(before)
+    x = np.asarray(before)
+    diameter = 2 * (np.prod(np.ptp(x, axis=0)) / len(x) * 0.6 / (4 / 3 * np.pi)) ** (1 / 3)  # near a ball's diameter
+    strains = []
+    for i in range(len(x)):
+        near = np.linalg.norm(x - x[i], axis=1) < reach * diameter
+        if near.sum() < 5:
+            continue
+        a = np.hstack([x[near] - x[i], np.ones((near.sum(), 1))])
+        grad = np.linalg.lstsq(a, d[near], rcond=None)[0][:3].T
+        e = 0.5 * (grad + grad.T)
+        dev = e - np.trace(e) / 3 * np.eye(3)
+        strains.append(np.sqrt(2 / 3 * np.sum(dev * dev)))
+    g = np.sort(np.array(strains))[::-1]
+    return float(g[:max(1, int(round(share * len(g))))].sum() / g.sum())
+
+
+def _localisation_of(folder):
+    """:func:`localisation` of a run's shear over 0-10 % and 10-20 % axial strain from its VTK files (NaN without)."""
+    def positions(tag):
+        path = os.path.join(folder, 'vtk', 'balls_%s.vtk' % tag)
+        return vtk_output.read_balls(path)[0] if os.path.exists(path) else None
+    at = [positions(t) for t in ('0000', '0100', '0200')]
+    return tuple(localisation(a, b) if a is not None and b is not None else float('nan') for a, b in zip(at, at[1:]))
+
+
+def after_ten_percent(default, main_out, w):
     """What the default runs do after 10 %: the dilation surge, the servo's hold on the lateral stress, the
-    platens' share (top against bottom) and the largest force."""
+    platens' share (top against bottom), the largest force, and whether the shear localises."""
     w('What the default runs do after 10 % (per seed): p\' and the volumetric strain at 10 and 20 %, the largest '
       'deviation of the lateral total stress from 20 kPa after 10 % (the servo), the top over the bottom platen\'s '
-      'stress at the end (platen and lateral friction), and the largest contact force at 10 and 20 %.\n')
+      'stress at the end (platen and lateral friction), the largest contact force at 10 and 20 %, and the share of '
+      'the shear that the most sheared 20 % of the balls carry over 0-10 % and over 10-20 % (`dense_gap.localisation`, '
+      'from the runs\' VTK files: each ball\'s deviatoric strain fitted to its neighbours within 1.6 diameters; a '
+      'uniform shear gives 0.20, with the fits\' noise 0.24, and a band across a made-up specimen of 208 balls 0.73).\n')
     w("| seed | p' at 10 / 20 % [kPa] | volumetric strain at 10 / 20 % [%] | lateral stress, largest deviation after "
-      "10 % [%] | top / bottom at the end | Fmax at 10 / 20 % [N] |")
-    w('|---|---|---|---|---|---|')
+      "10 % [%] | top / bottom at the end | Fmax at 10 / 20 % [N] | shear in the top 20 % of balls, 0-10 / 10-20 % |")
+    w('|---|---|---|---|---|---|---|')
     for k, (s, h) in default:
         late = h['axial_strain'] >= 0.10
         lateral = np.abs(h['lateral_total_stress'][late] - 20e3).max() / 20e3 if late.any() else float('nan')
-        w('| %d | %.0f / %.0f | %.2f / %.2f | %.1f | %.2f | %.0f / %.0f |'
+        early, later = _localisation_of(os.path.join(main_out, 'dense_seed%d' % k))
+        w('| %d | %.0f / %.0f | %.2f / %.2f | %.1f | %.2f | %.0f / %.0f | %.2f / %.2f |'
           % (k, output.value_at(h, 0.10, 'mean_effective_stress') / 1e3, h['mean_effective_stress'][-1] / 1e3,
              100 * output.value_at(h, 0.10, 'volumetric_strain'), 100 * h['volumetric_strain'][-1], 100 * lateral,
              h['top_stress'][-1] / h['bottom_stress'][-1], output.value_at(h, 0.10, 'max_contact_force'),
-             h['max_contact_force'][-1]))
+             h['max_contact_force'][-1], early, later))
     w('')
 
 
@@ -131,7 +168,7 @@ def section(load, run_info, out, main_out, seeds, strain, figdir, rel, w):
         if runs:
             _write_row(what, [row_values(*r) for _, r in runs], w)
     w('')
-    after_ten_percent(default, w)
+    after_ten_percent(default, main_out, w)
     seed = seeds[0]
     hs = [('default', dict(default)[seed][1])] if seed in dict(default) else []
     hs += [(name, dict(runs)[seed][1]) for (name, _, _, _), runs in variants if seed in dict(runs)]

@@ -8,10 +8,11 @@ stops, and their free flight through the measurement spheres is read as strain (
 """
 import math
 
+import numpy as np
 import pytest
 from yade import O
 
-from msflow import specimen
+from msflow import engine_state, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 from engine_scene import add_engine, hold_rattlers, isotropic_step
 
@@ -99,6 +100,11 @@ def test_a_dilated_closed_box_cavitates_at_the_floor_and_no_sphere_goes_below(sc
     assert fluid.meanPressure() == pytest.approx(-5e3, rel=0.02)
     if mode != "lumped":
         assert fluid.diagnostics()["cavitatedSpheres"] > 0.9 * len(scene.ball_ids)
+        vapour = fluid._core.vapour().copy()
+        saved = engine_state.encode(fluid)  # the vapour is state: saved with the scene, as the pressures are
+        fluid._core.setVapour(np.zeros(len(vapour)))
+        engine_state.apply(fluid, saved)
+        assert vapour.max() > 5e3 and np.array_equal(fluid._core.vapour(), vapour)
 
 
 def test_cavitation_needs_the_back_pressure(scene):

@@ -24,9 +24,13 @@ CAVITATION, ATMOSPHERE = 0.0, 101.3e3
 #: Axial strains at which the default runs are read again, for the row "the test ended earlier".
 EARLIER_ENDS = (0.10, 0.15)
 
+#: Rows the section's figures leave out: they end at several times the others' stresses (the table has them).
+FIGURE_LEAVES_OUT = ('lateral_friction', 'paper_forces')
+
 #: (name, what changed, the script's options, whether it shears the default specimen of its seed)
 VARIANTS = [
-    ('e0_inner', 'specimen prepared to e0_inner = 0.80 (the void ratio inside, one ball diameter from every wall)',
+    ('e0_inner', 'specimen prepared toward e0_inner = 0.80 (the void ratio inside, one ball diameter from every wall; '
+                 'what it reached is in its column)',
      ['--e0-inner', '0.80'], False),
     ('text_modulus', "the paper's text modulus 2.3x10^6.5 Pa instead of Table 1's 2.0x10^6.5",
      ['--fluid-modulus', repr(PAPER_TEXT_FLUID_MODULUS)], True),
@@ -171,11 +175,14 @@ def section(load, run_info, out, main_out, seeds, strain, figdir, rel, w):
     after_ten_percent(default, main_out, w)
     seed = seeds[0]
     hs = [('default', dict(default)[seed][1])] if seed in dict(default) else []
-    hs += [(name, dict(runs)[seed][1]) for (name, _, _, _), runs in variants if seed in dict(runs)]
+    # (the rows that end far above the bands, lateral friction and the paper's forces, would flatten the rest)
+    hs += [(name, dict(runs)[seed][1]) for (name, _, _, _), runs in variants
+           if seed in dict(runs) and name not in FIGURE_LEAVES_OUT]
     if hs:
         plots.stress_path(hs, os.path.join(figdir, 'dense_gap_stress_path.png'),
-                          title="dense seed %d, one change at a time (paper: p' 130 kPa at the end)" % seed)
+                          title="dense seed %d, one change at a time" % seed)
         plots.pore_pressure(hs, os.path.join(figdir, 'dense_gap_pore_pressure.png'), confining=20e3,
                             title='dense seed %d: excess pore pressure' % seed)
+        w('Seed %d\'s runs, without the rows that end far above the bands (%s):\n' % (seed, ', '.join(FIGURE_LEAVES_OUT)))
         w('![dense gap stress paths](%s/dense_gap_stress_path.png) ![dense gap pore pressure](%s/dense_gap_pore_pressure.png)\n'
           % (rel, rel))

@@ -45,7 +45,7 @@ def render(runs):
     for r in runs:
         lines.append(r['header'].strip())
         if r.get('source'):  # make_specimens.py --saved: the specimens of an earlier run, reported again
-            lines.append('(its specimens were prepared by this run, and their times are its own: %s)'
+            lines.append('(reported from the specimens that this run prepared and saved, with its times: %s)'
                          % r['source'].strip().strip('*'))
         lines.append('')
     specs = [s for r in runs for s in r['specimens']]

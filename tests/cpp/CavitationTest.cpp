@@ -44,10 +44,7 @@ FluidCore sealedCore(const BoxScene& s, double floor) {
     Parameters p = paperParameters();
     p.darcy = false;
     p.minimumPressure = floor;
-    FluidCore core(p);
-    core.setBalls(s.packing.positions, s.packing.radii);
-    core.setWalls(s.walls);
-    return core;
+    return coreOn(s, p);
 }
 }  // namespace
 

@@ -18,10 +18,7 @@ FluidCore undrainedCore(const BoxScene& s, ForceModel model, bool wallImages = f
     p.forceModel = model;
     p.wallImages = wallImages;
     p.darcy = false;
-    FluidCore core(p);
-    core.setBalls(s.packing.positions, s.packing.radii);
-    core.setWalls(s.walls);
-    return core;
+    return coreOn(s, p);
 }
 
 FluidCore coreWithPressure(const BoxScene& s, ForceModel model, const std::function<double(const Vec3&)>& field,

@@ -51,6 +51,14 @@ inline std::vector<Vec3> randomCloud(Index n, std::uint64_t seed) {
     return p;
 }
 
+// A core with parameters p on the scene's balls and walls.
+inline FluidCore coreOn(const BoxScene& s, const Parameters& p) {
+    FluidCore core(p);
+    core.setBalls(s.packing.positions, s.packing.radii);
+    core.setWalls(s.walls);
+    return core;
+}
+
 inline Parameters paperParameters() {
     Parameters p;
     p.fluidModulus = kPaperFluidModulus;

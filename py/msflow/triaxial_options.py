@@ -40,9 +40,10 @@ def parser(state):
     add_fluid_options(ap)
     ap.add_argument('--e0-inner', type=float, default=None, metavar='E',
                     help='prepare the specimen to this void ratio measured more than one ball diameter from every '
-                         'wall (e0_inner) instead of the protocol\'s whole-cell e0; the ball count stays the '
-                         "protocol's, and its friction search may go up to 1.0 with a faster compaction as a last "
-                         'resort (the inner void ratio lies about 0.1 below the cell\'s: doc/specimens.md)')
+                         'wall (e0_inner) instead of the protocol\'s whole-cell e0; the ball count fills the nominal '
+                         'cell at E as a whole-cell void ratio (the dense protocol\'s 208 balls for E = 0.80), and the '
+                         'friction search may go up to 1.0 with a faster compaction as a last resort (the inner void '
+                         'ratio lies about 0.1 below the cell\'s: doc/specimens.md)')
     ap.add_argument('--every', type=int, default=0, help='DEM steps between fluid updates (0: automatic)')
     ap.add_argument('--record', type=float, default=0.001, help='axial strain between history rows')
     ap.add_argument('--progress', type=float, default=0.01, help='axial strain between progress lines')

@@ -110,6 +110,20 @@ def localisation(before, after, reach=1.6, share=0.2):
     return float(g[:max(1, int(round(share * len(g))))].sum() / g.sum())
 
 
+def reference_shares(n=208, seed=1):
+    """:func:`localisation` of three made-up shears of *n* random points in a cylinder-sized box: uniform,
+    uniform with displacement noise of 2e-5 m, and a slip across an inclined plane (the scale to read a run's
+    share against)."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform([-0.02, 0, -0.02], [0.02, 0.1, 0.02], (n, 3))
+    uniform = np.column_stack([0.005 * x[:, 0], -0.01 * x[:, 1], 0.005 * x[:, 2]])
+    noise = rng.normal(0, 2e-5, x.shape)
+    band = np.zeros_like(x)
+    band[:, 0] = 1e-3 * np.tanh((x[:, 1] - 0.05 + 0.5 * x[:, 0]) / 0.004)
+    return {'uniform': localisation(x, x + uniform), 'noisy': localisation(x, x + uniform + noise),
+            'band': localisation(x, x + band)}
+
+
 def _localisation_of(folder):
     """:func:`localisation` of a run's shear over 0-10 % and 10-20 % axial strain from its VTK files (NaN without)."""
     def positions(tag):
@@ -126,8 +140,9 @@ def after_ten_percent(default, main_out, w):
       'deviation of the lateral total stress from 20 kPa after 10 % (the servo), the top over the bottom platen\'s '
       'stress at the end (platen and lateral friction), the largest contact force at 10 and 20 %, and the share of '
       'the shear that the most sheared 20 % of the balls carry over 0-10 % and over 10-20 % (`dense_gap.localisation`, '
-      'from the runs\' VTK files: each ball\'s deviatoric strain fitted to its neighbours within 1.6 diameters; a '
-      'uniform shear gives 0.20, with the fits\' noise 0.24, and a band across a made-up specimen of 208 balls 0.73).\n')
+      'from the runs\' VTK files: each ball\'s deviatoric strain fitted to its neighbours within 1.6 diameters; on '
+      + '208 made-up points a uniform shear gives %.2f, with displacement noise %.2f, and a slip across a plane %.2f: '
+      '`dense_gap.reference_shares`).\n' % tuple(reference_shares()[k] for k in ('uniform', 'noisy', 'band')))
     w("| seed | p' at 10 / 20 % [kPa] | volumetric strain at 10 / 20 % [%] | lateral stress, largest deviation after "
       "10 % [%] | top / bottom at the end | Fmax at 10 / 20 % [N] | shear in the top 20 % of balls, 0-10 / 10-20 % |")
     w('|---|---|---|---|---|---|---|')

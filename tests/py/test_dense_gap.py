@@ -67,11 +67,6 @@ def test_no_runs_no_section(tmp_path):
 
 
 def test_localisation_tells_a_band_from_a_uniform_shear():
-    rng = np.random.default_rng(1)
-    x = rng.uniform([-0.02, 0, -0.02], [0.02, 0.1, 0.02], (208, 3))
-    uniform = np.column_stack([0.005 * x[:, 0], -0.01 * x[:, 1], 0.005 * x[:, 2]])
-    band = np.zeros_like(x)
-    band[:, 0] = 1e-3 * np.tanh((x[:, 1] - 0.05 + 0.5 * x[:, 0]) / 0.004)  # a slip across an inclined plane
-    assert dense_gap.localisation(x, x + uniform) == pytest.approx(0.2, abs=0.01)
-    assert dense_gap.localisation(x, x + band) > 0.6
-
+    shares = dense_gap.reference_shares()
+    assert shares['uniform'] == pytest.approx(0.2, abs=0.01)  # every ball strained alike: the top fifth's share
+    assert shares['uniform'] < shares['noisy'] < 0.35 and shares['band'] > 0.6

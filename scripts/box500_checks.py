@@ -22,6 +22,7 @@ change in the code or the libraries moves the figures by a few per cent.
 """
 import argparse
 import math
+import os
 import sys
 import time
 
@@ -29,7 +30,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, specimen
+from msflow import MeasurementSphereFlowEngine, provenance, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 
 EW = PAPER_FLUID_MODULUS          # the engine's default fluid modulus [Pa]
@@ -338,6 +339,9 @@ def main(argv):
     for p in parts:
         if p not in PARTS:
             parser.error(f"unknown part {p!r}")
+    repo = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
+    print(provenance.header(repo, ["OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "(unset)"), "yade", "-n", "-x",
+                                   "scripts/box500_checks.py"] + list(argv)), flush=True)
     t = time.time()
     spec = build_box()
     print(f"box prepared in {time.time() - t:.0f} s", flush=True)

@@ -61,8 +61,6 @@ def load_step(cell, held, servo=False, **fluid_kw):
 
 def sweep(multipliers, state):
     """B of the *state* box at each multiple of the paper's Ew, against the formula with K_skel measured dry."""
-    repo = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
-    print(provenance.header(repo, ["yade", "-n", "-x", "scripts/skempton_check.py"] + sys.argv[1:]), flush=True)
     strain, _, _ = load_step(spec.cell, True, servo=True)
     k = DSIG / strain
     print(f"{state} box, {len(spec.ball_ids)} balls, rattlers held, a {DSIG:g} Pa isotropic step on msflow's servo, "
@@ -100,6 +98,8 @@ ap.add_argument("--sweep", default=None, help="multiples of the paper's Ew, comm
 ap.add_argument("--state", default=None, choices=("loose", "dense"), help="the box (default: loose; dense with --sweep)")
 args = ap.parse_args(sys.argv[1:])
 state = args.state or ("dense" if args.sweep else "loose")
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
+print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/skempton_check.py"] + sys.argv[1:]), flush=True)
 spec = specimen.prepare("box", state, seed=1)
 O.saveTmp("skempton")
 if args.sweep:

@@ -9,15 +9,18 @@ the box strain from the walls; the mean of the spheres' cumulative incremental s
 affine fit of all ball displacements since the load step; and one-shot sphere fits from the start
 configuration.
 """
+import os
 import sys
 
 import numpy as np
 from yade import O
 
 import msflow
-from msflow import specimen
+from msflow import provenance, specimen
 from msflow.scene_bodies import SceneBodies
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
+print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/strain_drift_check.py"] + sys.argv[1:]), flush=True)
 spec = specimen.prepare("box", "loose", seed=1)
 cell, tsc = spec.cell, spec.cell.controller()
 bodies = SceneBodies(warn=None)

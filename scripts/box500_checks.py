@@ -124,18 +124,25 @@ def part_box(spec):
 
 # -- 1. undrained isotropic compression ---------------------------------------------------------------------------
 def iso_ratios(spec, rate=0.1, steps=4000, **kw):
-    """All six walls strain-controlled at -rate per axis, closed: u / (-Ew eps_v) after each quarter."""
+    """All six walls strain-controlled at -rate per axis, closed: u / (-Ew eps_v) at the first fluid update
+    after each quarter. The strain is the box's at that update (the volume before the step it ran in): the
+    pressure is held between updates, so a strain read a few steps later would count the interval's lag."""
     O.loadTmp(REST)
     cell = spec.cell
     tsc = walls(cell, "held")
     fluid = add_engine(**kw)
     O.run(1, True)
-    v0 = cell.volume()
+    v0, start = cell.volume(), O.iter
     tsc.goal1 = tsc.goal2 = tsc.goal3 = -rate
     ratios = []
-    for _ in range(4):
-        O.run(steps // 4, True)
-        strain = (cell.volume() - v0) / v0
+    for quarter in range(1, 5):
+        O.run(start + quarter * steps // 4 - O.iter, True)
+        while True:
+            before = cell.volume()
+            O.run(1, True)
+            if fluid.iterLast == O.iter - 1:
+                break
+        strain = (before - v0) / v0
         ratios.append(fluid.meanPressure() / (-EW * strain))
     return ratios, strain, fluid.chosenEvery
 

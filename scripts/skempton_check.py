@@ -20,43 +20,14 @@ import os
 import sys
 import time
 
-from yade import O
-from yade.wrapper import NewtonIntegrator
-
-from msflow import MeasurementSphereFlowEngine, provenance, specimen
+from msflow import provenance, skempton, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 
 EW, DSIG, STEPS = PAPER_FLUID_MODULUS, 2000.0, 30000
 
 
-def hold_rattlers(ball_ids):
-    for i in ball_ids:
-        if not any(j.isReal for j in O.bodies[i].intrs()):
-            O.bodies[i].state.blockedDOFs = "xyzXYZ"
-            O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
-
-
 def load_step(cell, held, servo=False, **fluid_kw):
-    O.loadTmp("skempton")
-    if held:
-        hold_rattlers(spec.ball_ids)
-    tsc = cell.controller()
-    fluid = None
-    if fluid_kw:
-        fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **fluid_kw)
-        engines = list(O.engines)
-        engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
-        O.engines = engines
-    if servo:
-        cell.fluid_servo()
-    O.run(1, True)
-    v0 = cell.volume()
-    tsc.goal1 = tsc.goal2 = tsc.goal3 = tsc.goal1 - DSIG
-    history = []
-    for _ in range(STEPS // 5000):
-        O.run(5000, True)
-        history.append(round(fluid.meanPressure(), 1) if fluid else 0.0)
-    return (v0 - cell.volume()) / v0, history, fluid
+    return skempton.load_step(cell, spec.ball_ids, held, fluid_kw or None, servo=servo, dsig=DSIG, steps=STEPS)
 
 
 def sweep(multipliers, state):
@@ -101,7 +72,7 @@ state = args.state or ("dense" if args.sweep else "loose")
 REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
 print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/skempton_check.py"] + sys.argv[1:]), flush=True)
 spec = specimen.prepare("box", state, seed=1)
-O.saveTmp("skempton")
+skempton.save()
 if args.sweep:
     sweep([float(m) for m in args.sweep.split(",")], state)
 else:

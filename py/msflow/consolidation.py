@@ -55,35 +55,62 @@ def _lowerDt(fluid, permeability):
         fluid.permeability = permeability()
 
 
-def _consolidate(fluid, tsc, timeFactorAt, timeFactor, chunk, step, u0, checks):
+class Probe(object):
+    """What a consolidation reads of msflow's engine *fluid* on the column of *tsc*: the bottom tenth's pressure,
+    the mean pressure and the largest pressure anywhere [Pa]. Another engine's probe gives the same three."""
+
+    def __init__(self, fluid, tsc):
+        self.fluid, self.tsc = fluid, tsc
+
+    def bottom(self):
+        return scene.slab(self.fluid, self.tsc)[0]
+
+    def mean(self):
+        return self.fluid.meanPressure()
+
+    def largest(self):
+        return float(np.nanmax(np.abs(self.fluid.pressures())))
+
+    def error(self, err):
+        return str(self.fluid.lastError or err)
+
+
+def _consolidate(probe, tsc, timeFactorAt, timeFactor, chunk, step, u0, checks):
     """Run the loaded column in runs of *chunk* steps until the time factor, *timeFactorAt* (the time since the
-    load step), reaches *timeFactor*: (*samples*, *peak*, *rise*, *error*) as :func:`run` returns them (the pressures
-    over the load *step*, the bottom's over the initial excess pressure *u0*)."""
+    load step), reaches *timeFactor*: (*samples*, *peak*, *rise*, *error*, *history*, *running*) as :func:`run`
+    returns them (the pressures over the load *step*, the bottom's over the initial excess pressure *u0*;
+    *history* a list of (T_v, bottom u, mean u, column height) after each chunk; *running* the wall time [s]
+    spent in the DEM steps, without the probe's readings)."""
     t0 = O.time
-    samples, peak, previous, rise, error = {}, 0.0, math.inf, 0.0, None
+    samples, peak, previous, rise, error, history, running = {}, 0.0, math.inf, 0.0, None, [], 0.0
     try:
         while timeFactorAt(O.time - t0) < timeFactor:
+            clock = time.time()
             O.run(chunk, True)
+            running += time.time() - clock
             T = timeFactorAt(O.time - t0)
-            u, _ = scene.slab(fluid, tsc)
+            u = probe.bottom()
+            history.append((T, u, probe.mean(), scene.height(tsc)))
             if T > 0.01:
-                peak = max(peak, float(np.nanmax(np.abs(fluid.pressures()))) / step)
+                peak = max(peak, probe.largest() / step)
                 rise = max(rise, (u - previous) / step)
                 previous = min(previous, u)
             for c in checks:
                 if c not in samples and T >= c:
                     samples[c] = u / u0
     except Exception as err:  # the run stopped: report it
-        error = str(fluid.lastError or err)
-    return samples, peak, rise, error
+        error = probe.error(err)
+    return samples, peak, rise, error, history, running
 
 
 def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, law="porosity", mode="auto", every=0,
-        servo="msflow", checks=CHECKS, **engine):
+        servo="msflow", checks=CHECKS, readings=400, **engine):
     """Consolidate the column in the scene; a dict: *samples* {T_v: bottom u / u0}, *exact* {T_v: Terzaghi's},
     *peak*, *rise*, *settlement*, *mode*, *every*, *wallImages* (as the engine chose), *dt* (O.dt, lowered to
     half the engine's critical step, as measured after its first update, when it was above that), *error*
-    (the engine's message if the run stopped, else None), *seconds*. *engine* takes any other attribute of
+    (the engine's message if the run stopped, else None), *history* (T_v, bottom u, mean u, height) after
+    each of *readings* equal parts of the run and *h0* the height at the load step, *seconds* and *running* (the wall time, and
+    the part of it in the DEM steps). *engine* takes any other attribute of
     the engine."""
     tsc = scene.controller()
     n = scene.porosity(tsc)
@@ -105,13 +132,13 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     h0 = scene.height(tsc)
     scene.loadStep(tsc, step)
     clock = time.time()
-    samples, peak, rise, error = _consolidate(fluid, tsc, lambda t: t * cv / h**2, timeFactor, max(1, steps // 400),
-                                              step, u0, checks)
+    samples, peak, rise, error, history, running = _consolidate(Probe(fluid, tsc), tsc, lambda t: t * cv / h**2, timeFactor,
+                                                       max(1, steps // readings), step, u0, checks)
     settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
     return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
                 settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery,
-                wallImages=fluid._wallImages(), dt=O.dt, error=error,
-                seconds=time.time() - clock)
+                wallImages=fluid._wallImages(), dt=O.dt, error=error, history=history, h0=h0,
+                seconds=time.time() - clock, running=running)
 
 
 def frozen(fluidModulus, steps=40000, law="porosity", start=1e3, checks=(0.2, 0.5, 1.0), **engine):

@@ -105,6 +105,10 @@ def oedometer(tsc):
     return tsc
 
 
+def newton():
+    return next(e for e in O.engines if isinstance(e, NewtonIntegrator))
+
+
 def ballIds():
     return [b.id for b in O.bodies if b.shape.__class__.__name__ == "Sphere"]
 
@@ -127,8 +131,7 @@ def loadStep(tsc, step):
 def constrainedModulus(tsc, step, steps=20000, damping=0.7):
     """The skeleton's tangent constrained modulus M [Pa]: step / the column's axial strain after a dry load
     step of *steps* DEM steps with *damping* (the scene is changed: load it again afterwards)."""
-    newton = next(e for e in O.engines if isinstance(e, NewtonIntegrator))
-    newton.damping = damping
+    newton().damping = damping
     h0 = height(tsc)
     loadStep(tsc, step)
     O.run(steps, True)

@@ -1,0 +1,90 @@
+"""Errors against exact answers, for ``scripts/analytic_suite.py`` (doc/accuracy.md): pure functions of a run's
+record, the same for msflow and FlowEngine.
+
+Terzaghi's consolidation (one drained face, a load step *step* on a layer of constrained modulus M and fluid
+stiffness M_f). The fluid first carries u0 = M_f / (M + M_f) x step; the degree of consolidation is read
+two ways:
+
+* from the mean excess pressure, U_p = 1 - mean(u) / u0;
+* from the settlement, U_s = (s - s0) / (s_inf - s0), with the strain s = (h0 - h) / h0, the undrained
+  strain s0 = step / (M + M_f) at once and the drained one s_inf = step / M at the end (in one dimension the
+  effective stress is step - u, and the skeleton strains as (step - mean u) / M).
+
+Terzaghi's U(T_v) = 1 - mean(u)/u0 of :func:`msflow.terzaghi.meanPressure` is the target of both. A run whose
+skeleton lags (inertia, a servo) settles later than its pressure falls: U_s then trails U_p.
+"""
+import math
+
+import numpy as np
+
+from . import terzaghi
+
+
+def _bisect(f, lo, hi, iterations=80):
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) > 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+#: Terzaghi's T_v at which the mean excess pressure has halved (0.197).
+T50 = _bisect(lambda T: terzaghi.meanPressure(T) - 0.5, 1e-4, 2.0)
+
+
+def _first_crossing(x, y, level):
+    """The x where y first reaches *level* (rising), by linear interpolation; nan if never."""
+    for k in range(len(y)):
+        if y[k] >= level:
+            if k == 0:
+                return float(x[0])
+            return float(x[k - 1] + (level - y[k - 1]) * (x[k] - x[k - 1]) / (y[k] - y[k - 1]))
+    return math.nan
+
+
+def terzaghi_errors(history, step, modulus, stiffness, h0, window=(0.05, 1.0), checks=(0.2, 0.5, 1.0)):
+    """A dict of the errors of a consolidation record *history*, rows (T_v, bottom u, mean u, height) as
+    :func:`msflow.consolidation.run` returns them, *step* the load [Pa], *modulus* M and *stiffness* M_f [Pa],
+    *h0* the height at the load step:
+
+    * ``U_mean`` and ``U_settlement``: the largest |U - U_Terzaghi| over T_v in *window*, U from the mean
+      pressure and from the settlement (module docstring);
+    * ``bottom``: {T_v: (u / step, Terzaghi's u / step)} for the bottom tenth at the T_v of *checks* (the
+      first record at or after each), and ``bottom_error`` the largest distance of the two, over the step;
+    * ``t50``: the T_v at which U from the mean pressure first reaches 0.5, over Terzaghi's (:data:`T50`);
+    * ``oscillation``: the largest rise of the mean pressure above its lowest value so far after T_v 0.01,
+      over the step (a mean that decays as Terzaghi's never rises)."""
+    rows = np.array(history, dtype=float)
+    if len(rows) == 0:
+        return dict(U_mean=math.nan, U_settlement=math.nan, bottom={}, bottom_error=math.nan, t50=math.nan,
+                    oscillation=math.nan)
+    T, bottom, mean, height = rows.T
+    u0 = terzaghi.initialRatio(modulus, stiffness) * step
+    exact = np.array([1 - terzaghi.meanPressure(t) for t in T])
+    fromPressure = 1 - mean / u0
+    s0, sInf = step / (modulus + stiffness), step / modulus
+    fromSettlement = ((h0 - height) / h0 - s0) / (sInf - s0)
+    inside = (T >= window[0]) & (T <= window[1])
+    atChecks = {}
+    for c in checks:
+        k = np.searchsorted(T, c)
+        if k < len(T):
+            atChecks[c] = (float(bottom[k] / step), terzaghi.slabPressure(0.9, 1.0, float(T[k])) * u0 / step)
+    late = T > 0.01
+    rise = mean[late] - np.minimum.accumulate(mean[late]) if late.any() else np.array([math.nan])
+    return dict(U_mean=float(np.max(np.abs(fromPressure - exact)[inside])) if inside.any() else math.nan,
+                U_settlement=float(np.max(np.abs(fromSettlement - exact)[inside])) if inside.any() else math.nan,
+                bottom=atChecks,
+                bottom_error=max((abs(a - b) for a, b in atChecks.values()), default=math.nan),
+                t50=_first_crossing(T, fromPressure, 0.5) / T50,
+                oscillation=float(np.max(rise)) / step)
+
+
+def skempton_error(b, formula):
+    """|B / formula - 1|: Skempton's B against the method's own formula."""
+    return abs(b / formula - 1)
+
+
+def roundoff_share(error, perturbed):
+    """How far an error moved when the input moved by round-off, over the error itself: a figure that is not
+    chaotic moves by a tiny share of itself (the suite's check: below 1 %)."""
+    return abs(perturbed - error) / abs(error) if error else math.nan

@@ -1,0 +1,170 @@
+"""doc/accuracy.md and its figures from the suite's results (scripts/analytic_suite.py), one function per
+section."""
+import math
+import os
+
+import numpy as np
+
+from msflow import accuracy, terzaghi
+
+#: Issue 15's targets for msflow on Terzaghi's case: U within 0.05 (from the mean pressure), the bottom's
+#: pressure within 0.05 of the step at T_v 0.2, 0.5, 1, the mean never rising by 2 % of the step, t50 within 10 %.
+TARGETS = dict(U_mean=0.05, bottom_error=0.05, oscillation=0.02, t50=0.10)
+SKEMPTON_TARGET = 0.05
+
+
+def _f(x, fmt="{:.3f}"):
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt.format(x)
+
+
+def _modulus_label(row, case):
+    return "the paper's Ew" if row["multiplier"] == "paper" else f"{row['multiplier']} x M"
+
+
+def _roundoff(rows, key, what):
+    """Lines for each perturbed row: how far its error moved, over itself."""
+    lines = []
+    for p in (r for r in rows if r.get("perturbed")):
+        base = next((r for r in rows if not r.get("perturbed") and r["method"] == p["method"]
+                     and all(r.get(k) == p.get(k) for k in key)), None)
+        if base:
+            share = accuracy.roundoff_share(base["error"], p["error"])
+            where = ", ".join(f"{k} {p[k]}" for k in key)
+            lines.append(f"* {p['method']}{' (' + where + ')' if where else ''}: {what} {base['error']:.4g}, at Ew x "
+                         f"(1 + 1e-6) {p['error']:.4g}: moved by {_f(100 * share, '{:.3g}')} % of itself "
+                         f"({'below' if share < 0.01 else 'above'} 1 %)")
+    return lines
+
+
+def skempton_section(case):
+    lines = ["## Skempton's B", "",
+             f"The dense box (`specimen.prepare('box', 'dense', seed=1)`, {case['balls']} balls), rattlers held, a "
+             f"{case['dsig']:g} Pa isotropic step on the plain TriaxialStressController, {case['steps']:,} steps, "
+             f"closed. K_skel = {case['K_skel']:.4g} Pa from the same step dry ({case['dry_ns']:.0f} ns per ball-step). "
+             "Each method against its own formula: msflow (paper law) 1 / (1 + K_skel / Ew), FlowEngine "
+             "1 / (1 + n K_skel / K_f) with its K_f = Ew n (`msflow.comparison_methods`).", "",
+             "| method | what it ran | B | its formula | error: abs(B / formula - 1) | ns per ball-step | x dry |",
+             "|---|---|---|---|---|---|---|"]
+    for r in (r for r in case["rows"] if not r["perturbed"]):
+        lines.append(f"| {r['method']} | {r['chosen'] or '-'} | {r['B']:.5f} | {r['formula']:.5f} | {r['error']:.2e} "
+                     f"| {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} |")
+    met = [r["method"] for r in case["rows"] if not r["perturbed"] and r["method"].startswith("msflow")
+           and r["error"] <= SKEMPTON_TARGET]
+    msflow = [r for r in case["rows"] if not r["perturbed"] and r["method"].startswith("msflow")]
+    lines += ["", f"Target (msflow within {SKEMPTON_TARGET:.0%} of its formula): met by {len(met)} of {len(msflow)} "
+              "msflow settings."]
+    roundoff = _roundoff(case["rows"], (), "error")
+    if roundoff:
+        lines += ["", "Round-off check:", ""] + roundoff
+    return lines
+
+
+def terzaghi_section(case, figure):
+    lines = ["## Terzaghi's consolidation", "",
+             f"The column of `msflow.oedometer_scene` ({case['balls']} balls, porosity {case['porosity']:.3f}, "
+             f"constrained modulus M = {case['M']:.4g} Pa measured by a dry 1 kPa step), a 1 kPa step on its top "
+             f"wall, which is drained and stress-controlled; the other walls held and closed; porosity law "
+             f"(M_f = Ew / n), to T_v = {case['timeFactor']:g} in {case['steps']:,} steps (dry: {case['dry_ns']:.0f} ns per ball-step). "
+             "c_v = k / (rho_w g (1/M + 1/M_f)) with M measured and k each engine's own: msflow's input "
+             "permeability (its network reproduces it, doc/method.md section 4), FlowEngine's measured by a "
+             "permeameter run on the column (its permeabilityFactor scaled so that the measured k is the run's). "
+             "msflow runs on its fluid-aware servo, FlowEngine on the plain controller (it adds its forces before "
+             "the controller runs). FlowEngine runs with the O.dt msflow chose for the same Ew.", "",
+             "Errors (`msflow.accuracy.terzaghi_errors`): the largest abs(U - U_Terzaghi) over T_v 0.05-1 from the "
+             "mean excess pressure and from the settlement; the bottom tenth's pressure over the step at T_v 0.2 / "
+             "0.5 / 1 (Terzaghi's in brackets) and its largest distance; t50 over Terzaghi's 0.197; the largest rise "
+             "of the mean pressure over the step.", "",
+             "| Ew | damping | method | what it ran | U from the mean | U from the settlement | bottom u / step at "
+             "T_v 0.2 / 0.5 / 1 (Terzaghi) | t50 / Terzaghi's | rise of the mean | ns per ball-step | x dry | "
+             "msflow targets |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in (r for r in case["rows"] if not r.get("perturbed")):
+        e = r["errors"]
+        bottom = " / ".join(f"{e['bottom'][c][0]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1.0"))
+        exact = " / ".join(f"{e['bottom'][c][1]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1.0"))
+        verdict = "-"
+        if r["method"].startswith("msflow"):
+            misses = [k for k, v in TARGETS.items()
+                      if not (abs(e[k] - 1) <= v if k == "t50" else e[k] <= v)]
+            verdict = "met" if not misses else "missed: " + ", ".join(misses)
+        same = f" (auto's run: {r['same_as']} chose it)" if r.get("same_as") else ""
+        stopped = f"; stopped: {r['failed']}" if r.get("failed") else ""
+        lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r['method']}{same} | {r['chosen']}{stopped} "
+                     f"| {_f(e['U_mean'])} | {_f(e['U_settlement'])} | {bottom} ({exact}) | {_f(e['t50'])} "
+                     f"| {_f(e['oscillation'])} | {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} | {verdict} |")
+    fe = [r for r in case["rows"] if r["method"].startswith("FlowEngine") and not r.get("perturbed")]
+    if fe:
+        lines += ["", "FlowEngine's permeameter: " + "; ".join(
+            f"{r['method']} ({_modulus_label(r, case)}, damping {r['damping']:g}): k {r['conductivity']:.3g} m/s at "
+            f"-permeabilityFactor x rho_w g = 1e-3 m/s" for r in fe[:2]) + "."]
+    roundoff = _roundoff(case["rows"], ("multiplier", "damping"), "U error from the mean")
+    if roundoff:
+        lines += ["", "Round-off check:", ""] + roundoff
+    lines += ["", f"![Terzaghi's case]({figure})"]
+    return lines
+
+
+def terzaghi_figure(case, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    groups = sorted({(r["damping"], r["multiplier"]) for r in case["rows"]}, key=lambda g: (g[0], str(g[1])))
+    fig, axes = plt.subplots(2, len(groups), figsize=(4 * len(groups), 7), squeeze=False)
+    T = np.linspace(0.005, 2, 400)
+    for col, (damping, word) in enumerate(groups):
+        top, bottom = axes[0][col], axes[1][col]
+        top.plot(T, [1 - terzaghi.meanPressure(t) for t in T], "k-", lw=2, label="Terzaghi")
+        for r in case["rows"]:
+            if (r["damping"], r["multiplier"]) != (damping, word) or r.get("perturbed") or r.get("same_as"):
+                continue
+            h = np.array(r["history"], dtype=float)
+            if not len(h):
+                continue
+            u0 = terzaghi.initialRatio(case["M"], r["fluidModulus"] / case["porosity"]) * 1e3
+            top.plot(h[:, 0], 1 - h[:, 2] / u0, lw=1, label=r["method"])
+            bottom.plot(h[:, 0], h[:, 1] / 1e3, lw=1, label=r["method"])
+        u0 = terzaghi.initialRatio(case["M"], next(r["fluidModulus"] for r in case["rows"]
+                                                   if r["multiplier"] == word) / case["porosity"])
+        bottom.plot(T, [terzaghi.slabPressure(0.9, 1.0, t) * u0 for t in T], "k-", lw=2, label="Terzaghi")
+        label = "paper's Ew" if word == "paper" else f"Ew = {word} M"
+        top.set_title(f"{label}, damping {damping:g}", fontsize=9)
+        top.set_ylabel("U from the mean pressure")
+        bottom.set_ylabel("bottom tenth's u / step")
+        for ax in (top, bottom):
+            ax.set_xscale("log")
+            ax.set_xlim(0.005, 2)
+            ax.set_xlabel("T_v")
+            ax.grid(alpha=0.3)
+        top.set_ylim(-0.5, 1.5)
+        bottom.set_ylim(-0.5, 1.5)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write(results, doc, figures):
+    """Render *results*: the figures into *figures*, the document into *doc* (skipped when None)."""
+    os.makedirs(figures, exist_ok=True)
+    cases = results["cases"]
+    lines = ["# Accuracy: problems with an exact answer, msflow and FlowEngine on the same packings", "",
+             "\n".join(h.strip() for h in results["headers"]), "",
+             "This document is written by `scripts/analytic_suite.py` (issue 15, part 1); `--report-only` renders it "
+             "again from `results/accuracy/results.json`. The cases are small-strain problems, not chaotic: the "
+             "round-off check runs a method again with Ew x (1 + 1e-6) and shows how far its error moves."
+             + " The runs took " + " and ".join(f"{s / 60:.0f} min" for s in results["seconds"]) + ", on "
+             "a 2-core machine running them side by side (the costs below are wall times per ball and DEM step "
+             "of each run, beside its dry run in the same process).", ""]
+    if "skempton" in cases:
+        lines += skempton_section(cases["skempton"]) + [""]
+    if "terzaghi" in cases:
+        figure = os.path.join(figures, "accuracy_terzaghi.png")
+        terzaghi_figure(cases["terzaghi"], figure)
+        rel = os.path.relpath(figure, os.path.dirname(doc)) if doc else figure
+        lines += terzaghi_section(cases["terzaghi"], rel) + [""]
+    lines += ["## Not in the suite yet", "",
+              "Issue 15 asks also for Mandel-Cryer, a drainage sweep over five decades of permeability, replica "
+              "ensembles of the chaotic shear and one error-against-cost chart; they are not built."]
+    if doc:
+        with open(doc, "w") as f:
+            f.write("\n".join(lines) + "\n")

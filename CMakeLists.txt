@@ -63,7 +63,7 @@ set_tests_properties(python_core_tests PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAK
 find_program(YADE_EXECUTABLE yade REQUIRED)
 file(GLOB MSFLOW_YADE_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/yade/test_*.py)
 set(MSFLOW_YADE_TEST_COST test_triaxial 400 test_graded 200 test_specimen 150 test_comparison 120 test_stiff_fluid 90
-    test_consolidation 50)
+    test_analytic_suite 80 test_consolidation 50)
 foreach(file ${MSFLOW_YADE_TESTS})
   get_filename_component(name ${file} NAME_WE)
   add_test(NAME yade_${name}

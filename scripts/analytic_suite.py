@@ -43,6 +43,8 @@ def arguments(argv):
     p.add_argument("--multipliers", default="paper,100",
                    help="terzaghi: Ew over the column's constrained modulus M ('paper': the paper's Ew)")
     p.add_argument("--dampings", default="0,0.2", help="terzaghi: NewtonIntegrator damping")
+    p.add_argument("--cache", default=os.path.join(REPO, "results", "consolidation"),
+                   help="terzaghi: folder keeping the built column (consolidation_check.py's by default)")
     p.add_argument("--perturb", action="store_true", help="also Ew x (1 + 1e-6), the round-off check")
     p.add_argument("--quick", action="store_true", help="a smoke test: few steps, figures meaningless")
     p.add_argument("--out", default=os.path.join(REPO, "results", "accuracy"), help="results folder")

@@ -3,7 +3,6 @@
 Every row has *method*, *error* (the case's headline error), *ns* (wall time per ball and DEM step) and
 *perturbed* (the run at Ew x (1 + 1e-6)); the case adds its own figures.
 """
-import os
 import time
 
 from yade import O
@@ -13,7 +12,6 @@ from msflow import (accuracy, comparison_methods, consolidation, flowengine_cons
 from msflow.paper import PAPER_FLUID_MODULUS
 
 EW = PAPER_FLUID_MODULUS
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename))))
 PERTURBATION = 1e-6
 DSIG = 2000.0
 
@@ -92,7 +90,7 @@ def terzaghi_case(args, say):
     readings = 40 if args.quick else 400
     dampings = args.dampings.split(",")[:1 if args.quick else None]
     multipliers = ",".join(args.multipliers.split(",")[:1 if args.quick else None])
-    modulus = scene.measured(os.path.join(REPO, "results", "consolidation"))
+    modulus = scene.measured(args.cache)
     tsc = scene.controller()
     n, balls = scene.porosity(tsc), len(scene.ballIds())
     O.loadTmp("column")

@@ -1,0 +1,56 @@
+"""Smoke test of scripts/analytic_suite.py --quick: both cases run with both engines, every error is finite,
+and the document rendered from results.json (--report-only) is the one the run wrote. The accuracy figures
+themselves are the full run's (doc/accuracy.md), not a timed test's."""
+import json
+import math
+import os
+import shutil
+import subprocess
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.join(REPO, 'scripts', 'analytic_suite.py')
+
+
+def _suite(*args):
+    yade = shutil.which('yade') or 'yade'
+    env = dict(os.environ, OMP_NUM_THREADS='1')
+    proc = subprocess.run([yade, '-n', '-x', SCRIPT] + list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          stdin=subprocess.DEVNULL, env=env, timeout=900)
+    log = proc.stdout.decode(errors='replace')
+    assert proc.returncode == 0, log[-3000:]
+    return log
+
+
+@pytest.fixture(scope='module')
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp('accuracy')
+    _suite('--quick', '--perturb', '--out', str(out), '--doc', str(out / 'accuracy.md'), '--cache', str(out / 'column'))
+    with open(out / 'results.json') as f:
+        return out, json.load(f)
+
+
+def test_both_cases_ran_every_method_with_finite_errors(quick):
+    _, results = quick
+    skempton = results['cases']['skempton']
+    assert {r['method'] for r in skempton['rows']} >= {'msflow lumped', 'msflow auto', 'msflow coupled every=1',
+                                                       'FlowEngine default', 'FlowEngine finest'}
+    assert all(math.isfinite(r['B']) and math.isfinite(r['error']) and r['ns'] > 0 for r in skempton['rows'])
+    terzaghi = results['cases']['terzaghi']
+    methods = {r['method'] for r in terzaghi['rows']}
+    assert methods >= {'msflow auto', 'msflow coupled every=1', 'msflow coupled every=5', 'FlowEngine default',
+                       'FlowEngine finest'}
+    for r in terzaghi['rows']:
+        assert not r['failed'], (r['method'], r['failed'])
+        assert all(math.isfinite(r['errors'][k]) for k in ('U_mean', 'U_settlement', 'oscillation')), r['method']
+    assert any(r['perturbed'] for r in terzaghi['rows']) and any(r['perturbed'] for r in skempton['rows'])
+
+
+def test_the_document_from_results_json_is_the_document_of_the_run(quick, tmp_path):
+    out, _ = quick
+    written = (out / 'accuracy.md').read_text()
+    assert '## Skempton' in written and "## Terzaghi" in written and 'Round-off check' in written
+    _suite('--report-only', '--out', str(out), '--doc', str(tmp_path / 'again.md'), '--figures', str(tmp_path))
+    assert (tmp_path / 'again.md').read_text().replace(str(tmp_path), str(out)) == written
+    assert (tmp_path / 'accuracy_terzaghi.png').stat().st_size > 0

@@ -128,16 +128,25 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
     _lowerDt(fluid, permeability)
+    result = loadAndConsolidate(Probe(fluid, tsc), tsc, h, modulus, step, steps, timeFactor, u0, checks, readings)
+    result.update(mode=fluid.chosenMode, every=fluid.chosenEvery, wallImages=fluid._wallImages())
+    return result
+
+
+def loadAndConsolidate(probe, tsc, h, modulus, step, steps, timeFactor, u0, checks, readings):
+    """The load *step* on the column of *tsc* with its fluid engine in place, then its consolidation to
+    *timeFactor*, which the permeability set for a column of height *h* to reach after *steps* steps of the
+    current O.dt, read by *probe*: the dict of :func:`run` without the engine's own keys (mode, every,
+    wallImages)."""
     cv = timeFactor * h * h / (steps * O.dt)
     h0 = scene.height(tsc)
     scene.loadStep(tsc, step)
     clock = time.time()
-    samples, peak, rise, error, history, running = _consolidate(Probe(fluid, tsc), tsc, lambda t: t * cv / h**2, timeFactor,
-                                                       max(1, steps // readings), step, u0, checks)
+    samples, peak, rise, error, history, running = _consolidate(probe, tsc, lambda t: t * cv / h**2, timeFactor,
+                                                                max(1, steps // readings), step, u0, checks)
     settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
     return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
-                settlement=settlement, u0=u0, mode=fluid.chosenMode, every=fluid.chosenEvery,
-                wallImages=fluid._wallImages(), dt=O.dt, error=error, history=history, h0=h0,
+                settlement=settlement, u0=u0, dt=O.dt, error=error, history=history, h0=h0,
                 seconds=time.time() - clock, running=running)
 
 

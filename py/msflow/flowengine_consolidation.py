@@ -15,15 +15,12 @@ the one that puts T_v = *timeFactor* at the end of the run: c_v then rests on Fl
 conductivity and the column's measured constrained modulus, as msflow's rests on its input permeability
 (which its network reproduces, doc/method.md section 4).
 """
-import math
-import time
-
 import numpy as np
 from yade import O
 from yade.wrapper import FlowEngine, InteractionLoop
 
 from . import oedometer_scene as scene, terzaghi
-from .consolidation import CHECKS, _consolidate
+from .consolidation import CHECKS, loadAndConsolidate
 from .comparison_methods import FLOWENGINE_PRESETS
 
 RHO_W, G = 1000.0, 9.81
@@ -122,14 +119,6 @@ def run(modulus, fluidModulus, damping, preset="default", step=1e3, steps=40000,
         scene.newton().damping = damping
     flow = attach(tsc, preset, fluidModulus, factor)
     O.run(1, True)
-    cv = timeFactor * h * h / (steps * O.dt)
-    h0 = scene.height(tsc)
-    scene.loadStep(tsc, step)
-    clock = time.time()
-    samples, peak, rise, error, history, running = _consolidate(Probe(flow, tsc), tsc, lambda t: t * cv / h**2, timeFactor,
-                                                       max(1, steps // readings), step, u0, checks)
-    settlement = (h0 - scene.height(tsc)) / h0 / (step / modulus) if not error else math.nan
-    return dict(samples=samples, exact={c: terzaghi.slabPressure(0.9, 1.0, c) for c in checks}, peak=peak, rise=rise,
-                settlement=settlement, u0=u0, mode="FlowEngine " + preset, every=1, wallImages=False, dt=O.dt,
-                error=error, history=history, h0=h0, conductivity=reference, factor=factor,
-                seconds=time.time() - clock, running=running)
+    result = loadAndConsolidate(Probe(flow, tsc), tsc, h, modulus, step, steps, timeFactor, u0, checks, readings)
+    result.update(mode="FlowEngine " + preset, every=1, wallImages=False, conductivity=reference, factor=factor)
+    return result

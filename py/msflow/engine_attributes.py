@@ -40,6 +40,9 @@ def minimumPressure(cavitationPressure, backPressure):
     if backPressure is None:
         raise ValueError("cavitationPressure: needs backPressure, the absolute pore pressure at zero excess pressure "
                          "(one atmosphere, 101.3e3 Pa, with no back pressure applied)")
+    for name, value in (("cavitationPressure", cavitationPressure), ("backPressure", backPressure)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name}: must be an absolute pressure, a finite number >= 0 [Pa], got {value!r}")
     if cavitationPressure > backPressure:
         raise ValueError(f"cavitationPressure: must not exceed backPressure ({backPressure!r} Pa), got "
                          f"{cavitationPressure!r}: the water would cavitate at rest")

@@ -72,15 +72,14 @@ def add_fluid_options(ap):
 
 
 def check_fluid(args):
-    """ValueError for a bad pair of the cavitation options (the message names them)."""
-    if args.cavitation_pressure is None:
-        return
-    if args.back_pressure is None:
-        raise ValueError('--cavitation-pressure: needs --back-pressure (101.3e3: one atmosphere, none applied)')
-    if not (math.isfinite(args.cavitation_pressure) and math.isfinite(args.back_pressure)
-            and 0 <= args.cavitation_pressure <= args.back_pressure):
-        raise ValueError('--cavitation-pressure, --back-pressure: need 0 <= cavitation pressure <= back pressure '
-                         '(absolute), got %r and %r' % (args.cavitation_pressure, args.back_pressure))
+    """ValueError for a bad pair of the cavitation options: the engine's own check
+    (:func:`msflow.engine_attributes.minimumPressure`), its message naming the options instead of the attributes."""
+    from .engine_attributes import minimumPressure
+    try:
+        minimumPressure(args.cavitation_pressure, args.back_pressure)
+    except ValueError as err:
+        raise ValueError(str(err).replace('cavitationPressure', '--cavitation-pressure')
+                         .replace('backPressure', '--back-pressure')) from None
 
 
 def check(args):

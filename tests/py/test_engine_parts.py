@@ -91,3 +91,17 @@ def test_auto_reads_the_topology_at_a_scan_and_the_loading_rate_at_each_judgemen
     # drainage number ~1e6 and still ~1e4 at the grain scale: no fluid moves even between neighbours
     assert choice.judge(tight, "coupled", pos, moved2, 1e-3)[0] == "undrained"
     assert choice.judge(settings(permeability=0.0), "coupled", pos, moved2, 1e-3)[0] == "undrained"
+
+
+def test_the_cavitation_pair_is_checked_once_for_the_engine_and_the_scripts():
+    from msflow.engine_attributes import minimumPressure
+    from msflow.triaxial_options import check_fluid
+    assert minimumPressure(None, None) == -math.inf
+    assert minimumPressure(0.0, 101.3e3) == pytest.approx(-101.3e3)
+    for bad in ((float("nan"), 101.3e3), (-1.0, 101.3e3), (0.0, float("inf")), (2e5, 1e5), (0.0, None)):
+        with pytest.raises(ValueError, match="cavitationPressure|backPressure"):
+            minimumPressure(*bad)
+        with pytest.raises(ValueError, match="--cavitation-pressure|--back-pressure") as err:
+            check_fluid(SimpleNamespace(cavitation_pressure=bad[0], back_pressure=bad[1]))
+        assert "cavitationPressure" not in str(err.value) and "backPressure" not in str(err.value)
+    check_fluid(SimpleNamespace(cavitation_pressure=None, back_pressure=None))

@@ -31,14 +31,17 @@ def _bisect(f, lo, hi, iterations=80):
 T50 = _bisect(lambda T: terzaghi.meanPressure(T) - 0.5, 1e-4, 2.0)
 
 
-def _first_crossing(x, y, level):
-    """The x where y first reaches *level* (rising), by linear interpolation; nan if never."""
-    for k in range(len(y)):
-        if y[k] >= level:
-            if k == 0:
-                return float(x[0])
-            return float(x[k - 1] + (level - y[k - 1]) * (x[k] - x[k - 1]) / (y[k] - y[k - 1]))
-    return math.nan
+def _last_crossing(x, y, level):
+    """The x from which y stays at or above *level*, by linear interpolation (the first x if it always does);
+    nan if it ends below. A load step's first readings, before the pressure has built up, and the dynamic
+    swing after it can cross the level early: the last crossing is when the consolidation is half done for good."""
+    below = [k for k in range(len(y)) if y[k] < level]
+    if not below:
+        return float(x[0]) if len(x) else math.nan
+    k = below[-1]
+    if k == len(y) - 1:
+        return math.nan
+    return float(x[k] + (level - y[k]) * (x[k + 1] - x[k]) / (y[k + 1] - y[k]))
 
 
 def terzaghi_errors(history, step, modulus, stiffness, h0, window=(0.05, 1.0), checks=(0.2, 0.5, 1.0)):
@@ -50,7 +53,7 @@ def terzaghi_errors(history, step, modulus, stiffness, h0, window=(0.05, 1.0), c
       pressure and from the settlement (module docstring);
     * ``bottom``: {T_v: (u / step, Terzaghi's u / step)} for the bottom tenth at the T_v of *checks* (the
       first record at or after each), and ``bottom_error`` the largest distance of the two, over the step;
-    * ``t50``: the T_v at which U from the mean pressure first reaches 0.5, over Terzaghi's (:data:`T50`);
+    * ``t50``: the T_v from which U from the mean pressure stays at or above 0.5, over Terzaghi's (:data:`T50`);
     * ``oscillation``: the largest rise of the mean pressure above its lowest value so far after T_v 0.01,
       over the step (a mean that decays as Terzaghi's never rises)."""
     rows = np.array(history, dtype=float)
@@ -75,7 +78,7 @@ def terzaghi_errors(history, step, modulus, stiffness, h0, window=(0.05, 1.0), c
                 U_settlement=float(np.max(np.abs(fromSettlement - exact)[inside])) if inside.any() else math.nan,
                 bottom=atChecks,
                 bottom_error=max((abs(a - b) for a, b in atChecks.values()), default=math.nan),
-                t50=_first_crossing(T, fromPressure, 0.5) / T50,
+                t50=_last_crossing(T, fromPressure, 0.5) / T50,
                 oscillation=float(np.max(rise)) / step)
 
 

@@ -76,10 +76,12 @@ def _multipliers(text, modulus):
 
 
 def _terzaghi_row(name, r, modulus, stiffness, balls, steps, **extra):
+    """A run's record: what the errors are computed from (the report computes them again, so that a change of
+    a measure needs no new run), and the errors as they were at the run, for the progress line."""
     errors = accuracy.terzaghi_errors(r["history"], 1e3, modulus, stiffness, r["h0"])
     return dict(method=name, error=errors["U_mean"], errors=errors, chosen=f"{r['mode']}, every={r['every']}",
                 ns=r["running"] / (balls * steps) * 1e9, dt=r["dt"], failed=r["error"], history=r["history"],
-                seconds=r["seconds"], **extra)
+                h0=r["h0"], stiffness=stiffness, seconds=r["seconds"], **extra)
 
 
 def terzaghi_case(args, say):

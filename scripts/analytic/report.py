@@ -59,7 +59,18 @@ def skempton_section(case):
     return lines
 
 
+def _with_errors(case):
+    """The case's rows with their errors computed from their records (msflow.accuracy as it is now)."""
+    rows = []
+    for r in case["rows"]:
+        e = accuracy.terzaghi_errors(r["history"], 1e3, case["M"], r["stiffness"], r["h0"])
+        e["bottom"] = {f"{c:g}": v for c, v in e["bottom"].items()}
+        rows.append(dict(r, errors=e, error=e["U_mean"]))
+    return rows
+
+
 def terzaghi_section(case, figure):
+    case = dict(case, rows=_with_errors(case))
     lines = ["## Terzaghi's consolidation", "",
              f"The column of `msflow.oedometer_scene` ({case['balls']} balls, porosity {case['porosity']:.3f}, "
              f"constrained modulus M = {case['M']:.4g} Pa measured by a dry 1 kPa step), a 1 kPa step on its top "
@@ -80,8 +91,8 @@ def terzaghi_section(case, figure):
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in (r for r in case["rows"] if not r.get("perturbed")):
         e = r["errors"]
-        bottom = " / ".join(f"{e['bottom'][c][0]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1.0"))
-        exact = " / ".join(f"{e['bottom'][c][1]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1.0"))
+        bottom = " / ".join(f"{e['bottom'][c][0]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1"))
+        exact = " / ".join(f"{e['bottom'][c][1]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1"))
         verdict = "-"
         if r["method"].startswith("msflow"):
             misses = [k for k, v in TARGETS.items()

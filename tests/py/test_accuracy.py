@@ -40,6 +40,13 @@ def test_errors_are_the_shifts_put_in():
     assert e["oscillation"] == pytest.approx(0.05, rel=0.05)
 
 
+def test_t50_is_when_the_mean_has_halved_for_good():
+    rows = record()
+    u0 = terzaghi.initialRatio(M, MF) * STEP
+    early = [(T, b, 0.3 * u0 if T < 0.01 else m, h) for T, b, m, h in rows]  # the step not yet felt at first
+    assert accuracy.terzaghi_errors(early, STEP, M, MF, H0)["t50"] == pytest.approx(1.0, abs=0.01)
+
+
 def test_t50_of_terzaghi_is_the_textbook_value():
     assert accuracy.T50 == pytest.approx(0.1967, abs=2e-4)
 

@@ -45,6 +45,9 @@ def arguments(argv):
     p.add_argument("--dampings", default="0,0.2", help="terzaghi: NewtonIntegrator damping")
     p.add_argument("--cache", default=os.path.join(REPO, "results", "consolidation"),
                    help="terzaghi: folder keeping the built column (consolidation_check.py's by default)")
+    p.add_argument("--slowdown", type=float, default=1.0,
+                   help="terzaghi: run the consolidation this many times slower (T_v 1 after 20,000 x F steps): "
+                        "the load step's wave then dies out earlier in T_v")
     p.add_argument("--perturb", action="store_true", help="also Ew x (1 + 1e-6), the round-off check")
     p.add_argument("--quick", action="store_true", help="a smoke test: few steps, figures meaningless")
     p.add_argument("--out", default=os.path.join(REPO, "results", "accuracy"), help="results folder")
@@ -62,6 +65,9 @@ def merged(paths):
     for p in paths:
         with open(p) as f:
             r = json.load(f)
+        for case in r["cases"].values():
+            for row in case["rows"]:  # each row against the dry run of its own process
+                row.setdefault("dry_ns", case["dry_ns"])
         if results is None:
             results = r
             continue
@@ -83,6 +89,7 @@ def main(argv):
     figures = args.figures or (args.out if args.quick else os.path.join(REPO, "doc", "figures"))
     if args.report_only:
         results = merged([path] + [os.path.join(d, "results.json") for d in args.merge.split(",") if d])
+        results["rendered"] = " ".join(["yade", "-n", "-x", "scripts/analytic_suite.py"] + list(argv))
     else:
         from analytic import cases
         from msflow import provenance

@@ -88,7 +88,7 @@ def terzaghi_case(args, say):
     """The column's consolidation for each Ew and damping, msflow and FlowEngine (module docstring)."""
     # T_v 1 after 20,000 steps, as in consolidation_check.py (T_v 2 after 40,000); the run ends just past T_v 1
     timeFactor = 1.05
-    steps = 400 if args.quick else int(20000 * timeFactor)
+    steps = 400 if args.quick else int(20000 * timeFactor * args.slowdown)
     readings = 40 if args.quick else 400
     dampings = args.dampings.split(",")[:1 if args.quick else None]
     multipliers = ",".join(args.multipliers.split(",")[:1 if args.quick else None])
@@ -104,7 +104,7 @@ def terzaghi_case(args, say):
     rows = []
     for damping in (float(d) for d in dampings):
         for word, fluidModulus in _multipliers(multipliers, modulus):
-            group = dict(multiplier=word, fluidModulus=fluidModulus, damping=damping)
+            group = dict(multiplier=word, fluidModulus=fluidModulus, damping=damping, slowdown=args.slowdown)
             moduli = [(fluidModulus, False)] + ([(fluidModulus * (1 + PERTURBATION), True)] if args.perturb else [])
             dts, auto = [], None
             for name, kw in (("msflow auto", dict(mode="auto")), ("msflow coupled every=1", dict(mode="coupled", every=1)),
@@ -133,7 +133,7 @@ def terzaghi_case(args, say):
                     rows.append(_terzaghi_row(name, r, modulus, ew / n, balls, steps, perturbed=perturbed,
                                               conductivity=r["conductivity"], factor=r["factor"], **group))
                     _say_row(say, rows[-1])
-    return dict(balls=balls, porosity=n, M=modulus, steps=steps, timeFactor=timeFactor, dt=O.dt, dry_ns=dry, rows=rows)
+    return dict(balls=balls, porosity=n, M=modulus, steps=steps, timeFactor=timeFactor, slowdown=args.slowdown, dt=O.dt, dry_ns=dry, rows=rows)
 
 
 def _say_row(say, row):

@@ -75,7 +75,7 @@ def terzaghi_section(case, figure):
              f"The column of `msflow.oedometer_scene` ({case['balls']} balls, porosity {case['porosity']:.3f}, "
              f"constrained modulus M = {case['M']:.4g} Pa measured by a dry 1 kPa step), a 1 kPa step on its top "
              f"wall, which is drained and stress-controlled; the other walls held and closed; porosity law "
-             f"(M_f = Ew / n), to T_v = {case['timeFactor']:g} in {case['steps']:,} steps (dry: {case['dry_ns']:.0f} ns per ball-step). "
+             f"(M_f = Ew / n), to T_v = {case['timeFactor']:g} in 20,000 x {case['timeFactor']:g} x the row's slowdown steps (dry: {case['dry_ns']:.0f} ns per ball-step). "
              "c_v = k / (rho_w g (1/M + 1/M_f)) with M measured and k each engine's own: msflow's input "
              "permeability (its network reproduces it, doc/method.md section 4), FlowEngine's measured by a "
              "permeameter run on the column (its permeabilityFactor scaled so that the measured k is the run's). "
@@ -85,10 +85,10 @@ def terzaghi_section(case, figure):
              "mean excess pressure and from the settlement; the bottom tenth's pressure over the step at T_v 0.2 / "
              "0.5 / 1 (Terzaghi's in brackets) and its largest distance; t50 over Terzaghi's 0.197; the largest rise "
              "of the mean pressure over the step.", "",
-             "| Ew | damping | method | what it ran | U from the mean | U from the settlement | bottom u / step at "
+             "| Ew | damping | slowdown | method | what it ran | U from the mean | U from the settlement | bottom u / step at "
              "T_v 0.2 / 0.5 / 1 (Terzaghi) | t50 / Terzaghi's | rise of the mean | ns per ball-step | x dry | "
              "msflow targets |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in (r for r in case["rows"] if not r.get("perturbed")):
         e = r["errors"]
         bottom = " / ".join(f"{e['bottom'][c][0]:.2f}" if c in e["bottom"] else "-" for c in ("0.2", "0.5", "1"))
@@ -98,16 +98,17 @@ def terzaghi_section(case, figure):
             misses = [k for k, v in TARGETS.items()
                       if not (abs(e[k] - 1) <= v if k == "t50" else e[k] <= v)]
             verdict = "met" if not misses else "missed: " + ", ".join(misses)
-        same = f" (auto's run: {r['same_as']} chose it)" if r.get("same_as") else ""
+        ran = f"{r['same_as']}'s run (it chose {r['chosen']})" if r.get("same_as") else r["chosen"]
         stopped = f"; stopped: {r['failed']}" if r.get("failed") else ""
-        lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r['method']}{same} | {r['chosen']}{stopped} "
+        lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r.get('slowdown', 1):g} | {r['method']} | {ran}{stopped} "
                      f"| {_f(e['U_mean'])} | {_f(e['U_settlement'])} | {bottom} ({exact}) | {_f(e['t50'])} "
                      f"| {_f(e['oscillation'])} | {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} | {verdict} |")
     fe = [r for r in case["rows"] if r["method"].startswith("FlowEngine") and not r.get("perturbed")]
     if fe:
-        lines += ["", "FlowEngine's permeameter: " + "; ".join(
-            f"{r['method']} ({_modulus_label(r, case)}, damping {r['damping']:g}): k {r['conductivity']:.3g} m/s at "
-            f"-permeabilityFactor x rho_w g = 1e-3 m/s" for r in fe[:2]) + "."]
+        ks = sorted({round(r["conductivity"], 9) for r in fe})
+        lines += ["", f"FlowEngine's permeameter on the column: k = {' to '.join(f'{k:.4g}' for k in (ks[0], ks[-1]))} "
+                  "m/s at -permeabilityFactor x rho_w g = 1e-3 m/s (its presets alike); each run's factor is scaled "
+                  "by the ratio."]
     roundoff = _roundoff(case["rows"], ("multiplier", "damping"), "U error from the mean")
     if roundoff:
         lines += ["", "Round-off check:", ""] + roundoff
@@ -119,14 +120,16 @@ def terzaghi_figure(case, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    groups = sorted({(r["damping"], r["multiplier"]) for r in case["rows"]}, key=lambda g: (g[0], str(g[1])))
+    groups = sorted({(r["damping"], r["multiplier"], r.get("slowdown", 1)) for r in case["rows"]},
+                    key=lambda g: (g[2], g[0], str(g[1])))
     fig, axes = plt.subplots(2, len(groups), figsize=(4 * len(groups), 7), squeeze=False)
     T = np.linspace(0.005, 2, 400)
-    for col, (damping, word) in enumerate(groups):
+    for col, (damping, word, slowdown) in enumerate(groups):
         top, bottom = axes[0][col], axes[1][col]
         top.plot(T, [1 - terzaghi.meanPressure(t) for t in T], "k-", lw=2, label="Terzaghi")
         for r in case["rows"]:
-            if (r["damping"], r["multiplier"]) != (damping, word) or r.get("perturbed") or r.get("same_as"):
+            if ((r["damping"], r["multiplier"], r.get("slowdown", 1)) != (damping, word, slowdown) or r.get("perturbed")
+                    or r.get("same_as")):
                 continue
             h = np.array(r["history"], dtype=float)
             if not len(h):
@@ -138,7 +141,8 @@ def terzaghi_figure(case, path):
                                                    if r["multiplier"] == word) / case["porosity"])
         bottom.plot(T, [terzaghi.slabPressure(0.9, 1.0, t) * u0 for t in T], "k-", lw=2, label="Terzaghi")
         label = "paper's Ew" if word == "paper" else f"Ew = {word} M"
-        top.set_title(f"{label}, damping {damping:g}", fontsize=9)
+        top.set_title(f"{label}, damping {damping:g}" + (f", {slowdown:g} x slower" if slowdown != 1 else ""),
+                      fontsize=9)
         top.set_ylabel("U from the mean pressure")
         bottom.set_ylabel("bottom tenth's u / step")
         for ax in (top, bottom):
@@ -160,8 +164,9 @@ def write(results, doc, figures):
     cases = results["cases"]
     lines = ["# Accuracy: problems with an exact answer, msflow and FlowEngine on the same packings", "",
              "\n".join(h.strip() for h in results["headers"]), "",
-             "This document is written by `scripts/analytic_suite.py` (issue 15, part 1); `--report-only` renders it "
-             "again from `results/accuracy/results.json`. The cases are small-strain problems, not chaotic: the "
+             "This document is written by `scripts/analytic_suite.py` (issue 15, part 1)"
+             + (f", rendered from the runs' results by `{results['rendered']}`" if results.get("rendered") else "")
+             + ". The cases are small-strain problems, not chaotic: the "
              "round-off check runs a method again with Ew x (1 + 1e-6) and shows how far its error moves."
              + " The runs took " + " and ".join(f"{s / 60:.0f} min" for s in results["seconds"]) + ", on "
              "a 2-core machine running them side by side (the costs below are wall times per ball and DEM step "

@@ -31,7 +31,7 @@ import time
 from yade import O
 from yade.wrapper import NewtonIntegrator, Sphere
 
-from msflow import MeasurementSphereFlowEngine, _core
+from msflow import MeasurementSphereFlowEngine, _core, provenance
 from msflow.benchmark_scene import consolidatedBox, startShear
 from msflow.scene_bodies import contactsPerBall
 
@@ -241,6 +241,9 @@ def main(argv):
     args = ap.parse_args(argv)
     if min(args.repeats, args.steps, args.chunk) < 1:
         ap.error("--repeats, --steps and --chunk must be at least 1")
+    repo = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
+    print(provenance.header(repo, ["OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "(unset)"), "yade", "-n",
+                                   "-j1", "-x", "scripts/benchmark_engine.py"] + list(argv)), flush=True)
     triax, n = box(scenePath(args), args)
     print(f"box of {n} balls at {-triax.meanStress:.0f} Pa after {O.iter} steps, {contactsPerBall(n):.2f} contacts "
           f"per ball; YADE threads {_core.threads()}", flush=True)

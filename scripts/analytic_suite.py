@@ -21,7 +21,8 @@ cost of each is its wall time per ball and DEM step, beside the dry run's of the
 
 --perturb runs msflow coupled every=1 and FlowEngine default again at Ew x (1 + 1e-6): the cases are not
 chaotic, so each error moves by a small share of itself (printed; the suite's check is 1 %). --quick runs a few
-hundred steps of each case (terzaghi: the first Ew and damping only), as a smoke test (tests/yade/test_analytic_suite.py); its figures mean nothing.
+hundred steps of each case (terzaghi: the first Ew and damping only), as a smoke test
+(tests/yade/test_analytic_suite.py); its figures mean nothing.
 """
 import argparse
 import json

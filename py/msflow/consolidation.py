@@ -109,9 +109,8 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     *peak*, *rise*, *settlement*, *mode*, *every*, *wallImages* (as the engine chose), *dt* (O.dt, lowered to
     half the engine's critical step, as measured after its first update, when it was above that), *error*
     (the engine's message if the run stopped, else None), *history* (T_v, bottom u, mean u, height) after
-    each of *readings* equal parts of the run and *h0* the height at the load step, *seconds* and *running* (the wall time, and
-    the part of it in the DEM steps). *engine* takes any other attribute of
-    the engine."""
+    each of *readings* equal parts of the run, *h0* (the height at the load step), *seconds* and *running* (the
+    wall time, and the part of it in the DEM steps). *engine* takes any other attribute of the engine."""
     tsc = scene.controller()
     n = scene.porosity(tsc)
     stiffness = fluidModulus / n if law == "porosity" else fluidModulus

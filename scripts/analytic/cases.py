@@ -107,7 +107,8 @@ def terzaghi_case(args, say):
             group = dict(multiplier=word, fluidModulus=fluidModulus, damping=damping, slowdown=args.slowdown)
             moduli = [(fluidModulus, False)] + ([(fluidModulus * (1 + PERTURBATION), True)] if args.perturb else [])
             dts, auto = [], None
-            for name, kw in (("msflow auto", dict(mode="auto")), ("msflow coupled every=1", dict(mode="coupled", every=1)),
+            for name, kw in (("msflow auto", dict(mode="auto")),
+                             ("msflow coupled every=1", dict(mode="coupled", every=1)),
                              ("msflow coupled every=5", dict(mode="coupled", every=5))):
                 for ew, perturbed in moduli:
                     if perturbed and name not in PERTURBED:
@@ -133,7 +134,8 @@ def terzaghi_case(args, say):
                     rows.append(_terzaghi_row(name, r, modulus, ew / n, balls, steps, perturbed=perturbed,
                                               conductivity=r["conductivity"], factor=r["factor"], **group))
                     _say_row(say, rows[-1])
-    return dict(balls=balls, porosity=n, M=modulus, steps=steps, timeFactor=timeFactor, slowdown=args.slowdown, dt=O.dt, dry_ns=dry, rows=rows)
+    return dict(balls=balls, porosity=n, M=modulus, steps=steps, timeFactor=timeFactor, slowdown=args.slowdown,
+                dt=O.dt, dry_ns=dry, rows=rows)
 
 
 def _say_row(say, row):

@@ -40,7 +40,8 @@ def skempton_section(case):
     lines = ["## Skempton's B", "",
              f"The dense box (`specimen.prepare('box', 'dense', seed=1)`, {case['balls']} balls), rattlers held, a "
              f"{case['dsig']:g} Pa isotropic step on the plain TriaxialStressController, {case['steps']:,} steps, "
-             f"closed. K_skel = {case['K_skel']:.4g} Pa from the same step dry ({case['dry_ns']:.0f} ns per ball-step). "
+             f"closed. K_skel = {case['K_skel']:.4g} Pa from the same step dry ({case['dry_ns']:.0f} ns per "
+             "ball-step). "
              "Each method against its own formula: msflow (paper law) 1 / (1 + K_skel / Ew), FlowEngine "
              "1 / (1 + n K_skel / K_f) with its K_f = Ew n (`msflow.comparison_methods`).", "",
              "| method | what it ran | B | its formula | error: abs(B / formula - 1) | ns per ball-step | x dry |",
@@ -75,7 +76,8 @@ def terzaghi_section(case, figure):
              f"The column of `msflow.oedometer_scene` ({case['balls']} balls, porosity {case['porosity']:.3f}, "
              f"constrained modulus M = {case['M']:.4g} Pa measured by a dry 1 kPa step), a 1 kPa step on its top "
              f"wall, which is drained and stress-controlled; the other walls held and closed; porosity law "
-             f"(M_f = Ew / n), to T_v = {case['timeFactor']:g} in 20,000 x {case['timeFactor']:g} x the row's slowdown steps (dry: {case['dry_ns']:.0f} ns per ball-step). "
+             f"(M_f = Ew / n), to T_v = {case['timeFactor']:g} in 20,000 x {case['timeFactor']:g} x the row's "
+             f"slowdown steps (dry: {case['dry_ns']:.0f} ns per ball-step). "
              "c_v = k / (rho_w g (1/M + 1/M_f)) with M measured and k each engine's own: msflow's input "
              "permeability (its network reproduces it, doc/method.md section 4), FlowEngine's measured by a "
              "permeameter run on the column (its permeabilityFactor scaled so that the measured k is the run's). "
@@ -85,7 +87,8 @@ def terzaghi_section(case, figure):
              "mean excess pressure and from the settlement; the bottom tenth's pressure over the step at T_v 0.2 / "
              "0.5 / 1 (Terzaghi's in brackets) and its largest distance; t50 over Terzaghi's 0.197; the largest rise "
              "of the mean pressure over the step.", "",
-             "| Ew | damping | slowdown | method | what it ran | U from the mean | U from the settlement | bottom u / step at "
+             "| Ew | damping | slowdown | method | what it ran | U from the mean | U from the settlement "
+             "| bottom u / step at "
              "T_v 0.2 / 0.5 / 1 (Terzaghi) | t50 / Terzaghi's | rise of the mean | ns per ball-step | x dry | "
              "msflow targets |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -100,7 +103,8 @@ def terzaghi_section(case, figure):
             verdict = "met" if not misses else "missed: " + ", ".join(misses)
         ran = f"{r['same_as']}'s run (it chose {r['chosen']})" if r.get("same_as") else r["chosen"]
         stopped = f"; stopped: {r['failed']}" if r.get("failed") else ""
-        lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r.get('slowdown', 1):g} | {r['method']} | {ran}{stopped} "
+        lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r.get('slowdown', 1):g} | {r['method']} "
+                     f"| {ran}{stopped} "
                      f"| {_f(e['U_mean'])} | {_f(e['U_settlement'])} | {bottom} ({exact}) | {_f(e['t50'])} "
                      f"| {_f(e['oscillation'])} | {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} | {verdict} |")
     fe = [r for r in case["rows"] if r["method"].startswith("FlowEngine") and not r.get("perturbed")]

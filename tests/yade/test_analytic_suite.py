@@ -4,6 +4,7 @@ themselves are the full run's (doc/accuracy.md), not a timed test's."""
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 
@@ -52,5 +53,8 @@ def test_the_document_from_results_json_is_the_document_of_the_run(quick, tmp_pa
     written = (out / 'accuracy.md').read_text()
     assert '## Skempton' in written and "## Terzaghi" in written and 'Round-off check' in written
     _suite('--report-only', '--out', str(out), '--doc', str(tmp_path / 'again.md'), '--figures', str(tmp_path))
-    assert (tmp_path / 'again.md').read_text().replace(str(tmp_path), str(out)) == written
+    again = (tmp_path / 'again.md').read_text()
+    rendered = re.compile(r", rendered from the runs' results by `[^`]*`")
+    assert rendered.search(again), 'the rendered document names its command'
+    assert rendered.sub('', again) == written
     assert (tmp_path / 'accuracy_terzaghi.png').stat().st_size > 0

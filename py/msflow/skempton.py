@@ -47,10 +47,6 @@ def _attach(cell, ball_ids, method):
     return fluid
 
 
-def mean_pressure(fluid):
-    return fluid.averagePressure() if hasattr(fluid, "averagePressure") else fluid.meanPressure()
-
-
 def load_step(cell, ball_ids, held, method=None, servo=False, dsig=2000.0, steps=30000, samples=6):
     """The step on the saved scene: (box strain, [mean pressure after each of *samples* equal parts], fluid
     engine or None). *method*: None (dry), msflow's attributes, or a FlowEngine method dict; *held*: hold the
@@ -60,6 +56,7 @@ def load_step(cell, ball_ids, held, method=None, servo=False, dsig=2000.0, steps
         hold_rattlers(ball_ids)
     tsc = cell.controller()
     fluid = _attach(cell, ball_ids, method) if method else None
+    kind = {"kind": method.get("kind", "msflow")} if method else None
     if servo:
         cell.fluid_servo()
     O.run(1, True)
@@ -68,5 +65,5 @@ def load_step(cell, ball_ids, held, method=None, servo=False, dsig=2000.0, steps
     history = []
     for _ in range(samples):
         O.run(steps // samples, True)
-        history.append(round(mean_pressure(fluid), 1) if fluid else 0.0)
+        history.append(round(comparison_methods.mean_pressure(kind, fluid, cell), 1) if fluid else 0.0)
     return (v0 - cell.volume()) / v0, history, fluid

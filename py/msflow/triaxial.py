@@ -227,10 +227,12 @@ class Run(object):
             self.done = True
             self.progress.update(row, force=True)
             self.shear_time = time.time() - self.start_wall
-            O.pause()
             if self.finish_when_done:
+                # Before the pause: O.wait() at the prompt returns as soon as the loop is told to stop, while
+                # this step (and so results written after the pause) may still be running.
                 self.finish()
                 print(self.report(), flush=True)
+            O.pause()
 
     def run_to_end(self):
         """Run the scene until the recorder pauses it at the goal strain, then write the results."""

@@ -12,7 +12,6 @@ with K_skel = dsig / eps_v of the same step dry (the skeleton's bulk modulus). B
 step can hold them.
 """
 from yade import O
-from yade.wrapper import NewtonIntegrator
 
 from . import comparison_methods
 
@@ -34,17 +33,11 @@ def hold_rattlers(ball_ids):
 
 
 def _attach(cell, ball_ids, method):
-    """msflow (a dict of its attributes) before the integrator, or FlowEngine ({'kind': 'flowengine', ...}, as
-    :func:`msflow.comparison_methods.attach_fluid` takes it) after the interactions."""
-    if method.get("kind") == "flowengine":
-        n0 = comparison_methods.porosity(cell, ball_ids)
-        return comparison_methods.attach_fluid(method, cell.wall_ids, cell.thickness, n0)
-    from .engine import MeasurementSphereFlowEngine
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **method)
-    engines = list(O.engines)
-    engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
-    O.engines = engines
-    return fluid
+    """msflow (a dict of its attributes) or FlowEngine ({'kind': 'flowengine', ...}) in the scene, as
+    :func:`msflow.comparison_methods.attach_fluid` puts them."""
+    method = dict(method) if "kind" in method else dict(method, kind="msflow")
+    n0 = comparison_methods.porosity(cell, ball_ids)
+    return comparison_methods.attach_fluid(method, cell.wall_ids, cell.thickness, n0)
 
 
 def load_step(cell, ball_ids, held, method=None, servo=False, dsig=2000.0, steps=30000, samples=6):

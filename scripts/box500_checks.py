@@ -30,7 +30,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, provenance, specimen
+from msflow import MeasurementSphereFlowEngine, engine_list, provenance, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 
 EW = PAPER_FLUID_MODULUS          # the engine's default fluid modulus [Pa]
@@ -69,11 +69,7 @@ def ball_volume(spec):
 
 def add_engine(**kw):
     """The fluid engine, before the integrator (so its forces are in this step's)."""
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
-    engines = list(O.engines)
-    engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
-    O.engines = engines
-    return fluid
+    return engine_list.insert_before(MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw), NewtonIntegrator)
 
 
 def walls(cell, how):

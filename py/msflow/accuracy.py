@@ -91,3 +91,16 @@ def roundoff_share(error, perturbed):
     """How far an error moved when the input moved by round-off, over the error itself: a figure that is not
     chaotic moves by a tiny share of itself (the suite's check: below 1 %)."""
     return abs(perturbed - error) / abs(error) if error else math.nan
+
+
+def drainage_sweep(permeabilities, pressures, undrained, tolerance=0.0):
+    """The drainage sweep's measures: *pressures* [Pa] at the end of the same shear at *permeabilities* [m/s],
+    over the closed cell's *undrained* one. A partly drained specimen's pore pressure lies between the undrained
+    one and 0 and falls as drainage speeds up, so the ratios, in order of permeability, must not rise (by more
+    than *tolerance*). Returns the ratios in that order, whether they fall monotonically, and how far the least
+    permeable is from 1 and the most permeable from 0."""
+    order = np.argsort(permeabilities)
+    ratios = [float(pressures[k]) / undrained for k in order]
+    return dict(ratios=ratios, monotonic=all(b <= a + tolerance for a, b in zip(ratios, ratios[1:])),
+                undrained_end=abs(ratios[0] - 1) if ratios else math.nan,
+                drained_end=abs(ratios[-1]) if ratios else math.nan)

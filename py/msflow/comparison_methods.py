@@ -21,7 +21,7 @@ import math
 from yade import O
 from yade.wrapper import InteractionLoop, NewtonIntegrator, PyRunner
 
-from . import runners
+from . import engine_list, runners
 from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 
@@ -57,10 +57,7 @@ def label(method):
 
 
 def _insert_before_newton(engine):
-    eng = list(O.engines)
-    eng.insert([k for k, e in enumerate(eng) if isinstance(e, NewtonIntegrator)][0], engine)
-    O.engines = eng
-    return engine
+    return engine_list.insert_before(engine, NewtonIntegrator)
 
 
 def _insert_after_interactions(engine):
@@ -68,10 +65,7 @@ def _insert_after_interactions(engine):
     forces with ``addF`` (they vanish at the next ForceResetter), so the controller must run after it to see
     them and hold the *total* lateral stress (placed after the controller, FlowEngine leaves the controller
     holding the effective stress at the confining value: measured 16.2 kPa total for 20 kPa)."""
-    eng = list(O.engines)
-    eng.insert([k for k, e in enumerate(eng) if isinstance(e, InteractionLoop)][0] + 1, engine)
-    O.engines = eng
-    return engine
+    return engine_list.insert_after(engine, InteractionLoop)
 
 
 def porosity(cell, ball_ids):

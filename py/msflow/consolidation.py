@@ -19,20 +19,17 @@ import numpy as np
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from . import oedometer_scene as scene, terzaghi
+from . import engine_list, oedometer_scene as scene, terzaghi
 from .engine import MeasurementSphereFlowEngine
 
 CHECKS = (0.2, 0.5, 1.0, 2.0)
 
 
 def _insert(fluid, damping=None):
-    """The engine just before NewtonIntegrator, as YADE's FlowEngine goes; *damping*, if given, set on it."""
-    engines = list(O.engines)
-    at = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
+    """The engine just before NewtonIntegrator; *damping*, if given, set on the integrator."""
     if damping is not None:
-        engines[at].damping = damping
-    engines.insert(at, fluid)
-    O.engines = engines
+        scene.newton().damping = damping
+    engine_list.insert_before(fluid, NewtonIntegrator)
 
 
 def _lowerDt(fluid, permeability):

@@ -22,3 +22,20 @@ def replace(engines):
         return False
     O.engines = engines
     return True
+
+
+def insert_before(engine, kind):
+    """Insert *engine* into ``O.engines`` just before the first engine of class *kind* and return it. A fluid
+    engine goes before :yref:`NewtonIntegrator`, as YADE's FlowEngine does, so that its forces are in the step's."""
+    engines = list(O.engines)
+    engines.insert(next(k for k, e in enumerate(engines) if isinstance(e, kind)), engine)
+    O.engines = engines
+    return engine
+
+
+def insert_after(engine, kind):
+    """Insert *engine* into ``O.engines`` just after the first engine of class *kind* and return it."""
+    engines = list(O.engines)
+    engines.insert(next(k for k, e in enumerate(engines) if isinstance(e, kind)) + 1, engine)
+    O.engines = engines
+    return engine

@@ -19,7 +19,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import FlowEngine, InteractionLoop
 
-from . import oedometer_scene as scene, terzaghi
+from . import engine_list, oedometer_scene as scene, terzaghi
 from .consolidation import CHECKS, loadAndConsolidate
 from .comparison_methods import FLOWENGINE_PRESETS
 
@@ -48,10 +48,7 @@ def attach(tsc, preset, fluidModulus, factor, drained=True, bottomPressure=0.0):
                       boundaryUseMaxMin=[0] * 6, wallIds=ids, wallThickness=scene.THICKNESS,
                       fluidBulkModulus=fluidModulus, permeabilityFactor=-factor, label="flow",
                       **FLOWENGINE_PRESETS[preset])
-    engines = list(O.engines)
-    engines.insert([k for k, e in enumerate(engines) if isinstance(e, InteractionLoop)][0] + 1, flow)
-    O.engines = engines
-    return flow
+    return engine_list.insert_after(flow, InteractionLoop)
 
 
 def conductivity(tsc, preset, drop=1.0):

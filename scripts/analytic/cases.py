@@ -3,12 +3,15 @@
 Every row has *method*, *error* (the case's headline error), *ns* (wall time per ball and DEM step) and
 *perturbed* (the run at Ew x (1 + 1e-6)); the case adds its own figures.
 """
+import os
 import time
 
 from yade import O
+from yade.wrapper import NewtonIntegrator
 
-from msflow import (accuracy, comparison_methods, consolidation, flowengine_consolidation, oedometer_scene as scene,
-                    skempton, specimen)
+from msflow import (accuracy, comparison_methods, comparison_runs, consolidation, engine_list, flowengine_consolidation,
+                    imposed_compression, oedometer_scene as scene, seepage, skempton, specimen)
+from msflow.engine import MeasurementSphereFlowEngine
 from msflow.paper import PAPER_FLUID_MODULUS
 
 EW = PAPER_FLUID_MODULUS
@@ -147,4 +150,109 @@ def _say_row(say, row):
         + (f"; stopped: {row['failed']}" if row["failed"] else ""))
 
 
-CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case}
+SEEPAGE_METHODS = [("msflow auto", dict(mode="auto")), ("msflow coupled every=1", dict(mode="coupled", every=1)),
+                   ("msflow coupled every=5", dict(mode="coupled", every=5)), ("FlowEngine default", "default"),
+                   ("FlowEngine finest", "finest")]
+
+
+def _seepage_run(name, settings, ew, stiffness, steps, readings):
+    """One method's seepage run on the column saved as 'column' (msflow.seepage): its row's measures."""
+    O.loadTmp("column")
+    tsc = scene.controller()
+    engine = []
+    if name.startswith("FlowEngine"):
+        reference = flowengine_consolidation.conductivity(tsc, settings)
+        O.loadTmp("column")
+        tsc = scene.controller()
+
+        def attach(k):
+            engine.append(flowengine_consolidation.attach(tsc, settings, ew, flowengine_consolidation.REFERENCE_FACTOR
+                                                          * k / reference))
+            return engine[0].averagePressure
+    else:
+        def attach(k):
+            engine.append(MeasurementSphereFlowEngine(label="fluid", verbose=False, pressureLaw="porosity",
+                                                      fluidModulus=ew, permeability=k, drainedWalls=[tsc.wall_top_id],
+                                                      **settings))
+            engine_list.insert_before(engine[0], NewtonIntegrator)
+            return engine[0].meanPressure
+    r = imposed_compression.run(attach, stiffness, steps=steps, readings=readings)
+    chosen = "-" if name.startswith("FlowEngine") else f"{engine[0].chosenMode}, every={engine[0].chosenEvery}"
+    return r, chosen
+
+
+def seepage_case(args, say):
+    """The column compressed at an imposed uniform rate, drained at the top: each method's mean pressure against
+    the exact transient and steady mean (:mod:`msflow.seepage`): the fluid alone, without the skeleton."""
+    steps, readings = (400, 8) if args.quick else (20000, 80)
+    scene.measured(args.cache)
+    tsc = scene.controller()
+    n, balls = scene.porosity(tsc), len(scene.ballIds())
+    O.loadTmp("column")
+    clock = time.time()
+    O.run(steps // 4, True)
+    dry = (time.time() - clock) / (balls * (steps // 4)) * 1e9
+    say(f"seepage: column of {balls} balls, porosity {n:.3f}, O.dt {O.dt:.3g} s, Ew the paper's, porosity law")
+    runs = [(name, m, EW, False) for name, m in SEEPAGE_METHODS]
+    if args.perturb:
+        runs += [(name, m, EW * (1 + PERTURBATION), True) for name, m in SEEPAGE_METHODS if name in PERTURBED]
+    rows = []
+    for name, settings, ew, perturbed in runs:
+        r, chosen = _seepage_run(name, settings, ew, ew / n, steps, readings)
+        e = seepage.errors(r["history"])
+        rows.append(dict(method=name, chosen=chosen, error=e["transient"], steady=e["steady"], history=r["history"],
+                         permeability=r["permeability"], ns=r["running"] / (balls * steps) * 1e9,
+                         perturbed=perturbed))
+        say(f"  {name}{' (Ew x (1 + 1e-6))' if perturbed else ''}: {chosen}; transient error {e['transient']:.4f}, "
+            f"steady mean {e['steady']:+.4f}, {rows[-1]['ns']:.0f} ns per ball-step")
+    return dict(balls=balls, porosity=n, steps=steps, dry_ns=dry, rows=rows)
+
+
+#: Permeabilities of the drainage sweep [m/s]: five decades around the box's drainage time at the shear's rate.
+SWEEP_PERMEABILITIES = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
+
+
+def _box(state, seed, cache):
+    """The path of the paper's box specimen (*state*, *seed*), prepared and saved under *cache* the first time."""
+    path = os.path.join(cache, f"box-{state}-{seed}.yade.gz")
+    if not os.path.exists(path):
+        os.makedirs(cache, exist_ok=True)
+        comparison_runs.prepare(state, seed, path)
+    return path
+
+
+def _drained_platens(path):
+    """The ids of the bottom and top platens of the box saved at *path*."""
+    spec = specimen.load(path)
+    return [spec.cell.bottom_id, spec.cell.top_id]
+
+
+def sweep_case(args, say):
+    """The loose box's undrained shear with its platens drained, at permeabilities over five decades: the final
+    mean pore pressure must fall monotonically from the closed cell's (undrained) to 0 (drained)."""
+    strain = 0.002 if args.quick else 0.02
+    ks = SWEEP_PERMEABILITIES[::5] if args.quick else SWEEP_PERMEABILITIES
+    path = _box("loose", 1, args.cache)
+    platens = _drained_platens(path)
+    runs = [("undrained reference", dict(kind="msflow", mode="coupled", every=1), None),
+            ("dry", dict(kind="dry"), None)]
+    for k in ks:
+        for name, m in (("msflow coupled every=1", dict(mode="coupled", every=1)), ("msflow auto", dict(mode="auto"))):
+            runs.append((name, dict(kind="msflow", permeability=k, drainedWalls=platens, **m), k))
+    rows = []
+    for name, method, k in runs:
+        out = comparison_runs.shear(path, method, strain, points=20, stress_factor=None)
+        last = out["rows"][-1]
+        chosen = f"{out.get('chosen_mode', '-')}, every={out.get('chosen_every', '-')}" if method["kind"] == "msflow" \
+            else "-"
+        rows.append(dict(method=name, permeability=k, u=last["u"], p_eff=last["p_eff"], q=last["q"],
+                         axial_strain=last["axial_strain"], status=out["status"], message=out["message"], chosen=chosen,
+                         drainage=out.get("drainage_number"), why=out.get("why", ""), ns=out["ns_per_ball_step"], balls=out["balls"], curve=[(r["axial_strain"], r["u"])
+                                                                                for r in out["rows"]]))
+        say(f"  {name}{f', k {k:g} m/s' if k else ''}: {chosen}; u {last['u']:.0f} Pa, p' {last['p_eff']:.0f} Pa "
+            f"at axial strain {last['axial_strain']:.4f}, {out['status']}, {rows[-1]['ns']:.0f} ns per ball-step")
+    return dict(strain=strain, balls=rows[0]["balls"], rows=rows,
+                dry_ns=next(r["ns"] for r in rows if r["method"] == "dry"))
+
+
+CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case}

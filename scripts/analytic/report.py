@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 
-from msflow import accuracy, terzaghi
+from msflow import accuracy, seepage, terzaghi
 
 #: Issue 15's targets for msflow on Terzaghi's case: U within 0.05 (from the mean pressure), the bottom's
 #: pressure within 0.05 of the step at T_v 0.2, 0.5, 1, the mean never rising by 2 % of the step, t50 within 10 %.
@@ -162,6 +162,133 @@ def terzaghi_figure(case, path):
     plt.close(fig)
 
 
+def seepage_section(case, figure):
+    lines = ["## Seepage under an imposed compression: the fluid alone", "",
+             f"The same column ({case['balls']} balls, porosity {case['porosity']:.3f}), every ball and the top wall "
+             "moved affinely towards the fixed bottom at a constant strain rate (velocities imposed: no force moves "
+             f"them), to a strain of 1e-4 in {case['steps']:,} steps; the top wall drained, the other walls closed; "
+             "the paper's Ew, porosity law. The skeleton is out of the problem: the exact mean pressure over its "
+             "steady value u_s = r rho_w g H^2 / (3 k) is 1 - 6 sum exp(-M_j^2 T) / M_j^4 with T = k M_f t / "
+             "(rho_w g H^2) (`msflow.seepage`), the permeability set so that T reaches 2 at the end. msflow's k is "
+             "its input; FlowEngine's is scaled from its permeameter on the column, as in Terzaghi's case. Errors: "
+             "the largest distance of mean(u) / u_s from the exact curve over T 0.1-2, and the steady mean's "
+             "relative error at the end.", "",
+             "| method | what it ran | transient error | steady mean error | ns per ball-step |",
+             "|---|---|---|---|---|"]
+    for r in (r for r in case["rows"] if not r["perturbed"]):
+        lines.append(f"| {r['method']} | {r['chosen']} | {r['error']:.4f} | {r['steady']:+.4f} | {r['ns']:.0f} |")
+    lines += ["", "The ball motion is imposed, so the cost is the fluid's and the integrator's only, not a DEM "
+              "run's: it is not set beside a dry run."]
+    roundoff = _roundoff(case["rows"], (), "transient error")
+    if roundoff:
+        lines += ["", "Round-off check:", ""] + roundoff
+    lines += ["", f"![The seepage case]({figure})"]
+    return lines
+
+
+def seepage_figure(case, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    T = np.linspace(0.005, 2.2, 300)
+    ax.plot(T, [seepage.meanRatio(t) for t in T], "k-", lw=2, label="exact")
+    for r in (r for r in case["rows"] if not r["perturbed"]):
+        h = np.array(r["history"], dtype=float)
+        ax.plot(h[:, 0], h[:, 1], lw=1, label=r["method"])
+    ax.set_xlabel("T = k M_f t / (rho_w g H^2)")
+    ax.set_ylabel("mean u / steady mean")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+#: How far the sweep's u / u_undrained may rise from one permeability to the next and still count as falling:
+#: none (the issue asks for a monotonic fall; a rise inside the shear's chaos is reported as one).
+SWEEP_TOLERANCE = 0.0
+
+
+def _sweep_measures(case, method):
+    rows = [r for r in case["rows"] if r["method"] == method]
+    undrained = next(r["u"] for r in case["rows"] if r["method"] == "undrained reference")
+    return rows, accuracy.drainage_sweep([r["permeability"] for r in rows], [r["u"] for r in rows], undrained,
+                                         SWEEP_TOLERANCE)
+
+
+def sweep_section(case, figure):
+    ref = next(r for r in case["rows"] if r["method"] == "undrained reference")
+    dry = next(r for r in case["rows"] if r["method"] == "dry")
+    lines = ["## Drainage sweep", "",
+             f"The loose box (`specimen.prepare('box', 'loose', seed=1)`, {case['balls']} balls) sheared at 0.01 "
+             f"m/s to {100 * case['strain']:g} % axial strain (`msflow.comparison_runs.shear`), its two platens drained, "
+             "at permeabilities over five decades, with msflow coupled every=1 and auto; the closed cell (coupled "
+             f"every=1) is the undrained end: u = {ref['u']:.0f} Pa, p' = {ref['p_eff']:.0f} Pa; the dry run is the "
+             f"drained end: u = 0, p' = {dry['p_eff']:.0f} Pa. The pore pressure at the end over the undrained one "
+             "must fall monotonically with the permeability, from 1 to 0. auto's choice, and the drainage number "
+             "it chose by, stand beside each answer.", "",
+             "| k [m/s] | coupled every=1: u [Pa] | u / undrained | p' [Pa] | auto: chose | drainage number | "
+             "u [Pa] | u / undrained | ns per ball-step, coupled / auto |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    coupled, ec = _sweep_measures(case, "msflow coupled every=1")
+    auto, ea = _sweep_measures(case, "msflow auto")
+    for c in sorted(coupled, key=lambda r: r["permeability"]):
+        a = next((r for r in auto if r["permeability"] == c["permeability"]), None)
+        lines.append(f"| {c['permeability']:g} | {c['u']:.0f} | {c['u'] / ref['u']:.3f} | {c['p_eff']:.0f} | "
+                     + (f"{a['chosen']} | {_f(a['drainage'], '{:.3g}')} | {a['u']:.0f} | {a['u'] / ref['u']:.3f} | "
+                        f"{c['ns']:.0f} / {a['ns']:.0f} |" if a else "- | - | - | - | - |"))
+    for name, e in (("coupled every=1", ec), ("auto", ea)):
+        lines.append("")
+        lines.append(f"{name}: u / undrained from {e['ratios'][0]:.3f} to {e['ratios'][-1]:.3f}, "
+                     + ("falling monotonically" if e["monotonic"] else "**not monotonic**")
+                     + f"; the least permeable end is {e['undrained_end']:.3f} from the undrained answer, the most "
+                     f"permeable {e['drained_end']:.3f} from the drained one.")
+    stopped = [r for r in case["rows"] if r["status"] != "stable"]
+    if stopped:
+        lines += ["", "Stopped: " + "; ".join(f"{r['method']} at k {r['permeability']}: {r['message']}" for r in stopped)]
+    lines += ["", f"![The drainage sweep]({figure})"]
+    return lines
+
+
+def sweep_figure(case, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    ref = next(r for r in case["rows"] if r["method"] == "undrained reference")
+    for method, marker in (("msflow coupled every=1", "o-"), ("msflow auto", "s--")):
+        rows, e = _sweep_measures(case, method)
+        ks = sorted(r["permeability"] for r in rows)
+        left.plot(ks, e["ratios"], marker, label=method)
+    left.axhline(1, color="k", lw=0.8)
+    left.axhline(0, color="k", lw=0.8)
+    left.set_xscale("log")
+    left.set_xlabel("permeability k [m/s]")
+    left.set_ylabel(f"u / undrained u at {100 * case['strain']:g} % axial strain")
+    left.grid(alpha=0.3)
+    left.legend(fontsize=8)
+    for r in case["rows"]:
+        if r["method"] in ("msflow coupled every=1", "undrained reference", "dry"):
+            c = np.array(r["curve"], dtype=float)
+            label = r["method"] if r["permeability"] is None else f"k {r['permeability']:g}"
+            right.plot(c[:, 0], c[:, 1] / 1e3, "k-" if r["permeability"] is None else "-", lw=1, label=label)
+    right.set_xlabel("axial strain")
+    right.set_ylabel("u [kPa], coupled every=1")
+    right.grid(alpha=0.3)
+    right.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _figure(figures, doc, name, draw, case):
+    """Draw *case*'s figure *name* into *figures*; its path as the document links it."""
+    path = os.path.join(figures, name)
+    draw(case, path)
+    return os.path.relpath(path, os.path.dirname(doc)) if doc else path
+
+
 def write(results, doc, figures):
     """Render *results*: the figures into *figures*, the document into *doc* (skipped when None)."""
     os.makedirs(figures, exist_ok=True)
@@ -178,13 +305,17 @@ def write(results, doc, figures):
     if "skempton" in cases:
         lines += skempton_section(cases["skempton"]) + [""]
     if "terzaghi" in cases:
-        figure = os.path.join(figures, "accuracy_terzaghi.png")
-        terzaghi_figure(cases["terzaghi"], figure)
-        rel = os.path.relpath(figure, os.path.dirname(doc)) if doc else figure
+        rel = _figure(figures, doc, "accuracy_terzaghi.png", terzaghi_figure, cases["terzaghi"])
         lines += terzaghi_section(cases["terzaghi"], rel) + [""]
+    if "seepage" in cases:
+        rel = _figure(figures, doc, "accuracy_seepage.png", seepage_figure, cases["seepage"])
+        lines += seepage_section(cases["seepage"], rel) + [""]
+    if "sweep" in cases:
+        rel = _figure(figures, doc, "accuracy_sweep.png", sweep_figure, cases["sweep"])
+        lines += sweep_section(cases["sweep"], rel) + [""]
     lines += ["## Not in the suite yet", "",
-              "Issue 15 asks also for Mandel-Cryer, a drainage sweep over five decades of permeability, replica "
-              "ensembles of the chaotic shear and one error-against-cost chart; they are not built."]
+              "Issue 15 asks also for Mandel-Cryer, replica ensembles of the chaotic shear and one error-against-cost "
+              "chart; they are not built."]
     if doc:
         with open(doc, "w") as f:
             f.write("\n".join(lines) + "\n")

@@ -60,3 +60,12 @@ def test_skempton_and_roundoff():
 def test_an_empty_record_gives_nan_not_an_error():
     e = accuracy.terzaghi_errors([], STEP, M, MF, H0)
     assert math.isnan(e["U_mean"]) and e["bottom"] == {}
+
+
+def test_drainage_sweep_orders_by_permeability_and_flags_a_rise():
+    ks, us = [1e-3, 1e-7, 1e-5], [100.0, 990.0, 600.0]
+    e = accuracy.drainage_sweep(ks, us, 1000.0)
+    assert e["ratios"] == [0.99, 0.6, 0.1] and e["monotonic"]
+    assert abs(e["undrained_end"] - 0.01) < 1e-12 and abs(e["drained_end"] - 0.1) < 1e-12
+    assert not accuracy.drainage_sweep(ks, [100.0, 990.0, 50.0], 1000.0)["monotonic"]
+    assert accuracy.drainage_sweep(ks, [100.0, 990.0, 95.0], 1000.0, tolerance=0.01)["monotonic"]

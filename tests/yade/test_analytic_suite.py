@@ -1,4 +1,4 @@
-"""Smoke test of scripts/analytic_suite.py --quick: both cases run with both engines, every error is finite,
+"""Smoke test of scripts/analytic_suite.py --quick: every case runs with both engines, every error is finite,
 and the document rendered from results.json (--report-only) is the one the run wrote. The accuracy figures
 themselves are the full run's (doc/accuracy.md), not a timed test's."""
 import json
@@ -46,15 +46,24 @@ def test_both_cases_ran_every_method_with_finite_errors(quick):
         assert not r['failed'], (r['method'], r['failed'])
         assert all(math.isfinite(r['errors'][k]) for k in ('U_mean', 'U_settlement', 'oscillation')), r['method']
     assert any(r['perturbed'] for r in terzaghi['rows']) and any(r['perturbed'] for r in skempton['rows'])
+    seepage = results['cases']['seepage']
+    assert {r['method'] for r in seepage['rows']} >= {'msflow auto', 'msflow coupled every=1', 'FlowEngine default'}
+    assert all(math.isfinite(r['error']) and math.isfinite(r['steady']) for r in seepage['rows'])
+    sweep = results['cases']['sweep']
+    assert {r['method'] for r in sweep['rows']} == {'undrained reference', 'dry', 'msflow coupled every=1',
+                                                    'msflow auto'}
+    assert all(r['status'] == 'stable' and math.isfinite(r['u']) for r in sweep['rows'])
 
 
 def test_the_document_from_results_json_is_the_document_of_the_run(quick, tmp_path):
     out, _ = quick
     written = (out / 'accuracy.md').read_text()
     assert '## Skempton' in written and "## Terzaghi" in written and 'Round-off check' in written
+    assert '## Seepage' in written and '## Drainage sweep' in written
     _suite('--report-only', '--out', str(out), '--doc', str(tmp_path / 'again.md'), '--figures', str(tmp_path))
     again = (tmp_path / 'again.md').read_text()
     rendered = re.compile(r", rendered from the runs' results by `[^`]*`")
     assert rendered.search(again), 'the rendered document names its command'
     assert rendered.sub('', again) == written
-    assert (tmp_path / 'accuracy_terzaghi.png').stat().st_size > 0
+    for figure in ('accuracy_terzaghi.png', 'accuracy_seepage.png', 'accuracy_sweep.png'):
+        assert (tmp_path / figure).stat().st_size > 0

@@ -29,10 +29,33 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
         }
     }
     wallForce.assign(nw, Vec3::Zero());
+    std::vector<double> jump(nw, 0.0);
     for (size_t w = 0; w < nw; ++w) {
         if (!(weight[w] > 0)) continue;
-        const double u = in.walls[w].drained ? in.walls[w].drainedPressure : weighted[w] / weight[w];
-        wallForce[w] = -(u * area[w]) * in.wallInward[w];
+        const double atWall = weighted[w] / weight[w];
+        if (!in.walls[w].drained) {
+            wallForce[w] = -(atWall * area[w]) * in.wallInward[w];
+            continue;
+        }
+        // A drained wall holds its pressure; the fitted field reaches it at atWall. The drop between them lies
+        // in a layer thinner than a sphere, which no fit resolves: its seepage force, (atWall - p_D) x area
+        // towards the wall, pushes the balls whose spheres cut the wall onto it (shared as their cut discs),
+        // as a closed wall would have taken it. The fluid's forces then sum to zero with drained walls too, and
+        // a drained wall's contacts carry the total stress. Where wall images stand for the wall, their odd
+        // pressures give the cutting spheres that push through the fitted gradient instead (0.9 of it for a
+        // uniform pressure, PoreForceTest), and the layer adds nothing.
+        wallForce[w] = -(in.walls[w].drainedPressure * area[w]) * in.wallInward[w];
+        jump[w] = (atWall - in.walls[w].drainedPressure) * area[w] / weight[w];
+    }
+    const bool imaged = !L.wallMirrored.empty();
+    for (Index a = 0; a < n; ++a) {
+        const double rho = in.sphereRadius[a];
+        for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
+            const Index w = L.wall[k];
+            if (jump[w] == 0 || (imaged && L.wallMirrored[k])) continue;
+            const double l = L.wallDistance[k];
+            ballForce[a] -= (jump[w] * pi * (rho * rho - l * l)) * in.wallInward[w];
+        }
     }
 }
 

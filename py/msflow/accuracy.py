@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from . import terzaghi
+from . import mandel, terzaghi
 
 
 def _bisect(f, lo, hi, iterations=80):
@@ -104,3 +104,26 @@ def drainage_sweep(permeabilities, pressures, undrained, tolerance=0.0):
     return dict(ratios=ratios, monotonic=all(b <= a + tolerance for a, b in zip(ratios, ratios[1:])),
                 undrained_end=abs(ratios[0] - 1) if ratios else math.nan,
                 drained_end=abs(ratios[-1]) if ratios else math.nan)
+
+
+def mandel_errors(history, nu, nuU, early=0.005):
+    """Mandel's case (:mod:`msflow.mandel`), from rows (T, centre p / p0, ...): *ratio*, the largest centre pressure
+    over p0 from T = *early* on (the load step's wave passed), and *time*, the T at which it is reached, each beside Mandel's (*exact_ratio*, *exact_time*); *ratio_early*, the same peak over the
+    centre's pressure at the first reading at or after T = *early* (the measured start, after the load step's
+    wave); and *curve*, the largest |centre / p0 - Mandel's| over T 0.01-1."""
+    rows = np.array(history, dtype=float)
+    exactRatio, exactTime = mandel.peak(nu, nuU, upTo=1.0, points=1000)
+    if not len(rows):
+        return dict(ratio=math.nan, time=math.nan, ratio_early=math.nan, curve=math.nan, exact_ratio=exactRatio,
+                    exact_time=exactTime)
+    T, centre = rows[:, 0], rows[:, 1]
+    start = int(np.searchsorted(T, early))
+    if start >= len(T):
+        return dict(ratio=math.nan, time=math.nan, ratio_early=math.nan, curve=math.nan, exact_ratio=exactRatio,
+                    exact_time=exactTime)
+    k = start + int(np.argmax(centre[start:]))
+    inside = (T >= 0.01) & (T <= 1.0)
+    exact = np.array([mandel.centreRatio(t, nu, nuU, terms=80) for t in T[inside]])
+    return dict(ratio=float(centre[k]), time=float(T[k]), exact_ratio=exactRatio, exact_time=exactTime,
+                ratio_early=float(centre[k] / centre[start]),
+                curve=float(np.max(np.abs(centre[inside] - exact))) if inside.any() else math.nan)

@@ -223,6 +223,29 @@ TEST(PoreForce, WallImagesCarryALinearFieldThroughADrainedWallAndFlattenItAtAClo
     EXPECT_NEAR(layer(false), 0.5, 0.2);
 }
 
+TEST(PoreForce, AtADrainedWallTheBallsTakeWhatTheWallDoesNot) {
+    // A uniform pressure u0 in a box whose top wall is drained at 0: the wall takes nothing, and the unresolved
+    // layer in which the pressure drops to 0 pushes the balls whose spheres cut it onto it with u0 x area (the
+    // force the wall would take if it were closed), so the fluid's forces on balls and walls sum to zero. With
+    // wall images the images' odd pressures do the pushing, through the fitted gradients (0.88 of it, measured).
+    const BoxScene s = boxScene(1500, 0.005, 0.58, Vec3(1, 1, 2), 42);
+    const double u0 = 2e4;
+    BoxScene drained = s;
+    drained.walls[5].drained = true;
+    for (bool images : {false, true}) {
+        const FluidCore core = coreWithPressure(drained, ForceModel::Consistent, [&](const Vec3&) { return u0; }, images);
+        Vec3 balls = Vec3::Zero(), walls = Vec3::Zero();
+        for (const auto& f : core.ballForces()) balls += f;
+        for (const auto& f : core.wallForces()) walls += f;
+        const double expected = u0 * faceArea(s, 5);
+        std::printf("uniform u, top drained, images %d: balls' force along the wall's outward normal %.3f of u0 x "
+                    "area, sum of all %.3f of it\n", int(images), balls[2] / expected, (balls + walls).norm() / expected);
+        EXPECT_NEAR(core.wallForces()[5].norm(), 0.0, 1e-12 * expected);
+        EXPECT_NEAR(balls[2] / expected, 1.0, images ? 0.2 : 1e-6) << "images " << images;
+        EXPECT_LT((balls + walls).norm() / expected, images ? 0.2 : 1e-6) << "images " << images;
+    }
+}
+
 TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     // Undrained, u_A = -M eps_A(x): the force's derivative K_ij = -dF_i/dx_j is the stiffness the fluid adds.
     // A conservative coupling has K symmetric; the seepage force's is not (so an undamped run gains energy).

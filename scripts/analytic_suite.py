@@ -1,7 +1,7 @@
 """Problems with an exact answer, run with msflow and with YADE's FlowEngine on the same packings (issue 15):
 doc/accuracy.md and its figures.
 
-    yade -n -x scripts/analytic_suite.py [--cases skempton,terzaghi,seepage,sweep] [--perturb] [--quick]
+    yade -n -x scripts/analytic_suite.py [--cases skempton,terzaghi,seepage,sweep,mandel] [--perturb] [--quick]
     yade -n -x scripts/analytic_suite.py --report-only [--merge DIR,...]   (the document from the results)
 
 Cases (each writes its rows to results/accuracy/results.json as it goes; --report-only renders them):
@@ -19,6 +19,11 @@ Cases (each writes its rows to results/accuracy/results.json as it goes; --repor
 * sweep: the loose box (``specimen.prepare('box', 'loose', seed=1)``) sheared to 2 % with its platens drained, at
   permeabilities 1e-7 to 1e-2 m/s: the final pore pressure must fall monotonically from the closed cell's to 0
   (:func:`msflow.accuracy.drainage_sweep`); msflow coupled every=1 and auto (its choice printed).
+* mandel: the column as Mandel's plane-strain specimen (:mod:`msflow.mandel_scene`), x walls drained at the
+  confining stress, a 1 kPa step on the top wall, at each NewtonIntegrator damping: the centre's overshoot and its
+  time against Mandel's (:func:`msflow.accuracy.mandel_errors`), nu and G from a dry step.
+
+The document ends with one chart of every case's error against its cost (doc/figures/accuracy_vs_cost.png).
 
 Methods: msflow ``auto`` (what it picks is printed), coupled ``every=1`` and ``every=5`` (Skempton also
 ``lumped`` and ``undrained``); FlowEngine's 'default' and 'finest' presets (msflow.comparison_methods). The
@@ -45,13 +50,13 @@ PERTURBATION = 1e-6
 
 def arguments(argv):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--cases", default="skempton,terzaghi,seepage,sweep",
-                   help="comma-separated: skempton, terzaghi, seepage, sweep")
+    p.add_argument("--cases", default="skempton,terzaghi,seepage,sweep,mandel",
+                   help="comma-separated: skempton, terzaghi, seepage, sweep, mandel")
     p.add_argument("--multipliers", default="paper,100",
                    help="terzaghi: Ew over the column's constrained modulus M ('paper': the paper's Ew)")
-    p.add_argument("--dampings", default="0,0.2", help="terzaghi: NewtonIntegrator damping")
+    p.add_argument("--dampings", default="0,0.2", help="terzaghi, mandel: NewtonIntegrator damping")
     p.add_argument("--cache", default=os.path.join(REPO, "results", "consolidation"),
-                   help="terzaghi, seepage, sweep: folder keeping the built column (consolidation_check.py's by "
+                   help="terzaghi, seepage, sweep, mandel: folder keeping the built column (consolidation_check.py's by "
                         "default) and the sweep's box")
     p.add_argument("--slowdown", type=float, default=1.0,
                    help="terzaghi: run the consolidation this many times slower (T_v 1 after 20,000 x F steps): "

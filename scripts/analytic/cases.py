@@ -9,8 +9,9 @@ import time
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from msflow import (accuracy, comparison_methods, comparison_runs, consolidation, engine_list, flowengine_consolidation,
-                    imposed_compression, oedometer_scene as scene, seepage, skempton, specimen)
+from msflow import (accuracy, comparison_methods, comparison_runs, consolidation, engine_list,
+                    flowengine_consolidation, imposed_compression, mandel_scene, oedometer_scene as scene, seepage,
+                    skempton, specimen)
 from msflow.engine import MeasurementSphereFlowEngine
 from msflow.paper import PAPER_FLUID_MODULUS
 
@@ -255,4 +256,46 @@ def sweep_case(args, say):
                 dry_ns=next(r["ns"] for r in rows if r["method"] == "dry"))
 
 
-CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case}
+MANDEL_METHODS = [("msflow auto", ("msflow", dict(mode="auto"))),
+                  ("msflow coupled every=1", ("msflow", dict(mode="coupled", every=1))),
+                  ("msflow coupled every=5", ("msflow", dict(mode="coupled", every=5))),
+                  ("FlowEngine default", ("flowengine", "default")), ("FlowEngine finest", ("flowengine", "finest"))]
+
+
+def mandel_case(args, say):
+    """Mandel's problem on the column (:mod:`msflow.mandel_scene`): the centre's overshoot and its time against
+    Mandel's, for each method and NewtonIntegrator damping, the skeleton's nu and G from a dry step."""
+    steps, readings, dry_steps = (800, 20, 2000) if args.quick else (40000, 200, 20000)
+    dampings = [float(d) for d in args.dampings.split(",")[:1 if args.quick else None]]
+    scene.measured(args.cache)
+    O.loadTmp("column")
+    tsc = mandel_scene.configure(scene.controller())
+    balls, half = len(scene.ballIds()), 0.5 * mandel_scene.width(tsc)
+    O.loadTmp("mandel")
+    clock = time.time()
+    O.run(steps // 4, True)
+    dry = (time.time() - clock) / (balls * (steps // 4)) * 1e9
+    elastic = mandel_scene.skeleton(1e3, steps=dry_steps)
+    say(f"mandel: column of {balls} balls, half-width {half:.4f} m; dry plane-strain step: nu {elastic[0]:.3f}, "
+        f"E {elastic[1]:.3g} Pa, G {elastic[2]:.3g} Pa, K {elastic[3]:.3g} Pa; dry {dry:.0f} ns per ball-step")
+    rows = []
+    for damping in dampings:
+        runs = [(name, m, EW, False) for name, m in MANDEL_METHODS]
+        if args.perturb:
+            runs += [(name, m, EW * (1 + PERTURBATION), True) for name, m in MANDEL_METHODS if name in PERTURBED]
+        for name, method, ew, perturbed in runs:
+            r = mandel_scene.run(method, elastic, ew, steps=steps, readings=readings, damping=damping)
+            e = accuracy.mandel_errors(r["history"], r["nu"], r["nuU"])
+            rows.append(dict(method=name, damping=damping, chosen=r["chosen"], failed=r["error"], errors=e,
+                             error=abs(e["ratio"] - e["exact_ratio"]), history=r["history"], nu=r["nu"],
+                             nuU=r["nuU"], B=r["B"], permeability=r["permeability"],
+                             ns=r["running"] / (balls * steps) * 1e9, perturbed=perturbed))
+            say(f"  damping {damping:g}, {name}{' (Ew x (1 + 1e-6))' if perturbed else ''}: {r['chosen']}; peak "
+                f"{e['ratio']:.3f} p0 at T {e['time']:.3f} (Mandel {e['exact_ratio']:.3f} at {e['exact_time']:.3f}), "
+                f"over the early value {e['ratio_early']:.3f}, curve error {e['curve']:.3f}, {rows[-1]['ns']:.0f} ns "
+                "per ball-step" + (f"; stopped: {r['error']}" if r["error"] else ""))
+    return dict(balls=balls, halfWidth=half, elastic=list(elastic), steps=steps, dry_ns=dry, rows=rows)
+
+
+CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case,
+         "mandel": mandel_case}

@@ -5,12 +5,14 @@ import os
 
 import numpy as np
 
-from msflow import accuracy, seepage, terzaghi
+from msflow import accuracy, mandel, seepage, terzaghi
 
 #: Issue 15's targets for msflow on Terzaghi's case: U within 0.05 (from the mean pressure), the bottom's
 #: pressure within 0.05 of the step at T_v 0.2, 0.5, 1, the mean never rising by 2 % of the step, t50 within 10 %.
 TARGETS = dict(U_mean=0.05, bottom_error=0.05, oscillation=0.02, t50=0.10)
 SKEMPTON_TARGET = 0.05
+#: Mandel-Cryer: the overshoot present (peak above 1.05 p0) and its time within a factor 1.5 of Mandel's.
+MANDEL_OVERSHOOT, MANDEL_TIME_FACTOR = 1.05, 1.5
 
 
 def _f(x, fmt="{:.3f}"):
@@ -205,6 +207,71 @@ def seepage_figure(case, path):
     plt.close(fig)
 
 
+def mandel_section(case, figure):
+    nu, e, g, k = case["elastic"]
+    rows = [r for r in case["rows"] if not r["perturbed"]]
+    nuU = rows[0]["nuU"] if rows else float("nan")
+    lines = ["## Mandel-Cryer", "",
+             f"The same column as Mandel's specimen (`msflow.mandel_scene`, half-width a = {case['halfWidth']:.4f} m): "
+             "its x walls keep the confining stress and are drained, the z walls are held (plane strain) and closed, "
+             "the bottom is held and the top wall takes a 1 kPa step; the walls are frictionless. The skeleton, "
+             f"from a dry plane-strain step: nu = {nu:.3f}, E = {e:.3g} Pa, G = {g:.3g} Pa, K = {k:.3g} Pa; with the "
+             f"paper's Ew (porosity law) nu_u = {nuU:.3f} and B = {rows[0]['B']:.3f}. The permeability makes T = c t "
+             f"/ a^2 reach 0.5 in {case['steps']:,} steps, c Mandel's coefficient (`msflow.mandel`); FlowEngine's "
+             "from its permeameter, as above (measured along the column, used across it). msflow on its "
+             "fluid-aware servo, FlowEngine on the plain controller. The centre: the balls (msflow) or points "
+             "(FlowEngine) within a tenth of the width of the middle plane. Errors (`msflow.accuracy.mandel_errors`): "
+             "the centre's peak over Mandel's p0 = B (1 + nu_u) / 3 x step from T = 0.005 on (the load step's wave "
+             "passed) and the T of it; the same peak over the centre's pressure at T = 0.005 (the measured start); "
+             "the largest distance from Mandel's curve over T 0.01-1.", "",
+             "| damping | method | what it ran | peak / p0 (Mandel's) | at T (Mandel's) | peak / early value | "
+             "curve error | ns per ball-step | x dry | msflow targets |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        er = r["errors"]
+        verdict = "-"
+        if r["method"].startswith("msflow"):
+            ok = (er["ratio"] > MANDEL_OVERSHOOT and er["exact_time"] / MANDEL_TIME_FACTOR <= er["time"]
+                  <= er["exact_time"] * MANDEL_TIME_FACTOR) if not r["failed"] else False
+            verdict = "met" if ok else "missed"
+        stopped = f"; stopped: {r['failed']}" if r["failed"] else ""
+        lines.append(f"| {r['damping']:g} | {r['method']} | {r['chosen']}{stopped} | {_f(er['ratio'])} "
+                     f"({er['exact_ratio']:.3f}) | {_f(er['time'])} ({er['exact_time']:.3f}) | {_f(er['ratio_early'])} "
+                     f"| {_f(er['curve'])} | {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} | {verdict} |")
+    roundoff = _roundoff(case["rows"], ("damping",), "overshoot error")
+    if roundoff:
+        lines += ["", "Round-off check:", ""] + roundoff
+    lines += ["", f"![Mandel-Cryer]({figure})"]
+    return lines
+
+
+def mandel_figure(case, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    dampings = sorted({r["damping"] for r in case["rows"]})
+    fig, axes = plt.subplots(1, len(dampings), figsize=(5 * len(dampings), 4), squeeze=False)
+    for ax, damping in zip(axes[0], dampings):
+        rows = [r for r in case["rows"] if r["damping"] == damping and not r["perturbed"]]
+        T = np.linspace(0.002, 0.6, 300)
+        ax.plot(T, [mandel.centreRatio(t, rows[0]["nu"], rows[0]["nuU"], terms=80) for t in T], "k-", lw=2,
+                label="Mandel")
+        for r in rows:
+            h = np.array(r["history"], dtype=float)
+            if len(h):
+                ax.plot(h[:, 0], h[:, 1], lw=1, label=r["method"])
+        ax.set_xscale("log")
+        ax.set_ylim(-0.2, 2.0)
+        ax.set_xlabel("T = c t / a^2")
+        ax.set_ylabel("centre pressure / p0")
+        ax.set_title(f"damping {damping:g}", fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 #: How far the sweep's u / u_undrained may rise from one permeability to the next and still count as falling:
 #: none (the issue asks for a monotonic fall; a rise inside the shear's chaos is reported as one).
 SWEEP_TOLERANCE = 0.0
@@ -282,6 +349,68 @@ def sweep_figure(case, path):
     plt.close(fig)
 
 
+def _chart_points(name, case):
+    """(label, ns per ball-step, error, stopped) of each unperturbed row of a case, for the chart."""
+    points = []
+    for r in case["rows"]:
+        if r.get("perturbed") or r.get("same_as"):
+            continue
+        if name == "terzaghi":
+            where = ("paper Ew" if r["multiplier"] == "paper" else f"{r['multiplier']} M") + f", d {r['damping']:g}" \
+                + (f", x{r['slowdown']:g} slower" if r.get("slowdown", 1) != 1 else "")
+            points.append((r["method"], where, r["ns"], r["errors"]["U_mean"], bool(r.get("failed"))))
+        elif name == "mandel":
+            points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
+        else:
+            points.append((r["method"], "", r["ns"], r["error"], False))
+    return points
+
+
+#: The chart's panels: case, its error's name.
+CHART = [("skempton", "abs(B / its formula - 1)"), ("terzaghi", "U error from the mean pressure"),
+         ("seepage", "transient error of mean u / u_s"), ("mandel", "abs(peak - Mandel's peak) / p0")]
+
+
+def chart(cases, path):
+    """doc/figures/accuracy_vs_cost.png: each case's error against its cost, one marker per method and setting."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    panels = [(c, what) for c, what in CHART if c in cases]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.5), squeeze=False)
+    colours = {}
+    for ax, (name, what) in zip(axes[0], panels):
+        for method, where, ns, error, stopped in _chart_points(name, cases[name]):
+            colour = colours.setdefault(method, f"C{len(colours)}")
+            y = error if math.isfinite(error) and error > 0 else 1e-6
+            ax.plot([ns], [y], "x" if stopped or not math.isfinite(error) else "o", color=colour, ms=7,
+                    label=method)
+            if where:
+                ax.annotate(where, (ns, y), fontsize=5, xytext=(3, 2), textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("cost [ns per ball and DEM step]")
+        ax.set_ylabel(what)
+        ax.set_title(name, fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+        handles, labels = ax.get_legend_handles_labels()
+        unique = dict(zip(labels, handles))
+        ax.legend(unique.values(), unique.keys(), fontsize=6)
+    fig.suptitle("Error against cost (x: the run stopped; its error as far as it went)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def chart_section(cases, figure):
+    lines = ["## Error against cost", "",
+             "Every method and setting of the cases above, its error against its cost (wall time per ball and DEM "
+             "step, each run's own). Terzaghi's points are labelled by Ew and damping, Mandel's by damping; a cross "
+             "is a run the engine stopped. The drainage sweep has no single exact answer and is not charted; the "
+             "shear ensembles (part 2) are not built.", "", f"![Error against cost]({figure})"]
+    return lines
+
+
 def _figure(figures, doc, name, draw, case):
     """Draw *case*'s figure *name* into *figures*; its path as the document links it."""
     path = os.path.join(figures, name)
@@ -310,12 +439,18 @@ def write(results, doc, figures):
     if "seepage" in cases:
         rel = _figure(figures, doc, "accuracy_seepage.png", seepage_figure, cases["seepage"])
         lines += seepage_section(cases["seepage"], rel) + [""]
+    if "mandel" in cases:
+        rel = _figure(figures, doc, "accuracy_mandel.png", mandel_figure, cases["mandel"])
+        lines += mandel_section(cases["mandel"], rel) + [""]
     if "sweep" in cases:
         rel = _figure(figures, doc, "accuracy_sweep.png", sweep_figure, cases["sweep"])
         lines += sweep_section(cases["sweep"], rel) + [""]
+    if any(c in cases for c, _ in CHART):
+        rel = _figure(figures, doc, "accuracy_vs_cost.png", chart, cases)
+        lines += chart_section(cases, rel) + [""]
     lines += ["## Not in the suite yet", "",
-              "Issue 15 asks also for Mandel-Cryer, replica ensembles of the chaotic shear and one error-against-cost "
-              "chart; they are not built."]
+              "Issue 15 asks also for replica ensembles of the chaotic shear (part 2); they are not built, and the "
+              "chart below has no shear panel."]
     if doc:
         with open(doc, "w") as f:
             f.write("\n".join(lines) + "\n")

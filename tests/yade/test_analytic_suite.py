@@ -53,17 +53,24 @@ def test_both_cases_ran_every_method_with_finite_errors(quick):
     assert {r['method'] for r in sweep['rows']} == {'undrained reference', 'dry', 'msflow coupled every=1',
                                                     'msflow auto'}
     assert all(r['status'] == 'stable' and math.isfinite(r['u']) for r in sweep['rows'])
+    mandel = results['cases']['mandel']
+    assert {r['method'] for r in mandel['rows']} >= {'msflow auto', 'msflow coupled every=1', 'FlowEngine default'}
+    assert all(math.isfinite(r['errors']['exact_ratio']) for r in mandel['rows'])
+    fe = [r for r in mandel['rows'] if r['method'].startswith('FlowEngine')]
+    assert all(not r['failed'] and math.isfinite(r['error']) for r in fe)
 
 
 def test_the_document_from_results_json_is_the_document_of_the_run(quick, tmp_path):
     out, _ = quick
     written = (out / 'accuracy.md').read_text()
     assert '## Skempton' in written and "## Terzaghi" in written and 'Round-off check' in written
-    assert '## Seepage' in written and '## Drainage sweep' in written
+    assert '## Seepage' in written and '## Drainage sweep' in written and '## Mandel-Cryer' in written
+    assert '## Error against cost' in written
     _suite('--report-only', '--out', str(out), '--doc', str(tmp_path / 'again.md'), '--figures', str(tmp_path))
     again = (tmp_path / 'again.md').read_text()
     rendered = re.compile(r", rendered from the runs' results by `[^`]*`")
     assert rendered.search(again), 'the rendered document names its command'
     assert rendered.sub('', again) == written
-    for figure in ('accuracy_terzaghi.png', 'accuracy_seepage.png', 'accuracy_sweep.png'):
+    for figure in ('accuracy_terzaghi.png', 'accuracy_seepage.png', 'accuracy_sweep.png', 'accuracy_mandel.png',
+                   'accuracy_vs_cost.png'):
         assert (tmp_path / figure).stat().st_size > 0

@@ -33,6 +33,14 @@ SKEMPTON_METHODS = [
 PERTURBED = ("msflow coupled every=1", "FlowEngine default")
 
 
+def _dry_ns(saved, balls, steps):
+    """Wall time [ns] per ball and DEM step of *steps* dry steps of the scene saved as *saved* (loaded first)."""
+    O.loadTmp(saved)
+    clock = time.time()
+    O.run(steps, True)
+    return (time.time() - clock) / (balls * steps) * 1e9
+
+
 def _with_modulus(method, fluidModulus):
     m = dict(method)
     m["fluidModulus"] = fluidModulus
@@ -99,10 +107,7 @@ def terzaghi_case(args, say):
     modulus = scene.measured(args.cache)
     tsc = scene.controller()
     n, balls = scene.porosity(tsc), len(scene.ballIds())
-    O.loadTmp("column")
-    clock = time.time()
-    O.run(steps // 4, True)
-    dry = (time.time() - clock) / (balls * (steps // 4)) * 1e9
+    dry = _dry_ns("column", balls, steps // 4)
     say(f"terzaghi: column of {balls} balls, porosity {n:.3f}, M {modulus:.3g} Pa, O.dt {O.dt:.3g} s, "
         f"dry {dry:.0f} ns per ball-step")
     rows = []
@@ -189,10 +194,7 @@ def seepage_case(args, say):
     scene.measured(args.cache)
     tsc = scene.controller()
     n, balls = scene.porosity(tsc), len(scene.ballIds())
-    O.loadTmp("column")
-    clock = time.time()
-    O.run(steps // 4, True)
-    dry = (time.time() - clock) / (balls * (steps // 4)) * 1e9
+    dry = _dry_ns("column", balls, steps // 4)
     say(f"seepage: column of {balls} balls, porosity {n:.3f}, O.dt {O.dt:.3g} s, Ew the paper's, porosity law")
     runs = [(name, m, EW, False) for name, m in SEEPAGE_METHODS]
     if args.perturb:
@@ -271,10 +273,7 @@ def mandel_case(args, say):
     O.loadTmp("column")
     tsc = mandel_scene.configure(scene.controller())
     balls, half = len(scene.ballIds()), 0.5 * mandel_scene.width(tsc)
-    O.loadTmp("mandel")
-    clock = time.time()
-    O.run(steps // 4, True)
-    dry = (time.time() - clock) / (balls * (steps // 4)) * 1e9
+    dry = _dry_ns("mandel", balls, steps // 4)
     elastic = mandel_scene.skeleton(1e3, steps=dry_steps)
     say(f"mandel: column of {balls} balls, half-width {half:.4f} m; dry plane-strain step: nu {elastic[0]:.3f}, "
         f"E {elastic[1]:.3g} Pa, G {elastic[2]:.3g} Pa, K {elastic[3]:.3g} Pa; dry {dry:.0f} ns per ball-step")

@@ -15,6 +15,19 @@ SKEMPTON_TARGET = 0.05
 MANDEL_OVERSHOOT, MANDEL_TIME_FACTOR = 1.05, 1.5
 
 
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(plt, fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _f(x, fmt="{:.3f}"):
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt.format(x)
 
@@ -123,9 +136,7 @@ def terzaghi_section(case, figure):
 
 
 def terzaghi_figure(case, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     groups = sorted({(r["damping"], r["multiplier"], r.get("slowdown", 1)) for r in case["rows"]},
                     key=lambda g: (g[2], g[0], str(g[1])))
     fig, axes = plt.subplots(2, len(groups), figsize=(4 * len(groups), 7), squeeze=False)
@@ -159,9 +170,7 @@ def terzaghi_figure(case, path):
         top.set_ylim(-0.5, 1.5)
         bottom.set_ylim(-0.5, 1.5)
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def seepage_section(case, figure):
@@ -189,9 +198,7 @@ def seepage_section(case, figure):
 
 
 def seepage_figure(case, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     T = np.linspace(0.005, 2.2, 300)
     ax.plot(T, [seepage.meanRatio(t) for t in T], "k-", lw=2, label="exact")
@@ -202,9 +209,7 @@ def seepage_figure(case, path):
     ax.set_ylabel("mean u / steady mean")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def mandel_section(case, figure):
@@ -235,9 +240,10 @@ def mandel_section(case, figure):
                   <= er["exact_time"] * MANDEL_TIME_FACTOR) if not r["failed"] else False
             verdict = "met" if ok else "missed"
         stopped = f"; stopped: {r['failed']}" if r["failed"] else ""
+        cost = f"{r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f}" if r["history"] else "- | -"
         lines.append(f"| {r['damping']:g} | {r['method']} | {r['chosen']}{stopped} | {_f(er['ratio'])} "
                      f"({er['exact_ratio']:.3f}) | {_f(er['time'])} ({er['exact_time']:.3f}) | {_f(er['ratio_early'])} "
-                     f"| {_f(er['curve'])} | {r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f} | {verdict} |")
+                     f"| {_f(er['curve'])} | {cost} | {verdict} |")
     roundoff = _roundoff(case["rows"], ("damping",), "overshoot error")
     if roundoff:
         lines += ["", "Round-off check:", ""] + roundoff
@@ -246,9 +252,7 @@ def mandel_section(case, figure):
 
 
 def mandel_figure(case, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     dampings = sorted({r["damping"] for r in case["rows"]})
     fig, axes = plt.subplots(1, len(dampings), figsize=(5 * len(dampings), 4), squeeze=False)
     for ax, damping in zip(axes[0], dampings):
@@ -267,9 +271,7 @@ def mandel_figure(case, path):
         ax.set_title(f"damping {damping:g}", fontsize=9)
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 #: How far the sweep's u / u_undrained may rise from one permeability to the next and still count as falling:
@@ -319,11 +321,8 @@ def sweep_section(case, figure):
 
 
 def sweep_figure(case, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
-    ref = next(r for r in case["rows"] if r["method"] == "undrained reference")
     for method, marker in (("msflow coupled every=1", "o-"), ("msflow auto", "s--")):
         rows, e = _sweep_measures(case, method)
         ks = sorted(r["permeability"] for r in rows)
@@ -344,9 +343,7 @@ def sweep_figure(case, path):
     right.set_ylabel("u [kPa], coupled every=1")
     right.grid(alpha=0.3)
     right.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def _chart_points(name, case):
@@ -360,7 +357,8 @@ def _chart_points(name, case):
                 + (f", x{r['slowdown']:g} slower" if r.get("slowdown", 1) != 1 else "")
             points.append((r["method"], where, r["ns"], r["errors"]["U_mean"], bool(r.get("failed"))))
         elif name == "mandel":
-            points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
+            if r["history"]:  # a run stopped before its first reading has no cost to chart
+                points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
         else:
             points.append((r["method"], "", r["ns"], r["error"], False))
     return points
@@ -373,9 +371,7 @@ CHART = [("skempton", "abs(B / its formula - 1)"), ("terzaghi", "U error from th
 
 def chart(cases, path):
     """doc/figures/accuracy_vs_cost.png: each case's error against its cost, one marker per method and setting."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
     panels = [(c, what) for c, what in CHART if c in cases]
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.5), squeeze=False)
     colours = {}
@@ -397,16 +393,15 @@ def chart(cases, path):
         unique = dict(zip(labels, handles))
         ax.legend(unique.values(), unique.keys(), fontsize=6)
     fig.suptitle("Error against cost (x: the run stopped; its error as far as it went)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def chart_section(cases, figure):
     lines = ["## Error against cost", "",
              "Every method and setting of the cases above, its error against its cost (wall time per ball and DEM "
              "step, each run's own). Terzaghi's points are labelled by Ew and damping, Mandel's by damping; a cross "
-             "is a run the engine stopped. The drainage sweep has no single exact answer and is not charted; the "
+             "is a run the engine stopped (a Mandel run stopped before its first reading is left out). The drainage "
+             "sweep has no single exact answer and is not charted; the "
              "shear ensembles (part 2) are not built.", "", f"![Error against cost]({figure})"]
     return lines
 

@@ -279,6 +279,14 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
     out.wallForce.assign(nw, Vec3::Zero());
     for (size_t w = 0; w < nw; ++w)
         if (discs[w] > 0) out.wallForce[w] = -((walls[w].drained ? walls[w].drainedPressure : weighted[w] / discs[w]) * area[w]) * inward[w];
+    // A drained wall's layer: what the wall does not take goes to the balls that cut it, by their discs.
+    for (Index a = 0; a < n; ++a)
+        for (size_t j = 0; j < wallOf[a].size(); ++j) {
+            const Index w = wallOf[a][j];
+            if (!walls[w].drained || !(discs[w] > 0)) continue;
+            const double l = wallDist[a][j], disc = pi * (rho[a] * rho[a] - l * l);
+            out.ballForce[a] -= ((weighted[w] / discs[w] - walls[w].drainedPressure) * area[w] * disc / discs[w]) * inward[w];
+        }
     return out;
 }
 

@@ -144,6 +144,10 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             return self.fluidModulus
         return self.fluidModulus / (porosity if porosity else 0.4)
 
+    def _cellStiffness(self, volume):
+        """M [Pa] of the cell of *volume* [m3]: the lumped pressure's stiffness against the cell's strain."""
+        return self._fluidStiffness(self._checks.cellPorosity(self, volume))
+
     def _wallImages(self):
         """Whether the core fits with wall images: the attribute, or with None on below divergence.MIN_DAMPING."""
         return self.wallImages if self.wallImages is not None else self._damping() < divergence.MIN_DAMPING
@@ -189,7 +193,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         pending = dict(balls=balls, wallPos=wallPos, gather=t1 - t0, forces=None, background=False)
         if self._mode == "lumped":
             pending["forces"] = (None, self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos),
-                                                               self.fluidModulus, floor=self._core.minimumPressure))
+                                                               self._cellStiffness, floor=self._core.minimumPressure))
         else:
             pending["background"] = background and self._overlap.wanted(self)
             self._core.threads = coreThreads(self.threads, self._every, pending["background"])
@@ -233,7 +237,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             spread = self._core.ballCount() and previous is not None
             u = float(np.mean(self._core.pressures())) if spread else 0.0
             self._lumped.state = None
-            self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos), self.fluidModulus, initial=u)
+            self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos), self._cellStiffness, initial=u)
             self._lumped.set(u, float(np.mean(self._core.vapour())) if spread else 0.0)
         else:
             pressures, vapour = self._core.pressures(), self._core.vapour()

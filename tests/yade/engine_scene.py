@@ -2,7 +2,7 @@
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
-from msflow import MeasurementSphereFlowEngine, specimen
+from msflow import MeasurementSphereFlowEngine, engine_list, specimen
 
 
 def saved_loose_box(tmp):
@@ -14,12 +14,7 @@ def saved_loose_box(tmp):
 
 def add_engine(**kw):
     """The engine goes between the interactions and NewtonIntegrator, like YADE's FlowEngine."""
-    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw)
-    engines = list(O.engines)
-    k = [j for j, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0]
-    engines.insert(k, fluid)
-    O.engines = engines
-    return fluid
+    return engine_list.insert_before(MeasurementSphereFlowEngine(label="fluid", verbose=False, **kw), NewtonIntegrator)
 
 
 def isotropic_step(cell, fluid_kw=None, dsig=2000.0, steps=30000):

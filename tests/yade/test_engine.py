@@ -225,6 +225,25 @@ def test_skempton_b_of_the_lumped_cell_follows_the_papers_pressure_law(box):
     assert u / 2000.0 == pytest.approx(1 / (1 + k_skel / EW), rel=0.10)
 
 
+@pytest.mark.parametrize("law", ["paper", "porosity"])
+def test_the_lumped_pressure_follows_its_law_against_the_cells_strain(scene, law):
+    # Balls held, the walls compressing the cell: one pressure, du = -M dV/V with M = Ew (paper law) or
+    # Ew / n (porosity law, n the cell's porosity), as the spheres' laws (doc/method.md, section 3).
+    cell = scene.cell
+    hold_balls(scene)
+    hold_walls(cell, rate=-0.05)
+    fluid = add_engine(mode="lumped", every=1, pressureLaw=law)  # the pressure as of this step
+    O.run(1, True)
+    v0, u0 = cell.volume(), fluid.meanPressure()
+    O.run(199, True)
+    v = cell.volume()  # what the next step's update reads: the engine runs before the integrator moves the walls
+    O.run(1, True)
+    n = 1 - sum(4 / 3 * math.pi * O.bodies[i].shape.radius ** 3 for i in scene.ball_ids) / v
+    stiffness = EW if law == "paper" else EW / n
+    # log strain, as the core sums it update by update; n changes by 1e-4 of itself over the run
+    assert fluid.meanPressure() - u0 == pytest.approx(-stiffness * math.log(v / v0), rel=1e-3)
+
+
 def test_changing_an_attribute_mid_run_keeps_the_pressures(scene):
     cell = scene.cell
     hold_walls(cell)

@@ -12,9 +12,10 @@ import time
 
 import numpy as np
 from yade import O
-from yade.wrapper import NewtonIntegrator
+from yade.wrapper import FlowEngine, InteractionLoop, NewtonIntegrator
 
 from . import engine_list, flowengine_consolidation as fc, mandel, oedometer_scene as scene
+from .comparison_methods import FLOWENGINE_PRESETS
 from .engine import MeasurementSphereFlowEngine
 
 RHO_W, G = 1000.0, 9.81
@@ -115,14 +116,27 @@ def _attach_msflow(tsc, k, fluidModulus, settings, servo, gain):
 def _attach_flowengine(tsc, k, fluidModulus, preset, reference):
     ids = [tsc.wall_left_id, tsc.wall_right_id, tsc.wall_bottom_id, tsc.wall_top_id, tsc.wall_back_id,
            tsc.wall_front_id]
-    from yade.wrapper import FlowEngine, InteractionLoop
-    from .comparison_methods import FLOWENGINE_PRESETS
     flow = FlowEngine(dead=0, bndCondIsPressure=[1, 1, 0, 0, 0, 0], bndCondValue=[0] * 6, boundaryUseMaxMin=[0] * 6,
                       wallIds=ids, wallThickness=scene.THICKNESS, fluidBulkModulus=fluidModulus,
                       permeabilityFactor=-fc.REFERENCE_FACTOR * k / reference, label="flow",
                       **FLOWENGINE_PRESETS[preset])
     engine_list.insert_after(flow, InteractionLoop)
     return FlowEngineCentre(flow, tsc), None
+
+
+def _follow(probe, fluid, rate, p0, chunk, readings):
+    """Run *readings* chunks of *chunk* steps, reading (T, centre p / p0, mean p / p0) after each, T = *rate* x the
+    time since the start: (history, wall time [s] of the DEM steps, the engine's message if the run stopped)."""
+    t0, history, running = O.time, [], 0.0
+    try:
+        while len(history) < readings:
+            clock = time.time()
+            O.run(chunk, True)
+            running += time.time() - clock
+            history.append(((O.time - t0) * rate, probe.centre() / p0, probe.mean() / p0))
+    except Exception as err:  # the run stopped: report it
+        return history, running, str(getattr(fluid, "lastError", None) or err)
+    return history, running, None
 
 
 def run(method, elastic, fluidModulus, step=1e3, timeFactor=0.5, steps=40000, readings=200, damping=0.2,
@@ -157,16 +171,7 @@ def run(method, elastic, fluidModulus, step=1e3, timeFactor=0.5, steps=40000, re
     c = mandel.coefficient(k / (RHO_W * G), g, nu, nuU)
     p0 = mandel.initialPressure(step, b, nuU)
     scene.loadStep(tsc, step)
-    t0, history, running, chunk = O.time, [], 0.0, max(1, steps // readings)
-    error = None
-    try:
-        while len(history) < readings:
-            clock = time.time()
-            O.run(chunk, True)
-            running += time.time() - clock
-            history.append(((O.time - t0) * c / a**2, probe.centre() / p0, probe.mean() / p0))
-    except Exception as err:  # the run stopped: report it
-        error = str(getattr(fluid, "lastError", None) or err)
+    history, running, error = _follow(probe, fluid, c / a**2, p0, max(1, steps // readings), readings)
     chosen = f"{fluid.chosenMode}, every={fluid.chosenEvery}" if fluid is not None else "-"
     return dict(history=history, nu=nu, nuU=nuU, B=b, permeability=k, p0=p0, chosen=chosen, error=error,
                 running=running, dt=O.dt, halfWidth=a, porosity=n)

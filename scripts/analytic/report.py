@@ -45,6 +45,10 @@ def _roundoff(rows, key, what):
         if base:
             share = accuracy.roundoff_share(base["error"], p["error"])
             where = ", ".join(f"{k} {p[k]}" for k in key)
+            if math.isnan(share):
+                lines.append(f"* {p['method']}{' (' + where + ')' if where else ''}: no {what} to compare (the run "
+                             "stopped)")
+                continue
             lines.append(f"* {p['method']}{' (' + where + ')' if where else ''}: {what} {base['error']:.4g}, at Ew x "
                          f"(1 + 1e-6) {p['error']:.4g}: moved by {_f(100 * share, '{:.3g}')} % of itself "
                          f"({'below' if share < 0.01 else 'above'} 1 %)")
@@ -357,8 +361,7 @@ def _chart_points(name, case):
                 + (f", x{r['slowdown']:g} slower" if r.get("slowdown", 1) != 1 else "")
             points.append((r["method"], where, r["ns"], r["errors"]["U_mean"], bool(r.get("failed"))))
         elif name == "mandel":
-            if r["history"]:  # a run stopped before its first reading has no cost to chart
-                points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
+            points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
         else:
             points.append((r["method"], "", r["ns"], r["error"], False))
     return points
@@ -378,11 +381,11 @@ def chart(cases, path):
     for ax, (name, what) in zip(axes[0], panels):
         for method, where, ns, error, stopped in _chart_points(name, cases[name]):
             colour = colours.setdefault(method, f"C{len(colours)}")
-            y = error if math.isfinite(error) and error > 0 else 1e-6
-            ax.plot([ns], [y], "x" if stopped or not math.isfinite(error) else "o", color=colour, ms=7,
-                    label=method)
+            if not (math.isfinite(error) and error > 0):
+                continue  # a run stopped before it had an error (Mandel's before T 0.005)
+            ax.plot([ns], [error], "x" if stopped else "o", color=colour, ms=7, label=method)
             if where:
-                ax.annotate(where, (ns, y), fontsize=5, xytext=(3, 2), textcoords="offset points")
+                ax.annotate(where, (ns, error), fontsize=5, xytext=(3, 2), textcoords="offset points")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("cost [ns per ball and DEM step]")
@@ -400,7 +403,8 @@ def chart_section(cases, figure):
     lines = ["## Error against cost", "",
              "Every method and setting of the cases above, its error against its cost (wall time per ball and DEM "
              "step, each run's own). Terzaghi's points are labelled by Ew and damping, Mandel's by damping; a cross "
-             "is a run the engine stopped (a Mandel run stopped before its first reading is left out). The drainage "
+             "is a run the engine stopped with an error measured up to there; a run stopped before it had one is "
+             "left out. Where msflow's auto chose coupled every=1, its point is that setting's too. The drainage "
              "sweep has no single exact answer and is not charted; the "
              "shear ensembles (part 2) are not built.", "", f"![Error against cost]({figure})"]
     return lines

@@ -29,7 +29,7 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
         }
     }
     wallForce.assign(nw, Vec3::Zero());
-    std::vector<double> jump(nw, 0.0);
+    std::vector<double> layerPerDisc(nw, 0.0);  // a drained wall's layer force per unit of cut disc [Pa]
     for (size_t w = 0; w < nw; ++w) {
         if (!(weight[w] > 0)) continue;
         const double atWall = weighted[w] / weight[w];
@@ -45,16 +45,16 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
         // pressures give the cutting spheres that push through the fitted gradient instead (0.9 of it for a
         // uniform pressure, PoreForceTest), and the layer adds nothing.
         wallForce[w] = -(in.walls[w].drainedPressure * area[w]) * in.wallInward[w];
-        jump[w] = (atWall - in.walls[w].drainedPressure) * area[w] / weight[w];
+        layerPerDisc[w] = (atWall - in.walls[w].drainedPressure) * area[w] / weight[w];
     }
     const bool imaged = !L.wallMirrored.empty();
     for (Index a = 0; a < n; ++a) {
         const double rho = in.sphereRadius[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const Index w = L.wall[k];
-            if (jump[w] == 0 || (imaged && L.wallMirrored[k])) continue;
+            if (layerPerDisc[w] == 0 || (imaged && L.wallMirrored[k])) continue;
             const double l = L.wallDistance[k];
-            ballForce[a] -= (jump[w] * pi * (rho * rho - l * l)) * in.wallInward[w];
+            ballForce[a] -= (layerPerDisc[w] * pi * (rho * rho - l * l)) * in.wallInward[w];
         }
     }
 }

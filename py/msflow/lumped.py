@@ -2,8 +2,8 @@
 
 When the cell drains much faster than it is loaded (``auto`` picks it from the drainage number, or
 ``mode='lumped'``), the pressure field is flat and one value carries it: du = -M dV/V from the walls' polyhedron
-(M = Ew, or Ew / n with the porosity law),
-the walls loaded by u x area, the balls by nothing (a uniform pressure has no gradient)."""
+(M = Ew, or Ew / n with the porosity law), the walls loaded by u x area, the balls by nothing (a uniform pressure
+has no gradient)."""
 import math
 
 
@@ -40,7 +40,8 @@ class LumpedCell(object):
         if self.state is None:
             self.state = {"u": 0.0 if initial is None else initial, "volume": volume}
         state = self.state
-        liquid = state["u"] - state.get("vapour", 0.0) - stiffness(volume) * (volume - state["volume"]) / state["volume"]
+        strain = (volume - state["volume"]) / state["volume"]
+        liquid = state["u"] - state.get("vapour", 0.0) - stiffness(volume) * strain
         state["u"], state["vapour"] = (floor, floor - liquid) if liquid < floor else (liquid, 0.0)
         state["volume"] = volume
         if not math.isfinite(state["u"]):

@@ -26,10 +26,10 @@ def test_the_lumped_pressure_is_ew_times_the_cells_compression_and_loads_the_wal
     cell, ew = LumpedCell(), 1e6
     interior = pos.mean(axis=0)
     assert cell.pressure is None
-    first = cell.wallForces(core, walls, interior, ew, initial=50.0)
+    first = cell.wallForces(core, walls, interior, lambda volume: ew, initial=50.0)
     assert cell.pressure == 50.0 and np.allclose(first[5], [0, 0, 50.0 * hi[0] * hi[1]])
     walls[5, 2] -= 0.01 * hi[2]  # the top moves in by 1 % of the height: dV/V = -0.01
-    forces = cell.wallForces(core, walls, interior, ew)
+    forces = cell.wallForces(core, walls, interior, lambda volume: ew)
     u = 50.0 + ew * 0.01
     assert cell.pressure == pytest.approx(u, rel=1e-12)
     # u x area on each wall, outwards: the top is pushed up, the -x wall towards -x
@@ -39,24 +39,24 @@ def test_the_lumped_pressure_is_ew_times_the_cells_compression_and_loads_the_wal
     assert cell.state == {"u": 7.0, "vapour": 0.0, "volume": pytest.approx(0.99 * np.prod(hi))}
     walls[5, 2] = math.nan
     with pytest.raises((FloatingPointError, ValueError)):
-        cell.wallForces(core, walls, interior, ew)
+        cell.wallForces(core, walls, interior, lambda volume: ew)
 
 
 def test_a_lumped_cell_cavitates_at_its_floor_and_keeps_the_vapour(lattice_box):
     core, pos, walls, hi = box_core(lattice_box)
     cell, ew, floor = LumpedCell(), 1e6, -5e3
     interior = pos.mean(axis=0)
-    cell.wallForces(core, walls, interior, ew, floor=floor)
+    cell.wallForces(core, walls, interior, lambda volume: ew, floor=floor)
     top = walls[5, 2]
     walls[5, 2] = top + 0.01 * hi[2]  # dV/V = +0.01: the free fluid would be at -1e4 Pa
-    forces = cell.wallForces(core, walls, interior, ew, floor=floor)
+    forces = cell.wallForces(core, walls, interior, lambda volume: ew, floor=floor)
     assert cell.pressure == floor and cell.vapour == pytest.approx(5e3, rel=1e-9)
     assert forces[5] == pytest.approx([0, 0, floor * hi[0] * hi[1]], rel=1e-12)  # the suction pulls the top in
     walls[5, 2] = top + 0.007 * hi[2]  # back by 0.3 %: the vapour takes it all
-    cell.wallForces(core, walls, interior, ew, floor=floor)
+    cell.wallForces(core, walls, interior, lambda volume: ew, floor=floor)
     assert cell.pressure == floor and cell.vapour == pytest.approx(5e3 - ew * 0.003 / 1.01, rel=1e-9)
     walls[5, 2] = top  # back to the start: the fluid is where the same increments take a fluid with no floor
-    cell.wallForces(core, walls, interior, ew, floor=floor)
+    cell.wallForces(core, walls, interior, lambda volume: ew, floor=floor)
     free = -ew * (0.01 + (1.007 - 1.01) / 1.01 + (1.0 - 1.007) / 1.007)
     assert cell.vapour == 0.0 and cell.pressure == pytest.approx(free, rel=1e-9)
 

@@ -108,14 +108,12 @@ def drainage_sweep(permeabilities, pressures, undrained, tolerance=0.0):
 
 def mandel_errors(history, nu, nuU, early=0.005):
     """Mandel's case (:mod:`msflow.mandel`), from rows (T, centre p / p0, ...): *ratio*, the largest centre pressure
-    over p0 from T = *early* on (the load step's wave passed), and *time*, the T at which it is reached, each beside Mandel's (*exact_ratio*, *exact_time*); *ratio_early*, the same peak over the
-    centre's pressure at the first reading at or after T = *early* (the measured start, after the load step's
-    wave); and *curve*, the largest |centre / p0 - Mandel's| over T 0.01-1."""
-    rows = np.array(history, dtype=float)
+    over p0 from T = *early* on (the load step's wave passed), and *time*, the T at which it is reached, each
+    beside Mandel's (*exact_ratio*, *exact_time*); *ratio_early*, the same peak over the centre's pressure at the
+    first reading at or after T = *early* (the measured start); and *curve*, the largest |centre / p0 - Mandel's|
+    over T 0.01-1. NaN where the record ends before T = *early* (a run stopped early)."""
+    rows = np.array(history, dtype=float).reshape(-1, 3)
     exactRatio, exactTime = mandel.peak(nu, nuU, upTo=1.0, points=1000)
-    if not len(rows):
-        return dict(ratio=math.nan, time=math.nan, ratio_early=math.nan, curve=math.nan, exact_ratio=exactRatio,
-                    exact_time=exactTime)
     T, centre = rows[:, 0], rows[:, 1]
     start = int(np.searchsorted(T, early))
     if start >= len(T):

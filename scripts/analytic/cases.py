@@ -250,8 +250,8 @@ def sweep_case(args, say):
             else "-"
         rows.append(dict(method=name, permeability=k, u=last["u"], p_eff=last["p_eff"], q=last["q"],
                          axial_strain=last["axial_strain"], status=out["status"], message=out["message"], chosen=chosen,
-                         drainage=out.get("drainage_number"), why=out.get("why", ""), ns=out["ns_per_ball_step"], balls=out["balls"], curve=[(r["axial_strain"], r["u"])
-                                                                                for r in out["rows"]]))
+                         drainage=out.get("drainage_number"), why=out.get("why", ""), ns=out["ns_per_ball_step"],
+                         balls=out["balls"], curve=[(r["axial_strain"], r["u"]) for r in out["rows"]]))
         say(f"  {name}{f', k {k:g} m/s' if k else ''}: {chosen}; u {last['u']:.0f} Pa, p' {last['p_eff']:.0f} Pa "
             f"at axial strain {last['axial_strain']:.4f}, {out['status']}, {rows[-1]['ns']:.0f} ns per ball-step")
     return dict(strain=strain, balls=rows[0]["balls"], rows=rows,

@@ -295,7 +295,8 @@ def sweep_section(case, figure):
     dry = next(r for r in case["rows"] if r["method"] == "dry")
     lines = ["## Drainage sweep", "",
              f"The loose box (`specimen.prepare('box', 'loose', seed=1)`, {case['balls']} balls) sheared at 0.01 "
-             f"m/s to {100 * case['strain']:g} % axial strain (`msflow.comparison_runs.shear`), its two platens drained, "
+             f"m/s to {100 * case['strain']:g} % axial strain (`msflow.comparison_runs.shear`), its two platens "
+             "drained, "
              "at permeabilities over five decades, with msflow coupled every=1 and auto; the closed cell (coupled "
              f"every=1) is the undrained end: u = {ref['u']:.0f} Pa, p' = {ref['p_eff']:.0f} Pa; the dry run is the "
              f"drained end: u = 0, p' = {dry['p_eff']:.0f} Pa. The pore pressure at the end over the undrained one "
@@ -319,7 +320,8 @@ def sweep_section(case, figure):
                      f"permeable {e['drained_end']:.3f} from the drained one.")
     stopped = [r for r in case["rows"] if r["status"] != "stable"]
     if stopped:
-        lines += ["", "Stopped: " + "; ".join(f"{r['method']} at k {r['permeability']}: {r['message']}" for r in stopped)]
+        lines += ["", "Stopped: " + "; ".join(f"{r['method']} at k {r['permeability']}: {r['message']}"
+                                            for r in stopped)]
     lines += ["", f"![The drainage sweep]({figure})"]
     return lines
 

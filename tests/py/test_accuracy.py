@@ -69,3 +69,16 @@ def test_drainage_sweep_orders_by_permeability_and_flags_a_rise():
     assert abs(e["undrained_end"] - 0.01) < 1e-12 and abs(e["drained_end"] - 0.1) < 1e-12
     assert not accuracy.drainage_sweep(ks, [100.0, 990.0, 50.0], 1000.0)["monotonic"]
     assert accuracy.drainage_sweep(ks, [100.0, 990.0, 95.0], 1000.0, tolerance=0.01)["monotonic"]
+
+
+def test_mandel_errors_of_an_exact_record_and_of_a_run_stopped_early():
+    from msflow import mandel
+    nu, nuU = 0.2, 0.5
+    T = np.linspace(0.001, 0.6, 600)
+    record = [(t, mandel.centreRatio(t, nu, nuU, terms=80), 0.0) for t in T]
+    e = accuracy.mandel_errors(record, nu, nuU)
+    assert abs(e["ratio"] - e["exact_ratio"]) < 2e-3 and abs(e["time"] - e["exact_time"]) < 5e-3
+    assert e["curve"] < 1e-9 and abs(e["exact_ratio"] - 1.107) < 2e-3
+    stopped = accuracy.mandel_errors(record[:2], nu, nuU)  # ends at T 0.002, before the early reading
+    assert math.isnan(stopped["ratio"]) and math.isnan(stopped["curve"])
+    assert math.isnan(accuracy.mandel_errors([], nu, nuU)["ratio"])

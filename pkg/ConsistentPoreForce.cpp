@@ -1,5 +1,7 @@
 #include "PoreForce.hpp"
 
+#include <algorithm>
+
 namespace msflow {
 
 void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<double>& area, std::vector<Vec3>& ballForce,
@@ -47,6 +49,7 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
         wallForce[w] = -(in.walls[w].drainedPressure * area[w]) * in.wallInward[w];
         layerPerDisc[w] = (atWall - in.walls[w].drainedPressure) * area[w] / weight[w];
     }
+    if (std::all_of(layerPerDisc.begin(), layerPerDisc.end(), [](double f) { return f == 0; })) return;
     const bool imaged = !L.wallMirrored.empty();
     for (Index a = 0; a < n; ++a) {
         const double rho = in.sphereRadius[a];

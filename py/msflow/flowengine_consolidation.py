@@ -38,13 +38,18 @@ def interior(tsc):
     return np.array(lo) + half, np.array(hi) - half
 
 
-def attach(tsc, preset, fluidModulus, factor, drained=True, bottomPressure=0.0):
-    """FlowEngine right after the InteractionLoop: faces no-flux but the top (held at 0 when *drained*), and,
-    when *bottomPressure* is given non-zero, the bottom held at it (the permeameter)."""
+#: The faces held at a pressure by default: the top (aabbWalls order: x-, x+, y-, y+, z-, z+) at 0.
+TOP_DRAINED = {3: 0.0}
+
+
+def attach(tsc, preset, fluidModulus, factor, held=None):
+    """FlowEngine right after the InteractionLoop: the faces of *held* ({aabbWalls index: pressure [Pa]}, default
+    :data:`TOP_DRAINED`) held at their pressures, the others no-flux."""
+    held = TOP_DRAINED if held is None else held
     ids = [tsc.wall_left_id, tsc.wall_right_id, tsc.wall_bottom_id, tsc.wall_top_id, tsc.wall_back_id,
            tsc.wall_front_id]
-    isPressure = [0, 0, 1 if bottomPressure else 0, 1 if drained else 0, 0, 0]
-    flow = FlowEngine(dead=0, bndCondIsPressure=isPressure, bndCondValue=[0, 0, bottomPressure, 0, 0, 0],
+    isPressure = [1 if k in held else 0 for k in range(6)]
+    flow = FlowEngine(dead=0, bndCondIsPressure=isPressure, bndCondValue=[held.get(k, 0.0) for k in range(6)],
                       boundaryUseMaxMin=[0] * 6, wallIds=ids, wallThickness=scene.THICKNESS,
                       fluidBulkModulus=fluidModulus, permeabilityFactor=-factor, label="flow",
                       **FLOWENGINE_PRESETS[preset])
@@ -56,7 +61,7 @@ def conductivity(tsc, preset, drop=1.0):
     :data:`REFERENCE_FACTOR`: a pressure *drop* [Pa] across it from the bottom to the top, incompressible
     fluid, one step (the steady solve), k = rho_w g Q H / (A drop). The scene is changed: load it again."""
     lo, hi = interior(tsc)
-    flow = attach(tsc, preset, 0.0, REFERENCE_FACTOR, bottomPressure=drop)
+    flow = attach(tsc, preset, 0.0, REFERENCE_FACTOR, held={2: drop, 3: 0.0})
     O.run(1, True)
     q = abs(flow.getBoundaryFlux(tsc.wall_bottom_id))
     area = (hi[0] - lo[0]) * (hi[2] - lo[2])

@@ -12,10 +12,9 @@ import time
 
 import numpy as np
 from yade import O
-from yade.wrapper import FlowEngine, InteractionLoop, NewtonIntegrator
+from yade.wrapper import NewtonIntegrator
 
 from . import engine_list, flowengine_consolidation as fc, mandel, oedometer_scene as scene
-from .comparison_methods import FLOWENGINE_PRESETS
 from .engine import MeasurementSphereFlowEngine
 
 RHO_W, G = 1000.0, 9.81
@@ -114,13 +113,7 @@ def _attach_msflow(tsc, k, fluidModulus, settings, servo, gain):
 
 
 def _attach_flowengine(tsc, k, fluidModulus, preset, reference):
-    ids = [tsc.wall_left_id, tsc.wall_right_id, tsc.wall_bottom_id, tsc.wall_top_id, tsc.wall_back_id,
-           tsc.wall_front_id]
-    flow = FlowEngine(dead=0, bndCondIsPressure=[1, 1, 0, 0, 0, 0], bndCondValue=[0] * 6, boundaryUseMaxMin=[0] * 6,
-                      wallIds=ids, wallThickness=scene.THICKNESS, fluidBulkModulus=fluidModulus,
-                      permeabilityFactor=-fc.REFERENCE_FACTOR * k / reference, label="flow",
-                      **FLOWENGINE_PRESETS[preset])
-    engine_list.insert_after(flow, InteractionLoop)
+    flow = fc.attach(tsc, preset, fluidModulus, fc.REFERENCE_FACTOR * k / reference, held={0: 0.0, 1: 0.0})
     return FlowEngineCentre(flow, tsc), None
 
 

@@ -50,8 +50,8 @@ PERTURBATION = 1e-6
 
 def arguments(argv):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--cases", default="skempton,terzaghi,seepage,sweep,mandel",
-                   help="comma-separated: skempton, terzaghi, seepage, sweep, mandel")
+    p.add_argument("--cases", default="skempton,terzaghi,seepage,sweep,mandel,ensemble",
+                   help="comma-separated: skempton, terzaghi, seepage, sweep, mandel, ensemble")
     p.add_argument("--multipliers", default="paper,100",
                    help="terzaghi: Ew over the column's constrained modulus M ('paper': the paper's Ew)")
     p.add_argument("--dampings", default="0,0.2", help="terzaghi, mandel: NewtonIntegrator damping")
@@ -61,6 +61,9 @@ def arguments(argv):
     p.add_argument("--slowdown", type=float, default=1.0,
                    help="terzaghi: run the consolidation this many times slower (T_v 1 after 20,000 x F steps): "
                         "the load step's wave then dies out earlier in T_v")
+    p.add_argument("--replicas", type=int, default=8, help="ensemble: replicas of each method and state")
+    p.add_argument("--states", default="loose,dense", help="ensemble: the box specimens sheared")
+    p.add_argument("--jobs", type=int, default=2, help="ensemble: YADE processes at a time")
     p.add_argument("--perturb", action="store_true", help="also Ew x (1 + 1e-6), the round-off check")
     p.add_argument("--quick", action="store_true", help="a smoke test: few steps, figures meaningless")
     p.add_argument("--out", default=os.path.join(REPO, "results", "accuracy"), help="results folder")
@@ -80,7 +83,8 @@ def merged(paths):
             r = json.load(f)
         for case in r["cases"].values():
             for row in case["rows"]:  # each row against the dry run of its own process
-                row.setdefault("dry_ns", case["dry_ns"])
+                if "dry_ns" in case:
+                    row.setdefault("dry_ns", case["dry_ns"])
         if results is None:
             results = r
             continue

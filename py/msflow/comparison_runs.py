@@ -95,16 +95,20 @@ def _diverged(row, confining, stress_factor=MAX_STRESS_FACTOR):
 
 
 def shear(specimen_path, method, strain, velocity=SHEAR_VELOCITY, points=50, dt_multiplier=1.0, multipliers=None,
-          max_steps=None, stress_factor=MAX_STRESS_FACTOR, lateral_friction=None):
+          max_steps=None, stress_factor=MAX_STRESS_FACTOR, lateral_friction=None, jitter=0.0, jitter_seed=0):
     """Shear the specimen saved at *specimen_path* with *method* to axial *strain* (or *max_steps* DEM steps),
     sampling *points* times.  Returns status ('stable', 'diverged' or 'error'), the samples, and the cost.
     *stress_factor*: |u| or p' above this times the confining stress counts as divergence (None: only non-finite
     samples and fast balls do; a dilatant skeleton at constant volume legitimately reaches MPa).
-    *lateral_friction*: friction of the side walls during shear (None: as prepared)."""
+    *lateral_friction*: friction of the side walls during shear (None: as prepared).
+    *jitter* [m]: every ball is first moved by a random offset of at most this along each axis, drawn with
+    *jitter_seed* (:func:`jitter_positions`): a replica of the same physics for an ensemble."""
     spec = specimen_mod.load(specimen_path)
     cell, balls = spec.cell, spec.ball_ids
     if lateral_friction is not None:
         specimen_mod.set_lateral_friction(cell, lateral_friction)
+    if jitter:
+        jitter_positions(balls, jitter, jitter_seed)
     O.dt *= dt_multiplier
     fluid = cm.attach(method, cell, balls, velocity, multipliers)
     stiff = _wall_stiffness(cell, balls, method, multipliers)
@@ -145,6 +149,18 @@ def shear(specimen_path, method, strain, velocity=SHEAR_VELOCITY, points=50, dt_
     if fluid is not None and method['kind'] == 'msflow':
         out.update(msflow_info(fluid))
     return out
+
+
+def jitter_positions(ball_ids, amplitude, seed):
+    """Move each ball by an offset drawn uniformly from [-amplitude, amplitude] [m] along each axis (numpy's
+    default generator seeded with *seed*, so a replica is reproducible).  At 1e-9 m it changes a contact's force
+    by about 1 % of the specimen's at 20 kPa (kn 1.6e7 N/m against overlaps of about 1e-7 m): no physics, but
+    enough to start the shear's chaos on another trajectory."""
+    rng = np.random.default_rng(seed)
+    offsets = rng.uniform(-amplitude, amplitude, (len(ball_ids), 3))
+    for i, d in zip(ball_ids, offsets):
+        s = O.bodies[i].state
+        s.pos = s.pos + type(s.pos)(*d)
 
 
 def msflow_info(fluid):

@@ -296,5 +296,7 @@ def mandel_case(args, say):
     return dict(balls=balls, halfWidth=half, elastic=list(elastic), steps=steps, dry_ns=dry, rows=rows)
 
 
+from analytic.ensemble_case import ensemble_case  # noqa: E402  (it reads _box from here)
+
 CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case,
-         "mandel": mandel_case}
+         "mandel": mandel_case, "ensemble": ensemble_case}

@@ -1,7 +1,7 @@
 """Problems with an exact answer, run with msflow and with YADE's FlowEngine on the same packings (issue 15):
 doc/accuracy.md and its figures.
 
-    yade -n -x scripts/analytic_suite.py [--cases skempton,terzaghi,seepage,sweep,mandel] [--perturb] [--quick]
+    yade -n -x scripts/analytic_suite.py [--cases skempton,terzaghi,seepage,sweep,mandel,ensemble] [--perturb] [--quick]
     yade -n -x scripts/analytic_suite.py --report-only [--merge DIR,...]   (the document from the results)
 
 Cases (each writes its rows to results/accuracy/results.json as it goes; --report-only renders them):
@@ -19,6 +19,10 @@ Cases (each writes its rows to results/accuracy/results.json as it goes; --repor
 * sweep: the loose box (``specimen.prepare('box', 'loose', seed=1)``) sheared to 2 % with its platens drained, at
   permeabilities 1e-7 to 1e-2 m/s: the final pore pressure must fall monotonically from the closed cell's to 0
   (:func:`msflow.accuracy.drainage_sweep`); msflow coupled every=1 and auto (its choice printed).
+* ensemble: the comparison's undrained box shear, loose and dense, to 10 %, each method run as --replicas
+  replicas that differ only by 1e-9 m moves of the balls, --jobs YADE processes at a time (about two hours for
+  8 replicas on 2 cores): mean paths, replica spreads, and which methods differ beyond two pooled spreads
+  (:mod:`msflow.ensemble`, ``scripts/analytic/ensemble_case.py``).
 * mandel: the column as Mandel's plane-strain specimen (:mod:`msflow.mandel_scene`), x walls drained at the
   confining stress, a 1 kPa step on the top wall, at each NewtonIntegrator damping: the centre's overshoot and its
   time against Mandel's (:func:`msflow.accuracy.mandel_errors`), nu and G from a dry step.

@@ -7,6 +7,8 @@ import numpy as np
 
 from msflow import accuracy, mandel, seepage, terzaghi
 
+from analytic import ensemble_report
+
 #: Issue 15's targets for msflow on Terzaghi's case: U within 0.05 (from the mean pressure), the bottom's
 #: pressure within 0.05 of the step at T_v 0.2, 0.5, 1, the mean never rising by 2 % of the step, t50 within 10 %.
 TARGETS = dict(U_mean=0.05, bottom_error=0.05, oscillation=0.02, t50=0.10)
@@ -353,7 +355,7 @@ def sweep_figure(case, path):
 
 
 def _chart_points(name, case):
-    """(label, ns per ball-step, error, stopped) of each unperturbed row of a case, for the chart."""
+    """(label, where, ns per ball-step, error, stopped, error bar) of each unperturbed row of a case."""
     points = []
     for r in case["rows"]:
         if r.get("perturbed") or r.get("same_as"):
@@ -361,43 +363,60 @@ def _chart_points(name, case):
         if name == "terzaghi":
             where = ("paper Ew" if r["multiplier"] == "paper" else f"{r['multiplier']} M") + f", d {r['damping']:g}" \
                 + (f", x{r['slowdown']:g} slower" if r.get("slowdown", 1) != 1 else "")
-            points.append((r["method"], where, r["ns"], r["errors"]["U_mean"], bool(r.get("failed"))))
+            points.append((r["method"], where, r["ns"], r["errors"]["U_mean"], bool(r.get("failed")), None))
         elif name == "mandel":
-            points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"])))
+            points.append((r["method"], f"d {r['damping']:g}", r["ns"], r["error"], bool(r["failed"]), None))
         else:
-            points.append((r["method"], "", r["ns"], r["error"], False))
+            points.append((r["method"], "", r["ns"], r["error"], False, None))
     return points
 
 
-#: The chart's panels: case, its error's name.
+#: The chart's panels of the analytic cases: case, its error's name.
 CHART = [("skempton", "abs(B / its formula - 1)"), ("terzaghi", "U error from the mean pressure"),
          ("seepage", "transient error of mean u / u_s"), ("mandel", "abs(peak - Mandel's peak) / p0")]
+
+
+def _chart_panels(cases):
+    """(title, error's name, points) of every panel: the analytic cases', then each shear ensemble's state."""
+    panels = [(name, what, _chart_points(name, cases[name])) for name, what in CHART if name in cases]
+    if "ensemble" in cases:
+        panels += ensemble_report.chart_panels(cases["ensemble"])
+    return panels
 
 
 def chart(cases, path):
     """doc/figures/accuracy_vs_cost.png: each case's error against its cost, one marker per method and setting."""
     plt = _pyplot()
-    panels = [(c, what) for c, what in CHART if c in cases]
-    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.5), squeeze=False)
+    panels = _chart_panels(cases)
+    columns = min(len(panels), 3)
+    rows = -(-len(panels) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(5 * columns, 4.5 * rows), squeeze=False)
     colours = {}
-    for ax, (name, what) in zip(axes[0], panels):
-        for method, where, ns, error, stopped in _chart_points(name, cases[name]):
+    for ax, (title, what, points) in zip(axes.flat, panels):
+        for method, where, ns, error, stopped, bar in points:
             colour = colours.setdefault(method, f"C{len(colours)}")
             if not (math.isfinite(error) and error > 0):
                 continue  # a run stopped before it had an error (Mandel's before T 0.005)
-            ax.plot([ns], [error], "x" if stopped else "o", color=colour, ms=7, label=method)
+            if bar is not None:
+                ax.errorbar([ns], [error], yerr=[[min(bar, 0.9 * error)], [bar]], fmt="s", color=colour, ms=6,
+                            capsize=3, label=method)
+            else:
+                ax.plot([ns], [error], "x" if stopped else "o", color=colour, ms=7, label=method)
             if where:
                 ax.annotate(where, (ns, error), fontsize=5, xytext=(3, 2), textcoords="offset points")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("cost [ns per ball and DEM step]")
-        ax.set_ylabel(what)
-        ax.set_title(name, fontsize=9)
+        ax.set_ylabel(what, fontsize=8)
+        ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3, which="both")
         handles, labels = ax.get_legend_handles_labels()
         unique = dict(zip(labels, handles))
         ax.legend(unique.values(), unique.keys(), fontsize=6)
-    fig.suptitle("Error against cost (x: the run stopped; its error as far as it went)", fontsize=9)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.set_visible(False)
+    fig.suptitle("Error against cost (x: the run stopped; its error as far as it went; squares: ensemble means, "
+                 "bars one standard error of the distance)", fontsize=9)
     _save(plt, fig, path)
 
 
@@ -407,8 +426,11 @@ def chart_section(cases, figure):
              "step, each run's own). Terzaghi's points are labelled by Ew and damping, Mandel's by damping; a cross "
              "is a run the engine stopped with an error measured up to there; a run stopped before it had one is "
              "left out. Where msflow's auto chose coupled every=1, its point is that setting's too. The drainage "
-             "sweep has no single exact answer and is not charted; the "
-             "shear ensembles (part 2) are not built.", "", f"![Error against cost]({figure})"]
+             "sweep has no single exact answer and is not charted. The shear panels have no exact answer either: "
+             f"their error is the distance of a method's mean path to {ensemble_report.REFERENCES[0]}'s (the finest "
+             "reference), its bar the standard error of that distance (the pooled spread x sqrt(1/n_A + 1/n_B)); "
+             "a bar that reaches the distance itself is a method the chaos does not tell from the reference.", "",
+             f"![Error against cost]({figure})"]
     return lines
 
 
@@ -425,10 +447,11 @@ def write(results, doc, figures):
     cases = results["cases"]
     lines = ["# Accuracy: problems with an exact answer, msflow and FlowEngine on the same packings", "",
              "\n".join(h.strip() for h in results["headers"]), "",
-             "This document is written by `scripts/analytic_suite.py` (issue 15, part 1)"
+             "This document is written by `scripts/analytic_suite.py` (issue 15)"
              + (f", rendered from the runs' results by `{results['rendered']}`" if results.get("rendered") else "")
-             + ". The cases are small-strain problems, not chaotic: the "
-             "round-off check runs a method again with Ew x (1 + 1e-6) and shows how far its error moves."
+             + ". The analytic cases are small-strain problems, not chaotic: the "
+             "round-off check runs a method again with Ew x (1 + 1e-6) and shows how far its error moves. The "
+             "shear is chaotic, so it is run as ensembles of replicas."
              + " The runs took " + " and ".join(f"{s / 60:.0f} min" for s in results["seconds"]) + ", on "
              "a 2-core machine running them side by side (the costs below are wall times per ball and DEM step "
              "of each run, beside its dry run in the same process).", ""]
@@ -446,12 +469,16 @@ def write(results, doc, figures):
     if "sweep" in cases:
         rel = _figure(figures, doc, "accuracy_sweep.png", sweep_figure, cases["sweep"])
         lines += sweep_section(cases["sweep"], rel) + [""]
-    if any(c in cases for c, _ in CHART):
+    if "ensemble" in cases:
+        rel = _figure(figures, doc, "accuracy_ensemble.png", ensemble_report.figure, cases["ensemble"])
+        lines += ensemble_report.section(cases["ensemble"], rel) + [""]
+    if _chart_panels(cases):
         rel = _figure(figures, doc, "accuracy_vs_cost.png", chart, cases)
         lines += chart_section(cases, rel) + [""]
-    lines += ["## Not in the suite yet", "",
-              "Issue 15 asks also for replica ensembles of the chaotic shear (part 2); they are not built, and the "
-              "chart below has no shear panel."]
+    if "ensemble" not in cases:
+        lines += ["## Not in these results", "",
+                  "The replica ensembles of the chaotic shear (part 2, `--cases ensemble`) were not run; the chart has "
+                  "no shear panel."]
     if doc:
         with open(doc, "w") as f:
             f.write("\n".join(lines) + "\n")

@@ -60,17 +60,28 @@ def test_both_cases_ran_every_method_with_finite_errors(quick):
     assert all(not r['failed'] and math.isfinite(r['error']) for r in fe)
 
 
+def test_the_ensemble_runs_replicas_that_differ_only_by_the_jitter(quick):
+    _, results = quick
+    rows = results['cases']['ensemble']['rows']
+    assert {r['method'] for r in rows} == {'msflow auto', 'FlowEngine default', 'constant volume', 'dry drained'}
+    assert all(r['status'] == 'stable' and len(r['curve']) > 2 for r in rows)
+    auto = sorted((r for r in rows if r['method'] == 'msflow auto'), key=lambda r: r['replica'])
+    assert [r['replica'] for r in auto] == [1, 2]
+    assert auto[0]['curve'][0] == pytest.approx(auto[1]['curve'][0], rel=1e-6)  # the same specimen
+    assert auto[0]['curve'][-1][1] != auto[1]['curve'][-1][1]  # and another trajectory
+
+
 def test_the_document_from_results_json_is_the_document_of_the_run(quick, tmp_path):
     out, _ = quick
     written = (out / 'accuracy.md').read_text()
     assert '## Skempton' in written and "## Terzaghi" in written and 'Round-off check' in written
     assert '## Seepage' in written and '## Drainage sweep' in written and '## Mandel-Cryer' in written
-    assert '## Error against cost' in written
+    assert '## Error against cost' in written and '## Shear ensembles' in written
     _suite('--report-only', '--out', str(out), '--doc', str(tmp_path / 'again.md'), '--figures', str(tmp_path))
     again = (tmp_path / 'again.md').read_text()
     rendered = re.compile(r", rendered from the runs' results by `[^`]*`")
     assert rendered.search(again), 'the rendered document names its command'
     assert rendered.sub('', again) == written
     for figure in ('accuracy_terzaghi.png', 'accuracy_seepage.png', 'accuracy_sweep.png', 'accuracy_mandel.png',
-                   'accuracy_vs_cost.png'):
+                   'accuracy_vs_cost.png', 'accuracy_ensemble.png'):
         assert (tmp_path / figure).stat().st_size > 0

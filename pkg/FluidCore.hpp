@@ -105,6 +105,11 @@ public:
     // update's configuration, walls held, adds through the undrained pressure term (FluidSpring.cpp). No state
     // changes; the leapfrog step's bound reads the largest eigenvalue of this operator.
     std::vector<Vec3> fluidStiffnessProduct(const std::vector<Vec3>& v) const;
+    // The walls' fluid stiffness, row-major (walls x walls) [N/m]: entry (w, j) is the outward pore force on wall w
+    // per metre that wall j moves into the cell from the last update's configuration, the balls held (the
+    // undrained term, the force model and the cell-volume constraint, linearised; FluidSpring.cpp). What a wall
+    // servo faces within a step. No state changes.
+    std::vector<double> wallFluidStiffness() const;
     // 2 / lambda_max of the last update's Darcy network [s] (infinite if nothing can flow).
     double criticalStep() const;
     // Fluid volume sum V_A p_A / M_A [m3] on the last network.

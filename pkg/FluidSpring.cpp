@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "CellVolumeConstraint.hpp"
 #include "FluidCore.hpp"
 
 namespace msflow {
@@ -55,6 +56,56 @@ std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& v) c
                          wettedArea_, unloaded, wallUnloaded);
     for (Index i = 0; i < n; ++i) out[i] = -(loaded[i] - unloaded[i]) / scale;
     return out;
+}
+
+// A wall's own fluid spring is not the cell's M A_w A_j / V. With the balls held, a wall that moves strains only
+// the spheres it cuts, so their pressures, which are what push it, rise several times more than the cell's mean
+// (the cell-volume constraint brings the mean back to -M dV/V by lowering the interior's); and a drained wall
+// holds its pressure, so it feels almost none. A servo that counts M A_w A_j / V then over- or undercorrects by
+// that ratio at every step (doc/method.md section 10). Linearised as the ball product above: the fit of a wall
+// displacement, the undrained term, the forces and the constraint's shift, as FluidCore::step orders them.
+std::vector<double> FluidCore::wallFluidStiffness() const {
+    if (diag_.updates == 0) throw std::runtime_error("wallFluidStiffness: call step() first (it needs the spheres' members)");
+    const size_t nw = walls_.size();
+    const Index n = Index(radius_.size());
+    std::vector<double> K(nw * nw, 0.0);
+    if (nw == 0 || n == 0 || meanRadius_ == 0) return K;
+    const double scale = 1e-7 * meanRadius_;
+    const SphereLinks& L = membership_.links();
+    const std::vector<Vec3> inward = wallInwardNormals(L, refPos_, walls_);
+    const std::vector<Vec3> still(n, Vec3::Zero());
+    const std::vector<double> zero(n, 0.0);
+    const bool constrained = params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent;
+    StrainFitResult fit;
+    fit.weight = fit_.weight;
+    fit.wallWeight = fit_.wallWeight;
+    fit.wantCurrent = forceModel_->needsStrainDerivative();
+    std::vector<Vec3> balls, loaded, unloaded;
+    for (size_t j = 0; j < nw; ++j) {
+        std::vector<Vec3> wallDisp(nw, Vec3::Zero());
+        wallDisp[j] = scale * inward[j];
+        std::vector<Wall> moved = walls_;
+        moved[j].position += wallDisp[j];
+        fitStrainIncrementsFromReference(L, refPos_, still, wallDisp, fit);
+        std::vector<double> pressure(n, 0.0);
+        applyUndrainedTerm(modulus_, fit.volumetricIncrement, pressure);
+        forceModel_->compute(PoreForceInput{L, refPos_, still, refPos_, radius_, moved, inward, pressure, fit, solidFraction_,
+                                            sphereRadius_, wallDisp},
+                             wettedArea_, balls, loaded);
+        if (constrained) {
+            CellVolumeConstraint constraint;  // its first call records the volume before the move
+            std::vector<double> none(n, 0.0);
+            std::vector<Vec3> noForce(nw, Vec3::Zero());
+            constraint.apply(params_, walls_, refPos_, radius_, ballVolumeSum_, zero, solidFraction_, none, noForce);
+            constraint.apply(params_, moved, refPos_, radius_, ballVolumeSum_, fit.volumetricIncrement, solidFraction_, pressure,
+                             loaded);
+        }
+        forceModel_->compute(PoreForceInput{L, refPos_, still, refPos_, radius_, moved, inward, zero, fit, solidFraction_,
+                                            sphereRadius_, wallDisp},
+                             wettedArea_, balls, unloaded);
+        for (size_t w = 0; w < nw; ++w) K[w * nw + j] = -(loaded[w] - unloaded[w]).dot(inward[w]) / scale;
+    }
+    return K;
 }
 
 }  // namespace msflow

@@ -68,6 +68,8 @@ def arguments(argv):
     p.add_argument("--replicas", type=int, default=8, help="ensemble: replicas of each method and state")
     p.add_argument("--states", default="loose,dense", help="ensemble: the box specimens sheared")
     p.add_argument("--jobs", type=int, default=2, help="ensemble: YADE processes at a time")
+    p.add_argument("--resume", action="store_true", help="ensemble: keep the runs an earlier, stopped run of the same "
+                                                         "states and replicas left in OUT/ensemble-work")
     p.add_argument("--perturb", action="store_true", help="also Ew x (1 + 1e-6), the round-off check")
     p.add_argument("--quick", action="store_true", help="a smoke test: few steps, figures meaningless")
     p.add_argument("--out", default=os.path.join(REPO, "results", "accuracy"), help="results folder")

@@ -94,20 +94,44 @@ class Driver(object):
         self.count += 1
         return self._run(self.count, job, timeout, name)
 
-    def run_all(self, tasks, jobs):
-        """Run (job, timeout, name) *tasks* on *jobs* worker processes at a time; results in task order."""
+    def run_all(self, tasks, jobs, reuse=False):
+        """Run (job, timeout, name) *tasks* on *jobs* worker processes at a time; results in task order. With
+        *reuse*, a task whose result an earlier run of the same task list left in the work folder is not run again
+        (its status and wall time as that run recorded them; None where it recorded none)."""
         numbered = []
         for task in tasks:
             self.count += 1
             numbered.append((self.count,) + tuple(task))
+        done = {t[0]: self._reused(t[0], t[3]) for t in numbered} if reuse else {}
+        todo = [t for t in numbered if done.get(t[0]) is None]
         if jobs <= 1:
-            return [self._run(*t) for t in numbered]
-        from concurrent.futures import ThreadPoolExecutor
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
-            return list(pool.map(lambda t: self._run(*t), numbered))
+            ran = [self._run(*t) for t in todo]
+        else:
+            from concurrent.futures import ThreadPoolExecutor
+            with ThreadPoolExecutor(max_workers=jobs) as pool:
+                ran = list(pool.map(lambda t: self._run(*t), todo))
+        done.update({t[0]: r for t, r in zip(todo, ran)})
+        return [done[t[0]] for t in numbered]
+
+    def _base(self, number, name):
+        return os.path.join(self.work, '%03d-%s' % (number, name))
+
+    def _reused(self, number, name):
+        """(status, message, result, wall time) of task *number* from an earlier run, or None."""
+        base = self._base(number, name)
+        if not os.path.exists(base + '.result.json'):
+            return None
+        with open(base + '.result.json') as f:
+            res = json.load(f)
+        status = {'status': 'ok', 'message': '', 'elapsed': None}
+        if os.path.exists(base + '.status.json'):
+            with open(base + '.status.json') as f:
+                status = json.load(f)
+        print('  [reused] %-60s %s' % (name, status['status']), flush=True)
+        return status['status'], status['message'], res, status['elapsed']
 
     def _run(self, number, job, timeout, name):
-        base = os.path.join(self.work, '%03d-%s' % (number, name))
+        base = self._base(number, name)
         job_path, result_path, log_path = base + '.job.json', base + '.result.json', base + '.log'
         for p in (result_path, result_path + '.partial'):
             if os.path.exists(p):
@@ -136,6 +160,8 @@ class Driver(object):
             with open(result_path + '.partial') as f:
                 res = json.load(f)
         print('  [%6.1f s] %-60s %s %s' % (elapsed, name, status, message[:120]), flush=True)
+        with open(base + '.status.json', 'w') as f:
+            json.dump({'status': status, 'message': message, 'elapsed': elapsed}, f)
         return status, message, res, elapsed
 
 

@@ -1,7 +1,16 @@
 """The stiff-fluid servo checks of doc/method.md section 10 (items 4 and 6), as one run: how far msflow's
-fluid-aware servo lets the lateral stress stray during a closed, coupled shear, and what water's modulus costs.
+fluid-aware servo lets the lateral stress stray during a closed, coupled shear, and what water's modulus costs;
+with --column, how its stress-controlled wall takes a load step on a closed soft column.
 
     OMP_NUM_THREADS=1 yade -n -x scripts/stability_checks.py [--steps 10000] [--moduli 6.32e6,2.2e9] [--json FILE]
+    OMP_NUM_THREADS=1 yade -n -x scripts/stability_checks.py --column [--column-steps 20000]
+
+--column: the oedometer column of msflow.oedometer_scene (1,000 balls, contacts a hundredth of the paper's), every
+wall closed and held but the top, which msflow's servo holds at 10 kPa and then at 11 kPa; the paper's Ew, porosity
+law, coupled every=1, no Darcy flow, NewtonIntegrator damping 0.2. Undrained, the step goes to the fluid by
+M_f / (M_f + M), M_f = Ew / n: the mean pressure must settle there. Once with the servo counting the walls' own
+springs as measured (the default) and once with the cell's spring M A^2 / V (``fluid_servo(measured=False)``):
+the mean pressure's range over the last half of the run, and the top wall's stress error.
 
 For each fluid modulus: the paper's loose box (185 balls, seed 1; BoxCell.fluid_servo()) and, at each modulus
 given with --cylinder-moduli (default water's), the loose cylinder (seed 2, its own fluid servo), both
@@ -12,6 +21,7 @@ the mean pore pressure at the end and the run's wall time.
 """
 import argparse
 import json
+import os
 import sys
 import time
 
@@ -23,6 +33,7 @@ from msflow.paper import PAPER_FLUID_MODULUS
 
 PAPER = PAPER_FLUID_MODULUS
 CHUNK = 250
+REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
 
 
 def with_engine(**kw):
@@ -69,6 +80,29 @@ def runs(kind, moduli, steps):
     return out
 
 
+def column_step(steps, measured, cache):
+    """The load step on the closed column with the top on msflow's servo (module docstring): a dict."""
+    from msflow import consolidation, oedometer_scene as scene
+    modulus = scene.measured(cache)
+    O.loadTmp("column")
+    t0 = time.perf_counter()
+    r = consolidation.closedLoadStep(modulus, PAPER, steps, measured=measured, chunk=CHUNK)
+    late = r["means"][len(r["means"]) // 2:] or [float("nan")]
+    top = [abs(e) for e in r["topErrors"][len(r["topErrors"]) // 2:]]
+    return {"servo": "measured springs" if measured else "cell's spring", "theory": r["theory"],
+            "final": r["means"][-1] if r["means"] else float("nan"), "late_min": min(late), "late_max": max(late),
+            "worst_top_error": max(top, default=float("nan")), "stopped": r["stopped"],
+            "range_all": (min(r["means"], default=float("nan")), max(r["means"], default=float("nan"))),
+            "wall_s": time.perf_counter() - t0, "steps": steps}
+
+
+def _column_line(r):
+    return (f"  column, servo on the {r['servo']}: mean u - before {r['final']:.0f} Pa at the end (theory "
+            f"{r['theory']:.0f}); over the last half {r['late_min']:.0f} .. {r['late_max']:.0f} Pa, over the run "
+            f"{r['range_all'][0]:.0f} .. {r['range_all'][1]:.0f} Pa; top stress within {100 * r['worst_top_error']:.1f} % "
+            f"of its goal over the last half; {r['wall_s']:.0f} s" + (f"; {r['stopped'][:300]}" if r["stopped"] else ""))
+
+
 def _line(r):
     return (f"{r['cell']:>8} ({r['balls']} balls), Ew {r['fluidModulus']:.3g} Pa: lateral stress within "
             f"{100 * r['worst_lateral_deviation']:.1f} % of its target; every {r['every']}, {r['updates']} updates, "
@@ -80,10 +114,24 @@ def main(argv):
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--moduli", default=f"{PAPER:.6g},2.2e9", help="the box's fluid moduli [Pa]")
     ap.add_argument("--cylinder-moduli", dest="cylinder", default="2.2e9", help="the cylinder's ('' for none)")
+    ap.add_argument("--column", action="store_true", help="the load step on the closed soft column instead")
+    ap.add_argument("--column-steps", dest="column_steps", type=int, default=20000)
+    ap.add_argument("--cache", default=os.path.join(REPO, "results", "consolidation"), help="--column: the built column")
     ap.add_argument("--json")
     a = ap.parse_args(argv)
-    if a.steps < CHUNK:
-        ap.error(f"--steps must be at least {CHUNK}")
+    if a.steps < CHUNK or a.column_steps < 2 * CHUNK:
+        ap.error(f"--steps must be at least {CHUNK}, --column-steps {2 * CHUNK}")
+    if a.column:
+        from msflow import provenance
+        print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/stability_checks.py"] + list(argv)), flush=True)
+        rows = []
+        for measured in (True, False):
+            rows.append(column_step(a.column_steps, measured, a.cache))
+            print(_column_line(rows[-1]), flush=True)
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump({"column": rows}, f, indent=1)
+        return
     parse = lambda text: [float(v) for v in text.split(",") if v.strip()]
     rows = runs("box", parse(a.moduli), a.steps) + runs("cylinder", parse(a.cylinder), a.steps)
     if a.json:

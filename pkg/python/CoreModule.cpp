@@ -240,6 +240,14 @@ np::ndarray wallForces(BoundCore& c) { return fromVec3(ready(c).wallForces()); }
 np::ndarray fluidStiffnessProduct(BoundCore& c, const np::ndarray& v) {
     return fromVec3(ready(c).fluidStiffnessProduct(toVec3(v, "displacements")));
 }
+np::ndarray wallFluidStiffness(BoundCore& c) {
+    const FluidCore& core = ready(c);
+    const std::vector<double> k = core.wallFluidStiffness();
+    const long nw = core.wallCount();
+    np::ndarray a = np::empty(bp::make_tuple(nw, nw), np::dtype::get_builtin<double>());
+    std::copy(k.begin(), k.end(), reinterpret_cast<double*>(a.get_data()));
+    return a;
+}
 np::ndarray volumetricIncrements(BoundCore& c) { return fromScalars(ready(c).volumetricIncrements()); }
 np::ndarray volumetricStrains(BoundCore& c) { return fromScalars(ready(c).volumetricStrains()); }
 np::ndarray solidFractions(BoundCore& c) { return fromScalars(ready(c).solidFractions()); }
@@ -380,6 +388,7 @@ BOOST_PYTHON_MODULE(_core) {
         .def("ballForces", &ballForces)
         .def("wallForces", &wallForces)
         .def("fluidStiffnessProduct", &fluidStiffnessProduct)
+        .def("wallFluidStiffness", &wallFluidStiffness)
         .def("volumetricIncrements", &volumetricIncrements)
         .def("volumetricStrains", &volumetricStrains)
         .def("setVolumetricStrains", &setVolumetricStrains)

@@ -59,7 +59,7 @@ class BoxCell(Cell):
     _FLAGS = ('wall_left_activated', 'wall_right_activated', 'wall_bottom_activated', 'wall_top_activated',
               'wall_back_activated', 'wall_front_activated')
 
-    def fluid_servo(self, gain=1.0):
+    def fluid_servo(self, gain=1.0, measured=True):
         """Let msflow's servo (:mod:`msflow.wall_servo`, a :yref:`PyRunner` labelled ``<label>_servo`` right after
         the controller, every step) move the walls that the :yref:`TriaxialStressController` moved, solving them
         and the pore fluid's spring together. The controller stays in O.engines as the settings and the
@@ -75,7 +75,11 @@ class BoxCell(Cell):
         whole of it, held the loose box's side walls within 1.3 % of 20 kPa through 10,000 steps of undrained
         shear at water's modulus and within 1.4 % at the paper's (0.25, the cylinder's gain 1 every 4 steps,
         trailed by 12 % and 6 %): the specimen behind the walls is softer than their contacts, so a whole
-        correction still falls short and does not overshoot."""
+        correction still falls short and does not overshoot.
+
+        *measured*: count the walls' own fluid springs as the engine measures them within a step
+        (MeasurementSphereFlowEngine.wallSpring; :mod:`msflow.wall_servo` says why), where it can; False: the
+        cell's spring M A_w A_j / V always, as before (scripts/stability_checks.py --column compares the two)."""
         label = self.label + '_servo'
         if any(e.label == label for e in O.engines):
             return
@@ -83,7 +87,7 @@ class BoxCell(Cell):
         self.servoed = [bool(getattr(tsc, f)) for f in self._FLAGS]
         for f in self._FLAGS:
             setattr(tsc, f, False)
-        self.servo_gain = gain
+        self.servo_gain, self.measured_spring = gain, measured
         self._tsc, self._calls = tsc, 0  # (a scene loaded again gets fresh contact stiffnesses)
         engines = list(O.engines)
         k = [j for j, e in enumerate(engines) if e is tsc or e.label == self.label][0]
@@ -141,8 +145,10 @@ class BoxCell(Cell):
             others = sum(area[axis] * 0.5 * goals[axis] * size[axis] for k, axis, _ in walls if k not in ids) * O.dt
             if self.shearing:
                 others -= area[1] * self.shear_velocity * O.dt
+            spring = (wall_servo.wallSpring([[self.wall_ids[k]] for k, _, _ in stressed])
+                      if getattr(self, 'measured_spring', True) else None)
             d = wall_servo.displacements(errors, [area[axis] for _, axis, _ in stressed], [self._kc[k] for k, _, _ in stressed],
-                                         wall_servo.fluidModulus(self.porosity()), float(np.prod(size)), others)
+                                         wall_servo.fluidModulus(self.porosity()), float(np.prod(size)), others, spring)
             v = wall_servo.speeds(d, O.dt, self.servo_gain, [cap[axis] for _, axis, _ in stressed])
             speed = {k: float(vk) for (k, _, _), vk in zip(stressed, v)}
         for k, axis, out in walls:

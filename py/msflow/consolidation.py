@@ -146,6 +146,34 @@ def loadAndConsolidate(probe, tsc, h, modulus, step, steps, timeFactor, u0, chec
                 seconds=time.time() - clock, running=running)
 
 
+def closedLoadStep(modulus, fluidModulus, steps, measured=True, step=1e3, damping=0.2, chunk=250):
+    """A load *step* [Pa] on the column in the scene closed on every side, its top on msflow's servo (counting
+    the walls' own fluid springs if *measured*, else the cell's, :meth:`msflow.box_cell.BoxCell.fluid_servo`), no
+    Darcy flow, porosity law, coupled every=1: undrained, the mean pressure must settle at M_f / (M_f + M) x step
+    (*theory*; M_f = Ew / n, *modulus* the skeleton's M). A dict: *means* (the mean pressure's rise after each
+    *chunk* steps [Pa]), *topErrors* (the top wall's total stress over its goal, minus 1), *theory*, *stopped* (the
+    engine's message if it stopped the run, else None)."""
+    tsc = scene.controller()
+    fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode="coupled", every=1, pressureLaw="porosity",
+                                        fluidModulus=fluidModulus, permeability=0.0)
+    _insert(fluid, damping)
+    cell = scene.cell(tsc)
+    cell.fluid_servo(measured=measured)
+    O.run(200, True)
+    theory = terzaghi.initialRatio(modulus, fluidModulus / scene.porosity(tsc)) * step
+    u0, goal = fluid.meanPressure(), -tsc.goal2 + step
+    scene.loadStep(tsc, step)
+    means, errors, stopped = [], [], None
+    try:
+        for _ in range(steps // chunk):
+            O.run(chunk, True)
+            means.append(fluid.meanPressure() - u0)
+            errors.append(cell.wall_stresses()["top"] / goal - 1)
+    except (FloatingPointError, RuntimeError) as err:
+        stopped = f"stopped after {len(means) * chunk} steps: {fluid.lastError or err}"
+    return dict(means=means, topErrors=errors, theory=theory, stopped=stopped)
+
+
 def frozen(fluidModulus, steps=40000, law="porosity", start=1e3, checks=(0.2, 0.5, 1.0), **engine):
     """Darcy's part alone: the balls and walls of the column in the scene held still, every sphere at *start*
     [Pa], the top wall drained; {T_v: bottom u / start} and Terzaghi's, with c_v = k M_f / (rho_w g) (a

@@ -276,6 +276,15 @@ class FluidCore(_core.CoreImpl):
         (:func:`msflow.fluid_stiffness.largestEigenvalue`)."""
         return super().fluidStiffnessProduct(as_points(displacements, "displacements", self.ballCount()))
 
+    def wallFluidStiffness(self):
+        """The walls' fluid stiffness (walls x walls) [N/m], in the core's wall order: entry (w, j) is the outward
+        pore force on wall w per metre that wall j moves into the cell from the last update's configuration, the
+        balls held (the undrained term, the force model and the cell-volume constraint, linearised). Within a step
+        that is what a wall servo faces: several times the cell's M A_w A_j / V at a closed wall, whose cutting
+        spheres alone are strained, and 0 on a drained wall's row, whose pressure is held. Changes no state;
+        needs one :meth:`step` first."""
+        return super().wallFluidStiffness()
+
     def setPressures(self, pressures):
         """Impose the pore pressure of every sphere [Pa] (its vapour, if cavitated, is kept: see setVapour)."""
         super().setPressures(as_scalars(pressures, "pressures", self.ballCount()))

@@ -59,6 +59,10 @@ class CylinderCell(Cell):
         #: Stiffness M [Pa] of the pore fluid that the servo counts in the walls' stiffness; None: the fluid engine's
         #: in O.engines (msflow.wall_servo), 0: none.
         self.fluid_modulus = None
+        #: Whether the servo counts the walls' own fluid springs as the engine measures them within a step
+        #: (msflow.wall_servo; the box's servo does by default). Off here until the cylinder's documents
+        #: (doc/validation.md, made with the cell's spring M A^2 / V) are run again with it.
+        self.measured_spring = False
         if build:
             a0 = 0.5 * diameter * math.sqrt(math.pi / (n_sides * self.tan)) * scale
             h0 = height * scale
@@ -182,11 +186,12 @@ class CylinderCell(Cell):
         """One servo update (called by the PyRunner): set plate and platen velocities (:mod:`msflow.wall_servo`:
         the ring and the platens are solved together, with the pore fluid's spring between them)."""
         h, a = self.height(), self.cross_section()
-        groups = []  # (error [Pa], area, contact stiffness, speed cap)
+        groups, walls = [], []  # (error [Pa], area, contact stiffness, speed cap), and each group's wall ids
         if not self.constant_volume:
             area = self.lateral_area()
             groups.append((self.lateral_stress() - self.target, area, self._contact_stiffness(self.plate_ids),
                            self._cap(area, self.apothem())))
+            walls.append(list(self.plate_ids))
         goal = getattr(self, 'axial_goal', None)
         platens = ((self.top_id, 1.0), (self.bottom_id, -1.0)) if goal is None else ((self.top_id, 1.0),)
         if not self.shearing:
@@ -195,11 +200,14 @@ class CylinderCell(Cell):
             for i, sign in platens:
                 groups.append(((sign * O.forces.f(i)[1] + extra) / a - target, a, self._contact_stiffness([i]),
                                self._cap(a, 0.5 * h)))
+                walls.append([i])
         v = []
         if groups:
             e, areas, k, caps = zip(*groups)
             shear = -self.shear_velocity * a * self.period * O.dt if self.shearing else 0.0  # the top platen's
-            d = wall_servo.displacements(e, areas, k, self._fluid_modulus(), self.volume(), shear)
+            measured = getattr(self, 'measured_spring', False) and self.fluid_modulus is None
+            spring = wall_servo.wallSpring(walls) if measured else None
+            d = wall_servo.displacements(e, areas, k, self._fluid_modulus(), self.volume(), shear, spring)
             v = list(wall_servo.speeds(d, self.period * O.dt, self.gain, caps))
         if self.constant_volume:
             # the apothem that gives volume_target at the next update, reached in one period

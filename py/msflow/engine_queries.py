@@ -9,6 +9,10 @@ from yade import O
 
 from . import engine_state
 
+#: Updates between two measurements of the walls' fluid stiffness for :meth:`EngineQueries.wallSpring` (it
+#: follows the packing, which changes slowly; a measurement costs one strain fit per wall).
+SPRING_REFRESH = 100
+
 
 class EngineQueries(object):
     """The query methods of :class:`msflow.MeasurementSphereFlowEngine` (a mixin: it reads the engine's parts)."""
@@ -48,6 +52,33 @@ class EngineQueries(object):
         if not len(weight):
             return 0.0
         return float(np.dot(weight, self._core.pressures()) / self._bodies.volumeWeightSum)
+
+    def wallSpring(self, groups):
+        """The pore fluid's stiffness on groups of walls [N/m], as seen within a step: entry (g, h) is the outward
+        pore force on the walls of group g per metre that every wall of group h moves into the cell along its
+        normal, the balls held (``FluidCore.wallFluidStiffness`` summed over the groups' walls; *groups* a list of
+        lists of wall body ids, a box wall a group of one, a cylinder's ring of plates one group). Measured on the
+        core's update and again every SPRING_REFRESH updates. None in the lumped mode, whose one pressure is the
+        cell's spring M A_g A_h / V, before the core's first update, and when the engine is dead: a servo then
+        counts the cell's spring (msflow.wall_servo)."""
+        if self.dead or self._core is None or self._mode == "lumped":
+            return None
+        self._ready()
+        cache = self.__dict__.get("_springCache")
+        if cache is None or cache[0] is not self._core or self._updates - cache[1] >= SPRING_REFRESH:
+            if not self._core.diagnostics()["updates"]:
+                return None
+            order = {}
+            for k, i in enumerate(self._bodies.coreWallIds().tolist()):
+                order.setdefault(int(i), []).append(k)
+            cache = (self._core, self._updates, self._core.wallFluidStiffness(), order)
+            self.__dict__["_springCache"] = cache
+        matrix, order = cache[2], cache[3]
+        try:
+            rows = [sum((order[int(i)] for i in g), []) for g in groups]
+        except KeyError as err:
+            raise ValueError(f"groups: body {err.args[0]} is not a wall the engine sees") from None
+        return np.array([[matrix[np.ix_(a, b)].sum() for b in rows] for a in rows])
 
     def wallForce(self, id):
         """Pore force [N] the fluid puts on wall ``id`` at the last update."""

@@ -22,6 +22,18 @@ stiffness the side walls of a box held 20 and 24 kPa for thousands of steps (mea
 in drained cells too, since over times shorter than their drainage time they are springs as well; the servo
 then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period.
 
+That cell's spring is the fluid's over times long enough for the balls to even its pressure out. Within a step
+it is not: with the balls held, a closed wall that moves strains only the measurement spheres it cuts, so their
+pressures, which are what push it, rise 4-13 times more than the cell's mean (tests/cpp/FluidSpringTest.cpp),
+and a drained wall holds its pressure and feels none. A servo that corrects by the cell's spring each step then
+moves a closed wall several times too far, and swings once the fluid outweighs the contacts: a 1 kPa step on the
+soft column's top wall swung its mean pressure from +3.2 to -11.5 kPa where the theory gives 0.76
+(scripts/stability_checks.py --column); and it moves a drained wall too little, so a load step on it arrives
+late. So where the engine has measured it (MeasurementSphereFlowEngine.wallSpring, per-sphere modes) the servo
+solves (diag(k) + K) d = A e with that matrix K of the walls' own springs instead (:func:`displacements`'s
+*spring*); the cell's spring stays for the lumped mode, whose uniform pressure it is, and as the feed-forward of
+*volumeChange*.
+
 M comes from the MeasurementSphereFlowEngine in O.engines, unless the cell sets its own.
 """
 import numpy as np
@@ -32,26 +44,38 @@ from .fluid_stiffness import cellCoupling
 
 def fluidModulus(porosity):
     """M [Pa] of the live MeasurementSphereFlowEngine in O.engines (0 when there is none, or it is dead)."""
+    engine = liveEngine()
+    return engine._fluidStiffness(porosity) if engine is not None else 0.0
+
+
+def liveEngine():
+    """The live MeasurementSphereFlowEngine in O.engines, or None."""
     from .engine import MeasurementSphereFlowEngine
-    for e in O.engines:
-        if isinstance(e, MeasurementSphereFlowEngine) and not e.dead:
-            return e._fluidStiffness(porosity)
-    return 0.0
+    return next((e for e in O.engines if isinstance(e, MeasurementSphereFlowEngine) and not e.dead), None)
 
 
-def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0):
+def wallSpring(groups):
+    """The live engine's measured fluid stiffness on *groups* of wall ids [N/m] (its ``wallSpring``), or None."""
+    engine = liveEngine()
+    return engine.wallSpring(groups) if engine is not None else None
+
+
+def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, spring=None):
     """Outward displacements [m] of the servoed walls that cancel their stress *errors* [Pa] (module
     docstring); *stiffness* [N/m] is each wall's contacts' (a wall touching nothing counts as a millionth of
     the stiffest, so that it moves at its speed cap), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's.
     *volumeChange* [m3]: what the walls the servo does not move (a platen shearing the specimen) will change
     the volume by in the period; the fluid's pressure change from it is corrected ahead (without it a
     proportional servo trails a steady shear by the pressure one period's compression makes, over the gain:
-    2 kPa at water's stiffness, measured)."""
+    2 kPa at water's stiffness, measured). *spring* [N/m]: the walls' own fluid stiffness matrix, measured (module
+    docstring), solved with instead of the cell's M A_w A_j / V."""
     e, a = np.asarray(errors, float), np.asarray(areas, float)
     k = np.asarray(stiffness, float)
     k = np.maximum(k, max(1e-6 * float(k.max(initial=0.0)), 1e-30))
     c = cellCoupling(modulus, volume)
     e = e - c * volumeChange
+    if spring is not None:
+        return np.linalg.solve(np.diag(k) + np.asarray(spring, float), a * e)
     s = float(np.sum(a * a * e / k)) / (1.0 + c * float(np.sum(a * a / k)))
     return a / k * (e - c * s)
 

@@ -67,7 +67,8 @@ def ensemble_case(args, say):
         f"{args.jobs} at a time, to axial strain {strain:g}")
     driver = compare_flowengine.Driver(os.path.join(args.out, "ensemble-work"), shutil.which("yade") or "yade")
     rows = [_row(state, name, replica, res, st, msg, el)
-            for (state, name, replica), (st, msg, res, el) in zip(owners, driver.run_all(tasks, args.jobs))]
+            for (state, name, replica), (st, msg, res, el) in zip(owners, driver.run_all(tasks, args.jobs,
+                                                                                         reuse=args.resume))]
     dry = {r["state"]: r["ns"] for r in rows if r["method"] == DRY_METHOD[0]}
     return dict(strain=strain, dry_ns_by_state=dry, jitter=JITTER, replicas=replicas, jobs=args.jobs, states=states,
                 methods=[n for n, _ in methods], rows=rows)

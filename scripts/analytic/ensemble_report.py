@@ -149,6 +149,7 @@ def section(case, figure):
     rows = case["rows"]
     runs = [r for r in rows if r["method"] != DRY]
     seconds = sum(r.get("process_s") or 0 for r in rows)
+    untimed = sum(1 for r in rows if r.get("process_s") is None)
     replicas = max(r["replica"] for r in rows)
     lines = ["## Shear ensembles (part 2)", "",
              f"The comparison's undrained box shear (`scripts/compare_flowengine.py`'s worker: closed cell, side walls "
@@ -161,7 +162,9 @@ def section(case, figure):
              "z that distance in pooled replica standard deviations (`msflow.ensemble`). A ranking is stated only "
              "where it holds at two pooled spreads. The runs' processes took "
              f"{seconds / 60:.0f} min, {case.get('jobs', 2)} at a time ({len(runs)} shear runs and a dry one "
-             "per state, whose cost the x dry column divides by).", ""]
+             "per state, whose cost the x dry column divides by"
+             + (f"; {untimed} runs kept from an earlier, stopped run that recorded no process time" if untimed else "")
+             + ").", ""]
     for state in _states(case):
         lines += _state_lines(case, state)
     lines += [f"![Mean paths and replica spreads]({figure})"]

@@ -102,3 +102,66 @@ TEST(FluidSpring, ABallAloneFeelsItsOwnSpringAndNeedsAnUpdateFirst) {
     EXPECT_THROW(fresh.fluidStiffnessProduct(std::vector<Vec3>(n, Vec3::Zero())), std::runtime_error);
     EXPECT_THROW(core.fluidStiffnessProduct(std::vector<Vec3>(n - 1, Vec3::Zero())), std::invalid_argument);
 }
+
+namespace {
+// The walls' pore forces, outward along each wall's normal, after one more update with wall j moved in by h.
+std::vector<double> outwardWallForces(const FluidCore& core, const std::vector<Wall>& walls) {
+    std::vector<double> f(walls.size());
+    for (size_t w = 0; w < walls.size(); ++w) f[w] = -core.wallForces()[w].dot(walls[w].normal);
+    return f;
+}
+}  // namespace
+
+TEST(FluidSpring, WallStiffnessIsTheLinearisedUpdateOfAMovedWall) {
+    const BoxScene s = boxScene(500, 0.005, 0.58, Vec3(1, 1.5, 1), 7);
+    const size_t nw = s.walls.size();
+    const Vec3 size = s.hi - s.lo;
+    const double volume = size.prod();
+    for (bool images : {false, true}) {
+        const FluidCore probe = restingCore(s, ForceModel::Consistent, images);
+        const std::vector<double> K = probe.wallFluidStiffness();
+        ASSERT_EQ(K.size(), nw * nw);
+        const std::vector<double> atRest = outwardWallForces(probe, s.walls);
+        for (size_t j = 0; j < nw; ++j) {
+            const double h = 1e-9;  // m: far below the skin
+            FluidCore moved = restingCore(s, ForceModel::Consistent, images);
+            std::vector<Vec3> wp = wallPositions(s.walls);
+            wp[j] += h * s.walls[j].normal;  // a plane's normal points into the fluid
+            moved.step(s.packing.positions, wp, 0.0);
+            const std::vector<double> after = outwardWallForces(moved, s.walls);
+            double largest = 0;
+            for (size_t w = 0; w < nw; ++w) largest = std::max(largest, std::abs(K[w * nw + j]));
+            for (size_t w = 0; w < nw; ++w)
+                EXPECT_NEAR(K[w * nw + j], (after[w] - atRest[w]) / h, 1e-4 * largest) << "wall " << w << ", moved " << j;
+            // What a servo that counts the cell's spring M A_j^2 / V assumes of this wall, against what it has.
+            const int axis = int(j / 2);
+            const double area = volume / size[axis];
+            const double modulus = probe.parameters().fluidModulus / (1 - 4.0 / 3.0 * pi * [&] {
+                double v = 0;
+                for (double r : s.packing.radii) v += r * r * r;
+                return v;
+            }() / volume);
+            const double cell = modulus * area * area / volume;
+            std::printf("images %d, wall %zu: own fluid spring %.3g N/m = %.2f x the cell's M A^2 / V\n", int(images), j,
+                        K[j * nw + j], K[j * nw + j] / cell);
+            EXPECT_GT(K[j * nw + j], cell) << "the cutting spheres alone are strained: a wall's spring is stiffer";
+        }
+    }
+}
+
+TEST(FluidSpring, ADrainedWallHoldsItsPressureAndIsNoSpring) {
+    BoxScene s = boxScene(500, 0.005, 0.58, Vec3(1, 1.5, 1), 7);
+    s.walls[3].drained = true;
+    const FluidCore probe = restingCore(s, ForceModel::Consistent, true);
+    const std::vector<double> K = probe.wallFluidStiffness();
+    const size_t nw = s.walls.size();
+    double closed = 0;
+    for (size_t j = 0; j < nw; ++j) closed = std::max(closed, K[j * nw + j]);
+    ASSERT_GT(closed, 0);
+    for (size_t j = 0; j < nw; ++j) EXPECT_EQ(K[3 * nw + j], 0.0) << "a drained wall's pore force is its held pressure's";
+    Parameters p = paperParameters();
+    FluidCore fresh(p);
+    fresh.setBalls(s.packing.positions, s.packing.radii);
+    fresh.setWalls(s.walls);
+    EXPECT_THROW(fresh.wallFluidStiffness(), std::runtime_error);
+}

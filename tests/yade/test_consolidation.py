@@ -7,6 +7,7 @@ import pytest
 from yade import O
 
 from msflow import consolidation, oedometer_scene as scene
+from msflow.paper import PAPER_FLUID_MODULUS
 
 TMP = "consolidation-column"
 
@@ -37,3 +38,20 @@ def test_an_undamped_consolidation_drains_to_the_dry_settlement_without_a_surge(
     # The settlement of a drained column is the dry step's: an independent measure of M, within the dry
     # step's own creep (a few per cent).
     assert math.isclose(r["settlement"], 1.0, abs_tol=0.1)
+
+
+def test_a_load_step_on_the_closed_column_goes_to_the_fluid_without_a_swing(modulus):
+    # Every wall closed, no Darcy flow, the top on msflow's servo counting the walls' measured fluid springs:
+    # undrained, the mean pressure settles at M_f / (M_f + M) x the step. Measured (scripts/stability_checks.py
+    # --column): 0.94-0.95 of it, steady to 0.5 % over the second half; with the cell's spring M A^2 / V the same
+    # step swung the pressures until the divergence guard stopped the run (a wall's own spring is several times
+    # the cell's: tests/cpp/FluidSpringTest.cpp).
+    O.loadTmp(TMP)
+    r = consolidation.closedLoadStep(modulus, PAPER_FLUID_MODULUS, 6000)
+    late = r["means"][len(r["means"]) // 2:]
+    print(f"\nclosed column: mean u rise {r['means'][-1]:.0f} Pa (theory {r['theory']:.0f}), last half "
+          f"{min(late):.0f} .. {max(late):.0f} Pa")
+    assert r["stopped"] is None
+    assert math.isclose(r["means"][-1], r["theory"], rel_tol=0.10)  # the dry M's creep against the quick step
+    assert max(late) - min(late) < 0.03 * r["theory"]
+    assert max(abs(e) for e in r["topErrors"][len(r["topErrors"]) // 2:]) < 0.01

@@ -19,7 +19,11 @@ class EngineQueries(object):
 
     def _ready(self):
         if self._pending is not None:  # a query between the start of the step and the engine: finish the update
-            self._complete()
+            try:
+                self._complete()
+            except Exception as err:  # the update's error is the engine's, whichever PyRunner's query met it
+                self.__dict__["_lastError"] = err
+                raise
         if self._core is None:
             self._build()
 

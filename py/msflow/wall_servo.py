@@ -27,9 +27,9 @@ it is not: with the balls held, a closed wall that moves strains only the measur
 pressures, which are what push it, rise 4-13 times more than the cell's mean (tests/cpp/FluidSpringTest.cpp),
 and a drained wall holds its pressure and feels none. A servo that corrects by the cell's spring each step then
 moves a closed wall several times too far, and swings once the fluid outweighs the contacts: a 1 kPa step on the
-soft column's top wall swung its mean pressure from +3.2 to -11.5 kPa where the theory gives 0.76
-(scripts/stability_checks.py --column); and it moves a drained wall too little, so a load step on it arrives
-late. So where the engine has measured it (MeasurementSphereFlowEngine.wallSpring, per-sphere modes) the servo
+closed soft column's top wall swung the pressures until the divergence guard stopped the run, where with the
+measured springs the mean pressure settles at the theory's M_f / (M_f + M) within the skeleton's creep
+(scripts/stability_checks.py --column, doc/method.md section 10); and it moves a drained wall too little. So where the engine has measured it (MeasurementSphereFlowEngine.wallSpring, per-sphere modes) the servo
 solves (diag(k) + K) d = A e with that matrix K of the walls' own springs instead (:func:`displacements`'s
 *spring*); the cell's spring stays for the lumped mode, whose uniform pressure it is, and as the feed-forward of
 *volumeChange*.

@@ -30,6 +30,15 @@ def _save(plt, fig, path):
     plt.close(fig)
 
 
+def _why(message):
+    """A run's stop message on one line: the engine's own, where YADE wrapped it as a PyRunner's error (the
+    command, the message after 'ERROR:', a stack trace) because it was raised in another engine's PyRunner."""
+    text = str(message)
+    if "ERROR:" in text:
+        text = text.split("ERROR:", 1)[1].split("STACK TRACE:", 1)[0]
+    return " ".join(text.split())
+
+
 def _f(x, fmt="{:.3f}"):
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt.format(x)
 
@@ -123,7 +132,7 @@ def terzaghi_section(case, figure):
                       if not (abs(e[k] - 1) <= v if k == "t50" else e[k] <= v)]
             verdict = "met" if not misses else "missed: " + ", ".join(misses)
         ran = f"{r['same_as']}'s run (it chose {r['chosen']})" if r.get("same_as") else r["chosen"]
-        stopped = f"; stopped: {r['failed']}" if r.get("failed") else ""
+        stopped = f"; stopped: {_why(r['failed'])}" if r.get("failed") else ""
         lines.append(f"| {_modulus_label(r, case)} | {r['damping']:g} | {r.get('slowdown', 1):g} | {r['method']} "
                      f"| {ran}{stopped} "
                      f"| {_f(e['U_mean'])} | {_f(e['U_settlement'])} | {bottom} ({exact}) | {_f(e['t50'])} "
@@ -245,7 +254,7 @@ def mandel_section(case, figure):
             ok = (er["ratio"] > MANDEL_OVERSHOOT and er["exact_time"] / MANDEL_TIME_FACTOR <= er["time"]
                   <= er["exact_time"] * MANDEL_TIME_FACTOR) if not r["failed"] else False
             verdict = "met" if ok else "missed"
-        stopped = f"; stopped: {r['failed']}" if r["failed"] else ""
+        stopped = f"; stopped: {_why(r['failed'])}" if r["failed"] else ""
         cost = f"{r['ns']:.0f} | {r['ns'] / case['dry_ns']:.2f}" if r["history"] else "- | -"
         lines.append(f"| {r['damping']:g} | {r['method']} | {r['chosen']}{stopped} | {_f(er['ratio'])} "
                      f"({er['exact_ratio']:.3f}) | {_f(er['time'])} ({er['exact_time']:.3f}) | {_f(er['ratio_early'])} "

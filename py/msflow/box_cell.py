@@ -72,10 +72,11 @@ class BoxCell(Cell):
         readable from Python), so speeds corrected after it would be undone by it at the next step.
 
         *gain*: the part of the walls' correction (:func:`msflow.wall_servo.displacements`) made per step. 1, the
-        whole of it, held the loose box's side walls within 1.3 % of 20 kPa through 10,000 steps of undrained
-        shear at water's modulus and within 1.4 % at the paper's (0.25, the cylinder's gain 1 every 4 steps,
-        trailed by 12 % and 6 %): the specimen behind the walls is softer than their contacts, so a whole
-        correction still falls short and does not overshoot.
+        whole of it, held the loose box's side walls within 3.2 % of 20 kPa through 10,000 steps of undrained
+        shear at water's modulus and within 1.7 % at the paper's (scripts/stability_checks.py; with the cell's
+        spring 1.2 % and 1.6 %, and 0.25, the cylinder's gain 1 every 4 steps, trailed by 12 % and 6 %): the
+        specimen behind the walls is softer than their contacts, so a whole correction still falls short and
+        does not overshoot.
 
         *measured*: count the walls' own fluid springs as the engine measures them within a step
         (MeasurementSphereFlowEngine.wallSpring; :mod:`msflow.wall_servo` says why), where it can; False: the

@@ -75,14 +75,17 @@ class EngineQueries(object):
             order = {}
             for k, i in enumerate(self._bodies.coreWallIds().tolist()):
                 order.setdefault(int(i), []).append(k)
-            cache = (self._core, self._updates, self._core.wallFluidStiffness(), order)
+            cache = (self._core, self._updates, self._core.wallFluidStiffness(), order, {})
             self.__dict__["_springCache"] = cache
-        matrix, order = cache[2], cache[3]
-        try:
-            rows = [sum((order[int(i)] for i in g), []) for g in groups]
-        except KeyError as err:
-            raise ValueError(f"groups: body {err.args[0]} is not a wall the engine sees") from None
-        return np.array([[matrix[np.ix_(a, b)].sum() for b in rows] for a in rows])
+        matrix, order, summed = cache[2], cache[3], cache[4]
+        key = tuple(tuple(int(i) for i in g) for g in groups)
+        if key not in summed:  # a servo asks for the same groups at every step
+            try:
+                rows = [sum((order[i] for i in g), []) for g in key]
+            except KeyError as err:
+                raise ValueError(f"groups: body {err.args[0]} is not a wall the engine sees") from None
+            summed[key] = np.array([[matrix[np.ix_(a, b)].sum() for b in rows] for a in rows])
+        return summed[key].copy()
 
     def wallForce(self, id):
         """Pore force [N] the fluid puts on wall ``id`` at the last update."""

@@ -18,9 +18,9 @@ is corrected against the contacts alone. A servo that counts the contacts only (
 TriaxialStressController) overshoots once the fluid's spring is a fair part of them, and when the skeleton
 liquefies its contacts' part collapses while the fluid's stays; one that added the fluid's spring to each
 wall's stiffness alone would correct a difference between walls too slowly, by k_w / (k_w + k_f): at water's
-stiffness the side walls of a box held 20 and 24 kPa for thousands of steps (measured). The fluid is counted
-in drained cells too, since over times shorter than their drainage time they are springs as well; the servo
-then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period.
+stiffness the side walls of a box held 20 and 24 kPa for thousands of steps (measured). The cell's spring
+counts the fluid in drained cells too, since over times shorter than their drainage time they are springs as
+well; the servo then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period.
 
 That cell's spring is the fluid's over times long enough for the balls to even its pressure out. Within a step
 it is not: with the balls held, a closed wall that moves strains only the measurement spheres it cuts, so their
@@ -29,9 +29,10 @@ and a drained wall holds its pressure and feels none. A servo that corrects by t
 moves a closed wall several times too far, and swings once the fluid outweighs the contacts: a 1 kPa step on the
 closed soft column's top wall swung the pressures until the divergence guard stopped the run, where with the
 measured springs the mean pressure settles at the theory's M_f / (M_f + M) within the skeleton's creep
-(scripts/stability_checks.py --column, doc/method.md section 10); and it moves a drained wall too little. So where the engine has measured it (MeasurementSphereFlowEngine.wallSpring, per-sphere modes) the servo
-solves (diag(k) + K) d = A e with that matrix K of the walls' own springs instead (:func:`displacements`'s
-*spring*); the cell's spring stays for the lumped mode, whose uniform pressure it is, and as the feed-forward of
+(scripts/stability_checks.py --column, doc/method.md section 10); and it moves a drained wall too little. So
+where the engine has measured it (MeasurementSphereFlowEngine.wallSpring, per-sphere modes) the servo solves
+(diag(k) + K) d = A e with that matrix K of the walls' own springs instead (:func:`displacements`'s *spring*);
+the cell's spring stays for the lumped mode, whose uniform pressure it is, and as the feed-forward of
 *volumeChange*.
 
 M comes from the MeasurementSphereFlowEngine in O.engines, unless the cell sets its own.

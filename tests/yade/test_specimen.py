@@ -166,3 +166,24 @@ def test_a_grading_curve_gives_balls_within_its_sieves_and_survives_save_and_loa
     path = str(tmp_path / 'graded.yade.gz')
     specimen.save(spec, path)
     assert specimen.load(path).params['psd'] == [[0.008, 0.012], [0.0, 1.0]]
+
+
+def test_a_replicas_jitter_is_bounded_and_repeats_by_its_seed():
+    # comparison_runs.jitter_positions makes the shear ensembles' replicas: every ball moved, by at most the
+    # amplitude along each axis, the same offsets for the same seed and others for another.
+    from msflow.comparison_runs import jitter_positions
+    box = specimen.prepare('box', 'loose', seed=1)  # the module's box: the tests before may have built others
+    O.saveTmp('jitter')
+    before = _positions(box.ball_ids)
+    jitter_positions(box.ball_ids, 1e-9, 3)
+    moved = _positions(box.ball_ids) - before
+    O.loadTmp('jitter')
+    jitter_positions(box.ball_ids, 1e-9, 3)
+    again = _positions(box.ball_ids) - before
+    O.loadTmp('jitter')
+    jitter_positions(box.ball_ids, 1e-9, 4)
+    other = _positions(box.ball_ids) - before
+    O.loadTmp('jitter')
+    assert np.all(np.abs(moved) <= 1e-9 * (1 + 1e-6)) and np.all(np.abs(moved).max(axis=1) > 0)
+    np.testing.assert_array_equal(moved, again)
+    assert not np.allclose(moved, other, rtol=0, atol=1e-12)

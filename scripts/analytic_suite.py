@@ -20,8 +20,8 @@ Cases (each writes its rows to results/accuracy/results.json as it goes; --repor
   permeabilities 1e-7 to 1e-2 m/s: the final pore pressure must fall monotonically from the closed cell's to 0
   (:func:`msflow.accuracy.drainage_sweep`); msflow coupled every=1 and auto (its choice printed).
 * ensemble: the comparison's undrained box shear, loose and dense, to 10 %, each method run as --replicas
-  replicas that differ only by 1e-9 m moves of the balls, --jobs YADE processes at a time (about 90 minutes for
-  8 replicas on 2 cores): mean paths, replica spreads, and which methods differ beyond two pooled spreads
+  replicas that differ only by 1e-9 m moves of the balls, --jobs YADE processes at a time (the loose half: 39 minutes
+  for 8 replicas on 2 cores): mean paths, replica spreads, and which methods differ beyond two pooled spreads
   (:mod:`msflow.ensemble`, ``scripts/analytic/ensemble_case.py``).
 * mandel: the column as Mandel's plane-strain specimen (:mod:`msflow.mandel_scene`), x walls drained at the
   confining stress, a 1 kPa step on the top wall, at each NewtonIntegrator damping: the centre's overshoot and its

@@ -73,8 +73,8 @@ class BoxCell(Cell):
 
         *gain*: the part of the walls' correction (:func:`msflow.wall_servo.displacements`) made per step. 1, the
         whole of it, held the loose box's side walls within 3.2 % of 20 kPa through 10,000 steps of undrained
-        shear at water's modulus and within 1.7 % at the paper's (scripts/stability_checks.py; with the cell's
-        spring 1.2 % and 1.6 %, and 0.25, the cylinder's gain 1 every 4 steps, trailed by 12 % and 6 %): the
+        shear at water's modulus and within 1.7 % at the paper's (scripts/stability_checks.py; 0.25, the cylinder's
+        gain 1 every 4 steps, trailed by 12 % and 6 % with the cell's spring): the
         specimen behind the walls is softer than their contacts, so a whole correction still falls short and
         does not overshoot.
 

@@ -1,4 +1,5 @@
 """What the engine tests share: putting the engine into a scene, and an isotropic load step."""
+import pytest
 from yade import O
 from yade.wrapper import NewtonIntegrator
 
@@ -10,6 +11,21 @@ def saved_loose_box(tmp):
     spec = specimen.prepare("box", "loose", seed=1)
     O.saveTmp(tmp)
     return spec
+
+
+def loose_box_fixtures(tmp):
+    """The fixtures *box* (saved_loose_box once per module) and *scene* (that box loaded again for each test), for
+    a test module to bind as ``box, scene = loose_box_fixtures(TMP)``."""
+    @pytest.fixture(scope="module")
+    def box():
+        return saved_loose_box(tmp)
+
+    @pytest.fixture
+    def scene(box):
+        O.loadTmp(tmp)
+        return box
+
+    return box, scene
 
 
 def add_engine(**kw):

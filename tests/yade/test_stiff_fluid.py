@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from yade import O
 
-from engine_scene import add_engine, hold_rattlers, saved_loose_box
+from engine_scene import add_engine, hold_rattlers, loose_box_fixtures
 from msflow import coupling_spectrum, divergence, fluid_stiffness, specimen
 from msflow.paper import PAPER_FLUID_MODULUS
 
@@ -16,15 +16,7 @@ TMP = "stiff-fluid"
 DENSE = "stiff-fluid-dense"
 
 
-@pytest.fixture(scope="module")
-def box():
-    return saved_loose_box(TMP)
-
-
-@pytest.fixture
-def scene(box):
-    O.loadTmp(TMP)
-    return box
+box, scene = loose_box_fixtures(TMP)
 
 
 def shear(cell, steps, chunk=250):

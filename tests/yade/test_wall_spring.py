@@ -5,21 +5,13 @@ import numpy as np
 import pytest
 from yade import O
 
-from engine_scene import add_engine, saved_loose_box
+from engine_scene import add_engine, loose_box_fixtures
 from msflow import wall_servo
 
 TMP = "wall-spring"
 
 
-@pytest.fixture(scope="module")
-def box():
-    return saved_loose_box(TMP)
-
-
-@pytest.fixture
-def scene(box):
-    O.loadTmp(TMP)
-    return box
+box, scene = loose_box_fixtures(TMP)
 
 
 def test_the_cells_spring_as_a_matrix_gives_the_closed_form_displacements():

@@ -215,7 +215,7 @@ def seepage_case(args, say):
 SWEEP_PERMEABILITIES = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 
 
-def _box(state, seed, cache):
+def box_specimen(state, seed, cache):
     """The path of the paper's box specimen (*state*, *seed*), prepared and saved under *cache* the first time."""
     path = os.path.join(cache, f"box-{state}-{seed}.yade.gz")
     if not os.path.exists(path):
@@ -235,7 +235,7 @@ def sweep_case(args, say):
     mean pore pressure must fall monotonically from the closed cell's (undrained) to 0 (drained)."""
     strain = 0.002 if args.quick else 0.02
     ks = SWEEP_PERMEABILITIES[::5] if args.quick else SWEEP_PERMEABILITIES
-    path = _box("loose", 1, args.cache)
+    path = box_specimen("loose", 1, args.cache)
     platens = _drained_platens(path)
     runs = [("undrained reference", dict(kind="msflow", mode="coupled", every=1), None),
             ("dry", dict(kind="dry"), None)]
@@ -296,7 +296,7 @@ def mandel_case(args, say):
     return dict(balls=balls, halfWidth=half, elastic=list(elastic), steps=steps, dry_ns=dry, rows=rows)
 
 
-from analytic.ensemble_case import ensemble_case  # noqa: E402  (it reads _box from here)
+from analytic.ensemble_case import ensemble_case  # noqa: E402  (it reads box_specimen from here)
 
 CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case,
          "mandel": mandel_case, "ensemble": ensemble_case}

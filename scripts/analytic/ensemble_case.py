@@ -54,13 +54,13 @@ def _row(state, name, replica, result, status, message, elapsed):
 
 def ensemble_case(args, say):
     """Every method on every state, *args.replicas* times; a run that fails is kept with its status."""
-    from analytic.cases import _box  # the sweep's specimens, prepared once in the cache
+    from analytic.cases import box_specimen  # the sweep's specimens, prepared once in the cache
     quick = args.quick
     methods = [m for m in METHODS if not quick or m[0] in QUICK_METHODS]
     strain = 0.002 if quick else STRAIN
     states = args.states.split(",")[:1 if quick else None]
     replicas = min(args.replicas, 2) if quick else args.replicas
-    boxes = {state: _box(state, 1, args.cache) for state in states}
+    boxes = {state: box_specimen(state, 1, args.cache) for state in states}
     tasks, owners = _tasks(states, replicas, boxes, methods, strain)
     say(f"ensemble: {len(states)} state(s) x {len(methods)} methods x {replicas} replicas (and a dry run per state) = "
         f"{len(tasks)} runs, "

@@ -67,9 +67,9 @@ class EngineQueries(object):
         counts the cell's spring (msflow.wall_servo)."""
         if self.dead or self._core is None or self._mode == "lumped":
             return None
-        self._ready()
         cache = self.__dict__.get("_springCache")
         if cache is None or cache[0] is not self._core or self._updates - cache[1] >= SPRING_REFRESH:
+            self._ready()  # only to measure: a servo's call at every step must not wait for an overlapped update
             if not self._core.diagnostics()["updates"]:
                 return None
             order = {}

@@ -95,13 +95,16 @@ class BoxCell(Cell):
         engines.insert(k + 1, PyRunner(command=self._command('box_servo'), iterPeriod=1, label=label))
         O.engines = engines
 
-    def hold_axial_stress(self, goal):
+    def hold_axial_stress(self, goal, constant_volume=False):
         # The cylinder's servo reads axial_goal itself; the box's servo follows the controller's goal2, set from
         # it every step just before the servo.
-        Cell.hold_axial_stress(self, goal)
+        Cell.hold_axial_stress(self, goal, constant_volume)
         self.fluid_servo()
         tsc = self._controller()
-        tsc.stressMask = 7
+        tsc.stressMask = 2 if constant_volume else 7
+        if constant_volume:  # the side walls follow the volume, kinematically, after the servo has moved the top
+            self.servoed = [False] * 6
+            self._add_volume_servo(4)
         self.servoed[2], self.servoed[3] = False, True  # bottom still, top stress-controlled
         label = self.label + '_axial'
         if not any(e.label == label for e in O.engines):
@@ -109,6 +112,19 @@ class BoxCell(Cell):
             k = [j for j, e in enumerate(engines) if e.label == self.label + '_servo'][0]
             engines.insert(k, PyRunner(command=self._command('axial_goal_step'), iterPeriod=1, label=label))
             O.engines = engines
+
+    def _add_volume_servo(self, period):
+        """The :yref:`PyRunner` labelled ``<label>_volume`` (every *period* steps, before :yref:`NewtonIntegrator`)
+        that keeps the cell's current volume with the side walls (:meth:`volume_servo`)."""
+        tsc = self._controller()
+        tsc.wall_left_activated = tsc.wall_right_activated = False
+        tsc.wall_front_activated = tsc.wall_back_activated = False
+        self.volume_target, self.period = self.volume(), period
+        eng = list(O.engines)
+        k = [j for j, e in enumerate(eng) if isinstance(e, NewtonIntegrator)][0]
+        eng.insert(k, PyRunner(command=self._command('volume_servo'), iterPeriod=period, initRun=True,
+                               label=self.label + '_volume'))
+        O.engines = eng
 
     def axial_goal_step(self):
         """Before the servo, every step: the controller's axial goal from :attr:`axial_goal` (compression
@@ -179,15 +195,11 @@ class BoxCell(Cell):
         k = [j for j, e in enumerate(eng) if isinstance(e, NewtonIntegrator)][0]
         eng.insert(k, TranslationEngine(ids=[self.top_id], translationAxis=(0, -1, 0),
                                         velocity=velocity, label=self.label + '_shear'))
+        O.engines = eng
         if constant_volume:
-            tsc.wall_left_activated = tsc.wall_right_activated = False
-            tsc.wall_front_activated = tsc.wall_back_activated = False
             if getattr(self, 'servoed', None):
                 self.servoed = [False] * 6
-            self.volume_target, self.period = self.volume(), period
-            eng.insert(k, PyRunner(command=self._command('volume_servo'), iterPeriod=period, initRun=True,
-                                   label=self.label + '_volume'))
-        O.engines = eng
+            self._add_volume_servo(period)
         self._begin_shear(velocity, constant_volume)
 
     def volume_servo(self):

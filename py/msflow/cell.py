@@ -129,15 +129,17 @@ class Cell(object):
                 'bottom': (-O.forces.f(self.bottom_id)[1] + self.extra_axial_force()) / a}
 
     # --- control --------------------------------------------------------------------------
-    def hold_axial_stress(self, goal):
+    def hold_axial_stress(self, goal, constant_volume=False):
         """Stress control of the top platen: from now on it moves so that the total stress on it follows
         ``goal(t)`` [Pa] (t: ``O.time``, a callable), the bottom platen stays still and the lateral stress is held
         at :attr:`target` as before (a cyclic or stress-controlled triaxial test; :mod:`msflow.cyclic`). The
         platen is one more wall of the cell's servo, solved with the others and the pore fluid's spring
-        (:mod:`msflow.wall_servo`)."""
+        (:mod:`msflow.wall_servo`). With *constant_volume* the lateral walls keep the cell's current volume
+        instead, following the platen (the dry emulation of an undrained test)."""
         if not callable(goal):
             raise TypeError('hold_axial_stress: goal must be a callable of the time, got %r' % (goal,))
         self.axial_goal, self.shearing = goal, False
+        self.constant_volume, self.volume_target = constant_volume, self.volume()
         O.bodies[self.bottom_id].state.vel = Vector3(0, 0, 0)
 
     def set_reference(self):
@@ -164,10 +166,13 @@ class Cell(object):
 
     def _next_height(self, height):
         """(period [s], height [m] at the servo's next update) from the current *height*: the top platen moves
-        down at :attr:`shear_velocity` for one servo period.  A constant-volume servo gives the lateral walls
-        the speed that brings the cross-section to :attr:`volume_target` / that height within the period
+        down at :attr:`shear_velocity` for one servo period, or, under :meth:`hold_axial_stress`, at the speed
+        its servo gave it (set before this is asked).  A constant-volume servo gives the lateral walls the
+        speed that brings the cross-section to :attr:`volume_target` / that height within the period
         (kinematic, so it corrects itself at every update)."""
         span = self.period * O.dt
+        if not self.shearing and getattr(self, 'axial_goal', None) is not None:
+            return span, height + O.bodies[self.top_id].state.vel[1] * span
         return span, height - self.shear_velocity * span
 
     # --- PyRunners and persistence --------------------------------------------------------

@@ -42,6 +42,13 @@ from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 STATES = ('loose', 'medium', 'dense')
 RU_LIQUEFIED = 0.95        #: r_u at liquefaction
+#: Unbalanced force below which the specimen is at rest before the cycles. The preparation's 0.01 leaves the loose
+#: specimen creeping once its lateral wall turns frictionless: held at constant volume, its p' then fell from 20
+#: to 3.4 kPa in 2,200 steps with no load at all; settled to 0.001 (330,000 steps, 53 s, the void ratio 1.6 %
+#: lower) it held 20.1 kPa (measured on the loose cylinder, seed 1). Under a held stress that creep, not the
+#: cycles, liquefied the sealed specimen within 0.1 s at any CSR down to 0.0005.
+SETTLE_UNBALANCED = 1e-3
+SETTLE_STEPS = 2000000
 DA_LIQUEFIED = 0.05        #: double-amplitude axial strain at liquefaction
 
 
@@ -62,13 +69,17 @@ def parser():
     ap.add_argument('--frequency', type=float, default=5.0, help='load frequency [Hz] (default 5)')
     ap.add_argument('--shape', choices=('sine', 'triangle'), default='sine')
     ap.add_argument('--max-cycles', type=float, default=100, help='stop here if not liquefied (default 100)')
+    ap.add_argument('--stop-after', type=float, default=None, metavar='CYCLES',
+                    help='stop this many cycles after the first liquefaction criterion is met, even if the other is '
+                         'not (default: run until both are, or to --max-cycles)')
     ap.add_argument('--rows', type=int, default=40, help='history rows per cycle (default 40)')
     ap.add_argument('--vtk-cycles', default='', help='cycles after which to write VTK, e.g. 1,5,10 (default none)')
     ap.add_argument('--out', default=None)
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
     ap.add_argument('--specimen', default=None, help='a specimen.yade.gz of the same state')
-    ap.add_argument('--mode', choices=triaxial.FLUID_MODES, default='coupled')
+    ap.add_argument('--mode', choices=triaxial.FLUID_MODES + ('constant-volume',), default='coupled',
+                    help='the fluid engine\'s mode, or constant-volume (no fluid: the dry emulation)')
     ap.add_argument('--fluid-modulus', type=float, default=PAPER_FLUID_MODULUS)
     ap.add_argument('--permeability', type=float, default=PAPER_PERMEABILITY)
     ap.add_argument('--lateral-friction', type=float, default=0.0)
@@ -86,8 +97,11 @@ def _check(args):
         v = getattr(args, name)
         if not (math.isfinite(v) and v > 0):
             raise ValueError('--%s: must be a positive number, got %r' % (name.replace('_', '-'), v))
-    if args.csr >= 1:
-        raise ValueError('--csr: %g would pull the axial stress below zero at the extension peak' % args.csr)
+    if args.csr >= 0.5:
+        raise ValueError('--csr: %g would pull the total axial stress to zero or below at the extension peak '
+                         '(sigma3 - 2 CSR sigma3); the largest is below 0.5' % args.csr)
+    if args.stop_after is not None and not (math.isfinite(args.stop_after) and args.stop_after >= 0):
+        raise ValueError('--stop-after: a number of cycles >= 0, got %r' % args.stop_after)
     if args.rows < 8:
         raise ValueError('--rows: at least 8 rows per cycle, to see the peaks')
     if not (math.isfinite(args.permeability) and args.permeability >= 0):
@@ -101,8 +115,21 @@ def _check(args):
         args.max_cycles = 1
 
 
+def harmonic(phases, values):
+    """(amplitude, lag [cycles]) of the first harmonic of *values* sampled at *phases* (cycles, evenly spaced
+    over whole cycles): the part of a measured deviator that follows the load q_cyc sin(2 pi phase). Unlike
+    the peaks, it is not moved by the servo's spikes of a step or two, nor by a drift."""
+    w = 2.0 * math.pi * np.asarray(phases, float)
+    v = np.asarray(values, float)
+    if len(v) < 4:
+        return None, None
+    s, c = 2.0 * np.mean(v * np.sin(w)), 2.0 * np.mean(v * np.cos(w))
+    return float(math.hypot(s, c)), float(math.atan2(-c, s) / (2.0 * math.pi))
+
+
 class Cycles(object):
-    """Per cycle: the peak r_u, the double-amplitude axial strain and the largest inertia number."""
+    """Per cycle: the peak r_u, the double-amplitude axial strain, the largest inertia number and the deviator
+    the platen achieved (its first harmonic, :func:`harmonic`)."""
 
     def __init__(self, confining, diameter, density):
         self.confining, self.diameter, self.density = confining, diameter, density
@@ -112,10 +139,12 @@ class Cycles(object):
         k = int(math.floor(cycle))
         if self.current is None or k != self.current['cycle']:
             if self.current is not None:
-                self.rows.append(self.current)
+                self._close()
             self.current = {'cycle': k, 'ru_max': -math.inf, 'ea_min': math.inf, 'ea_max': -math.inf, 'inertia': 0.0,
-                            'q_min': math.inf, 'q_max': -math.inf}
+                            'q_min': math.inf, 'q_max': -math.inf, 'phases': [], 'q': []}
         c = self.current
+        c['phases'].append(cycle)
+        c['q'].append(row['deviator_stress'])
         c['q_min'], c['q_max'] = min(c['q_min'], row['deviator_stress']), max(c['q_max'], row['deviator_stress'])
         c['ru_max'] = max(c['ru_max'], row['pore_pressure'] / self.confining)
         c['ea_min'], c['ea_max'] = min(c['ea_min'], row['axial_strain']), max(c['ea_max'], row['axial_strain'])
@@ -125,12 +154,24 @@ class Cycles(object):
             c['inertia'] = max(c['inertia'], rate * self.diameter * math.sqrt(self.density / p))
         self.last = row
 
+    def _close(self):
+        c = self.current
+        # a cycle's first harmonic needs the whole cycle: a cut last cycle has none
+        whole = len(c['phases']) >= 8 and c['phases'][-1] - c['phases'][0] > 0.9
+        c['q_amplitude'], c['q_lag'] = harmonic(c['phases'], c['q']) if whole else (None, None)
+        del c['phases'], c['q']
+        self.rows.append(c)
+
     def double_amplitude(self):
         c = self.current
         return c['ea_max'] - c['ea_min'] if c else 0.0
 
     def all(self):
-        return self.rows + ([self.current] if self.current else [])
+        """Every cycle's row, the current one closed."""
+        if self.current is not None:
+            self._close()
+            self.current = None
+        return self.rows
 
 
 class Run(triaxial.Run):
@@ -143,13 +184,38 @@ class Run(triaxial.Run):
         self.cycles = Cycles(self.confining, 2.0 * float(np.mean([O.bodies[i].shape.radius for i in self.ids])),
                              specimens.BALL_DENSITY)
 
+    def after_friction_change(self):
+        """Settle the dry specimen again at sigma3 once its lateral wall has lost the preparation's friction, and
+        until it has stopped creeping (:data:`SETTLE_UNBALANCED`); save it as ``specimen_settled.yade.gz``. The
+        strains count from here and the summary's ``resettled`` has the steps and the void ratio."""
+        p = dict(specimens.DEFAULTS, **self.spec.params)
+        steps, ok = specimens.run_until(self.cell, p['tol_stress'], SETTLE_UNBALANCED, SETTLE_STEPS)
+        self.cell.set_reference()
+        self.resettled = {'steps': steps, 'converged': ok, 'unbalanced_force': SETTLE_UNBALANCED,
+                          'e0_cell': specimens.void_ratio_cell(self.cell, self.ids),
+                          'e0_inner': specimens.void_ratio_inner(self.cell, self.ids, self.spec.inner_margin)}
+        if not ok:
+            print('WARNING: the specimen did not settle within %d steps after the lateral friction changed' % steps,
+                  flush=True)
+        specimens.save(self.spec, os.path.join(self.out, 'specimen_settled.yade.gz'))
+
     def phase(self, t=None):
         return ((O.time if t is None else t) - self.load_time) * self.args.frequency
 
     def load(self):
         self.load_time = O.time
         a = self.args
-        self.cell.hold_axial_stress(lambda t: self.confining + self.q_cyc * wave(a.shape, (t - self.load_time) * a.frequency))
+
+        def q(t):
+            return self.q_cyc * wave(a.shape, (t - self.load_time) * a.frequency)
+        if a.mode == 'constant-volume':
+            # The walls carry the effective stresses only: the platen's goal is the lateral walls' stress plus the
+            # deviator (the total stresses differ from them by the same equivalent pore pressure). It cannot pull:
+            # once sigma3' < q_cyc the extension peak is cut at zero, and the specimen has liquefied by then.
+            cell = self.cell
+            self.cell.hold_axial_stress(lambda t: max(cell.lateral_stress() + q(t), 0.0), constant_volume=True)
+        else:
+            self.cell.hold_axial_stress(lambda t: self.confining + q(t))
 
     def steps_per_row(self):
         return max(1, int(round(1.0 / (self.args.frequency * self.args.rows * O.dt))))
@@ -166,20 +232,25 @@ class Run(triaxial.Run):
             self.liquefied['double_amplitude'] = n
         while self.args.vtk_at and n >= self.args.vtk_at[0]:
             self.write_vtk('cycle%g' % self.args.vtk_at.pop(0))
-        both = all(v is not None for v in self.liquefied.values())
-        return both or n >= self.args.max_cycles - 1e-9
+        met = [v for v in self.liquefied.values() if v is not None]
+        after = self.args.stop_after
+        return (len(met) == len(self.liquefied) or n >= self.args.max_cycles - 1e-9
+                or (after is not None and bool(met) and n >= min(met) + after))
 
     def finish(self):
         h = self.history
         cycles = self.cycles.all()
         with open(os.path.join(self.out, 'cycles.csv'), 'w', newline='') as f:
             w = csv.writer(f)
-            w.writerow(['cycle', 'ru_max', 'double_amplitude_strain', 'inertia_number_max', 'q_max', 'q_min'])
+            w.writerow(['cycle', 'ru_max', 'double_amplitude_strain', 'inertia_number_max', 'q_max', 'q_min',
+                        'q_amplitude', 'q_lag_cycles'])
             for c in cycles:
                 w.writerow([c['cycle'], '%.6g' % c['ru_max'], '%.6g' % (c['ea_max'] - c['ea_min']), '%.4g' % c['inertia'],
-                            '%.6g' % c['q_max'], '%.6g' % c['q_min']])
+                            '%.6g' % c['q_max'], '%.6g' % c['q_min'], _g(c['q_amplitude']), _g(c['q_lag'])])
         final = dict(h.rows[-1])
         inertia = [c['inertia'] for c in cycles if c['inertia'] > 0]
+        amplitudes = [c['q_amplitude'] for c in cycles if c['q_amplitude'] is not None]
+        lags = [c['q_lag'] for c in cycles if c['q_lag'] is not None]
         a = self.args
         self.summary = {
             'state': self.state, 'cell': self.cell.kind, 'seed': self.spec.seed, 'mode': a.mode, 'csr': a.csr,
@@ -191,12 +262,12 @@ class Run(triaxial.Run):
             'cycles_run': self.phase(final['time']), 'final': final,
             'inertia_number_first_cycle': cycles[0]['inertia'] if cycles else None,
             # what the platen achieved: the cell's servo can trail a soft specimen, so the CSR is checked here
-            'q_amplitude_achieved': (float(np.median([0.5 * (c['q_max'] - c['q_min']) for c in cycles]))
-                                     if cycles else None),
+            'q_amplitude_achieved': float(np.median(amplitudes)) if amplitudes else None,
+            'q_lag_cycles': float(np.median(lags)) if lags else None,
             'inertia_number_median': float(np.median(inertia)) if inertia else None,
             'max_abs_terzaghi_residual': float(np.abs(h.column('terzaghi_residual')).max()),
             'wall_time_preparation_s': self.prep_time, 'wall_time_shear_s': self.shear_time,
-            'dem_steps': int(final['steps']), 'dem_dt': O.dt}
+            'dem_steps': int(final['steps']), 'dem_dt': O.dt, 'resettled': getattr(self, 'resettled', None)}
         if self.fluid is not None:
             self.summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery)
         output.write_summary(os.path.join(self.out, 'summary.json'), self.summary)
@@ -220,13 +291,17 @@ class Run(triaxial.Run):
               % (s['cycles_run'], _cycle(s['N_L_ru']), _cycle(s['N_L_double_amplitude'])))
         achieved = (s['q_amplitude_achieved'] or 0.0) / s['q_cyc']
         warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
-                'half-amplitude per cycle): the platen did not follow the load, so the CSR applied is not the one asked'
+                'first harmonic per cycle): the platen did not follow the load, so the CSR applied is not the one asked'
                 % (100 * achieved))
         return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; q amplitude %.0f %% of q_cyc; inertia number %.2g (first '
                 'cycle) .. %.2g (median); %d steps in %.0f s; results in %s%s'
                 % (self.state, s['csr'], s['e0_cell'], s['n_balls'], nl, 100 * achieved,
                    s['inertia_number_first_cycle'] or 0, s['inertia_number_median'] or 0, s['dem_steps'],
                    s['wall_time_shear_s'], self.out, warn))
+
+
+def _g(x):
+    return '' if x is None else '%.6g' % x
 
 
 def _cycle(n):

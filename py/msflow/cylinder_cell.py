@@ -209,18 +209,17 @@ class CylinderCell(Cell):
             spring = wall_servo.wallSpring(walls) if measured else None
             d = wall_servo.displacements(e, areas, k, self._fluid_modulus(), self.volume(), shear, spring)
             v = list(wall_servo.speeds(d, self.period * O.dt, self.gain, caps))
+        if not self.shearing:  # the platens first: a constant-volume ring follows the stress-controlled one
+            for (i, sign), vt in zip(platens, v[len(v) - len(platens):]):
+                O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
         if self.constant_volume:
             # the apothem that gives volume_target at the next update, reached in one period
             span, h_next = self._next_height(h)
             goal = math.sqrt(self.volume_target / (h_next * self.n_sides * self.tan))
             lateral = (goal - self.apothem()) / span
         else:
-            lateral = v.pop(0)
+            lateral = v[0]
         states, normals = self._states()
         for st, n in zip(states, normals):
             st.vel = n * lateral
-        if self.shearing:
-            return
-        for (i, sign), vt in zip(platens, v):
-            O.bodies[i].state.vel = Vector3(0, sign * vt, 0)
 

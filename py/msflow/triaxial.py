@@ -100,6 +100,7 @@ class Run(object):
         self.cell, self.ids = self.spec.cell, self.spec.ball_ids
         if args.lateral_friction != specimens.FRICTION:
             specimens.set_lateral_friction(self.cell, args.lateral_friction)
+            self.after_friction_change()
         self.confining = self.cell.target
         self.fluid = _add_fluid(args) if args.mode in FLUID_MODES else None
         if self.fluid is not None:
@@ -110,6 +111,11 @@ class Run(object):
         self.in_session = not session.exits_after_script()
         self.finish_when_done = False  # True: the recorder writes the results (O.run() at the prompt ran the test)
         self.colour_balls = args.colour and session.has_display()
+
+    def after_friction_change(self):
+        """Called once the lateral wall has its test friction, before the fluid: nothing here, the monotonic
+        test shears at once (the platen's speed holds the packing as it adjusts; doc/validation.md was measured
+        so). :mod:`msflow.cyclic` settles the specimen again."""
 
     # -- measuring -----------------------------------------------------------------------------------
     def row(self, steps_done=0):

@@ -1,0 +1,260 @@
+"""doc/cyclic.md from the results of ``scripts/cyclic_resistance.py`` (one folder per state)::
+
+    /usr/bin/python3 scripts/cyclic_report.py results/resistance_loose results/resistance_medium [--out doc/cyclic.md]
+
+Copies each state's resistance curve and, from its first mode's run at the largest CSR and first seed, the
+effective stress path, the loops and r_u against the cycles into ``doc/figures/cyclic/``; every number in the
+document is read from the folders' resistance.json and the runs' summaries.
+"""
+import argparse
+import json
+import os
+import shutil
+import sys
+
+import numpy as np
+
+from msflow import provenance
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+B_RANGE = (0.1, 0.5)          #: the issue's range for b (laboratory and DEM sands: 0.2-0.35)
+FAST, SLOW = 20, 100          #: the largest CSR liquefies within FAST cycles; the smallest survives SLOW
+TERZAGHI = 0.10               #: Terzaghi's residual on the walls, over sigma3, through the cycles
+ORDER = ('loose', 'medium', 'dense')
+
+
+def load(folder):
+    with open(os.path.join(folder, 'resistance.json')) as f:
+        r = json.load(f)
+    r['folder'] = folder
+    return r
+
+
+def fmt(x, spec='%.2f', none='-'):
+    return none if x is None else spec % x
+
+
+def summary_of(r, mode, csr, seed):
+    path = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, csr, seed), 'summary.json')
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def settled_e0(r, mode):
+    out = []
+    for row in r['rows']:
+        if row['mode'] != mode:
+            continue
+        s = summary_of(r, mode, row['csr'], row['seed'])
+        if s and s.get('resettled'):
+            out.append(s['resettled']['e0_cell'])
+    return out
+
+
+def copy_figures(r, figdir):
+    state, mode, top, seed = r['state'], r['modes'][0], max(r['levels']), r['seeds'][0]
+    run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, top, seed))
+    names = {}
+    for src, tag in (('resistance.png', None), ('butterfly.png', 'butterfly'), ('loops.png', 'loops'),
+                     ('cycles.png', 'cycles')):
+        path = os.path.join(r['folder'], src) if tag is None else os.path.join(run, src)
+        if os.path.exists(path):
+            name = 'cyclic_%s_%s' % (state, tag or 'resistance') + '.png'
+            shutil.copyfile(path, os.path.join(figdir, name))
+            names[tag or 'resistance'] = name
+    return names, (mode, top, seed)
+
+
+def levels_table(r, mode):
+    lines = ['| CSR | N_L (r_u 0.95) per seed | mean | N_L (DA 5 %) per seed | q achieved / q_cyc | '
+             'max Terzaghi residual | wall time per run [s] |', '|---|---|---|---|---|---|---|']
+    for csr in r['levels']:
+        rows = sorted((x for x in r['rows'] if x['mode'] == mode and x['csr'] == csr), key=lambda x: x['seed'])
+        if not rows:
+            continue
+
+        def n(x, key):
+            if x.get('cycles_run') is None:
+                return x['status']
+            return '%.2f' % x[key] if x[key] is not None else '> %.0f' % x['cycles_run']
+        ru = [x['N_L_ru'] for x in rows]
+        mean = '%.2f' % np.mean(ru) if all(v is not None for v in ru) else '-'
+        q = [x['q_achieved_ratio'] for x in rows if x.get('q_achieved_ratio') is not None]
+        t = [x['max_abs_terzaghi_residual'] for x in rows if x.get('max_abs_terzaghi_residual') is not None]
+        w = [x['wall_time_shear_s'] for x in rows if x.get('wall_time_shear_s') is not None]
+        lines.append('| %g | %s | %s | %s | %s | %s | %s |' % (
+            csr, ', '.join(n(x, 'N_L_ru') for x in rows), mean, ', '.join(n(x, 'N_L_double_amplitude') for x in rows),
+            '%.2f .. %.2f' % (min(q), max(q)) if q else '-', '%.3f' % max(t) if t else '-',
+            '%.0f' % np.mean(w) if w else '-'))
+    return '\n'.join(lines)
+
+
+def fit_line(f):
+    if not f or f.get('b') is None:
+        return 'no fit (fewer than three liquefied runs on two levels, or N_L not falling with the CSR)'
+    return ('CSR = %.3g N_L^-%.3f (b standard error %.3f, log10 a standard error %.3f; %d runs; scatter of log10 N_L '
+            'about the line %.2f)' % (f['a'], f['b'], f['b_se'], f['log10_a_se'], f['points'], f['scatter']))
+
+
+def targets(r):
+    """(target, measured, verdict) for one state, on its first mode (the fluid)."""
+    mode = r['modes'][0]
+    fits = r['fits'][mode]['ru']
+    table = fits['levels']
+    top, bottom = table[-1], table[0]
+    out = []
+    top_ok = top['liquefied'] == top['runs'] and top['N_L'] and max(top['N_L']) <= FAST
+    out.append(('liquefies at the largest CSR (%g) within %d cycles' % (top['csr'], FAST),
+                '%d of %d runs liquefied; N_L %s' % (top['liquefied'], top['runs'],
+                                                     ', '.join('%.2f' % v for v in top['N_L']) or '-'),
+                'met' if top_ok else 'missed'))
+    bottom_ok = bottom['liquefied'] == 0 and (bottom['survived_to'] or 0) >= SLOW - 1e-6
+    out.append(('survives %d cycles at the smallest CSR (%g)' % (SLOW, bottom['csr']),
+                '%d of %d runs liquefied%s' % (bottom['liquefied'], bottom['runs'],
+                                              '; N_L %s' % ', '.join('%.2f' % v for v in bottom['N_L'])
+                                              if bottom['N_L'] else ''),
+                'met' if bottom_ok else 'missed'))
+    mono = fits['monotonic']
+    out.append(('N_L falls monotonically with the CSR (mean of the seeds)', str(mono),
+                'met' if mono else 'missed'))
+    f = fits['fit']
+    b = f.get('b') if f else None
+    out.append(('fitted b in %g-%g' % B_RANGE, fmt(b, '%.3f') + (' +- %.3f' % f['b_se'] if b is not None else ''),
+                'met' if b is not None and B_RANGE[0] <= b <= B_RANGE[1] else 'missed'))
+    res = [x['max_abs_terzaghi_residual'] for x in r['rows'] if x['mode'] == mode
+           and x.get('max_abs_terzaghi_residual') is not None]
+    out.append(('Terzaghi residual within %.0f %% of sigma3 through the cycles' % (100 * TERZAGHI),
+                'largest %.3f' % max(res) if res else '-', 'met' if res and max(res) <= TERZAGHI else 'missed'))
+    hours = r['wall_time_s'] / 3600.0
+    out.append(('the resistance curve of the state runs in under an hour on this machine (all modes)',
+                '%.2f h (%d jobs)' % (hours, r['jobs']), 'met' if hours < 1 else 'missed'))
+    return out
+
+
+def denser_check(results):
+    """At equal CSR the denser state takes more cycles: on the levels two states share, and on the fitted
+    CSR at 15 cycles."""
+    lines = []
+    states = [r for s in ORDER for r in results if r['state'] == s]
+    for a, b in zip(states, states[1:]):
+        mode = a['modes'][0]
+        la = {lv['csr']: lv for lv in a['fits'][mode]['ru']['levels']}
+        lb = {lv['csr']: lv for lv in b['fits'][mode]['ru']['levels']}
+        shared = sorted(set(la) & set(lb))
+        for c in shared:
+            # the looser one's mean N_L over its liquefied runs, against the denser one's (None: none liquefied)
+            ma = np.mean(la[c]['N_L']) if la[c]['N_L'] else None
+            mb = np.mean(lb[c]['N_L']) if lb[c]['N_L'] else None
+            verdict = ('met' if (ma is not None and (mb is None or mb > ma)) else 'missed')
+            lines.append('| %s vs %s at CSR %g | %s vs %s | %s |' % (
+                a['state'], b['state'], c, _cycles(ma, la[c]), _cycles(mb, lb[c]), verdict))
+        ca, cb = a['fits'][mode]['ru']['csr_15'], b['fits'][mode]['ru']['csr_15']
+        lines.append('| %s vs %s: CSR at 15 cycles (fit) | %s vs %s | %s |' % (
+            a['state'], b['state'], fmt(ca, '%.3g'), fmt(cb, '%.3g'),
+            'met' if ca is not None and cb is not None and cb > ca else 'missed' if ca and cb else 'no fit'))
+    return lines
+
+
+def _cycles(mean, level):
+    if level['liquefied'] == level['runs']:
+        return 'N_L %.2f' % mean
+    return '%d of %d liquefied%s' % (level['liquefied'], level['runs'],
+                                    ', others > %.0f' % level['survived_to'] if level['survived_to'] else '')
+
+
+def fluid_vs_cv(r):
+    modes = r['modes']
+    if len(modes) < 2:
+        return []
+    lines = ['| CSR | %s |' % ' | '.join('%s: mean N_L (liquefied/runs)' % m for m in modes),
+             '|---|%s' % ('---|' * len(modes))]
+    per = {m: {lv['csr']: lv for lv in r['fits'][m]['ru']['levels']} for m in modes}
+    for c in r['levels']:
+        cells = []
+        for m in modes:
+            lv = per[m].get(c)
+            cells.append('-' if lv is None else '%s (%d/%d)' % (fmt(np.mean(lv['N_L']) if lv['N_L'] else None),
+                                                                lv['liquefied'], lv['runs']))
+        lines.append('| %g | %s |' % (c, ' | '.join(cells)))
+    return lines
+
+
+def frequency_table(r):
+    rows = r.get('frequency_study') or []
+    if not rows:
+        return []
+    base = [x for x in r['rows'] if x['mode'] == r['modes'][0] and x['csr'] == max(r['levels'])
+            and x['seed'] == r['seeds'][0]]
+    lines = ['| frequency [Hz] | N_L (r_u) | N_L (DA 5 %) | median inertia number | q achieved / q_cyc |',
+             '|---|---|---|---|---|']
+    for x in sorted(base + rows, key=lambda x: x.get('frequency') or 0):
+        lines.append('| %s | %s | %s | %s | %s |' % (fmt(x.get('frequency'), '%g'), fmt(x.get('N_L_ru')),
+                                                    fmt(x.get('N_L_double_amplitude')),
+                                                    fmt(x.get('inertia_number_median'), '%.2g'),
+                                                    fmt(x.get('q_achieved_ratio'))))
+    return lines
+
+
+def section(r, figdir):
+    names, (mode, top, seed) = copy_figures(r, figdir)
+    e0 = settled_e0(r, r['modes'][0])
+    first = summary_of(r, mode, top, seed) or {}
+    out = ['## %s' % r['state'], '',
+           '*Campaign: %s*' % r['header'].strip().strip('*'), '',
+           '%d CSR levels x %d seeds x modes %s; %s balls; void ratio of the cell after settling %s; frequency '
+           '%s Hz; runs stop %g cycles after the first criterion or at %g cycles; %d jobs, %.0f min in all.' % (
+               len(r['levels']), len(r['seeds']), ', '.join(r['modes']), first.get('n_balls', '-'),
+               '%.3f (%.3f .. %.3f)' % (np.mean(e0), min(e0), max(e0)) if e0 else '-',
+               fmt(first.get('frequency'), '%g'), r['stop_after'], r['max_cycles'], r['jobs'],
+               r['wall_time_s'] / 60.0), '']
+    for m in r['modes']:
+        f = r['fits'][m]
+        out += ['### %s' % m, '', levels_table(r, m), '',
+                '- fit on r_u: %s' % fit_line(f['ru']['fit']),
+                '- CSR at 15 cycles (fit): %s; N_L monotonic in the CSR: %s' % (fmt(f['ru']['csr_15'], '%.3g'),
+                                                                            f['ru']['monotonic']),
+                '- fit on DA 5 %%: %s' % fit_line(f['double_amplitude']['fit']), '']
+    cmp = fluid_vs_cv(r)
+    if cmp:
+        out += ['### The fluid and the constant-volume shortcut', ''] + cmp + ['']
+    ft = frequency_table(r)
+    if ft:
+        out += ['### Loading rate (%s, CSR %g, seed %d)' % (mode, top, seed), ''] + ft + ['']
+    out += ['### Targets (%s)' % r['modes'][0], '', '| target | measured | verdict |', '|---|---|---|']
+    out += ['| %s | %s | %s |' % t for t in targets(r)]
+    out += ['']
+    if 'resistance' in names:
+        out += ['![%s resistance](figures/cyclic/%s)' % (r['state'], names['resistance']), '']
+    figs = [(k, names[k]) for k in ('butterfly', 'loops', 'cycles') if k in names]
+    if figs:
+        out += ['%s, CSR %g, seed %d:' % (mode, top, seed), '']
+        out += ['![%s %s](figures/cyclic/%s)' % (r['state'], k, n) for k, n in figs] + ['']
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('folders', nargs='+')
+    ap.add_argument('--out', default=os.path.join(REPO, 'doc', 'cyclic.md'))
+    args = ap.parse_args(argv)
+    results = sorted((load(f) for f in args.folders), key=lambda r: ORDER.index(r['state']))
+    figdir = os.path.join(os.path.dirname(os.path.abspath(args.out)), 'figures', 'cyclic')
+    os.makedirs(figdir, exist_ok=True)
+    doc = ['# Cyclic undrained triaxial tests: the liquefaction resistance curve', '',
+           provenance.header(REPO, ['/usr/bin/python3', 'scripts/cyclic_report.py'] +
+                             list(sys.argv[1:] if argv is None else argv)).strip(), '',
+           open(os.path.join(REPO, 'doc', 'notes', 'cyclic-method.md')).read().strip(), '']
+    for r in results:
+        doc += section(r, figdir)
+    dense = denser_check(results)
+    if dense:
+        doc += ['## Denser takes more cycles', '', '| comparison | cycles | verdict |', '|---|---|---|'] + dense + ['']
+    with open(args.out, 'w') as f:
+        f.write('\n'.join(doc).rstrip() + '\n')
+    print('wrote %s' % args.out)
+
+
+if __name__ == '__main__':
+    main()

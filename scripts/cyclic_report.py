@@ -7,6 +7,7 @@ effective stress path, the loops and r_u against the cycles into ``doc/figures/c
 document is read from the folders' resistance.json and the runs' summaries.
 """
 import argparse
+import csv
 import json
 import os
 import shutil
@@ -14,7 +15,8 @@ import sys
 
 import numpy as np
 
-from msflow import provenance
+import cyclic_resistance
+from msflow import provenance, resistance
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 B_RANGE = (0.1, 0.5)          #: the issue's range for b (laboratory and DEM sands: 0.2-0.35)
@@ -35,7 +37,27 @@ def fmt(x, spec='%.2f', none='-'):
 
 
 def summary_of(r, mode, csr, seed):
-    path = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, csr, seed), 'summary.json')
+    return summary_of_dir(os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, csr, seed)))
+
+
+def achieved(r, row):
+    """The run's achieved deviator over q_cyc, on the cycles before it liquefied (msflow.resistance)."""
+    run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d%s' % (
+        row['mode'], row['csr'], row['seed'], '_f%g' % row['frequency'] if row.get('study') else ''))
+    s = summary_of_dir(run)
+    path = os.path.join(run, 'cycles.csv')
+    if s is None or not os.path.exists(path):
+        return None
+    with open(path) as f:
+        cycles = [{'cycle': int(c['cycle']), 'q_amplitude': float(c['q_amplitude']) if c.get('q_amplitude') else None}
+                  for c in csv.DictReader(f)]
+    met = [v for v in (s['N_L_ru'], s['N_L_double_amplitude']) if v is not None]
+    a = resistance.achieved_amplitude(cycles, min(met) if met else None)
+    return a / s['q_cyc'] if a is not None else None
+
+
+def summary_of_dir(run):
+    path = os.path.join(run, 'summary.json')
     if not os.path.exists(path):
         return None
     with open(path) as f:
@@ -68,7 +90,7 @@ def copy_figures(r, figdir):
 
 
 def levels_table(r, mode):
-    lines = ['| CSR | N_L (r_u 0.95) per seed | mean | N_L (DA 5 %) per seed | q achieved / q_cyc | '
+    lines = ['| CSR | N_L (r_u 0.95) per seed | mean | N_L (DA 5 %) per seed | q achieved / q_cyc, before N_L | '
              'max Terzaghi residual | wall time per run [s] |', '|---|---|---|---|---|---|---|']
     for csr in r['levels']:
         rows = sorted((x for x in r['rows'] if x['mode'] == mode and x['csr'] == csr), key=lambda x: x['seed'])
@@ -81,7 +103,7 @@ def levels_table(r, mode):
             return '%.2f' % x[key] if x[key] is not None else '> %.0f' % x['cycles_run']
         ru = [x['N_L_ru'] for x in rows]
         mean = '%.2f' % np.mean(ru) if all(v is not None for v in ru) else '-'
-        q = [x['q_achieved_ratio'] for x in rows if x.get('q_achieved_ratio') is not None]
+        q = [v for v in (achieved(r, x) for x in rows) if v is not None]
         t = [x['max_abs_terzaghi_residual'] for x in rows if x.get('max_abs_terzaghi_residual') is not None]
         w = [x['wall_time_shear_s'] for x in rows if x.get('wall_time_shear_s') is not None]
         lines.append('| %g | %s | %s | %s | %s | %s | %s |' % (
@@ -89,6 +111,28 @@ def levels_table(r, mode):
             '%.2f .. %.2f' % (min(q), max(q)) if q else '-', '%.3f' % max(t) if t else '-',
             '%.0f' % np.mean(w) if w else '-'))
     return '\n'.join(lines)
+
+
+def achieved_rows(r):
+    """The campaign's rows with the CSR the platen achieved before liquefaction (``csr``) in place of the
+    nominal one (kept as ``nominal_csr``); rows without a measured amplitude are left out."""
+    out = []
+    for x in r['rows']:
+        ratio = achieved(r, x) if x.get('cycles_run') is not None else None
+        if ratio is not None:
+            out.append(dict(x, csr=x['csr'] * ratio, nominal_csr=x['csr'], ratio=ratio))
+    return out
+
+
+def achieved_fits(r):
+    """Per mode: the fit of N_L (r_u) on the achieved CSR, as :func:`cyclic_resistance.analyse` gives it."""
+    rows = achieved_rows(r)
+    out = {}
+    for mode in r['modes']:
+        liq = [(x['csr'], x['N_L_ru']) for x in rows if x['mode'] == mode and x['N_L_ru'] is not None and x['N_L_ru'] > 0]
+        f = resistance.fit([c for c, _ in liq], [n for _, n in liq]) if len(liq) >= 3 else None
+        out[mode] = {'ru': {'fit': f, 'csr_15': resistance.csr_at(f, 15)}}
+    return rows, out
 
 
 def fit_line(f):
@@ -189,11 +233,11 @@ def frequency_table(r):
             and x['seed'] == r['seeds'][0]]
     lines = ['| frequency [Hz] | N_L (r_u) | N_L (DA 5 %) | median inertia number | q achieved / q_cyc |',
              '|---|---|---|---|---|']
-    for x in sorted(base + rows, key=lambda x: x.get('frequency') or 0):
+    for x in sorted(base + [dict(x, study=True) for x in rows], key=lambda x: x.get('frequency') or 0):
         lines.append('| %s | %s | %s | %s | %s |' % (fmt(x.get('frequency'), '%g'), fmt(x.get('N_L_ru')),
                                                     fmt(x.get('N_L_double_amplitude')),
                                                     fmt(x.get('inertia_number_median'), '%.2g'),
-                                                    fmt(x.get('q_achieved_ratio'))))
+                                                    fmt(achieved(r, x))))
     return lines
 
 
@@ -209,10 +253,17 @@ def section(r, figdir):
                '%.3f (%.3f .. %.3f)' % (np.mean(e0), min(e0), max(e0)) if e0 else '-',
                fmt(first.get('frequency'), '%g'), r['stop_after'], r['max_cycles'], r['jobs'],
                r['wall_time_s'] / 60.0), '']
+    rows, afits = achieved_fits(r)
+    name = 'cyclic_%s_resistance_achieved.png' % r['state']
+    cyclic_resistance.figure(os.path.join(figdir, name), r['state'] + ' (achieved CSR)', rows, afits,
+                             r['max_cycles'], ylabel='CSR achieved before liquefaction')
+    names['achieved'] = name
     for m in r['modes']:
         f = r['fits'][m]
         out += ['### %s' % m, '', levels_table(r, m), '',
-                '- fit on r_u: %s' % fit_line(f['ru']['fit']),
+                '- fit on r_u, nominal CSR: %s' % fit_line(f['ru']['fit']),
+                '- fit on r_u, achieved CSR: %s; CSR at 15 cycles %s' % (
+                    fit_line(afits[m]['ru']['fit']), fmt(afits[m]['ru']['csr_15'], '%.3g')),
                 '- CSR at 15 cycles (fit): %s; N_L monotonic in the CSR: %s' % (fmt(f['ru']['csr_15'], '%.3g'),
                                                                             f['ru']['monotonic']),
                 '- fit on DA 5 %%: %s' % fit_line(f['double_amplitude']['fit']), '']
@@ -226,7 +277,8 @@ def section(r, figdir):
     out += ['| %s | %s | %s |' % t for t in targets(r)]
     out += ['']
     if 'resistance' in names:
-        out += ['![%s resistance](figures/cyclic/%s)' % (r['state'], names['resistance']), '']
+        out += ['![%s resistance](figures/cyclic/%s) ![%s resistance, achieved](figures/cyclic/%s)' % (
+            r['state'], names['resistance'], r['state'], names['achieved']), '']
     figs = [(k, names[k]) for k in ('butterfly', 'loops', 'cycles') if k in names]
     if figs:
         out += ['%s, CSR %g, seed %d:' % (mode, top, seed), '']

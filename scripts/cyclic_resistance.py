@@ -33,9 +33,9 @@ CRITERIA = (('ru', 'N_L_ru'), ('double_amplitude', 'N_L_double_amplitude'))
 
 
 #: CSR levels by state, from single runs of seed 1 at 10 Hz: the loose one's r_u stayed at its start value (0.19)
-#: through 3 cycles at CSR 0.02 and rose by 0.04 a cycle at 0.05; the medium one's rose by 0.006 a cycle at 0.2.
-#: The dense state has none yet: give --csr.
-LEVELS = {'loose': (0.02, 0.04, 0.07, 0.1), 'medium': (0.2, 0.25, 0.3, 0.35)}
+#: through 3 cycles at CSR 0.02, reached 0.35 in 20 cycles at 0.05, 0.40 in 3 at 0.1 and 0.95 in 2.5 at 0.2; the
+#: medium one's rose by 0.006 a cycle at 0.2. The dense state has none yet: give --csr.
+LEVELS = {'loose': (0.05, 0.07, 0.1, 0.15), 'medium': (0.2, 0.25, 0.3, 0.35)}
 #: The campaign's frequency [Hz]: twice cyclic_triaxial.py's default, to halve the cost of the runs that survive
 #: 100 cycles; --frequencies measures what it changes at the largest CSR (doc/cyclic.md, "Loading rate").
 FREQUENCY = 10.0
@@ -183,9 +183,9 @@ def write_csv(path, rows):
             w.writerow({k: ('' if r.get(k) is None else r.get(k)) for k in keys})
 
 
-def figure(path, state, rows, fits, max_cycles):
+def figure(path, state, rows, fits, max_cycles, ylabel='CSR = q_cyc / (2 sigma3\')'):
     """CSR against N_L (r_u criterion): each run a point, a survivor an arrow at the cycles it ran, each mode's
-    fitted line."""
+    fitted line (*fits*: mode -> criterion -> {'fit': ...}, as :func:`analyse` gives)."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -208,7 +208,7 @@ def figure(path, state, rows, fits, max_cycles):
     ax.set_xscale('log')
     ax.set_yscale('log')
     ax.set_xlabel('cycles to liquefaction N_L (r_u = 0.95)')
-    ax.set_ylabel('CSR = q_cyc / (2 sigma3\')')
+    ax.set_ylabel(ylabel)
     ax.set_title('%s: liquefaction resistance' % state)
     ax.grid(True, which='both', lw=0.3)
     ax.legend(fontsize=7)

@@ -2,21 +2,26 @@
 
     yade -n -x scripts/cyclic_triaxial.py [--state loose|medium|dense] [--csr 0.2] [--cell cylinder|box] ...
 
-A specimen is prepared at 20 kPa (:func:`msflow.specimen.prepare`, or loaded with ``--specimen``), the pore
-fluid closed in the cell (:class:`msflow.MeasurementSphereFlowEngine`), and the deviator is cycled,
-q(t) = q_cyc s(f t) with q_cyc = CSR x 2 sigma3' (sigma3' the effective confining stress at the start, 20 kPa)
-and s a sine or a triangle wave of amplitude 1, by a stress-controlled top platen (the cell's
-:meth:`~msflow.cells.Cell.hold_axial_stress`); the bottom platen is still and the lateral total stress is
-held at sigma3. The test stops when the specimen has liquefied by both criteria, recorded apart: the pore
-pressure ratio r_u = u / sigma3' reaches 0.95, and the double-amplitude axial strain of a cycle reaches 5 %;
-or at ``--max-cycles``, "not liquefied".
+A specimen is prepared at 20 kPa (:func:`msflow.specimen.prepare`, or loaded with ``--specimen``); once its
+lateral wall has the test's friction it is settled again until it stops creeping (:meth:`Run.after_friction_change`,
+:data:`SETTLE_UNBALANCED`). The pore fluid is closed in the cell (:class:`msflow.MeasurementSphereFlowEngine`)
+and the deviator is cycled, q(t) = q_cyc s(f t) with q_cyc = CSR x 2 sigma3' (sigma3' the effective confining
+stress at the start, 20 kPa) and s a sine or a triangle wave of amplitude 1, by a stress-controlled top platen
+(the cell's :meth:`~msflow.cells.Cell.hold_axial_stress`); the bottom platen is still and the lateral total
+stress is held at sigma3. ``--mode constant-volume`` has no fluid: the lateral walls keep the volume and the
+platen holds their stress plus q(t). The test stops when the specimen has liquefied by both criteria, recorded
+apart: the pore pressure ratio r_u = u / sigma3' reaches 0.95, and the double-amplitude axial strain of a cycle
+reaches 5 %; or ``--stop-after`` cycles after the first of them; or at ``--max-cycles``, "not liquefied".
 
-Rate: the platen's speed follows from the specimen's stiffness; the run reports the largest inertia number
-I = |d eps_a / dt| d sqrt(rho_s / p') of each cycle (d the mean ball diameter; below about 1e-3 the DEM is
-quasi-static). The default 5 Hz makes a cycle about 90,000 DEM steps with the paper's balls; it is a
-starting point, not yet a measured choice. The deviator the platen achieved is in cycles.csv and the
-summary, and the run warns when it is more than 10 % off q_cyc: on the paper's loose specimen, which
-reaches r_u 0.95 within the first cycle even at CSR 0.03, the servo trails the load (an open problem).
+Rate: the run reports the largest inertia number I = |d eps_a / dt| d sqrt(rho_s / p') of each cycle (d the
+mean ball diameter; below about 1e-3 the DEM is quasi-static). The default 5 Hz makes a cycle about 90,000 DEM
+steps with the paper's balls; doc/cyclic.md measures N_L at 5, 10 and 20 Hz. The deviator the platen achieved
+(its first harmonic per cycle, :func:`harmonic`) is in cycles.csv, and the summary has its median over the
+cycles before liquefaction (:func:`msflow.resistance.achieved_amplitude`); the run warns when that is more than
+10 % off q_cyc. The servo counts the platen's contact stiffness, far above the soft specimen's behind it, so
+it trails a fast load: on the loose specimen at CSR 0.15 and 10 Hz the platen's stress lagged the goal by 0.5
+kPa at the compression peak and 1.2 kPa at the extension peak, and the bottom platen's stress differed from the
+top's by up to 0.9 kPa (doc/cyclic.md fits N_L against the achieved CSR as well as the nominal one).
 
 Writes to ``--out`` (default ``results/cyclic_<state>_csr<CSR>``): history.csv (the monotonic test's
 columns, ``time`` giving the cycle), cycles.csv (per cycle: peak r_u, double-amplitude strain, inertia
@@ -33,6 +38,7 @@ import time
 import numpy as np
 from yade import O
 
+from . import resistance
 from . import specimen as specimens
 from . import triaxial
 from . import triaxial_options
@@ -249,7 +255,8 @@ class Run(triaxial.Run):
                             '%.6g' % c['q_max'], '%.6g' % c['q_min'], _g(c['q_amplitude']), _g(c['q_lag'])])
         final = dict(h.rows[-1])
         inertia = [c['inertia'] for c in cycles if c['inertia'] > 0]
-        amplitudes = [c['q_amplitude'] for c in cycles if c['q_amplitude'] is not None]
+        met = [v for v in self.liquefied.values() if v is not None]
+        first = min(met) if met else None
         lags = [c['q_lag'] for c in cycles if c['q_lag'] is not None]
         a = self.args
         self.summary = {
@@ -262,7 +269,7 @@ class Run(triaxial.Run):
             'cycles_run': self.phase(final['time']), 'final': final,
             'inertia_number_first_cycle': cycles[0]['inertia'] if cycles else None,
             # what the platen achieved: the cell's servo can trail a soft specimen, so the CSR is checked here
-            'q_amplitude_achieved': float(np.median(amplitudes)) if amplitudes else None,
+            'q_amplitude_achieved': resistance.achieved_amplitude(cycles, first),
             'q_lag_cycles': float(np.median(lags)) if lags else None,
             'inertia_number_median': float(np.median(inertia)) if inertia else None,
             'max_abs_terzaghi_residual': float(np.abs(h.column('terzaghi_residual')).max()),
@@ -291,7 +298,7 @@ class Run(triaxial.Run):
               % (s['cycles_run'], _cycle(s['N_L_ru']), _cycle(s['N_L_double_amplitude'])))
         achieved = (s['q_amplitude_achieved'] or 0.0) / s['q_cyc']
         warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
-                'first harmonic per cycle): the platen did not follow the load, so the CSR applied is not the one asked'
+                'first harmonic of the cycles before liquefaction): the platen did not follow the load, so the CSR applied is not the one asked'
                 % (100 * achieved))
         return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; q amplitude %.0f %% of q_cyc; inertia number %.2g (first '
                 'cycle) .. %.2g (median); %d steps in %.0f s; results in %s%s'

@@ -83,3 +83,17 @@ def csr_at(fitted, n):
     if not fitted or fitted.get('a') is None:
         return None
     return fitted['a'] * n ** -fitted['b']
+
+
+def achieved_amplitude(cycles, first_liquefied):
+    """The deviator the platen achieved, as the median first harmonic (``q_amplitude``) of the *cycles* (dicts
+    with ``cycle``, counted from 0, and ``q_amplitude``, None for a cut cycle) that ended before
+    *first_liquefied* (the cycle of the first liquefaction criterion, None if neither was met): the CSR a
+    specimen was loaded at on its way to liquefaction. Once liquefied it can no longer carry q_cyc, whatever
+    the servo does, so those cycles do not count; a specimen that liquefied within its first cycle has only
+    that one. None when no cycle has a harmonic."""
+    whole = [c for c in cycles if c.get('q_amplitude') is not None]
+    if first_liquefied is not None:
+        before = [c for c in whole if c['cycle'] + 1 <= first_liquefied]
+        whole = before or [c for c in whole if c['cycle'] == 0]
+    return float(np.median([c['q_amplitude'] for c in whole])) if whole else None

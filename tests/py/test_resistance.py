@@ -61,3 +61,11 @@ def test_levels_and_monotonic():
     assert t[0]['mean'] is None and t[0]['N_L'] == [60.0]
     assert resistance.monotonic(t) is True
     assert resistance.monotonic(t[:1]) is None
+
+
+def test_the_achieved_amplitude_counts_the_cycles_before_liquefaction():
+    cycles = [{'cycle': k, 'q_amplitude': a} for k, a in enumerate([3.9, 4.0, 4.1, 2.0, 1.0, None])]
+    assert resistance.achieved_amplitude(cycles, 3.5) == pytest.approx(4.0)   # cycles 0-2 ended before 3.5
+    assert resistance.achieved_amplitude(cycles, None) == pytest.approx(3.9)  # survived: every whole cycle
+    assert resistance.achieved_amplitude(cycles, 0.4) == pytest.approx(3.9)   # within the first: that one
+    assert resistance.achieved_amplitude([{'cycle': 0, 'q_amplitude': None}], 0.4) is None

@@ -187,3 +187,25 @@ def test_a_replicas_jitter_is_bounded_and_repeats_by_its_seed():
     assert np.all(np.abs(moved) <= 1e-9 * (1 + 1e-6)) and np.all(np.abs(moved).max(axis=1) > 0)
     np.testing.assert_array_equal(moved, again)
     assert not np.allclose(moved, other, rtol=0, atol=1e-12)
+
+
+def test_a_box_holds_a_deviator_at_constant_volume():
+    # Cell.hold_axial_stress(constant_volume=True), the cyclic test's dry emulation: the top wall holds the side
+    # walls' stress plus 2 kPa while the side walls keep the volume, following the top (BoxCell.volume_servo reads
+    # the speed the servo gave it). A fresh specimen: the module's box is sheared by the tests above.
+    sp = specimen.prepare('box', 'loose', seed=1)
+    c = sp.cell
+    v0 = c.volume()
+    bottom = O.bodies[c.bottom_id].state.pos[1]
+    c.hold_axial_stress(lambda t: max(c.lateral_stress() + 2000.0, 0.0), constant_volume=True)
+    q = []
+    for _ in range(8):
+        O.run(1000, True)
+        s = c.wall_stresses()
+        q.append(s['top'] - s['lateral'])
+    # the side walls correct the volume every 4 steps against the top's speed: what is left is the volume one
+    # period of the top's motion makes, orders below the strain that 2 kPa makes drained (5e-3 at the 0.4 MPa
+    # oedometer modulus measured on a 1,000-ball loose box)
+    assert c.volume() == pytest.approx(v0, rel=1e-5)
+    assert O.bodies[c.bottom_id].state.pos[1] == bottom
+    assert np.mean(q[4:]) == pytest.approx(2000.0, rel=0.2)

@@ -24,7 +24,7 @@ import numpy as np
 from yade import O
 
 from msflow import coupling_spectrum as cs, fluid_stiffness, oedometer_scene as scene, provenance
-from msflow.consolidation import _insert
+from msflow.consolidation import insert
 from msflow.engine import MeasurementSphereFlowEngine
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
@@ -62,7 +62,7 @@ def case(modulus, multiplier, model, images, damping):
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, pressureLaw="porosity",
                                         fluidModulus=multiplier * modulus, permeability=0.0, mode="coupled", every=1,
                                         forceModel=model, wallImages=images)
-    _insert(fluid, damping)
+    insert(fluid, damping)
     try:
         O.run(1, True)
     except RuntimeError:

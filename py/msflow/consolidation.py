@@ -25,7 +25,7 @@ from .engine import MeasurementSphereFlowEngine
 CHECKS = (0.2, 0.5, 1.0, 2.0)
 
 
-def _insert(fluid, damping=None):
+def insert(fluid, damping=None):
     """The engine just before NewtonIntegrator; *damping*, if given, set on the integrator."""
     if damping is not None:
         scene.newton().damping = damping
@@ -120,7 +120,7 @@ def run(modulus, fluidModulus, damping, step=1e3, steps=40000, timeFactor=2.0, l
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode=mode, every=every, pressureLaw=law,
                                         fluidModulus=fluidModulus, permeability=permeability(),
                                         drainedWalls=[tsc.wall_top_id], **engine)
-    _insert(fluid, damping)
+    insert(fluid, damping)
     if servo == "msflow":
         scene.cell(tsc).fluid_servo()
     _lowerDt(fluid, permeability)
@@ -156,7 +156,7 @@ def closedLoadStep(modulus, fluidModulus, steps, measured=True, step=1e3, dampin
     tsc = scene.controller()
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode="coupled", every=1, pressureLaw="porosity",
                                         fluidModulus=fluidModulus, permeability=0.0)
-    _insert(fluid, damping)
+    insert(fluid, damping)
     cell = scene.cell(tsc)
     cell.fluid_servo(measured=measured)
     O.run(200, True)
@@ -190,7 +190,7 @@ def frozen(fluidModulus, steps=40000, law="porosity", start=1e3, checks=(0.2, 0.
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, mode="coupled", every=1, pressureLaw=law,
                                         fluidModulus=fluidModulus, permeability=cv * 1000 * 9.81 / stiffness,
                                         drainedWalls=[tsc.wall_top_id], **engine)
-    _insert(fluid)
+    insert(fluid)
     O.run(1, True)
     fluid.setPressures(np.full(len(fluid.pressures()), start))
     t0, samples = O.time, {}

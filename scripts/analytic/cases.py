@@ -3,7 +3,6 @@
 Every row has *method*, *error* (the case's headline error), *ns* (wall time per ball and DEM step) and
 *perturbed* (the run at Ew x (1 + 1e-6)); the case adds its own figures.
 """
-import os
 import time
 
 from yade import O
@@ -14,6 +13,9 @@ from msflow import (accuracy, comparison_methods, comparison_runs, consolidation
                     skempton, specimen)
 from msflow.engine import MeasurementSphereFlowEngine
 from msflow.paper import PAPER_FLUID_MODULUS
+
+from analytic.box_specimens import box_specimen
+from analytic.ensemble_case import ensemble_case
 
 EW = PAPER_FLUID_MODULUS
 PERTURBATION = 1e-6
@@ -215,15 +217,6 @@ def seepage_case(args, say):
 SWEEP_PERMEABILITIES = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 
 
-def box_specimen(state, seed, cache):
-    """The path of the paper's box specimen (*state*, *seed*), prepared and saved under *cache* the first time."""
-    path = os.path.join(cache, f"box-{state}-{seed}.yade.gz")
-    if not os.path.exists(path):
-        os.makedirs(cache, exist_ok=True)
-        comparison_runs.prepare(state, seed, path)
-    return path
-
-
 def _drained_platens(path):
     """The ids of the bottom and top platens of the box saved at *path*."""
     spec = specimen.load(path)
@@ -295,8 +288,6 @@ def mandel_case(args, say):
                 "per ball-step" + (f"; stopped: {r['error']}" if r["error"] else ""))
     return dict(balls=balls, halfWidth=half, elastic=list(elastic), steps=steps, dry_ns=dry, rows=rows)
 
-
-from analytic.ensemble_case import ensemble_case  # noqa: E402  (it reads box_specimen from here)
 
 CASES = {"skempton": skempton_case, "terzaghi": terzaghi_case, "seepage": seepage_case, "sweep": sweep_case,
          "mandel": mandel_case, "ensemble": ensemble_case}

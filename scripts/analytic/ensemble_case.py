@@ -10,6 +10,7 @@ import os
 import shutil
 
 import compare_flowengine
+from analytic.box_specimens import box_specimen
 from comparison.lookup import AUTO, CV, DRY, coupled, flowengine
 
 #: The ensemble's methods, by the suite's names.
@@ -54,7 +55,6 @@ def _row(state, name, replica, result, status, message, elapsed):
 
 def ensemble_case(args, say):
     """Every method on every state, *args.replicas* times; a run that fails is kept with its status."""
-    from analytic.cases import box_specimen  # the sweep's specimens, prepared once in the cache
     quick = args.quick
     methods = [m for m in METHODS if not quick or m[0] in QUICK_METHODS]
     strain = 0.002 if quick else STRAIN

@@ -56,6 +56,24 @@ def achieved(r, row):
     return a / s['q_cyc'] if a is not None else None
 
 
+def residuals(r, row):
+    """(largest |Terzaghi residual| over the whole run, over the rows before N_L, and their 95th percentile) of a
+    run, from its history (rows before the first liquefaction criterion; all rows if it survived)."""
+    run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (row['mode'], row['csr'], row['seed']))
+    s = summary_of_dir(run)
+    path = os.path.join(run, 'history.csv')
+    if s is None or not os.path.exists(path):
+        return None
+    with open(path) as f:
+        h = list(csv.DictReader(f))
+    t = np.array([float(x['time']) for x in h])
+    res = np.abs([float(x['terzaghi_residual']) for x in h])
+    met = [v for v in (s['N_L_ru'], s['N_L_double_amplitude']) if v is not None]
+    before = res[(t - t[0]) * s['frequency'] < (min(met) if met else np.inf)]
+    before = before if before.size else res[:1]
+    return float(res.max()), float(before.max()), float(np.percentile(before, 95))
+
+
 def summary_of_dir(run):
     path = os.path.join(run, 'summary.json')
     if not os.path.exists(path):
@@ -91,7 +109,8 @@ def copy_figures(r, figdir):
 
 def levels_table(r, mode):
     lines = ['| CSR | N_L (r_u 0.95) per seed | mean | N_L (DA 5 %) per seed | q achieved / q_cyc, before N_L | '
-             'max Terzaghi residual | wall time per run [s] |', '|---|---|---|---|---|---|---|']
+             'abs. Terzaghi residual: max / max before N_L / 95th percentile before N_L | wall time per run [s] |',
+             '|---|---|---|---|---|---|---|']
     for csr in r['levels']:
         rows = sorted((x for x in r['rows'] if x['mode'] == mode and x['csr'] == csr), key=lambda x: x['seed'])
         if not rows:
@@ -104,11 +123,12 @@ def levels_table(r, mode):
         ru = [x['N_L_ru'] for x in rows]
         mean = '%.2f' % np.mean(ru) if all(v is not None for v in ru) else '-'
         q = [v for v in (achieved(r, x) for x in rows) if v is not None]
-        t = [x['max_abs_terzaghi_residual'] for x in rows if x.get('max_abs_terzaghi_residual') is not None]
+        t = [v for v in (residuals(r, x) for x in rows) if v is not None]
         w = [x['wall_time_shear_s'] for x in rows if x.get('wall_time_shear_s') is not None]
         lines.append('| %g | %s | %s | %s | %s | %s | %s |' % (
             csr, ', '.join(n(x, 'N_L_ru') for x in rows), mean, ', '.join(n(x, 'N_L_double_amplitude') for x in rows),
-            '%.2f .. %.2f' % (min(q), max(q)) if q else '-', '%.3f' % max(t) if t else '-',
+            '%.2f .. %.2f' % (min(q), max(q)) if q else '-',
+            '%.3f / %.3f / %.3f' % tuple(max(v[k] for v in t) for k in range(3)) if t else '-',
             '%.0f' % np.mean(w) if w else '-'))
     return '\n'.join(lines)
 
@@ -167,10 +187,13 @@ def targets(r):
     b = f.get('b') if f else None
     out.append(('fitted b in %g-%g' % B_RANGE, fmt(b, '%.3f') + (' +- %.3f' % f['b_se'] if b is not None else ''),
                 'met' if b is not None and B_RANGE[0] <= b <= B_RANGE[1] else 'missed'))
-    res = [x['max_abs_terzaghi_residual'] for x in r['rows'] if x['mode'] == mode
-           and x.get('max_abs_terzaghi_residual') is not None]
-    out.append(('Terzaghi residual within %.0f %% of sigma3 through the cycles' % (100 * TERZAGHI),
-                'largest %.3f' % max(res) if res else '-', 'met' if res and max(res) <= TERZAGHI else 'missed'))
+    res = [v for v in (residuals(r, x) for x in r['rows'] if x['mode'] == mode) if v is not None]
+    over = sum(1 for v in res if v[1] > TERZAGHI)
+    out.append(('Terzaghi residual within %.0f %% of sigma3 through the cycles (to N_L)' % (100 * TERZAGHI),
+                'largest %.3f before N_L (%d of %d runs over %.2f; 95th percentiles up to %.3f); %.3f with the cycle '
+                'after N_L' % (max(v[1] for v in res), over, len(res), TERZAGHI, max(v[2] for v in res),
+                               max(v[0] for v in res)) if res else '-',
+                'met' if res and over == 0 else 'missed'))
     hours = r['wall_time_s'] / 3600.0
     out.append(('the resistance curve of the state runs in under an hour on this machine (all modes)',
                 '%.2f h (%d jobs)' % (hours, r['jobs']), 'met' if hours < 1 else 'missed'))
@@ -225,19 +248,43 @@ def fluid_vs_cv(r):
     return lines
 
 
+def frequency_runs(r):
+    """{(mode, csr, seed): [summary, ...]}: every run of the campaign's folder at a frequency of its own
+    (``<mode>_csr<CSR>_seed<k>_f<f>``, the --frequencies study and any run added so), with the campaign's run of
+    the same mode, CSR and seed."""
+    import re
+    groups = {}
+    runs = os.path.join(r['folder'], 'runs')
+    for name in sorted(os.listdir(runs)):
+        m = re.match(r'(.+)_csr([0-9.eE+-]+)_seed(\d+)_f([0-9.eE+-]+)$', name)
+        s = summary_of_dir(os.path.join(runs, name)) if m else None
+        if s is None:
+            continue
+        key = (m.group(1), float(m.group(2)), int(m.group(3)))
+        groups.setdefault(key, []).append(dict(s, dir=name))
+    for (mode, csr, seed), rows in groups.items():
+        base = summary_of(r, mode, csr, seed)
+        if base is not None:
+            rows.append(dict(base, dir='%s_csr%g_seed%d' % (mode, csr, seed)))
+        rows.sort(key=lambda s: s['frequency'])
+    return groups
+
+
 def frequency_table(r):
-    rows = r.get('frequency_study') or []
-    if not rows:
+    groups = frequency_runs(r)
+    if not groups:
         return []
-    base = [x for x in r['rows'] if x['mode'] == r['modes'][0] and x['csr'] == max(r['levels'])
-            and x['seed'] == r['seeds'][0]]
-    lines = ['| frequency [Hz] | N_L (r_u) | N_L (DA 5 %) | median inertia number | q achieved / q_cyc |',
-             '|---|---|---|---|---|']
-    for x in sorted(base + [dict(x, study=True) for x in rows], key=lambda x: x.get('frequency') or 0):
-        lines.append('| %s | %s | %s | %s | %s |' % (fmt(x.get('frequency'), '%g'), fmt(x.get('N_L_ru')),
-                                                    fmt(x.get('N_L_double_amplitude')),
-                                                    fmt(x.get('inertia_number_median'), '%.2g'),
-                                                    fmt(achieved(r, x))))
+    lines = ['| mode, CSR, seed | frequency [Hz] | N_L (r_u) | time to N_L [s] | N_L (DA 5 %) | median inertia number | '
+             'q achieved / q_cyc |', '|---|---|---|---|---|---|---|']
+    for (mode, csr, seed), rows in sorted(groups.items()):
+        for s in rows:
+            ratio = achieved(r, {'mode': mode, 'csr': csr, 'seed': seed, 'frequency': s['frequency'],
+                                 'study': s['dir'].endswith('_f%g' % s['frequency'])})
+            n = s['N_L_ru']
+            lines.append('| %s, %g, %d | %g | %s | %s | %s | %s | %s |' % (
+                mode, csr, seed, s['frequency'], fmt(n) if n is not None else '> %.0f' % s['cycles_run'],
+                fmt(n / s['frequency'] if n is not None else None), fmt(s['N_L_double_amplitude']),
+                fmt(s['inertia_number_median'], '%.2g'), fmt(ratio)))
     return lines
 
 
@@ -272,7 +319,7 @@ def section(r, figdir):
         out += ['### The fluid and the constant-volume shortcut', ''] + cmp + ['']
     ft = frequency_table(r)
     if ft:
-        out += ['### Loading rate (%s, CSR %g, seed %d)' % (mode, top, seed), ''] + ft + ['']
+        out += ['### Loading rate', ''] + ft + ['']
     out += ['### Targets (%s)' % r['modes'][0], '', '| target | measured | verdict |', '|---|---|---|']
     out += ['| %s | %s | %s |' % t for t in targets(r)]
     out += ['']
@@ -297,7 +344,8 @@ def main(argv=None):
     doc = ['# Cyclic undrained triaxial tests: the liquefaction resistance curve', '',
            provenance.header(REPO, ['/usr/bin/python3', 'scripts/cyclic_report.py'] +
                              list(sys.argv[1:] if argv is None else argv)).strip(), '',
-           open(os.path.join(REPO, 'doc', 'notes', 'cyclic-method.md')).read().strip(), '']
+           open(os.path.join(REPO, 'doc', 'notes', 'cyclic-method.md')).read().strip(), '',
+           open(os.path.join(REPO, 'doc', 'notes', 'cyclic-findings.md')).read().strip(), '']
     for r in results:
         doc += section(r, figdir)
     dense = denser_check(results)

@@ -34,8 +34,9 @@ CRITERIA = (('ru', 'N_L_ru'), ('double_amplitude', 'N_L_double_amplitude'))
 
 #: CSR levels by state, from single runs of seed 1 at 10 Hz: the loose one's r_u stayed at its start value (0.19)
 #: through 3 cycles at CSR 0.02, reached 0.35 in 20 cycles at 0.05, 0.40 in 3 at 0.1 and 0.95 in 2.5 at 0.2; the
-#: medium one's rose by 0.006 a cycle at 0.2. The dense state has none yet: give --csr.
-LEVELS = {'loose': (0.05, 0.07, 0.1, 0.15), 'medium': (0.2, 0.25, 0.3, 0.35)}
+#: medium one's rose by 0.006 a cycle at 0.2. The campaigns' seeds then liquefied within 4 to 13 cycles at the
+#: loose 0.05 and 8 to 32 at the medium 0.2, so 0.02 and 0.1 were added. The dense state has none yet: give --csr.
+LEVELS = {'loose': (0.02, 0.05, 0.07, 0.1, 0.15), 'medium': (0.1, 0.2, 0.25, 0.3, 0.35)}
 #: The campaign's frequency [Hz]: twice cyclic_triaxial.py's default, to halve the cost of the runs that survive
 #: 100 cycles; --frequencies measures what it changes at the largest CSR (doc/cyclic.md, "Loading rate").
 FREQUENCY = 10.0

@@ -167,10 +167,10 @@ def test_interactive_builds_the_scene_paused_and_o_run_runs_the_test(runs, tmp_p
     assert run_script('loose', tmp_path, '--interactive').returncode == 2  # with -x it has no prompt to leave
 
 
-def _cycle(tmp, specimen, csr, *options):
+def _cycle(tmp, csr, *options):
     out = tmp / ('csr%g' % csr)
-    done = subprocess.run(['yade', '-n', '-x', os.path.join(SCRIPTS, 'cyclic_triaxial.py'), '--quick', '--csr', str(csr),
-                           '--frequency', '10', '--specimen', specimen, '--out', str(out)] + list(options),
+    done = subprocess.run(['yade', '-n', '-x', os.path.join(SCRIPTS, 'cyclic_triaxial.py'), '--quick', '--state', 'medium',
+                           '--csr', str(csr), '--frequency', '10', '--out', str(out)] + list(options),
                           capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     with open(out / 'summary.json') as f:
@@ -179,19 +179,21 @@ def _cycle(tmp, specimen, csr, *options):
         return out, s, list(csv.DictReader(f))
 
 
-def test_one_cycle_of_cyclic_loading_builds_pore_pressure_with_the_load(runs, tmp_path):
-    # scripts/cyclic_triaxial.py --quick (a smoke test of msflow.cyclic): one load cycle on the loose specimen at
-    # CSR 0.15 and, from the specimen it settled, at 0.03. The contractive skeleton closed in the cell turns the
-    # larger cycle into more pore pressure (the direction check: the loose campaign's seeds gain 0.1-0.2 in r_u in
-    # their first cycle at 0.15, doc/cyclic.md); the small one the specimen carries, so the platen follows it.
-    out, big, big_cycles = _cycle(tmp_path, os.path.join(runs['loose'][0], 'specimen.yade.gz'), 0.15)
+def test_one_cycle_of_cyclic_loading_builds_pore_pressure_with_the_load(tmp_path):
+    # scripts/cyclic_triaxial.py --quick (a smoke test of msflow.cyclic): one load cycle on the medium specimen at
+    # CSR 0.35 and, from the specimen it settled, at 0.1. The skeleton closed in the cell turns the larger cycle
+    # into more pore pressure (the direction check: in doc/cyclic.md the medium seeds liquefy within 4-10 cycles at
+    # 0.35 and not within 100 at 0.1); the small load the specimen carries, so the platen follows it. (The loose
+    # specimen would not do here: its r_u creeps to about 0.2 in the first cycle at any CSR.)
+    out, big, big_cycles = _cycle(tmp_path, 0.35)
     assert big['resettled']['converged'] and big['cycles_run'] >= 1.0 - 1e-6
-    assert big['q_cyc'] == pytest.approx(0.15 * 2 * CONFINING)
+    assert big['q_cyc'] == pytest.approx(0.35 * 2 * CONFINING)
     assert all(os.path.exists(out / name) for name in ('butterfly.png', 'loops.png', 'cycles.png', 'history.csv'))
-    _, small, small_cycles = _cycle(tmp_path, str(out / 'specimen_settled.yade.gz'), 0.03)
+    _, small, small_cycles = _cycle(tmp_path, 0.1, '--specimen', str(out / 'specimen_settled.yade.gz'))
     assert small['resettled']['steps'] <= 5000  # it was saved at rest
     assert small['q_amplitude_achieved'] == pytest.approx(small['q_cyc'], rel=0.15)
-    assert float(big_cycles[0]['ru_max']) > float(small_cycles[0]['ru_max']) + 0.05
+    ru_big, ru_small = float(big_cycles[0]['ru_max']), float(small_cycles[0]['ru_max'])
+    assert ru_big > 0.02 and ru_big > 5 * ru_small
     bad = subprocess.run(['yade', '-n', '-x', os.path.join(SCRIPTS, 'cyclic_triaxial.py'), '--csr', '0.5'],
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode != 0 and '--csr' in bad.stderr

@@ -23,6 +23,7 @@ B_RANGE = (0.1, 0.5)          #: the issue's range for b (laboratory and DEM san
 FAST, SLOW = 20, 100          #: the largest CSR liquefies within FAST cycles; the smallest survives SLOW
 TERZAGHI = 0.10               #: Terzaghi's residual on the walls, over sigma3, through the cycles
 ORDER = ('loose', 'medium', 'dense')
+CORES = 2                     #: this machine's: a campaign's runs at --jobs 2
 
 
 def load(folder):
@@ -72,6 +73,18 @@ def residuals(r, row):
     before = res[(t - t[0]) * s['frequency'] < (min(met) if met else np.inf)]
     before = before if before.size else res[:1]
     return float(res.max()), float(before.max()), float(np.percentile(before, 95))
+
+
+def process_time(r):
+    """Seconds of every run in the campaign's folder (its preparation and its cycles, as each run timed
+    them), the frequency runs included."""
+    runs = os.path.join(r['folder'], 'runs')
+    total = 0.0
+    for name in os.listdir(runs):
+        s = summary_of_dir(os.path.join(runs, name))
+        if s is not None:
+            total += (s.get('wall_time_preparation_s') or 0.0) + (s.get('wall_time_shear_s') or 0.0)
+    return total
 
 
 def summary_of_dir(run):
@@ -194,9 +207,11 @@ def targets(r):
                 'after N_L' % (max(v[1] for v in res), over, len(res), TERZAGHI, max(v[2] for v in res),
                                max(v[0] for v in res)) if res else '-',
                 'met' if res and over == 0 else 'missed'))
-    hours = r['wall_time_s'] / 3600.0
+    seconds = process_time(r)
+    hours = seconds / 3600.0 / CORES
     out.append(('the resistance curve of the state runs in under an hour on this machine (all modes)',
-                '%.2f h (%d jobs)' % (hours, r['jobs']), 'met' if hours < 1 else 'missed'))
+                '%.2f h: %.0f s of runs (preparation and cycles, frequency runs included) over %d cores'
+                % (hours, seconds, CORES), 'met' if hours < 1 else 'missed'))
     return out
 
 
@@ -295,11 +310,11 @@ def section(r, figdir):
     out = ['## %s' % r['state'], '',
            '*Campaign: %s*' % r['header'].strip().strip('*'), '',
            '%d CSR levels x %d seeds x modes %s; %s balls; void ratio of the cell after settling %s; frequency '
-           '%s Hz; runs stop %g cycles after the first criterion or at %g cycles; %d jobs, %.0f min in all.' % (
+           '%s Hz; runs stop %g cycles after the first criterion or at %g cycles; %.0f min of runs in all (each '
+           'timed while up to four runs shared the two cores).' % (
                len(r['levels']), len(r['seeds']), ', '.join(r['modes']), first.get('n_balls', '-'),
                '%.3f (%.3f .. %.3f)' % (np.mean(e0), min(e0), max(e0)) if e0 else '-',
-               fmt(first.get('frequency'), '%g'), r['stop_after'], r['max_cycles'], r['jobs'],
-               r['wall_time_s'] / 60.0), '']
+               fmt(first.get('frequency'), '%g'), r['stop_after'], r['max_cycles'], process_time(r) / 60.0), '']
     rows, afits = achieved_fits(r)
     name = 'cyclic_%s_resistance_achieved.png' % r['state']
     cyclic_resistance.figure(os.path.join(figdir, name), r['state'] + ' (achieved CSR)', rows, afits,

@@ -284,7 +284,8 @@ class Run(triaxial.Run):
 
     def plot(self):
         h = output.read_history(os.path.join(self.out, 'history.csv'))
-        name = '%s, CSR %.2f (e0 %.2f)' % (self.state, self.args.csr, self.spec.e0_cell)
+        e0 = (getattr(self, 'resettled', None) or {}).get('e0_cell', self.spec.e0_cell)
+        name = '%s, CSR %.2f (e0 %.2f)' % (self.state, self.args.csr, e0)
         plots.stress_path([(name, h)], os.path.join(self.out, 'butterfly.png'), title='effective stress path')
         plots.deviator([(name, h)], os.path.join(self.out, 'loops.png'))
         cycles_plot(h, self.phase(h['time']), self.confining, self.liquefied, os.path.join(self.out, 'cycles.png'),
@@ -300,9 +301,10 @@ class Run(triaxial.Run):
         warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
                 'first harmonic of the cycles before liquefaction): the platen did not follow the load, so the CSR applied is not the one asked'
                 % (100 * achieved))
+        e0 = (s['resettled'] or {}).get('e0_cell', s['e0_cell'])
         return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; q amplitude %.0f %% of q_cyc; inertia number %.2g (first '
                 'cycle) .. %.2g (median); %d steps in %.0f s; results in %s%s'
-                % (self.state, s['csr'], s['e0_cell'], s['n_balls'], nl, 100 * achieved,
+                % (self.state, s['csr'], e0, s['n_balls'], nl, 100 * achieved,
                    s['inertia_number_first_cycle'] or 0, s['inertia_number_median'] or 0, s['dem_steps'],
                    s['wall_time_shear_s'], self.out, warn))
 

@@ -42,16 +42,19 @@ def summary_of(r, mode, csr, seed):
 
 
 def achieved(r, row):
-    """The run's achieved deviator over q_cyc, on the cycles before it liquefied (msflow.resistance)."""
+    """The run's achieved deviator over q_cyc, on the cycles before it liquefied (msflow.resistance), read again
+    from its history (the campaigns' cycles.csv were written before the harmonic was fitted with a drift)."""
     run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d%s' % (
         row['mode'], row['csr'], row['seed'], '_f%g' % row['frequency'] if row.get('study') else ''))
     s = summary_of_dir(run)
-    path = os.path.join(run, 'cycles.csv')
+    path = os.path.join(run, 'history.csv')
     if s is None or not os.path.exists(path):
         return None
     with open(path) as f:
-        cycles = [{'cycle': int(c['cycle']), 'q_amplitude': float(c['q_amplitude']) if c.get('q_amplitude') else None}
-                  for c in csv.DictReader(f)]
+        h = list(csv.DictReader(f))
+    t = np.array([float(x['time']) for x in h])
+    cycles = resistance.cycle_amplitudes((t - t[0]) * s['frequency'], [float(x['deviator_stress']) for x in h],
+                                         resistance.SHAPE_HARMONIC[s.get('shape', 'sine')])
     met = [v for v in (s['N_L_ru'], s['N_L_double_amplitude']) if v is not None]
     a = resistance.achieved_amplitude(cycles, min(met) if met else None)
     return a / s['q_cyc'] if a is not None else None

@@ -16,7 +16,7 @@ reaches 5 %; or ``--stop-after`` cycles after the first of them; or at ``--max-c
 Rate: the run reports the largest inertia number I = |d eps_a / dt| d sqrt(rho_s / p') of each cycle (d the
 mean ball diameter; below about 1e-3 the DEM is quasi-static). The default 5 Hz makes a cycle about 90,000 DEM
 steps with the paper's balls; doc/cyclic.md measures N_L at 5, 10 and 20 Hz. The deviator the platen achieved
-(its first harmonic per cycle, :func:`harmonic`) is in cycles.csv, and the summary has its median over the
+(its first harmonic per cycle, :func:`msflow.resistance.harmonic`) is in cycles.csv, and the summary has its median over the
 cycles before liquefaction (:func:`msflow.resistance.achieved_amplitude`); the run warns when that is more than
 10 % off q_cyc. The servo counts the platen's contact stiffness, far above the soft specimen's behind it, so
 it trails a fast load: on the loose specimen at CSR 0.15 and 10 Hz the platen's stress lagged the goal by 0.5
@@ -121,24 +121,14 @@ def _check(args):
         args.max_cycles = 1
 
 
-def harmonic(phases, values):
-    """(amplitude, lag [cycles]) of the first harmonic of *values* sampled at *phases* (cycles, evenly spaced
-    over whole cycles): the part of a measured deviator that follows the load q_cyc sin(2 pi phase). Unlike
-    the peaks, it is not moved by the servo's spikes of a step or two, nor by a drift."""
-    w = 2.0 * math.pi * np.asarray(phases, float)
-    v = np.asarray(values, float)
-    if len(v) < 4:
-        return None, None
-    s, c = 2.0 * np.mean(v * np.sin(w)), 2.0 * np.mean(v * np.cos(w))
-    return float(math.hypot(s, c)), float(math.atan2(-c, s) / (2.0 * math.pi))
-
-
 class Cycles(object):
     """Per cycle: the peak r_u, the double-amplitude axial strain, the largest inertia number and the deviator
-    the platen achieved (its first harmonic, :func:`harmonic`)."""
+    the platen achieved (its first harmonic, :func:`msflow.resistance.harmonic`, over the load shape's, *shape_harmonic*: the
+    amplitude of the load that the deviator follows)."""
 
-    def __init__(self, confining, diameter, density):
+    def __init__(self, confining, diameter, density, shape_harmonic=1.0):
         self.confining, self.diameter, self.density = confining, diameter, density
+        self.shape_harmonic = shape_harmonic
         self.rows, self.current, self.last = [], None, None
 
     def add(self, row, cycle):
@@ -164,7 +154,9 @@ class Cycles(object):
         c = self.current
         # a cycle's first harmonic needs the whole cycle: a cut last cycle has none
         whole = len(c['phases']) >= 8 and c['phases'][-1] - c['phases'][0] > 0.9
-        c['q_amplitude'], c['q_lag'] = harmonic(c['phases'], c['q']) if whole else (None, None)
+        c['q_amplitude'], c['q_lag'] = resistance.harmonic(c['phases'], c['q']) if whole else (None, None)
+        if c['q_amplitude'] is not None:
+            c['q_amplitude'] /= self.shape_harmonic
         del c['phases'], c['q']
         self.rows.append(c)
 
@@ -188,7 +180,7 @@ class Run(triaxial.Run):
         self.q_cyc = args.csr * 2.0 * self.confining
         self.liquefied = {'ru': None, 'double_amplitude': None}
         self.cycles = Cycles(self.confining, 2.0 * float(np.mean([O.bodies[i].shape.radius for i in self.ids])),
-                             specimens.BALL_DENSITY)
+                             specimens.BALL_DENSITY, resistance.SHAPE_HARMONIC[args.shape])
 
     def after_friction_change(self):
         """Settle the dry specimen again at sigma3 once its lateral wall has lost the preparation's friction, and

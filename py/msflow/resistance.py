@@ -13,6 +13,10 @@ import math
 
 import numpy as np
 
+#: The first harmonic of each load shape of amplitude 1 (a triangle's is 8 / pi^2): what a deviator that follows
+#: the load exactly has at the load's frequency
+SHAPE_HARMONIC = {'sine': 1.0, 'triangle': 8.0 / math.pi ** 2}
+
 
 def fit(csr, cycles):
     """CSR = a N^-b through the points (*csr*, *cycles*), N > 0: a dict with ``a``, ``b``, their standard
@@ -97,3 +101,32 @@ def achieved_amplitude(cycles, first_liquefied):
         before = [c for c in whole if c['cycle'] + 1 <= first_liquefied]
         whole = before or [c for c in whole if c['cycle'] == 0]
     return float(np.median([c['q_amplitude'] for c in whole])) if whole else None
+
+
+def harmonic(phases, values):
+    """(amplitude, lag [cycles]) of the first harmonic of *values* sampled at *phases* (cycles, evenly spaced
+    over whole cycles): the part of a measured deviator that follows the load q_cyc sin(2 pi phase), fitted
+    with a mean and a linear drift. Unlike the peaks, it is not moved by the servo's spikes of a step or two,
+    nor by a drift."""
+    x = np.asarray(phases, float)
+    v = np.asarray(values, float)
+    if len(v) < 5:
+        return None, None
+    # least squares on a mean, a drift and the harmonic together: over a cycle a drift projects on the sine
+    w = 2.0 * math.pi * x
+    (_, _, s, c), _, _, _ = np.linalg.lstsq(np.column_stack([np.ones_like(x), x - x.mean(), np.sin(w), np.cos(w)]),
+                                            v, rcond=None)
+    return float(math.hypot(s, c)), float(math.atan2(-c, s) / (2.0 * math.pi))
+
+
+def cycle_amplitudes(phases, deviator, shape_harmonic=1.0):
+    """[{'cycle', 'q_amplitude'}] of each whole cycle of a history (*phases* in cycles since the load started,
+    *deviator* [Pa]): its :func:`harmonic` over the load shape's (*shape_harmonic*), as msflow.cyclic's
+    cycles.csv has them, for :func:`achieved_amplitude`."""
+    x, v = np.asarray(phases, float), np.asarray(deviator, float)
+    out = []
+    for k in range(int(np.floor(x.max())) if len(x) else 0):
+        m = (x >= k) & (x < k + 1)
+        a, _ = harmonic(x[m], v[m]) if m.sum() >= 8 else (None, None)
+        out.append({'cycle': k, 'q_amplitude': None if a is None else a / shape_harmonic})
+    return out

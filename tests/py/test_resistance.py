@@ -69,3 +69,15 @@ def test_the_achieved_amplitude_counts_the_cycles_before_liquefaction():
     assert resistance.achieved_amplitude(cycles, None) == pytest.approx(3.9)  # survived: every whole cycle
     assert resistance.achieved_amplitude(cycles, 0.4) == pytest.approx(3.9)   # within the first: that one
     assert resistance.achieved_amplitude([{'cycle': 0, 'q_amplitude': None}], 0.4) is None
+
+
+def test_the_first_harmonic_ignores_a_drift_and_reads_the_lag():
+    x = np.arange(40) / 40.0 + 3.0  # a fourth cycle, 40 rows
+    q = 500.0 + 2000.0 * np.sin(2 * np.pi * (x - 0.1)) + 900.0 * (x - 3.0)
+    a, lag = resistance.harmonic(x, q)
+    assert a == pytest.approx(2000.0, rel=1e-9) and lag == pytest.approx(0.1, abs=1e-9)
+    # projecting on the sine alone, as before, reads the drift as part of the amplitude
+    w = 2 * np.pi * x
+    naive = np.hypot(2 * np.mean(q * np.sin(w)), 2 * np.mean(q * np.cos(w)))
+    assert abs(naive - 2000.0) > 100.0
+    assert resistance.harmonic(x[:4], q[:4]) == (None, None)

@@ -199,6 +199,30 @@ def test_one_cycle_of_cyclic_loading_builds_pore_pressure_with_the_load(tmp_path
     assert bad.returncode != 0 and '--csr' in bad.stderr
 
 
+def test_a_deviator_that_follows_the_load_has_the_load_amplitude_in_either_shape():
+    # msflow.cyclic's achieved deviator: the first harmonic of 40 rows a cycle over the load shape's own, so that
+    # a platen that follows a triangle exactly reads 1 (its raw first harmonic is 8 / pi^2 = 0.81); with a lag of
+    # 0.05 cycles and a 0.3 drift added, the amplitude stays and the lag is read back
+    from msflow import cyclic, resistance
+    phases = np.arange(40 * 3) / 40.0
+    for shape in ('sine', 'triangle'):
+        c = cyclic.Cycles(CONFINING, 0.01, 2650.0, resistance.SHAPE_HARMONIC[shape])
+        for k, ph in enumerate(phases):
+            q = 4000.0 * cyclic.wave(shape, ph - 0.05) + 0.3 * 4000.0 * ph
+            c.add({'deviator_stress': q, 'pore_pressure': 0.0, 'axial_strain': 0.0, 'mean_effective_stress': CONFINING,
+                   'time': ph}, ph)
+        rows = c.all()
+        assert len(rows) == 3
+        # the report's reading of the same history (scripts/cyclic_report.py, from history.csv)
+        again = resistance.cycle_amplitudes(phases, [4000.0 * cyclic.wave(shape, ph - 0.05) + 1200.0 * ph
+                                                     for ph in phases], resistance.SHAPE_HARMONIC[shape])
+        assert [a['q_amplitude'] for a in again[:2]] == pytest.approx([r['q_amplitude'] for r in rows[:2]])
+        for r in rows:
+            assert r['q_amplitude'] == pytest.approx(4000.0, rel=0.05)
+            if shape == 'sine':
+                assert r['q_lag'] == pytest.approx(0.05, abs=0.005)
+
+
 def test_bad_options_stop_with_a_message_naming_them(tmp_path):
     for option, value in (('--strain', '-0.1'), ('--fluid-modulus', 'nan'), ('--lateral-friction', '-1')):
         done = run_script('loose', tmp_path, option, value)

@@ -66,8 +66,6 @@ def parser():
     return ap
 
 
-
-
 def check(args):
     if not args.csr and args.state not in LEVELS:
         raise SystemExit('--csr: no default levels for the %s state yet; give them' % args.state)

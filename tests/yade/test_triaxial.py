@@ -199,6 +199,36 @@ def test_one_cycle_of_cyclic_loading_builds_pore_pressure_with_the_load(tmp_path
     assert bad.returncode != 0 and '--csr' in bad.stderr
 
 
+def test_a_quick_resistance_campaign_and_its_report(tmp_path):
+    # scripts/cyclic_resistance.py --quick (2 levels, 1 seed, 1 cycle, fluid and constant volume, and one run at
+    # another frequency) and scripts/cyclic_report.py on its folder: every run is there, loaded from the specimen
+    # the first one settled, and the document has each mode's table, the rate table and the targets
+    out = tmp_path / 'medium'
+    done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_resistance.py'), '--state', 'medium',
+                           '--quick', '--frequencies', '20', '--out', str(out)], capture_output=True, text=True,
+                          timeout=1200)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    with open(out / 'resistance.json') as f:
+        r = json.load(f)
+    assert len(r['rows']) == 4 and all(x['status'] == 'ok' for x in r['rows'])
+    assert [x['frequency'] for x in r['frequency_study']] == [20.0]
+    for x in r['rows']:
+        with open(out / 'runs' / ('%s_csr%g_seed1' % (x['mode'], x['csr'])) / 'summary.json') as f:
+            s = json.load(f)
+        if x['mode'] == 'coupled' and x['csr'] == max(r['levels']):
+            assert s['resettled']['converged']  # it prepared and settled the specimen
+        else:
+            assert s['resettled']['steps'] <= 5000  # it loaded the settled one
+    doc = tmp_path / 'cyclic.md'
+    done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_report.py'), str(out), '--out', str(doc)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    text = doc.read_text()
+    for part in ('## medium', '### coupled', '### constant-volume', '### Loading rate', '### Targets (coupled)'):
+        assert part in text
+    assert os.path.getsize(tmp_path / 'figures' / 'cyclic' / 'cyclic_medium_resistance.png') > 10000
+
+
 def test_a_deviator_that_follows_the_load_has_the_load_amplitude_in_either_shape():
     # msflow.cyclic's achieved deviator: the first harmonic of 40 rows a cycle over the load shape's own, so that
     # a platen that follows a triangle exactly reads 1 (its raw first harmonic is 8 / pi^2 = 0.81); with a lag of

@@ -41,9 +41,9 @@ def summary_of(r, mode, csr, seed):
     return summary_of_dir(os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, csr, seed)))
 
 
-def achieved(r, row):
-    """The run's achieved deviator over q_cyc, on the cycles before it liquefied (msflow.resistance), read again
-    from its history (the campaigns' cycles.csv were written before the harmonic was fitted with a drift)."""
+def run_history(r, row):
+    """(summary, history rows, phase of each row in cycles, first liquefaction cycle or None) of a run (*row*: its
+    mode, csr, seed and, with ``study``, its own frequency), or None when it left no history."""
     run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d%s' % (
         row['mode'], row['csr'], row['seed'], '_f%g' % row['frequency'] if row.get('study') else ''))
     s = summary_of_dir(run)
@@ -53,27 +53,32 @@ def achieved(r, row):
     with open(path) as f:
         h = list(csv.DictReader(f))
     t = np.array([float(x['time']) for x in h])
-    cycles = resistance.cycle_amplitudes((t - t[0]) * s['frequency'], [float(x['deviator_stress']) for x in h],
-                                         resistance.SHAPE_HARMONIC[s.get('shape', 'sine')])
     met = [v for v in (s['N_L_ru'], s['N_L_double_amplitude']) if v is not None]
-    a = resistance.achieved_amplitude(cycles, min(met) if met else None)
+    return s, h, (t - t[0]) * s['frequency'], (min(met) if met else None)
+
+
+def achieved(r, row):
+    """The run's achieved deviator over q_cyc, on the cycles before it liquefied (msflow.resistance), read again
+    from its history (the campaigns' cycles.csv were written before the harmonic was fitted with a drift)."""
+    got = run_history(r, row)
+    if got is None:
+        return None
+    s, h, phase, first = got
+    cycles = resistance.cycle_amplitudes(phase, [float(x['deviator_stress']) for x in h],
+                                         resistance.SHAPE_HARMONIC[s.get('shape', 'sine')])
+    a = resistance.achieved_amplitude(cycles, first)
     return a / s['q_cyc'] if a is not None else None
 
 
 def residuals(r, row):
     """(largest |Terzaghi residual| over the whole run, over the rows before N_L, and their 95th percentile) of a
     run, from its history (rows before the first liquefaction criterion; all rows if it survived)."""
-    run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (row['mode'], row['csr'], row['seed']))
-    s = summary_of_dir(run)
-    path = os.path.join(run, 'history.csv')
-    if s is None or not os.path.exists(path):
+    got = run_history(r, row)
+    if got is None:
         return None
-    with open(path) as f:
-        h = list(csv.DictReader(f))
-    t = np.array([float(x['time']) for x in h])
+    _, h, phase, first = got
     res = np.abs([float(x['terzaghi_residual']) for x in h])
-    met = [v for v in (s['N_L_ru'], s['N_L_double_amplitude']) if v is not None]
-    before = res[(t - t[0]) * s['frequency'] < (min(met) if met else np.inf)]
+    before = res[phase < (first if first is not None else np.inf)]
     before = before if before.size else res[:1]
     return float(res.max()), float(before.max()), float(np.percentile(before, 95))
 

@@ -3,20 +3,53 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace msflow {
 
+namespace {
+// Appends the distinct balls found[0 .. m) to out, sorted. A search finds a few tens of balls: each is put at
+// its rank, the count of smaller ones, compared as 32-bit keys without a branch, which vectorises; this beats
+// std::sort's partitioning and an insertion sort's mispredicted branches. Longer lists (a large ball among
+// small ones) go to std::sort, whose cost grows as m log m.
+void appendSorted(std::vector<Index>& found, size_t m, Index balls, std::vector<unsigned>& key, std::vector<Index>& out) {
+    const size_t at = out.size();
+    out.insert(out.end(), found.begin(), found.begin() + m);
+    if (m > 64 || balls > Index(std::numeric_limits<unsigned>::max())) {
+        std::sort(out.begin() + at, out.end());
+        return;
+    }
+    key.resize(std::max(key.size(), m));
+    for (size_t i = 0; i < m; ++i) key[i] = unsigned(found[i]);
+    for (size_t i = 0; i < m; ++i) {
+        const unsigned v = key[i];
+        size_t rank = 0;
+        for (size_t j = 0; j < m; ++j) rank += key[j] < v;
+        out[at + rank] = found[i];
+    }
+}
+}  // namespace
+
 // Appends, sorted, every ball b != a within the link cutoff plus margin of position x; returns how many.
-Index CandidateLists::searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, std::vector<Index>& out) const {
-    const size_t from = out.size();
+Index CandidateLists::searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, ThreadLists& t) const {
     const Slot* slot = slots_.data();
-    grid_.forEachSlotNear(x, [&](Index k) {
-        const Slot& b = slot[k];
-        const double cut = std::max(rhoA + b.radius, b.rho + ra) + margin;  // the link cutoff, as Membership's
-        if ((x - b.pos).squaredNorm() < cut * cut && b.index != a) out.push_back(b.index);
+    // No partner lies beyond this reach: for a small ball of a graded packing it is well short of the largest.
+    const double reach = std::max(rhoA + rMax_, rhoMax_ + ra) + margin;
+    size_t found = 0;
+    grid_.forEachRunWithin(x, reach, [&](Index first, Index end) {
+        if (t.found.size() < found + size_t(end - first)) t.found.resize(2 * (found + size_t(end - first)));
+        Index* out = t.found.data();
+        for (Index k = first; k < end; ++k) {
+            const Slot& b = slot[k];
+            const double cut = std::max(rhoA + b.radius, b.rho + ra) + margin;  // the link cutoff, as Membership's
+            // Written always, kept if it counts: about a third of the balls visited do, and a branch on it
+            // would be mispredicted at every other ball.
+            out[found] = b.index;
+            found += ((x - b.pos).squaredNorm() < cut * cut) & (b.index != a);
+        }
     });
-    std::sort(out.begin() + from, out.end());
-    return Index(out.size() - from);
+    appendSorted(t.found, found, Index(slots_.size()), t.key, t.other);
+    return Index(found);
 }
 
 namespace {
@@ -29,9 +62,9 @@ void findWalls(const Vec3& x, double reach, const std::vector<Wall>& walls, std:
 
 void CandidateLists::gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
                              double margin) {
-    const double rMax = pos.empty() ? 0 : *std::max_element(radius.begin(), radius.end());
-    const double rhoMax = pos.empty() ? 0 : *std::max_element(rho.begin(), rho.end());
-    grid_.build(pos, rhoMax + rMax + margin);
+    rMax_ = pos.empty() ? 0 : *std::max_element(radius.begin(), radius.end());
+    rhoMax_ = pos.empty() ? 0 : *std::max_element(rho.begin(), rho.end());
+    grid_.build(pos, 0.5 * (rhoMax_ + rMax_ + margin));  // half the longest reach: see forEachRunWithin
     slots_.resize(pos.size());
     for (Index k = 0; k < grid_.points(); ++k) {
         const Index i = grid_.pointAt(k);
@@ -87,8 +120,9 @@ void CandidateLists::rebuildAll(const std::vector<Vec3>& pos, const std::vector<
     const Index n = Index(pos.size());
     gridFor(pos, radius, rho, skin_);
     start.assign(n + 1, 0);
-    // Each thread searches a contiguous block of balls into its own buffer; joined in thread order they give
-    // the serial lists whatever the thread count.
+    // The balls are searched in the grid's cell order, so that one search finds the cells the last one left in
+    // the cache; each thread searches a block of slots into its own buffer, then copies each ball's list to
+    // its place. The lists are sorted, so they do not depend on the thread count.
 #pragma omp parallel
     {
         const ThreadBlock block = threadBlock(n);
@@ -96,14 +130,22 @@ void CandidateLists::rebuildAll(const std::vector<Vec3>& pos, const std::vector<
         threadLists_.resize(block.threads);
         ThreadLists& mine = threadLists_[block.thread];
         mine.other.clear();
-        for (Index a = block.lo; a < block.hi; ++a) start[a + 1] = searchBalls(a, pos[a], radius[a], rho[a], skin_, mine.other);
+        for (Index k = block.lo; k < block.hi; ++k) {
+            const Slot& s = slots_[k];
+            start[s.index + 1] = searchBalls(s.index, s.pos, s.radius, s.rho, skin_, mine);
+        }
 #pragma omp barrier
 #pragma omp single
         {
             for (Index a = 0; a < n; ++a) start[a + 1] += start[a];
             other.resize(start[n]);
         }
-        std::copy(mine.other.begin(), mine.other.end(), other.begin() + start[block.lo]);
+        auto from = mine.other.begin();
+        for (Index k = block.lo; k < block.hi; ++k) {
+            const Index a = slots_[k].index, count = start[a + 1] - start[a];
+            std::copy(from, from + count, other.begin() + start[a]);
+            from += count;
+        }
     }
 
     wallStart_.assign(n + 1, 0);
@@ -142,7 +184,7 @@ void CandidateLists::searchFast(const std::vector<Vec3>& pos, const std::vector<
         mine.added.clear();
         for (Index j = block.lo; j < block.hi; ++j) {
             const Index f = fast_[j];
-            const Index found = searchBalls(f, pos[f], radius[f], rho[f], margin, mine.other);
+            const Index found = searchBalls(f, pos[f], radius[f], rho[f], margin, mine);
             mine.count.push_back(found);
             for (Index k = Index(mine.other.size()) - found; k < Index(mine.other.size()); ++k)
                 if (!isFast_[mine.other[k]]) mine.added.emplace_back(mine.other[k], f);

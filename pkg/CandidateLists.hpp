@@ -52,13 +52,13 @@ private:
                     double margin);
     void joinAround(const std::vector<Vec3>& pos, const std::vector<double>& rho, const std::vector<Wall>& walls,
                     double margin, std::vector<Index>& start, std::vector<Index>& other);
-    Index searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, std::vector<Index>& out) const;
     void gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho, double margin);
 
     void adaptSkin();
 
     bool valid_ = false;
     double minSkin_ = 0, maxSkin_ = 0, skin_ = 0;
+    double rMax_ = 0, rhoMax_ = 0;  // the largest ball and sphere radii at the last grid
     long sinceRebuild_ = 0;  // updates since the last full rebuild
     CellGrid grid_;
     struct Slot {  // a ball as the search reads it, in the grid's cell order
@@ -75,7 +75,10 @@ private:
     struct ThreadLists {
         std::vector<Index> count, other;
         std::vector<std::pair<Index, Index>> added;  // (slow ball, fast ball it gains)
+        std::vector<Index> found;                    // one search's balls before they are sorted
+        std::vector<unsigned> key;                   // and their sort keys
     };
+    Index searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, ThreadLists& t) const;
     std::vector<ThreadLists> threadLists_;
     std::vector<std::pair<Index, Index>> added_;  // all threads' (slow ball, fast ball), sorted
     std::vector<Index> newStart_, newOther_, newWallStart_, newWall_;

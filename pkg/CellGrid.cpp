@@ -13,12 +13,6 @@ double cellsFor(const Vec3& extent, double h) {
 }
 }  // namespace
 
-int CellGrid::cellCoord(double x, int axis) const {
-    const double c = std::floor((x - lower_[axis]) * invCell_);
-    // Clamped as a double first: a point far outside the box would overflow the int.
-    return int(std::clamp(c, 0.0, double(dims_[axis] - 1)));
-}
-
 void CellGrid::chooseBox(const std::vector<Vec3>& points, double cellSize) {
     const size_t n = points.size();
     Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
@@ -50,6 +44,7 @@ void CellGrid::chooseBox(const std::vector<Vec3>& points, double cellSize) {
     while (cellsFor(extent, h) > maxCells) h *= 1.25;  // a cloud sparse as a whole; terminates: h outgrows every extent
     lower_ = lo;
     invCell_ = 1.0 / h;
+    cell_ = h;
     for (int a = 0; a < 3; ++a) dims_[a] = int(std::floor(extent[a] / h)) + 1;
 }
 

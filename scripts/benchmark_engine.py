@@ -11,7 +11,7 @@ wall-time bound; the 2,000-ball box takes all the steps, about 15 minutes here),
 on every machine, and kept in --scene for the next
 run; --consolidate-steps N stops earlier, leaving an agitated box (as users' boxes often are when they
 start shearing). The same stretch of the run is timed without and with the fluid, for `coupled` at every = 1 (with
-and without `overlap`), 5 and 20, `undrained` and `auto`: the two runs go in turns of --chunk steps in two YADE
+and without `overlap`), 5 and 20, `undrained`, `auto` and YADE's FlowEngine (undrained, as in scripts/compare_flowengine.py): the two runs go in turns of --chunk steps in two YADE
 scenes (O.addScene), and each pair is run --repeats times. A control row runs the dry scene against
 itself. For each run the script prints the ratio of
 the summed wall times (fluid / dry), the range of the pairs' ratios, and the share of the fluid's time spent gathering
@@ -43,17 +43,28 @@ def prepared(scene, engine_kw):
     O.loadTmp("msflow-benchmark")
     triax = [e for e in O.engines if e.label == "triax"][0]
     fluid = None
-    if engine_kw is not None:
+    if engine_kw is not None and engine_kw.get("kind") == "flowengine":
+        fluid = attachFlowEngine(triax)
+    elif engine_kw is not None:
         fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, **engine_kw)
         engines = list(O.engines)
         engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
         O.engines = engines
     startShear(triax)
     O.run(200, True)
-    if fluid is not None:
+    if isinstance(fluid, MeasurementSphereFlowEngine):
         fluid.resetTimers()  # the timers and their count of updates start here
         fluid.__dict__["_stagesAtReset"] = stageTotals(fluid)
     return fluid
+
+
+def attachFlowEngine(triax):
+    """YADE's FlowEngine on the box, undrained as in scripts/compare_flowengine.py (six no-flux walls, its
+    'default' preset, K_f = Ew n so that its law matches msflow's), inserted where that script puts it."""
+    from msflow.comparison_methods import attach_fluid
+    balls = sum(4 / 3 * math.pi * b.shape.radius**3 for b in O.bodies if isinstance(b.shape, Sphere))
+    n0 = 1 - balls / (triax.width * triax.height * triax.depth)
+    return attach_fluid({"kind": "flowengine"}, list(range(6)), 0.0, n0)  # benchmark_scene's walls: ids 0-5, thickness 0
 
 
 STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
@@ -106,7 +117,8 @@ RUNS = {"control": ("control: dry against dry", None), "every1": ("coupled, ever
         "every1-nooverlap": ("coupled, every 1, no overlap", dict(mode="coupled", every=1, overlap=False)),
         "every5": ("coupled, every 5", dict(mode="coupled", every=5)),
         "every20": ("coupled, every 20", dict(mode="coupled", every=20)),
-        "undrained": ("undrained", dict(mode="undrained")), "auto": ("auto", dict())}
+        "undrained": ("undrained", dict(mode="undrained")), "auto": ("auto", dict()),
+        "flowengine": ("FlowEngine (DEM-PFV)", dict(kind="flowengine"))}
 
 
 def parser():
@@ -125,7 +137,7 @@ def parser():
     ap.add_argument("--start", default="cloud", choices=("cloud", "relaxed"),
                     help="how the box starts: a cloud compacted by the walls, or a relaxed random packing (msflow.benchmark_scene)")
     ap.add_argument("--runs", default=None, help="the runs to time, of: control, every1, every1-nooverlap, every5, "
-                    "every20, undrained, auto (default all)")
+                    "every20, undrained, auto, flowengine (default all)")
     ap.add_argument("--memory", action="store_true", help="also measure the coupled engine's resident memory per ball")
     ap.add_argument("--json", default=None)
     return ap
@@ -147,7 +159,7 @@ def box(scene, args):
         print(f"box read from {scene}", flush=True)
     else:
         triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=args.consolidate, rRelFuzz=args.fuzz,
-                                   start=args.start)
+                                   start=args.start, progress=lambda line: print(line, flush=True))
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
     return triax, n
@@ -183,11 +195,11 @@ def timedRun(kw, args, dryScene, wetScene):
     dries, walls, timers = [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
     stages = dict.fromkeys(STAGES, 0.0)
     for _ in range(args.repeats):
-        wet_kw = None if kw is None else dict(kw, threads=args.threads)
-        dry, wall, fluid = timed_pair(args.steps, wet_kw, dryScene, wetScene, args.chunk)
+        wet_kw = None if kw is None or "kind" in kw else dict(kw, threads=args.threads)
+        dry, wall, fluid = timed_pair(args.steps, kw if wet_kw is None else wet_kw, dryScene, wetScene, args.chunk)
         dries.append(dry)
         walls.append(wall)
-        if fluid is not None:
+        if isinstance(fluid, MeasurementSphereFlowEngine):
             addCounts(fluid, timers, stages, rebuilt)
     return dict(dries=dries, walls=walls, timers=timers, stages=stages, rebuilt=rebuilt), fluid
 
@@ -253,7 +265,7 @@ def main(argv):
     for label, kw in (RUNS[k] for k in chosenRuns(ap, args.runs)):
         t, fluid = timedRun(kw, args, dryScene, wetScene)
         dryAll += [1e6 * dry / args.steps / n for dry in t["dries"]]
-        rows.append(ratioRow(label, t) if fluid is None else fluidRow(label, t, fluid, n))
+        rows.append(fluidRow(label, t, fluid, n) if isinstance(fluid, MeasurementSphereFlowEngine) else ratioRow(label, t))
         for line in rowLines(rows[-1]):
             print(line, flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",

@@ -1,8 +1,8 @@
 """The engine's cost per ball against the number of balls: scripts/benchmark_engine.py at each size, one table.
 
     /usr/bin/python3 scripts/benchmark_scale.py [--sizes 2000,20000,100000] [--yade-threads 1,2] [--steps 1000]
-                     [--repeats 3] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto]
-                     [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
+                     [--repeats 3] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto,flowengine]
+                     [--flowengine-upto 100000] [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
 
 Each size runs in its own ``yade -n -x scripts/benchmark_engine.py`` process (its own memory, so the resident
 memory per ball is the engine's at that size), once per YADE thread count (``yade -jN`` with
@@ -10,7 +10,8 @@ memory per ball is the engine's at that size), once per YADE thread count (``yad
 20 kPa for a fixed number of DEM steps, not by wall time, so they are the same on every machine and still
 agitated when the shear starts, as users' boxes often are; each is built once and cached under results/
 (the script says how long each took). Every run is timed in turns against the dry run of the same state in
-the same process (see benchmark_engine.py). Written: the JSON of every size, doc/scaling.md (tables: ratio to
+the same process (see benchmark_engine.py), YADE's FlowEngine (undrained, its default preset) too on boxes up
+to --flowengine-upto balls. Written: the JSON of every size, doc/scaling.md (tables: ratio to
 dry, ns per ball-step, the core's stages, rebuilds, memory) and doc/figures/scaling.png (log-log ns per
 ball-step against N). ``--quick``: two small boxes, a few steps (a smoke test).
 """
@@ -23,11 +24,18 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-RUNS = "every1,every5,every20,undrained,auto"
+RUNS = "every1,every5,every20,undrained,auto,flowengine"
+STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
 
 
 def box_path(n, steps, boxes):
     return os.path.join(boxes, f"benchmark-box-{n}-steps{steps}-relaxed.yade.gz")
+
+
+def runsAt(n, args):
+    """--runs at *n* balls: without FlowEngine above --flowengine-upto."""
+    runs = args.runs.split(",")
+    return ",".join(r for r in runs if r != "flowengine" or n <= args.flowengine_upto)
 
 
 def run_size(n, threads, args, out):
@@ -36,16 +44,18 @@ def run_size(n, threads, args, out):
     built = not os.path.exists(scene)
     cmd = ["yade", "-n", f"-j{threads}", "-x", os.path.join(HERE, "benchmark_engine.py"), "--balls", str(n),
            "--start", "relaxed", "--consolidate-steps", str(args.consolidate), "--scene", scene,
-           "--steps", str(args.steps), "--repeats", str(args.repeats), "--runs", args.runs, "--memory", "--json", out]
+           "--steps", str(args.steps), "--repeats", str(args.repeats), "--runs", runsAt(n, args), "--memory", "--json", out]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     print(f"benchmark_scale: {n} balls, YADE -j{threads}" + (" (building the box first)" if built else ""), flush=True)
     t0 = time.time()
-    done = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    for line in done.stdout.splitlines():
-        if line.startswith("  ") or line.startswith("box "):
-            print("   " + line, flush=True)
+    seen = []
+    with subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) as done:
+        for line in done.stdout:  # passed on as it comes: the box's progress, then each run's row
+            seen.append(line)
+            if line.startswith("  ") or line.startswith("box "):
+                print("   " + line.rstrip(), flush=True)
     if done.returncode != 0:
-        raise RuntimeError(f"benchmark_scale: {n} balls failed (rc {done.returncode}):\n{done.stdout[-3000:]}")
+        raise RuntimeError(f"benchmark_scale: {n} balls failed (rc {done.returncode}):\n{''.join(seen)[-3000:]}")
     with open(out) as f:
         result = json.load(f)
     result.update(threads=threads, wall_s=time.time() - t0, boxBuilt=built)
@@ -58,9 +68,27 @@ def dry_ns(result):
     return 1e3 * values[len(values) // 2]
 
 
+def findRun(result, name):
+    """The run called *name* in one size's *result*, or None where it was not run (FlowEngine past its sizes)."""
+    return next((x for x in result["runs"] if x["run"] == name), None)
+
+
+def runNames(rows):
+    """Every run's name over *rows*, in the order first met."""
+    names = []
+    for r in rows:
+        names += [x["run"] for x in r["runs"] if x["run"] not in names]
+    return names
+
+
+def coreNs(run):
+    """The core's ns per ball per update of *run*: the sum of its stages."""
+    return sum(run.get("stagesPerBallPerUpdate_ns", {}).values())
+
+
 def table(results, threads):
     rows = [r for r in results if r["threads"] == threads]
-    names = [run["run"] for run in rows[0]["runs"]] if rows else []
+    names = runNames(rows)
     lines = [f"### YADE on {threads} thread(s)", "",
              "| run | " + " | ".join(f"{r['balls']:,} balls" for r in rows) + " |",
              "|---|" + "---|" * len(rows),
@@ -68,20 +96,24 @@ def table(results, threads):
     for name in names:
         cells = []
         for r in rows:
-            run = next(x for x in r["runs"] if x["run"] == name)
-            cells.append(f"{run['ratio']:.2f}x ({run.get('mode', '')}, every {run.get('every', '')})")
+            run = findRun(r, name)
+            cells.append("not run" if run is None else f"{run['ratio']:.2f}x"
+                         + (f" ({run['mode']}, every {run['every']})" if "mode" in run else ""))
         lines.append(f"| {name}: ratio to dry | " + " | ".join(cells) + " |")
     for name in names:
         cells = []
         for r in rows:
-            run = next(x for x in r["runs"] if x["run"] == name)
-            st = run.get("stagesPerBallPerUpdate_ns", {})
-            pb = run.get("perBallPerUpdate_us", {})
-            cells.append(" / ".join(f"{st.get(k, 0):.0f}" for k in ("Membership", "StrainFit", "Pressure", "Darcy",
-                                                                    "Forces"))
-                         + f"; gather {1e3 * pb.get('gather', 0):.0f}, scatter {1e3 * pb.get('scatter', 0):.0f}; "
-                           f"rebuilt {run.get('rebuildsPer100', 0):.0f}, local {run.get('localRebuildsPer100', 0):.0f}")
-        lines.append(f"| {name}: ns per ball per update | " + " | ".join(cells) + " |")
+            run = findRun(r, name)
+            if run is None or "mode" not in run:
+                cells.append("-")
+                continue
+            st, pb = run["stagesPerBallPerUpdate_ns"], run["perBallPerUpdate_us"]
+            cells.append(" / ".join(f"{st.get(k, 0):.0f}" for k in STAGES)
+                         + f" (sum {coreNs(run):.0f}); gather {1e3 * pb.get('gather', 0):.0f}, scatter "
+                           f"{1e3 * pb.get('scatter', 0):.0f}; rebuilt {run.get('rebuildsPer100', 0):.0f}, local "
+                           f"{run.get('localRebuildsPer100', 0):.0f}")
+        if any(c != "-" for c in cells):
+            lines.append(f"| {name}: ns per ball per update | " + " | ".join(cells) + " |")
     lines.append("| engine memory, bytes per ball | "
                  + " | ".join(f"{r['engineBytesPerBall']:.0f}" for r in rows) + " |")
     lines.append("| contacts per ball | " + " | ".join(f"{r['contactsPerBall']:.2f}" for r in rows) + " |")
@@ -97,9 +129,9 @@ def figure(results, path):
         rows = sorted((r for r in results if r["threads"] == threads), key=lambda r: r["balls"])
         sizes = [r["balls"] for r in rows]
         ax.loglog(sizes, [dry_ns(r) for r in rows], "k-o", label="dry")
-        for name in [run["run"] for run in rows[0]["runs"]]:
-            ys = [dry_ns(r) * next(x for x in r["runs"] if x["run"] == name)["ratio"] for r in rows]
-            ax.loglog(sizes, ys, "-o", label=name)
+        for name in runNames(rows):
+            have = [(r["balls"], dry_ns(r) * findRun(r, name)["ratio"]) for r in rows if findRun(r, name)]
+            ax.loglog(*zip(*have), "--s" if "FlowEngine" in name else "-o", label=name)
         ax.set_xlabel("balls")
         ax.set_ylabel("ns per ball-step")
         ax.set_title(f"YADE -j{threads}")
@@ -110,7 +142,50 @@ def figure(results, path):
     fig.savefig(path, dpi=110)
 
 
-def write_doc(results, args, command, path, figure_path, header):
+def kernelNs(sizes, out):
+    """scripts/benchmark_core.py's kernel figure at each size [ns per ball per update] (its JSON written to *out*),
+    on one thread: the core
+    alone on a relaxed packing, no YADE (the floor the YADE runs' core stages are held to)."""
+    cmd = ["/usr/bin/python3", os.path.join(HERE, "benchmark_core.py"), "--no-dem", "--sizes", ",".join(map(str, sizes)),
+           "--json", out]
+    subprocess.run(cmd, env=dict(os.environ, OMP_NUM_THREADS="1"), check=True, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        return {str(c["n"]): 1e3 * c["perSphere_us"] for c in json.load(f)["core"]}
+
+
+def verdict(ok):
+    return "met" if ok else "**missed**"
+
+
+def targets(results, kernel):
+    """The issue's targets, each with the measured figure and whether it is met, on YADE -j1."""
+    rows = sorted((r for r in results if r["threads"] == 1), key=lambda r: r["balls"])
+    if not rows:
+        return []
+    lines = ["### Targets (YADE on 1 thread)", "", "| target | measured | |", "|---|---|---|"]
+    big = [r for r in rows if r["balls"] >= 20000]
+    for name, bound, sizes in (("coupled, every 1", 2.0, big), ("coupled, every 20", 1.15, big), ("auto", 1.1, rows)):
+        got = [(r["balls"], findRun(r, name)) for r in sizes if findRun(r, name)]
+        if got:
+            lines.append(f"| {name}: at most {bound}x dry | " + ", ".join(f"{run['ratio']:.2f}x at {n:,}" for n, run in got)
+                         + f" | {verdict(all(run['ratio'] <= bound for _, run in got))} |")
+    modes = {f"{findRun(r, 'auto')['mode']}, every {findRun(r, 'auto')['every']}" for r in rows if findRun(r, "auto")}
+    lines.append(f"| auto picks the same model at every size | {'; '.join(sorted(modes))} | {verdict(len(modes) == 1)} |")
+    core = [(r["balls"], coreNs(findRun(r, "coupled, every 1"))) for r in rows if findRun(r, "coupled, every 1")]
+    if len(core) > 1:
+        (n0, c0), (n1, c1) = core[0], core[-1]
+        lines.append(f"| core at {n1:,} within 1.3x of {n0:,} (coupled, every 1) | {c1:.0f} / {c0:.0f} ns = "
+                     f"{c1 / c0:.2f}x | {verdict(c1 <= 1.3 * c0)} |")
+        k = kernel.get(str(n1))
+        if k:
+            lines.append(f"| core at {n1:,} within 1.5x of benchmark_core.py's kernel | {c1:.0f} / {k:.0f} ns = "
+                         f"{c1 / k:.2f}x | {verdict(c1 <= 1.5 * k)} |")
+    mem = max(r["engineBytesPerBall"] for r in rows)
+    lines.append(f"| engine memory at most 2 kB per ball | at most {mem:.0f} bytes | {verdict(mem <= 2048)} |")
+    return lines + [""]
+
+
+def write_doc(results, args, command, path, figure_path, header, kernel):
     lines = ["# Cost per ball against the number of balls", "", header,
              f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction 0.6), relaxed random packings "
              f"consolidated to 20 kPa for {args.consolidate} DEM steps, sheared at 0.01 m/s with the lateral walls at "
@@ -120,8 +195,13 @@ def write_doc(results, args, command, path, figure_path, header):
              "gather and scatter are the engine's Python side; rebuilt and local are full and fast-ball rebuilds "
              "of the candidate lists per 100 updates. Memory: resident memory of the box sheared 200 steps with "
              "the coupled engine (every 1) minus without it, per ball.", ""]
+    lines += targets(results, kernel)
     for threads in sorted({r["threads"] for r in results}):
         lines += table(results, threads)
+    if kernel:
+        lines += ["The core alone (scripts/benchmark_core.py --no-dem, one thread, a relaxed packing, one DEM step "
+                  "per update), ns per ball per update: " + ", ".join(f"{int(n):,} balls {v:.0f}" for n, v in kernel.items())
+                  + ".", ""]
     lines += [f"![ns per ball-step against N]({os.path.relpath(figure_path, os.path.dirname(path))})", "",
               "Wall time of each size (box build included where it was built): "
               + ", ".join(f"{r['balls']:,} balls on -j{r['threads']} {r['wall_s']:.0f} s"
@@ -138,6 +218,8 @@ def main(argv):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=10000)
     ap.add_argument("--runs", default=RUNS)
+    ap.add_argument("--flowengine-upto", type=int, default=100000, metavar="N",
+                    help="time FlowEngine only on boxes of at most N balls")
     ap.add_argument("--json", default=os.path.join(REPO, "results", "benchmark_scale.json"))
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "scaling.md"))
     ap.add_argument("--figure", default=os.path.join(REPO, "doc", "figures", "scaling.png"))
@@ -163,7 +245,8 @@ def main(argv):
         results, command = saved["results"], saved["command"]
         args.steps, args.repeats, args.consolidate = saved["steps"], saved["repeats"], saved["consolidate"]
         figure(results, args.figure)
-        write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""))
+        write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""),
+                  saved.get("kernel", {}))
         print(f"benchmark_scale: wrote {args.doc} and {args.figure} from {args.report_from}", flush=True)
         return
     from msflow import provenance
@@ -176,8 +259,12 @@ def main(argv):
             with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
                 json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
                            "consolidate": args.consolidate, "results": results}, f, indent=1)
+    kernel = kernelNs(sizes, args.json + ".kernel")
+    with open(args.json, "w") as f:
+        json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
+                   "consolidate": args.consolidate, "results": results, "kernel": kernel}, f, indent=1)
     figure(results, args.figure)
-    write_doc(results, args, command, args.doc, args.figure, header)
+    write_doc(results, args, command, args.doc, args.figure, header, kernel)
     print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)
 
 

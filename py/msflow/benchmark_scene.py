@@ -14,7 +14,7 @@ RADIUS, DENSITY, KN = 0.005, 2570.0, PAPER_NORMAL_STIFFNESS
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
 
 
-def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0, start="cloud"):
+def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0, start="cloud", progress=None):
     """Build the box in a fresh scene; return (controller, ball count). The balls (radii uniform in
     RADIUS x (1 +- rRelFuzz), as makeCloud draws them) are placed as a cloud of solid fraction 0.15
     (*start* 'cloud'), or as the core's relaxed random packing of solid fraction 0.58 ('relaxed': a packing from
@@ -22,7 +22,8 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
     compacted without friction by the walls until the mean stress is within 1% of
     20 kPa and the unbalanced force below 0.01 (or maxSeconds of wall time, or maxSteps steps, whichever
     comes first), then given friction 0.6 and 2,000 steps. With maxSeconds=math.inf the box is the same
-    on every machine; a wall-time bound makes it depend on the machine's speed."""
+    on every machine; a wall-time bound makes it depend on the machine's speed. *progress*, if given, is
+    called as progress(line) every 1,000 steps (a 100,000-ball box takes most of an hour)."""
     if start not in ("cloud", "relaxed"):
         raise ValueError(f"start: 'cloud' or 'relaxed', not {start!r}")
     O.reset()
@@ -50,7 +51,11 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
     start = time.perf_counter()
     while time.perf_counter() - start < maxSeconds and (maxSteps is None or O.iter < maxSteps):
         O.run(1000, True)
-        if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and utils.unbalancedForce() < 0.01:
+        unbalanced = utils.unbalancedForce()
+        if progress is not None:
+            progress(f"box of {len(sp)} balls: step {O.iter}{f' of {maxSteps}' if maxSteps else ''}, mean stress "
+                     f"{-triax.meanStress:.0f} Pa, unbalanced force {unbalanced:.3f}, {time.perf_counter() - start:.0f} s")
+        if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and unbalanced < 0.01:
             break
     O.materials[mat].frictionAngle = math.atan(0.6)
     utils.setContactFriction(math.atan(0.6))

@@ -122,6 +122,44 @@ TEST(CellGrid, AStrayPointNeitherSizesTheGridNorHidesANeighbour) {
     }
 }
 
+// The search by rows of cells within a reach, for reaches from a fraction of a cell to several cells, with
+// stray points on both sides of the cloud (clamped into boundary cells, which must count as unbounded) and
+// two of them close to each other far outside: every point within the reach is visited, and each only once.
+TEST(CellGrid, EveryPointWithinTheReachIsVisitedOnce) {
+    std::vector<Vec3> pts = randomCloud(2000, 5);
+    pts.push_back(Vec3(1e3, -2e3, 5e2));
+    pts.push_back(Vec3(1e3 + 0.01, -2e3, 5e2));
+    pts.push_back(Vec3(-40, 0.5, 0.5));
+    CellGrid grid;
+    grid.build(pts, 0.05);
+    const Index n = Index(pts.size());
+    for (double reach : {0.03, 0.05, 0.1, 0.23}) {
+        for (Index i = 0; i < n; i += 7) {
+            std::vector<int> visits(n, 0);
+            grid.forEachRunWithin(pts[i], reach, [&](Index first, Index end) {
+                for (Index k = first; k < end; ++k) ++visits[grid.pointAt(k)];
+            });
+            for (Index j = 0; j < n; ++j) {
+                ASSERT_LE(visits[j], 1) << reach << " " << i << " " << j;
+                if ((pts[i] - pts[j]).norm() < reach) {
+                    ASSERT_EQ(visits[j], 1) << reach << " " << i << " " << j;
+                }
+            }
+        }
+        for (Index i = n - 3; i < n; ++i) {  // the strays themselves
+            std::vector<int> visits(n, 0);
+            grid.forEachRunWithin(pts[i], reach, [&](Index first, Index end) {
+                for (Index k = first; k < end; ++k) ++visits[grid.pointAt(k)];
+            });
+            for (Index j = 0; j < n; ++j) {
+                if ((pts[i] - pts[j]).norm() < reach) {
+                    ASSERT_EQ(visits[j], 1) << reach << " " << i << " " << j;
+                }
+            }
+        }
+    }
+}
+
 TEST(CandidateLists, ABallFarAwayLeavesTheOtherSpheresAsTheyWere) {
     BoxScene s = boxScene(1000, 1.0, 0.55, Vec3(1, 1, 1), 9);
     const Index n = Index(s.packing.positions.size());

@@ -20,8 +20,8 @@ def test_quick_mode_writes_every_size_and_run(tmp_path):
     assert [r["balls"] for r in results] == [300, 600]
     for r in results:
         assert {run["run"] for run in r["runs"]} == {"coupled, every 1", "coupled, every 5", "coupled, every 20",
-                                                     "undrained", "auto"}
+                                                     "undrained", "auto", "FlowEngine (DEM-PFV)"}
         assert all(run["ratio"] > 0 for run in r["runs"]) and r["engineBytesPerBall"] is not None
     text = doc.read_text()
-    assert "| coupled, every 1: ratio to dry |" in text and "300 balls" in text and "600 balls" in text
+    assert "| coupled, every 1: ratio to dry |" in text and "| FlowEngine (DEM-PFV): ratio to dry |" in text and "300 balls" in text and "600 balls" in text
     assert fig.stat().st_size > 10000

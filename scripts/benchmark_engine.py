@@ -1,7 +1,7 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
-                     [--repeats 5] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed] [--runs every1,auto]
+                     [--repeats 5] [--warmup 200] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed] [--runs every1,auto]
                      [--scene results/benchmark-box-2000.yade.gz] [--memory] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
@@ -36,9 +36,12 @@ from msflow.benchmark_scene import consolidatedBox, startShear
 from msflow.scene_bodies import contactsPerBall
 
 
+WARMUP = [200]  # steps sheared before timing (--warmup)
+
+
 def prepared(scene, engine_kw):
     """The saved box in YADE scene *scene*, with the fluid engine if *engine_kw* is not None, sheared for
-    200 steps (the first fluid update scans the scene and measures the network)."""
+    --warmup steps (200; the first fluid update scans the scene and measures the network)."""
     O.switchToScene(scene)
     O.loadTmp("msflow-benchmark")
     triax = [e for e in O.engines if e.label == "triax"][0]
@@ -51,7 +54,7 @@ def prepared(scene, engine_kw):
         engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
         O.engines = engines
     startShear(triax)
-    O.run(200, True)
+    O.run(WARMUP[0], True)
     if isinstance(fluid, MeasurementSphereFlowEngine):
         fluid.resetTimers()  # the timers and their count of updates start here
         fluid.__dict__["_stagesAtReset"] = stageTotals(fluid)
@@ -86,7 +89,7 @@ def residentBytes():
 
 
 def enginePerBall(n, dryScene, wetScene):
-    """The engine's memory per ball [bytes]: resident memory with the box sheared 200 steps with the coupled
+    """The engine's memory per ball [bytes]: resident memory with the box sheared --warmup steps with the coupled
     engine, minus the same box sheared without it (the same scene slot, loaded the same way)."""
     prepared(wetScene, None)
     before = residentBytes()
@@ -129,6 +132,7 @@ def parser():
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--threads", type=int, default=0, help="the engine's threads attribute (0: its choice)")
     ap.add_argument("--repeats", type=int, default=5, help="dry / fluid pairs timed per run (at least 1)")
+    ap.add_argument("--warmup", type=int, default=200, help="steps sheared before each timed run (at least 1)")
     ap.add_argument("--chunk", type=int, default=25, help="steps run in one scene before switching to the other")
     ap.add_argument("--scene", default=None, help="the consolidated box: read if it exists, else built and saved "
                     "(default results/benchmark-box-<balls>.yade.gz)")
@@ -183,7 +187,7 @@ def addCounts(fluid, timers, stages, rebuilt):
         stages[k] += now[k] - fluid.__dict__["_stagesAtReset"][k]
     if fluid.chosenMode in ("coupled", "undrained"):
         d = fluid.diagnostics()
-        for k in rebuilt:  # counted since the engine was made: the 200 steps of prepared() included
+        for k in rebuilt:  # counted since the engine was made: the warm-up steps of prepared() included
             rebuilt[k] += d.get(k, 0)
 
 
@@ -251,8 +255,9 @@ def main(argv):
     """Time the chosen runs on the box, a row each (printed, and with --json written with the dry timings)."""
     ap = parser()
     args = ap.parse_args(argv)
-    if min(args.repeats, args.steps, args.chunk) < 1:
-        ap.error("--repeats, --steps and --chunk must be at least 1")
+    if min(args.repeats, args.steps, args.chunk, args.warmup) < 1:
+        ap.error("--repeats, --steps, --chunk and --warmup must be at least 1")
+    WARMUP[0] = args.warmup
     repo = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
     print(provenance.header(repo, ["OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "(unset)"), "yade", "-n",
                                    "-j1", "-x", "scripts/benchmark_engine.py"] + list(argv)), flush=True)

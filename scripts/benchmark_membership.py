@@ -17,7 +17,9 @@ drifting machine slows them alike:
 
 Run on the build of the commit before the local rebuilds (ea35007), 20,000 balls, 10 rounds: one fast ball
 or 1 % of them rebuilt every list at every update (1.5 us per ball, 14x a refresh), and the far ball, which
-then sized the cell grid, cost 53 us per ball per update (466x).
+then sized the cell grid, cost 53 us per ball per update (466x). On commit 968a5ea (each ball's 27 cells of a
+full reach searched in the balls' order, the found balls sorted by std::sort), a full rebuild cost 1.64, 1.75
+and 2.06 us per ball at 2,000, 20,000 and 100,000 balls, 9.1, 8.8 and 8.6x a refresh.
 
 Prints, per size and scenario, the membership time per ball per update [us] (median, and mean: the cost a
 run pays, rebuilds included), the mean's ratio to creep's median, the median of the updates that rebuilt every

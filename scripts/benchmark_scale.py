@@ -1,7 +1,7 @@
 """The engine's cost per ball against the number of balls: scripts/benchmark_engine.py at each size, one table.
 
     /usr/bin/python3 scripts/benchmark_scale.py [--sizes 2000,20000,100000] [--yade-threads 1,2] [--steps 1000]
-                     [--repeats 3] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto,flowengine]
+                     [--repeats 3] [--warmup 200] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto,flowengine]
                      [--flowengine-upto 100000] [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
 
 Each size runs in its own ``yade -n -x scripts/benchmark_engine.py`` process (its own memory, so the resident
@@ -44,7 +44,7 @@ def run_size(n, threads, args, out):
     built = not os.path.exists(scene)
     cmd = ["yade", "-n", f"-j{threads}", "-x", os.path.join(HERE, "benchmark_engine.py"), "--balls", str(n),
            "--start", "relaxed", "--consolidate-steps", str(args.consolidate), "--scene", scene,
-           "--steps", str(args.steps), "--repeats", str(args.repeats), "--runs", runsAt(n, args), "--memory", "--json", out]
+           "--steps", str(args.steps), "--repeats", str(args.repeats), "--warmup", str(args.warmup), "--runs", runsAt(n, args), "--memory", "--json", out]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     print(f"benchmark_scale: {n} balls, YADE -j{threads}" + (" (building the box first)" if built else ""), flush=True)
     t0 = time.time()
@@ -189,11 +189,12 @@ def write_doc(results, args, command, path, figure_path, header, kernel):
     lines = ["# Cost per ball against the number of balls", "", header,
              f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction 0.6), relaxed random packings "
              f"consolidated to 20 kPa for {args.consolidate} DEM steps, sheared at 0.01 m/s with the lateral walls at "
-             f"20 kPa; each run timed for {args.steps} steps x {args.repeats} pairs in turns against the dry run "
+             f"20 kPa; each run sheared {args.warmup} steps, then timed for {args.steps} steps x {args.repeats} pairs in "
+             "turns against the dry run "
              "(scripts/benchmark_engine.py). Ratios are fluid / dry wall time of the same steps. The core's stages "
              "are Membership (displacements, candidate lists, members) / StrainFit / Pressure / Darcy / Forces; "
              "gather and scatter are the engine's Python side; rebuilt and local are full and fast-ball rebuilds "
-             "of the candidate lists per 100 updates. Memory: resident memory of the box sheared 200 steps with "
+             "of the candidate lists per 100 updates. Memory: resident memory of the box after the warm-up with "
              "the coupled engine (every 1) minus without it, per ball.", ""]
     lines += targets(results, kernel)
     for threads in sorted({r["threads"] for r in results}):
@@ -216,6 +217,7 @@ def main(argv):
     ap.add_argument("--yade-threads", default="1,2")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--warmup", type=int, default=200, help="steps sheared before each timed run")
     ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=10000)
     ap.add_argument("--runs", default=RUNS)
     ap.add_argument("--flowengine-upto", type=int, default=100000, metavar="N",
@@ -231,19 +233,21 @@ def main(argv):
     args = ap.parse_args(argv)
     if args.quick:
         args.sizes, args.yade_threads, args.steps, args.repeats, args.consolidate = "300,600", "1", 40, 1, 200
+        args.warmup = 50
     try:
         sizes = [int(x) for x in args.sizes.split(",")]
         threads = [int(x) for x in args.yade_threads.split(",")]
     except ValueError:
         ap.error("--sizes and --yade-threads: comma-separated integers")
-    if min(sizes) < 2 or min(threads) < 1 or min(args.steps, args.repeats, args.consolidate) < 1:
-        ap.error("sizes >= 2, threads, steps, repeats and consolidation steps >= 1")
+    if min(sizes) < 2 or min(threads) < 1 or min(args.steps, args.repeats, args.consolidate, args.warmup) < 1:
+        ap.error("sizes >= 2, threads, steps, repeats, warm-up and consolidation steps >= 1")
     command = ["/usr/bin/python3", "scripts/benchmark_scale.py"] + argv
     if args.report_from:
         with open(args.report_from) as f:
             saved = json.load(f)
         results, command = saved["results"], saved["command"]
         args.steps, args.repeats, args.consolidate = saved["steps"], saved["repeats"], saved["consolidate"]
+        args.warmup = saved.get("warmup", 200)
         figure(results, args.figure)
         write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""),
                   saved.get("kernel", {}))
@@ -258,11 +262,11 @@ def main(argv):
             results.append(run_size(n, t, args, args.json + f".{n}.j{t}"))
             with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
                 json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
-                           "consolidate": args.consolidate, "results": results}, f, indent=1)
+                           "consolidate": args.consolidate, "warmup": args.warmup, "results": results}, f, indent=1)
     kernel = kernelNs(sizes, args.json + ".kernel")
     with open(args.json, "w") as f:
         json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
-                   "consolidate": args.consolidate, "results": results, "kernel": kernel}, f, indent=1)
+                   "consolidate": args.consolidate, "warmup": args.warmup, "results": results, "kernel": kernel}, f, indent=1)
     figure(results, args.figure)
     write_doc(results, args, command, args.doc, args.figure, header, kernel)
     print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)

@@ -97,6 +97,20 @@ def enginePerBall(n, dryScene, wetScene):
     return (residentBytes() - before) / n
 
 
+def yadeStages(dryScene, steps, n):
+    """Where the dry run's time goes, by YADE engine [ns per ball-step], over *steps* steps with YADE's engine
+    timing on (O.timingEnabled), run after the timed pairs: whether YADE's own collider or contact loop is the
+    floor at this size."""
+    from yade import timing
+    prepared(dryScene, None)
+    O.timingEnabled = True
+    timing.reset()
+    O.run(steps, True)
+    stages = {(e.label or type(e).__name__): e.execTime / steps / n for e in O.engines}
+    O.timingEnabled = False
+    return stages
+
+
 def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
     """Wall times of the same *steps* without and with the fluid, run in turns of *chunk* steps in two
     scenes, so that both see the same drifts of the machine's speed, and first in every other turn."""
@@ -275,13 +289,16 @@ def main(argv):
             print(line, flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
           flush=True)
+    yade = yadeStages(dryScene, args.steps, n)
+    print("  dry run by YADE engine, ns per ball-step: " + ", ".join(f"{k} {v:.0f}" for k, v in yade.items()), flush=True)
     memory = enginePerBall(n, dryScene, wetScene) if args.memory else None
     if memory is not None:
         print(f"  the coupled engine's resident memory: {memory:.0f} bytes per ball", flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"balls": n, "dryPerBallStep_us": dryAll, "runs": rows, "engineBytesPerBall": memory,
-                       "contactsPerBall": contactsPerBall(n), "yadeThreads": _core.threads()}, f, indent=1)
+                       "contactsPerBall": contactsPerBall(n), "yadeThreads": _core.threads(),
+                       "dryByEngine_ns": yade}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -92,7 +92,10 @@ def table(results, threads):
     lines = [f"### YADE on {threads} thread(s)", "",
              "| run | " + " | ".join(f"{r['balls']:,} balls" for r in rows) + " |",
              "|---|" + "---|" * len(rows),
-             "| dry, ns per ball-step | " + " | ".join(f"{dry_ns(r):.0f}" for r in rows) + " |"]
+             "| dry, ns per ball-step | " + " | ".join(f"{dry_ns(r):.0f}" for r in rows) + " |",
+             "| dry, by YADE engine (timing on) | " + " | ".join(
+                 ", ".join(f"{k} {v:.0f}" for k, v in r.get("dryByEngine_ns", {}).items() if v >= 1) or "-" for r in rows)
+             + " |"]
     for name in names:
         cells = []
         for r in rows:

@@ -21,7 +21,10 @@ def scaling(data, out):
          'timing on for every method. These are cost measurements: msflow runs with its servo check off '
          '(`servoLimit=0`), because a box loaded for a bounded number of steps can stop with few loaded wall '
          'contacts, which the check counts against it, and a swinging servo then agitates the packing (see the '
-         'collider and rebuild columns).\n'
+         'collider and rebuild columns). The same comparison at 2,000, 20,000 and 100,000 balls, each method timed '
+         'in turns against the dry run of the same state, on YADE\'s 1 and 2 threads and against the issue\'s '
+         'targets, is `doc/scaling.md` (`scripts/benchmark_scale.py`); this section keeps its own boxes and runs '
+         'because the targets and the verdict below read them.\n'
          % (p3, data['config']['scaling_consolidate_steps'], facts.scaling_box(first, 'velocity'), p3,
             _solid_fractions(data['scaling']), facts.scaling_box(first, 'warmup')),
          image(path, out),

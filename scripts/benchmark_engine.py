@@ -36,12 +36,9 @@ from msflow.benchmark_scene import consolidatedBox, startShear
 from msflow.scene_bodies import contactsPerBall
 
 
-WARMUP = [200]  # steps sheared before timing (--warmup)
-
-
-def prepared(scene, engine_kw):
+def prepared(scene, engine_kw, warmup):
     """The saved box in YADE scene *scene*, with the fluid engine if *engine_kw* is not None, sheared for
-    --warmup steps (200; the first fluid update scans the scene and measures the network)."""
+    *warmup* steps (--warmup; the first fluid update scans the scene and measures the network)."""
     O.switchToScene(scene)
     O.loadTmp("msflow-benchmark")
     triax = [e for e in O.engines if e.label == "triax"][0]
@@ -54,7 +51,7 @@ def prepared(scene, engine_kw):
         engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
         O.engines = engines
     startShear(triax)
-    O.run(WARMUP[0], True)
+    O.run(warmup, True)
     if isinstance(fluid, MeasurementSphereFlowEngine):
         fluid.resetTimers()  # the timers and their count of updates start here
         fluid.__dict__["_stagesAtReset"] = stageTotals(fluid)
@@ -88,21 +85,21 @@ def residentBytes():
     return 0
 
 
-def enginePerBall(n, dryScene, wetScene):
+def enginePerBall(n, dryScene, wetScene, warmup):
     """The engine's memory per ball [bytes]: resident memory with the box sheared --warmup steps with the coupled
     engine, minus the same box sheared without it (the same scene slot, loaded the same way)."""
-    prepared(wetScene, None)
+    prepared(wetScene, None, warmup)
     before = residentBytes()
-    prepared(wetScene, dict(mode="coupled", every=1))
+    prepared(wetScene, dict(mode="coupled", every=1), warmup)
     return (residentBytes() - before) / n
 
 
-def yadeStages(dryScene, steps, n):
+def yadeStages(dryScene, steps, n, warmup):
     """Where the dry run's time goes, by YADE engine [ns per ball-step], over *steps* steps with YADE's engine
     timing on (O.timingEnabled), run after the timed pairs: whether YADE's own collider or contact loop is the
     floor at this size."""
     from yade import timing
-    prepared(dryScene, None)
+    prepared(dryScene, None, warmup)
     O.timingEnabled = True
     timing.reset()
     O.run(steps, True)
@@ -111,11 +108,11 @@ def yadeStages(dryScene, steps, n):
     return stages
 
 
-def timed_pair(steps, engine_kw, dryScene, wetScene, chunk):
+def timed_pair(steps, engine_kw, dryScene, wetScene, chunk, warmup):
     """Wall times of the same *steps* without and with the fluid, run in turns of *chunk* steps in two
     scenes, so that both see the same drifts of the machine's speed, and first in every other turn."""
-    prepared(dryScene, None)
-    fluid = prepared(wetScene, engine_kw)
+    prepared(dryScene, None, warmup)
+    fluid = prepared(wetScene, engine_kw, warmup)
     spent = {dryScene: 0.0, wetScene: 0.0}
     for turn, start in enumerate(range(0, steps, chunk)):
         k = min(chunk, steps - start)
@@ -214,7 +211,8 @@ def timedRun(kw, args, dryScene, wetScene):
     stages = dict.fromkeys(STAGES, 0.0)
     for _ in range(args.repeats):
         wet_kw = None if kw is None or "kind" in kw else dict(kw, threads=args.threads)
-        dry, wall, fluid = timed_pair(args.steps, kw if wet_kw is None else wet_kw, dryScene, wetScene, args.chunk)
+        dry, wall, fluid = timed_pair(args.steps, kw if wet_kw is None else wet_kw, dryScene, wetScene, args.chunk,
+                                      args.warmup)
         dries.append(dry)
         walls.append(wall)
         if isinstance(fluid, MeasurementSphereFlowEngine):
@@ -271,7 +269,6 @@ def main(argv):
     args = ap.parse_args(argv)
     if min(args.repeats, args.steps, args.chunk, args.warmup) < 1:
         ap.error("--repeats, --steps, --chunk and --warmup must be at least 1")
-    WARMUP[0] = args.warmup
     repo = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
     print(provenance.header(repo, ["OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "(unset)"), "yade", "-n",
                                    "-j1", "-x", "scripts/benchmark_engine.py"] + list(argv)), flush=True)
@@ -289,9 +286,9 @@ def main(argv):
             print(line, flush=True)
     print(f"  dry: {min(dryAll):.3f}-{max(dryAll):.3f} us per ball-step over {len(dryAll)} runs (the machine's drift)",
           flush=True)
-    yade = yadeStages(dryScene, args.steps, n)
+    yade = yadeStages(dryScene, args.steps, n, args.warmup)
     print("  dry run by YADE engine, ns per ball-step: " + ", ".join(f"{k} {v:.0f}" for k, v in yade.items()), flush=True)
-    memory = enginePerBall(n, dryScene, wetScene) if args.memory else None
+    memory = enginePerBall(n, dryScene, wetScene, args.warmup) if args.memory else None
     if memory is not None:
         print(f"  the coupled engine's resident memory: {memory:.0f} bytes per ball", flush=True)
     if args.json:

@@ -8,19 +8,24 @@
 namespace msflow {
 
 namespace {
-// Appends the distinct balls found[0 .. m) to out, sorted. A search finds a few tens of balls: each is put at
-// its rank, the count of smaller ones, compared as 32-bit keys without a branch, which vectorises; this beats
-// std::sort's partitioning and an insertion sort's mispredicted branches. Longer lists (a large ball among
-// small ones) go to std::sort, whose cost grows as m log m.
-void appendSorted(std::vector<Index>& found, size_t m, Index balls, std::vector<unsigned>& key, std::vector<Index>& out) {
+// Appends the distinct balls found[0 .. m) to out, sorted by their keys (the caller's indices: SpatialOrder.hpp).
+// A search finds a few tens of balls: each is put at its rank, the count of smaller keys, compared as 32-bit
+// keys without a branch, which vectorises; this beats std::sort's partitioning and an insertion sort's
+// mispredicted branches. Longer lists (a large ball among small ones) go to std::sort, whose cost grows as
+// m log m.
+void appendSorted(const std::vector<Index>& found, const std::vector<Index>& foundKey, size_t m, Index balls,
+                  std::vector<unsigned>& key, std::vector<std::pair<Index, Index>>& pairs, std::vector<Index>& out) {
     const size_t at = out.size();
-    out.insert(out.end(), found.begin(), found.begin() + m);
+    out.resize(at + m);
     if (m > 64 || balls > Index(std::numeric_limits<unsigned>::max())) {
-        std::sort(out.begin() + at, out.end());
+        pairs.resize(m);
+        for (size_t i = 0; i < m; ++i) pairs[i] = {foundKey[i], found[i]};
+        std::sort(pairs.begin(), pairs.end());
+        for (size_t i = 0; i < m; ++i) out[at + i] = pairs[i].second;
         return;
     }
     key.resize(std::max(key.size(), m));
-    for (size_t i = 0; i < m; ++i) key[i] = unsigned(found[i]);
+    for (size_t i = 0; i < m; ++i) key[i] = unsigned(foundKey[i]);
     for (size_t i = 0; i < m; ++i) {
         const unsigned v = key[i];
         size_t rank = 0;
@@ -30,25 +35,30 @@ void appendSorted(std::vector<Index>& found, size_t m, Index balls, std::vector<
 }
 }  // namespace
 
-// Appends, sorted, every ball b != a within the link cutoff plus margin of position x; returns how many.
+// Appends, sorted by key, every ball b != a within the link cutoff plus margin of position x; returns how many.
 Index CandidateLists::searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, ThreadLists& t) const {
     const Slot* slot = slots_.data();
     // No partner lies beyond this reach: for a small ball of a graded packing it is well short of the largest.
     const double reach = std::max(rhoA + rMax_, rhoMax_ + ra) + margin;
     size_t found = 0;
     grid_.forEachRunWithin(x, reach, [&](Index first, Index end) {
-        if (t.found.size() < found + size_t(end - first)) t.found.resize(2 * (found + size_t(end - first)));
+        if (t.found.size() < found + size_t(end - first)) {
+            t.found.resize(2 * (found + size_t(end - first)));
+            t.foundKey.resize(t.found.size());
+        }
         Index* out = t.found.data();
+        Index* outKey = t.foundKey.data();
         for (Index k = first; k < end; ++k) {
             const Slot& b = slot[k];
             const double cut = std::max(rhoA + b.radius, b.rho + ra) + margin;  // the link cutoff, as Membership's
             // Written always, kept if it counts: about a third of the balls visited do, and a branch on it
             // would be mispredicted at every other ball.
             out[found] = b.index;
+            outKey[found] = b.key;
             found += ((x - b.pos).squaredNorm() < cut * cut) & (b.index != a);
         }
     });
-    appendSorted(t.found, found, Index(slots_.size()), t.key, t.other);
+    appendSorted(t.found, t.foundKey, found, Index(slots_.size()), t.key, t.pairs, t.other);
     return Index(found);
 }
 
@@ -68,7 +78,7 @@ void CandidateLists::gridFor(const std::vector<Vec3>& pos, const std::vector<dou
     slots_.resize(pos.size());
     for (Index k = 0; k < grid_.points(); ++k) {
         const Index i = grid_.pointAt(k);
-        slots_[k] = Slot{pos[i], radius[i], rho[i], i};
+        slots_[k] = Slot{pos[i], radius[i], rho[i], i, keyOf(i)};
     }
 }
 
@@ -192,13 +202,15 @@ void CandidateLists::searchFast(const std::vector<Vec3>& pos, const std::vector<
     }
     added_.clear();
     for (const ThreadLists& t : threadLists_) added_.insert(added_.end(), t.added.begin(), t.added.end());
-    std::sort(added_.begin(), added_.end());
+    std::sort(added_.begin(), added_.end(), [&](const std::pair<Index, Index>& x, const std::pair<Index, Index>& y) {
+        return x.first != y.first ? x.first < y.first : keyOf(x.second) < keyOf(y.second);
+    });
 }
 
 void CandidateLists::joinAround(const std::vector<Vec3>& pos, const std::vector<double>& rho, const std::vector<Wall>& walls,
                                 double margin, std::vector<Index>& start, std::vector<Index>& other) {
     // A fast ball takes its new list; a slow one keeps its list without the fast balls, merged with the fast
-    // balls that found it (both sorted, so the result is sorted as a full rebuild's).
+    // balls that found it (both sorted by key, so the result is sorted as a full rebuild's).
     const Index n = Index(pos.size()), m = Index(fast_.size());
     newStart_.assign(n + 1, 0);
     newOther_.clear();
@@ -218,7 +230,8 @@ void CandidateLists::joinAround(const std::vector<Vec3>& pos, const std::vector<
             ++j;
         } else {
             for (Index k = start[a]; k < start[a + 1]; ++k) {
-                for (; next < added_.size() && added_[next].first == a && added_[next].second < other[k]; ++next)
+                for (; next < added_.size() && added_[next].first == a && keyOf(added_[next].second) < keyOf(other[k]);
+                     ++next)
                     newOther_.push_back(added_[next].second);
                 if (!isFast_[other[k]]) newOther_.push_back(other[k]);
             }

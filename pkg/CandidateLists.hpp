@@ -14,6 +14,7 @@
 // interval) widen it by half, up to the largest skin given; rebuilds more than kManyUpdates apart narrow it
 // back towards the smallest. A wider skin only lengthens the lists, never changes the links.
 #pragma once
+#include <utility>
 #include <vector>
 
 #include "CellGrid.hpp"
@@ -29,11 +30,14 @@ struct CandidateChange {
 class CandidateLists {
 public:
     // Brings the lists up to date for these positions (walls at their current position). Ball candidates go to
-    // start/other (CSR: sphere A's are other[start[A] .. start[A+1]), sorted, A excluded).
+    // start/other (CSR: sphere A's are other[start[A] .. start[A+1]), sorted by key, A excluded).
     CandidateChange update(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho,
                            const std::vector<Wall>& walls, double minSkin, double maxSkin, std::vector<Index>& start,
                            std::vector<Index>& other);
     double skin() const { return skin_; }  // the skin in use [length]
+    // The key each ball's lists are sorted by: its index in the caller's order (SpatialOrder::callerOf); empty,
+    // the ball's own index.
+    void setKeys(const std::vector<Index>& key) { key_ = key; }
     void invalidate() { valid_ = false; }
     // Candidate walls of sphere A: wall()[wallStart()[A] .. wallStart()[A+1]).
     const std::vector<Index>& wallStart() const { return wallStart_; }
@@ -55,6 +59,7 @@ private:
     void gridFor(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<double>& rho, double margin);
 
     void adaptSkin();
+    Index keyOf(Index b) const { return key_.empty() ? b : key_[size_t(b)]; }
 
     bool valid_ = false;
     double minSkin_ = 0, maxSkin_ = 0, skin_ = 0;
@@ -64,19 +69,21 @@ private:
     struct Slot {  // a ball as the search reads it, in the grid's cell order
         Vec3 pos;
         double radius, rho;
-        Index index;
+        Index index, key;
     };
     std::vector<Slot> slots_;
     std::vector<Vec3> builtPos_, builtWallPos_;
     std::vector<Index> wallStart_, wall_;
+    std::vector<Index> key_;
     std::vector<Index> fast_;            // balls that moved s/2 from their record, ascending
     std::vector<unsigned char> isFast_;
     // Scratch, kept so that rebuilding does not allocate: one buffer per thread, and the lists being built.
     struct ThreadLists {
         std::vector<Index> count, other;
         std::vector<std::pair<Index, Index>> added;  // (slow ball, fast ball it gains)
-        std::vector<Index> found;                    // one search's balls before they are sorted
-        std::vector<unsigned> key;                   // and their sort keys
+        std::vector<Index> found, foundKey;          // one search's balls before they are sorted, and their keys
+        std::vector<unsigned> key;                   // those keys as the rank sort compares them
+        std::vector<std::pair<Index, Index>> pairs;  // (key, ball) for a long list's std::sort
     };
     Index searchBalls(Index a, const Vec3& x, double ra, double rhoA, double margin, ThreadLists& t) const;
     std::vector<ThreadLists> threadLists_;

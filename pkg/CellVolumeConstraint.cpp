@@ -12,11 +12,11 @@ namespace msflow {
 
 namespace {
 // A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too).
-Vec3 interiorPoint(const std::vector<Wall>& walls, const std::vector<Vec3>& pos) {
+Vec3 interiorPoint(const std::vector<Wall>& walls, const std::vector<Vec3>& pos, const std::vector<Index>& byCaller) {
     Vec3 c = Vec3::Zero();
     if (!pos.empty()) {
         const double w = 1.0 / double(pos.size());
-        for (const Vec3& x : pos) c += w * x;
+        forEachInCallerOrder(byCaller, Index(pos.size()), [&](Index a) { c += w * pos[a]; });
         return c;
     }
     for (const Wall& wall : walls) c += wall.position;
@@ -29,13 +29,14 @@ double cellPorosity(double ballVolumeSum, double volume) {
 }  // namespace
 
 CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& params, const std::vector<Wall>& walls,
-                                                            const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                                                            double ballVolumeSum, const std::vector<double>& strainIncrement,
+                                                            const std::vector<Vec3>& pos, const std::vector<Index>& byCaller,
+                                                            const std::vector<double>& radius, double ballVolumeSum,
+                                                            const std::vector<double>& strainIncrement,
                                                             const std::vector<double>& solidFraction) {
     Shift out;
     if (walls.empty()) return out;
     try {
-        out.cell = closedCellGeometry(walls, interiorPoint(walls, pos));
+        out.cell = closedCellGeometry(walls, interiorPoint(walls, pos, byCaller));
     } catch (const std::invalid_argument&) {
         return out;  // an open cell has no volume to follow
     }
@@ -46,11 +47,11 @@ CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& par
     const double strain = (cell.volume - previous) / previous;
     // sum w de over the balls, w = r^3 (each sphere's share of the mixture), and the porosity law's sum w n
     double weightedStrain = 0, weightedPorosity = 0;
-    for (size_t i = 0; i < radius.size(); ++i) {
+    forEachInCallerOrder(byCaller, Index(radius.size()), [&](Index i) {
         const double w = radius[i] * radius[i] * radius[i];
         weightedStrain += w * strainIncrement[i];
         if (params.pressureLaw == PressureLawKind::Porosity) weightedPorosity += w * std::max(1.0 - solidFraction[i], 0.01);
-    }
+    });
     out.value = params.pressureLaw == PressureLawKind::Paper
                     ? -params.fluidModulus * (strain - weightedStrain / ballVolumeSum)
                     : -params.fluidModulus * (strain / cellPorosity(ballVolumeSum, cell.volume) - weightedStrain / weightedPorosity);
@@ -64,10 +65,10 @@ CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& par
 }
 
 double CellVolumeConstraint::apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
-                                   const std::vector<double>& radius, double ballVolumeSum,
+                                   const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
                                    const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
                                    std::vector<double>& pressure, std::vector<Vec3>& wallForce) {
-    const Shift s = shiftFor(params, walls, pos, radius, ballVolumeSum, strainIncrement, solidFraction);
+    const Shift s = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction);
     if (s.value == 0) return 0;
     for (double& p : pressure) p += s.value;
     for (size_t w = 0; w < walls.size(); ++w)
@@ -76,10 +77,10 @@ double CellVolumeConstraint::apply(const Parameters& params, const std::vector<W
 }
 
 double CellVolumeConstraint::applyToPressures(const Parameters& params, const std::vector<Wall>& walls,
-                                              const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                                              double ballVolumeSum, const std::vector<double>& strainIncrement,
+                                              const std::vector<Vec3>& pos, const std::vector<Index>& byCaller,
+                                              const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
                                               const std::vector<double>& solidFraction, std::vector<double>& pressure) {
-    const double shift = shiftFor(params, walls, pos, radius, ballVolumeSum, strainIncrement, solidFraction).value;
+    const double shift = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction).value;
     for (double& p : pressure) p += shift;
     return shift;
 }

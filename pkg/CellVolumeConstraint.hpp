@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Parameters.hpp"
+#include "SpatialOrder.hpp"
 #include "Types.hpp"
 #include "Walls.hpp"
 #include "WettedArea.hpp"
@@ -27,13 +28,15 @@ struct CellVolumeConstraint {
 
     // Shifts pressure and corrects wallForce for the walls at their current positions; returns the shift [Pa]
     // (0 when the walls close no cell, or at the first update). ballVolumeSum is sum r^3 [m3 / (4 pi / 3)].
-    // Throws NumericalFailure when the shift is not finite.
+    // Throws NumericalFailure when the shift is not finite. byCaller: the balls in the caller's order, which the
+    // sums over them follow (SphereLinks::byCaller).
     double apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
-                 const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
-                 const std::vector<double>& solidFraction, std::vector<double>& pressure, std::vector<Vec3>& wallForce);
+                 const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
+                 const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
+                 std::vector<double>& pressure, std::vector<Vec3>& wallForce);
     // The same shift of pressure alone, for a force stage that comes after it and gives the walls their share.
     double applyToPressures(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
-                            const std::vector<double>& radius, double ballVolumeSum,
+                            const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
                             const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
                             std::vector<double>& pressure);
 
@@ -43,8 +46,8 @@ private:
         CellGeometry cell;
     };
     Shift shiftFor(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
-                   const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
-                   const std::vector<double>& solidFraction);
+                   const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
+                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction);
 };
 
 }  // namespace msflow

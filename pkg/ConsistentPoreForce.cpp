@@ -19,8 +19,8 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     const size_t nw = in.walls.size();
     // Each sphere's pressure is carried to the wall along its fitted gradient, so a linear field is exact.
     std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
-    for (Index a = 0; a < n; ++a) {
-        if (L.wallStart[a + 1] == L.wallStart[a]) continue;
+    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
+        if (L.wallStart[a + 1] == L.wallStart[a]) return;
         const double rho = in.sphereRadius[a];
         const Vec3& grad = gradient[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
@@ -29,7 +29,7 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
             weighted[L.wall[k]] += disc * (in.pressure[a] + grad.dot(L.wallFoot[k] - in.pos[a]));
             weight[L.wall[k]] += disc;
         }
-    }
+    });
     wallForce.assign(nw, Vec3::Zero());
     std::vector<double> layerPerDisc(nw, 0.0);  // a drained wall's layer force per unit of cut disc [Pa]
     for (size_t w = 0; w < nw; ++w) {

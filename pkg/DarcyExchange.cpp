@@ -109,12 +109,12 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         }
         std::copy(mine.begin(), mine.end(), net.ghost.begin() + net.ghostStart[lo]);
     }
-    // The sums of the volumes and moments in sphere order, whatever the thread count.
+    // The sums of the volumes and moments in the caller's sphere order, whatever the thread count and layout.
     double volume = 0, moment = 0;
-    for (Index a = 0; a < n; ++a) {
+    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
         volume += sphereVolume(rho[a]);
         moment += net.sphereMoment[a];
-    }
+    });
     // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
     // only if sum_B w_AB d_AB^2 = 6 V_A; images make spheres at walls count like interior ones.
     net.meanFieldCorrection = (params.networkCorrection && moment > 0) ? 6 * volume / moment : 1.0;
@@ -165,15 +165,15 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
     // K is self-adjoint in the storage-weighted product <x, y> = sum x y / rate.
     auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) {
         double s = 0;
-        for (Index a = 0; a < n; ++a) s += x[a] * y[a] / net.rate[a];
+        forEachInCallerOrder(L.byCaller, n, [&](Index a) { s += x[a] * y[a] / net.rate[a]; });
         return s;
     };
     std::vector<double> y(n), ky(n);
     unsigned long long state = 0x9E3779B97F4A7C15ull;
-    for (Index a = 0; a < n; ++a) {
+    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
         state = state * 6364136223846793005ull + 1442695040888963407ull;
         y[a] = double(state >> 11) / double(1ull << 53) - 0.5;
-    }
+    });
     double lambda = 0;
     for (int it = 0; it < maxIterations; ++it) {
         const double norm = std::sqrt(dot(y, y));
@@ -191,9 +191,9 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
     return lambda > 0 ? 2 / lambda : std::numeric_limits<double>::infinity();
 }
 
-double fluidContent(const DarcyNetwork& net, const std::vector<double>& p) {
+double fluidContent(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& p) {
     double s = 0;
-    for (size_t a = 0; a < p.size(); ++a) s += p[a] / net.rate[a];
+    forEachInCallerOrder(L.byCaller, Index(p.size()), [&](Index a) { s += p[a] / net.rate[a]; });
     return s;
 }
 

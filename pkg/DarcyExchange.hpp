@@ -53,6 +53,6 @@ long exchangeFluid(const DarcyNetwork& net, const SphereLinks& links, double dt,
 double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& links, int maxIterations = 2000);
 
 // sum_A V_A p_A / M_A [m3]: the fluid volume that Darcy exchange conserves between closed walls.
-double fluidContent(const DarcyNetwork& net, const std::vector<double>& pressure);
+double fluidContent(const DarcyNetwork& net, const SphereLinks& links, const std::vector<double>& pressure);
 
 }  // namespace msflow

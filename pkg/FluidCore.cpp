@@ -40,7 +40,7 @@ void FluidCore::setParameters(const Parameters& params) {
     if (params.sphereFactor != params_.sphereFactor || params.sphereRadius != params_.sphereRadius || params.skin != params_.skin)
         membership_.invalidate();
     params_ = params;
-    measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
+    layoutSphereRadii(order_.toCaller(radius_));
     law_ = makePressureLaw(params.pressureLaw);
     forceModel_ = makePoreForceModel(params.forceModel);
     membership_.setMirrors(params.wallImages);
@@ -60,21 +60,31 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     }
     ballVolumeSum_ = cubes;
     volumeConstraint_ = CellVolumeConstraint();
-    radius_ = radius;
     meanRadius_ = radius.empty() ? 0 : sum / double(radius.size());
-    measurementRadii(radius_, params_.sphereFactor, params_.sphereRadius, sphereRadius_);
-    refPos_ = pos;
+    // A sphere's members lie in its own row of cells and the rows beside it.
+    order_.build(pos, 2 * params_.sphereFactor * meanRadius_, spatialOrder_);
+    membership_.setOrder(order_);
+    radius_ = order_.toInner(radius);
+    layoutSphereRadii(radius);
+    refPos_ = order_.toInner(pos);
     const size_t n = pos.size();
     pressure_.assign(n, 0.0);
     cumulativeStrain_.assign(n, 0.0);
     cavitation_.vapour.assign(n, 0.0);
     ballForce_.assign(n, Vec3::Zero());
     fit_ = StrainFitResult();
-    fitWeights(radius_, fit_.weight, fit_.wallWeight);
+    fitWeights(radius, fit_.weight, fit_.wallWeight);  // in the caller's order: its mean is a sum over the balls
+    if (!fit_.weight.empty()) fit_.weight = order_.toInner(fit_.weight);
     homogenized_ = false;
     homogenization_ = HomogenizationResult();
     membership_.invalidate();
     haveNetwork_ = false;
+}
+
+void FluidCore::layoutSphereRadii(const std::vector<double>& callerRadius) {
+    std::vector<double> rho;
+    measurementRadii(callerRadius, params_.sphereFactor, params_.sphereRadius, rho);  // the packing rule sums them
+    sphereRadius_ = order_.toInner(rho);
 }
 
 void FluidCore::setWalls(const std::vector<Wall>& walls) {
@@ -92,7 +102,7 @@ void FluidCore::setPressures(const std::vector<double>& p) {
     requireSize(p.size(), radius_.size(), "pressures");
     for (size_t i = 0; i < p.size(); ++i)
         if (!std::isfinite(p[i])) throw std::invalid_argument("pressures: entry " + std::to_string(i) + " is not finite");
-    pressure_ = p;
+    pressure_ = order_.toInner(p);
 }
 
 void FluidCore::setDisorderRatio(double ratio) {
@@ -112,12 +122,12 @@ void FluidCore::setVapour(const std::vector<double>& v) {
     requireSize(v.size(), radius_.size(), "vapour");
     for (double x : v)
         if (!(std::isfinite(x) && x >= 0)) throw std::invalid_argument("vapour: must be finite and >= 0, got " + std::to_string(x));
-    cavitation_.vapour = v;
+    cavitation_.vapour = order_.toInner(v);
 }
 
 void FluidCore::setVolumetricStrains(const std::vector<double>& e) {
     requireSize(e.size(), radius_.size(), "volumetricStrains");
-    cumulativeStrain_ = e;
+    cumulativeStrain_ = order_.toInner(e);
 }
 
 void FluidCore::setReference(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos) {
@@ -125,18 +135,20 @@ void FluidCore::setReference(const std::vector<Vec3>& pos, const std::vector<Vec
     requireSize(wallPos.size(), walls_.size(), "wallPositions");
     requireFinite(pos, "positions");
     requireFinite(wallPos, "wallPositions");
-    refPos_ = pos;
+    refPos_ = order_.toInner(pos);
     refWallPos_ = wallPos;
     for (size_t w = 0; w < walls_.size(); ++w) walls_[w].position = wallPos[w];
     membership_.invalidate();
 }
 
-void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos, double dt) {
-    requireSize(pos.size(), radius_.size(), "positions");
+void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>& wallPos, double dt) {
+    requireSize(callerPos.size(), radius_.size(), "positions");
     requireSize(wallPos.size(), walls_.size(), "wallPositions");
-    requireFinite(pos, "positions");
+    requireFinite(callerPos, "positions");
     requireFinite(wallPos, "wallPositions");
     if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
+    order_.toInner(callerPos, pos_);
+    const std::vector<Vec3>& pos = pos_;
     const Index n = Index(pos.size());
     disp_.resize(n);
     refX_.resize(n);
@@ -189,7 +201,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
         // forces then see the pressures the fluid holds (without a floor the shift comes after them: it moves
         // no ball force, only the walls').
         if (constrained)
-            volumeConstraint_.applyToPressures(params_, walls_, pos, radius_, ballVolumeSum_, fit_.volumetricIncrement,
+            volumeConstraint_.applyToPressures(params_, walls_, pos, L.byCaller, radius_, ballVolumeSum_, fit_.volumetricIncrement,
                                                solidFraction_, pressure_);
         diag_.cavitatedSpheres = cavitation_.apply(params_.minimumPressure, pressure_);
     }
@@ -200,7 +212,7 @@ void FluidCore::step(const std::vector<Vec3>& pos, const std::vector<Vec3>& wall
     const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_, wallDisp_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
     if (constrained && !params_.cavitates())
-        volumeConstraint_.apply(params_, walls_, pos, radius_, ballVolumeSum_, fit_.volumetricIncrement, solidFraction_,
+        volumeConstraint_.apply(params_, walls_, pos, L.byCaller, radius_, ballVolumeSum_, fit_.volumetricIncrement, solidFraction_,
                                 pressure_, wallForce_);
     diag_.timeForces = secondsSince(clock);
 
@@ -251,15 +263,24 @@ CellGeometry FluidCore::cellGeometry(const std::vector<Vec3>& wallPos, const Vec
 
 double FluidCore::fluidContent() const {
     if (!haveNetwork_) throw std::runtime_error("fluidContent: no Darcy network: call step() first, with darcy on and permeability > 0");
-    return msflow::fluidContent(network_, pressure_);
+    return msflow::fluidContent(network_, membership_.links(), pressure_);
 }
 
 void FluidCore::checkFinite() const {
-    for (size_t i = 0; i < pressure_.size(); ++i) {
-        if (std::isfinite(pressure_[i]) && ballForce_[i].allFinite()) continue;
+    const auto finite = [&](Index i) { return std::isfinite(pressure_[i]) && ballForce_[i].allFinite(); };
+    const Index n = Index(pressure_.size());
+    Index bad = 0;
+    while (bad < n && finite(bad)) ++bad;
+    if (bad < n) {
+        for (Index j = 0; j < n; ++j)  // the caller's first, whatever the layout
+            if (!finite(order_.innerOf()[j])) {
+                bad = order_.innerOf()[j];
+                break;
+            }
+        const Index i = bad;
         std::ostringstream s;
-        s << "msflow: non-finite pore " << (std::isfinite(pressure_[i]) ? "force" : "pressure") << " in measurement sphere " << i
-          << " after update " << diag_.updates << ". Likely cause: ";
+        s << "msflow: non-finite pore " << (std::isfinite(pressure_[i]) ? "force" : "pressure") << " in measurement sphere "
+          << order_.callerOf()[i] << " after update " << diag_.updates << ". Likely cause: ";
         if (haveNetwork_ && diag_.darcyStep > network_.stableStep)
             s << "the Darcy step (" << diag_.darcyStep << " s) exceeds its stability bound (" << network_.stableStep
               << " s): turn sub-stepping on or shorten the fluid step";

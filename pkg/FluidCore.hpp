@@ -2,7 +2,9 @@
 //   membership -> strain fit -> solid fraction -> undrained pressure term -> Darcy exchange -> pore forces
 //   -> cell-volume constraint (a closed cell's uniform pressure correction, with its wall forces).
 // With a pressure floor (cavitation) the constraint and then the floor come before the pore forces instead.
-// Arrays in (ball centres, radii, wall body positions), arrays out (pressures, forces, strains, diagnostics).
+// Arrays in (ball centres, radii, wall body positions), arrays out (pressures, forces, strains, diagnostics),
+// every per-ball array in the caller's order of the balls; inside, the balls are kept in an order of the core's
+// own (SpatialOrder.hpp) that never changes a result.
 #pragma once
 #include <memory>
 #include <stdexcept>
@@ -69,31 +71,37 @@ public:
     // Darcy exchange alone over dt on the network of the last update (positions unchanged).
     void exchange(double dt);
 
-    const std::vector<double>& pressures() const { return pressure_; }
+    std::vector<double> pressures() const { return order_.toCaller(pressure_); }
     void setPressures(const std::vector<double>& p);
-    const std::vector<Vec3>& ballForces() const { return ballForce_; }
+    std::vector<Vec3> ballForces() const { return order_.toCaller(ballForce_); }
     const std::vector<Vec3>& wallForces() const { return wallForce_; }
-    const std::vector<double>& volumetricIncrements() const { return fit_.volumetricIncrement; }
-    const std::vector<double>& volumetricStrains() const { return cumulativeStrain_; }
+    std::vector<double> volumetricIncrements() const { return order_.toCaller(fit_.volumetricIncrement); }
+    std::vector<double> volumetricStrains() const { return order_.toCaller(cumulativeStrain_); }
     void setVolumetricStrains(const std::vector<double>& e);
-    const std::vector<double>& solidFractions() const { return solidFraction_; }
+    std::vector<double> solidFractions() const { return order_.toCaller(solidFraction_); }
     const std::vector<double>& wettedAreas() const { return wettedArea_; }
-    const std::vector<unsigned char>& degenerate() const { return fit_.degenerate; }
-    const std::vector<unsigned char>& sparse() const { return fit_.sparse; }
+    std::vector<unsigned char> degenerate() const { return order_.toCaller(fit_.degenerate); }
+    std::vector<unsigned char> sparse() const { return order_.toCaller(fit_.sparse); }
     // The closed cell's volume at the last update, the cell-volume constraint's state [m3] (NaN: none yet).
     double cellVolume() const { return volumeConstraint_.volume; }
     void setCellVolume(double volume);
     // Per sphere, the vapour of a cavitated fluid [Pa of its pressure below the floor] (Cavitation.hpp): state.
-    const std::vector<double>& vapour() const { return cavitation_.vapour; }
+    std::vector<double> vapour() const { return order_.toCaller(cavitation_.vapour); }
     void setVapour(const std::vector<double>& v);
-    const std::vector<Vec3>& referencePositions() const { return refPos_; }
+    std::vector<Vec3> referencePositions() const { return order_.toCaller(refPos_); }
     const std::vector<Vec3>& referenceWallPositions() const { return refWallPos_; }
     // Restores the reference configuration saved with a scene (for save / reload).
     void setReference(const std::vector<Vec3>& pos, const std::vector<Vec3>& wallPos);
-    const std::vector<double>& radii() const { return radius_; }
-    const std::vector<double>& sphereRadii() const { return sphereRadius_; }
+    std::vector<double> radii() const { return order_.toCaller(radius_); }
+    std::vector<double> sphereRadii() const { return order_.toCaller(sphereRadius_); }
     const std::vector<Wall>& walls() const { return walls_; }
-    const SphereLinks& links() const { return membership_.links(); }
+    // The last update's links, in the caller's order of the balls (a copy).
+    SphereLinks links() const { return linksInCallerOrder(membership_.links(), order_); }
+    // Whether the next setBalls lays the balls out in space (the default) or keeps the caller's order: no
+    // result depends on it, only the speed of large specimens does (SpatialOrderTest; benchmark_core.py).
+    void setSpatialOrder(bool on) { spatialOrder_ = on; }
+    // The layout the last setBalls chose.
+    const SpatialOrder& layout() const { return order_; }
 
     const Diagnostics& diagnostics() const { return diag_; }
     // Measure the network's disorder correction again at the next update (it is measured once per ball set).
@@ -121,13 +129,16 @@ public:
 
 private:
     void checkFinite() const;
+    void layoutSphereRadii(const std::vector<double>& callerRadius);
     Parameters params_;
+    bool spatialOrder_ = true;
+    SpatialOrder order_;
     std::unique_ptr<PressureLaw> law_;
     std::unique_ptr<PoreForceModel> forceModel_;
     std::vector<double> radius_, sphereRadius_;
     double meanRadius_ = 0;
     double ballVolumeSum_ = 0;  // sum r^3: the cell-volume constraint's weights and the cell's porosity
-    std::vector<Vec3> refPos_, disp_, refX_;
+    std::vector<Vec3> pos_, refPos_, disp_, refX_;  // the core's order (order_), as every array below
     std::vector<Wall> walls_;
     std::vector<Vec3> refWallPos_, wallDisp_, wallInward_;
     std::vector<double> pressure_, scratch_, cumulativeStrain_, solidFraction_, modulus_, wettedArea_;

@@ -15,13 +15,14 @@
 
 namespace msflow {
 
-std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& v) const {
-    if (v.size() != radius_.size())
+std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& callerV) const {
+    if (callerV.size() != radius_.size())
         throw std::invalid_argument("displacements: expected one per ball (" + std::to_string(radius_.size()) + "), got " +
-                                    std::to_string(v.size()));
-    if (std::any_of(v.begin(), v.end(), [](const Vec3& d) { return !d.allFinite(); }))
+                                    std::to_string(callerV.size()));
+    if (std::any_of(callerV.begin(), callerV.end(), [](const Vec3& d) { return !d.allFinite(); }))
         throw std::invalid_argument("displacements: not all finite");
     if (diag_.updates == 0) throw std::runtime_error("fluidStiffnessProduct: call step() first (it needs the spheres' members)");
+    const std::vector<Vec3> v = order_.toInner(callerV);
     const Index n = Index(v.size());
     double largest = 0;
     for (const Vec3& d : v) largest = std::max(largest, d.norm());
@@ -55,7 +56,7 @@ std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& v) c
                                         sphereRadius_, wallDisp},
                          wettedArea_, unloaded, wallUnloaded);
     for (Index i = 0; i < n; ++i) out[i] = -(loaded[i] - unloaded[i]) / scale;
-    return out;
+    return order_.toCaller(out);
 }
 
 // A wall's own fluid spring is not the cell's M A_w A_j / V. With the balls held, a wall that moves strains only
@@ -96,8 +97,8 @@ std::vector<double> FluidCore::wallFluidStiffness() const {
             CellVolumeConstraint constraint;  // its first call records the volume before the move
             std::vector<double> none(n, 0.0);
             std::vector<Vec3> noForce(nw, Vec3::Zero());
-            constraint.apply(params_, walls_, refPos_, radius_, ballVolumeSum_, zero, solidFraction_, none, noForce);
-            constraint.apply(params_, moved, refPos_, radius_, ballVolumeSum_, fit.volumetricIncrement, solidFraction_, pressure,
+            constraint.apply(params_, walls_, refPos_, order_.innerOf(), radius_, ballVolumeSum_, zero, solidFraction_, none, noForce);
+            constraint.apply(params_, moved, refPos_, order_.innerOf(), radius_, ballVolumeSum_, fit.volumetricIncrement, solidFraction_, pressure,
                              loaded);
         }
         forceModel_->compute(PoreForceInput{L, refPos_, still, refPos_, radius_, moved, inward, zero, fit, solidFraction_,

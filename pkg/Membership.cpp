@@ -212,15 +212,69 @@ void Membership::refreshMirrors(const std::vector<double>& radius, const std::ve
     }
 }
 
+namespace {
+// Rows of a CSR table in the caller's order of its spheres: copy(k, into) copies entry k of the internal table.
+template <class Copy>
+void reorderRows(const std::vector<Index>& start, const SpatialOrder& order, std::vector<Index>& newStart, Copy&& copy) {
+    newStart.clear();
+    if (start.empty()) return;
+    const Index n = order.size();
+    newStart.assign(size_t(n) + 1, 0);
+    for (Index j = 0; j < n; ++j) {
+        const Index a = order.innerOf()[size_t(j)];
+        newStart[size_t(j) + 1] = newStart[size_t(j)] + start[size_t(a) + 1] - start[size_t(a)];
+    }
+    for (Index j = 0; j < n; ++j) {
+        const Index a = order.innerOf()[size_t(j)];
+        for (Index k = start[size_t(a)], to = newStart[size_t(j)]; k < start[size_t(a) + 1]; ++k, ++to) copy(k, to);
+    }
+}
+}  // namespace
+
+SphereLinks linksInCallerOrder(const SphereLinks& L, const SpatialOrder& order) {
+    SphereLinks out;
+    const size_t m = L.other.size(), nw = L.wall.size(), nm = L.mirrorBall.size();
+    const std::vector<Index>& caller = order.callerOf();
+    out.other.resize(m), out.distance.resize(m), out.link.resize(m), out.member.resize(m);
+    reorderRows(L.start, order, out.start, [&](Index k, Index to) {
+        out.other[to] = caller[size_t(L.other[k])];
+        out.distance[to] = L.distance[k];
+        out.link[to] = L.link[k];
+        out.member[to] = L.member[k];
+    });
+    out.memberCount = L.memberCount;
+    out.linkCount = L.linkCount;
+    out.wall.resize(nw), out.wallDistance.resize(nw), out.wallFoot.resize(nw), out.wallOutward.resize(nw);
+    if (!L.wallMirrored.empty()) out.wallMirrored.resize(nw);
+    reorderRows(L.wallStart, order, out.wallStart, [&](Index k, Index to) {
+        out.wall[to] = L.wall[k];
+        out.wallDistance[to] = L.wallDistance[k];
+        out.wallFoot[to] = L.wallFoot[k];
+        out.wallOutward[to] = L.wallOutward[k];
+        if (!L.wallMirrored.empty()) out.wallMirrored[to] = L.wallMirrored[k];
+    });
+    if (L.mirrors()) {
+        out.mirrorBall.resize(nm), out.mirrorMask.resize(nm);
+        reorderRows(L.mirrorStart, order, out.mirrorStart, [&](Index k, Index to) {
+            out.mirrorBall[to] = caller[size_t(L.mirrorBall[k])];
+            out.mirrorMask[to] = L.mirrorMask[k];
+        });
+    }
+    out.wallMaskValid = L.wallMaskValid;
+    if (!L.wallMask.empty()) out.wallMask = order.toCaller(L.wallMask);
+    return out;
+}
+
 std::vector<Vec3> wallInwardNormals(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Wall>& walls) {
     std::vector<Vec3> inward(walls.size(), Vec3::Zero());
     std::vector<double> side(walls.size(), 0.0);
     const Index n = Index(pos.size());
-    for (Index a = 0; a < n; ++a)
+    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const Wall& w = walls[L.wall[k]];
             side[L.wall[k]] += (pos[a] - L.wallFoot[k]).dot(w.normal);
         }
+    });
     for (size_t w = 0; w < walls.size(); ++w) {
         if (walls[w].shape == Wall::Shape::Plane) inward[w] = walls[w].normal;
         else if (side[w] != 0) inward[w] = side[w] > 0 ? walls[w].normal : Vec3(-walls[w].normal);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "CandidateLists.hpp"
+#include "SpatialOrder.hpp"
 #include "Walls.hpp"
 
 namespace msflow {
@@ -32,6 +33,10 @@ struct SphereLinks {
     std::vector<Index> mirrorStart, mirrorBall;
     std::vector<unsigned char> mirrorMask, wallMirrored;
     bool mirrors() const { return !mirrorStart.empty(); }
+    // The spheres in the caller's order (SpatialOrder::innerOf; empty: the core's order is the caller's). Sums
+    // over spheres run in it (forEachInCallerOrder), and each sphere's ball lists are in it, so that the
+    // core's layout never changes a result.
+    std::vector<Index> byCaller;
     // Bit w set if sphere A cuts wall w (only kept when there are at most 64 walls: wallMaskValid).
     std::vector<unsigned long long> wallMask;
     bool wallMaskValid = false;
@@ -81,6 +86,12 @@ public:
     void invalidate() { candidates_.invalidate(); }
     // Whether to list mirror members at plane walls (SphereLinks::mirrorStart). Off: the lists stay empty.
     void setMirrors(bool on) { mirrors_ = on; }
+    // The balls' layout (SpatialOrder.hpp): the lists are kept sorted by the caller's index.
+    void setOrder(const SpatialOrder& order) {
+        links_.byCaller = order.innerOf();
+        candidates_.setKeys(order.callerOf());
+        candidates_.invalidate();
+    }
     double skin() const { return candidates_.skin(); }
 
 private:
@@ -105,6 +116,9 @@ private:
     std::vector<Wall> midWalls_;
     SphereLinks links_;
 };
+
+// The same links with the balls numbered in the caller's order (SpatialOrder::callerOf) and the spheres in it.
+SphereLinks linksInCallerOrder(const SphereLinks& inner, const SpatialOrder& order);
 
 // Normal of each wall oriented into the fluid: a plane's own normal; for a facet, its normal turned towards
 // the side its member spheres are on (zero for a facet no sphere reaches).

@@ -54,9 +54,10 @@ HomogenizationResult homogenizeNetwork(const SphereLinks& L, const std::vector<d
             y[a] = s;
         }
     };
+    // Sums in the caller's order of the spheres (SpatialOrder.hpp).
     auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) {
         double s = 0;
-        for (Index a = 0; a < n; ++a) s += x[a] * y[a];
+        forEachInCallerOrder(L.byCaller, n, [&](Index a) { s += x[a] * y[a]; });
         return s;
     };
     double meanField = 0, relaxed = 0;
@@ -68,7 +69,7 @@ HomogenizationResult homogenizeNetwork(const SphereLinks& L, const std::vector<d
         out.freeSpheres = std::max(out.freeSpheres, freeCount);
         // Residual of phi = 0: r = -L(x_axis) on the free spheres.
         double e0 = 0;
-        for (Index a = 0; a < n; ++a) {
+        forEachInCallerOrder(L.byCaller, n, [&](Index a) {
             double s = 0;
             for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
                 const double dx = pos[L.other[k]][axis] - pos[a][axis];
@@ -77,7 +78,7 @@ HomogenizationResult homogenizeNetwork(const SphereLinks& L, const std::vector<d
             }
             r[a] = (held[a] || diag[a] == 0) ? 0 : s;
             phi[a] = 0;
-        }
+        });
         for (Index a = 0; a < n; ++a) z[a] = diag[a] > 0 ? r[a] / diag[a] : 0;
         p = z;
         double rz = dot(r, z);
@@ -96,12 +97,13 @@ HomogenizationResult homogenizeNetwork(const SphereLinks& L, const std::vector<d
             ++out.iterations;
         }
         double e = 0;
-        for (Index a = 0; a < n; ++a)
+        forEachInCallerOrder(L.byCaller, n, [&](Index a) {
             for (Index k = L.start[a]; k < L.start[a + 1]; ++k) {
                 const Index b = L.other[k];
                 const double dp = pos[b][axis] - pos[a][axis] + phi[b] - phi[a];
                 e += 0.5 * w[k] * dp * dp;
             }
+        });
         meanField += e0;
         relaxed += e;
     }

@@ -21,13 +21,13 @@ void PaperPoreForce::compute(const PoreForceInput& in, const std::vector<double>
         }
         ballForce[b] = f;
     }
-    for (Index a = 0; a < n; ++a) {
+    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
         const double rho = in.sphereRadius[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const double l = L.wallDistance[k];
             wallForce[L.wall[k]] += in.pressure[a] * pi * (rho * rho - l * l) * L.wallOutward[k];
         }
-    }
+    });
 }
 
 }  // namespace msflow

@@ -5,6 +5,7 @@ Run single-threaded on an idle machine:
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_core.py [--sizes 1000,10000,100000] [--updates 20]
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --fuzz 0.3,0.5 [--sizes 10000] [--rounds 3]
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --wall-images [--sizes 10000,100000]
+    OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --layout [--sizes 2000,20000,100000]
 
 Prints, for each size, the median (and the minimum: on a shared machine the least disturbed figure) wall time of one coupled fluid update (membership, strain fit, pressure,
 Darcy, forces) per sphere at a sand-like packing (relaxed random packing, solid fraction 0.58, radius 5 mm,
@@ -36,13 +37,15 @@ def box_planes(side):
     return points, normals
 
 
-def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False):
+def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False, spatialOrder=True):
     """One size's cost; *fuzz*: radii uniform in RADIUS (1 +- fuzz), as makeCloud's rRelFuzz; *wallImages* the
-    core's parameter."""
+    core's parameter; *spatialOrder* whether the core lays the balls out in space (its default) or keeps the
+    packing's order, which is random in space as YADE's ids of a makeCloud packing are."""
     side = (n * 4 / 3 * math.pi * RADIUS**3 * (1 + fuzz**2) / PHI) ** (1 / 3)
     pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), RADIUS, fuzz, seed, 300)
     points, normals = box_planes(side)
     core = msflow.FluidCore(wallImages=wallImages)
+    core.setSpatialOrder(spatialOrder)
     core.setBalls(pos, radii)
     core.setWalls(planes=(points, normals))
     rng = np.random.default_rng(seed)
@@ -109,6 +112,19 @@ def wall_image_costs(args):
               flush=True)
 
 
+def layout_costs(args):
+    """The core with its spatial layout against the caller's order, timed in turns, and the ratio."""
+    print(f"msflow {msflow.__version__}: core threads {_core.threads()}; the core's spatial layout against the "
+          f"packing's own (random) order in turns, {args.rounds} rounds", flush=True)
+    first = None
+    for n, (caller, spatial) in costs_in_turns(args, [{"spatialOrder": False}, {"spatialOrder": True}]).items():
+        first = first or (caller, spatial)
+        print(f"  {n:>7} spheres: {caller['minPerSphere_us'] * 1e3:.0f} ns per sphere per update in the caller's order, "
+              f"{spatial['minPerSphere_us'] * 1e3:.0f} laid out in space: {spatial['minPerSphere_us'] / caller['minPerSphere_us']:.2f} x; "
+              f"against the smallest size: {caller['minPerSphere_us'] / first[0]['minPerSphere_us']:.2f} x and "
+              f"{spatial['minPerSphere_us'] / first[1]['minPerSphere_us']:.2f} x", flush=True)
+
+
 def dry_dem_cost(n_balls=2000, steps=400):
     """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
     from yade import O
@@ -137,7 +153,13 @@ def main(argv):
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--wall-images", action="store_true",
                     help="time the core with wall images against without, in turns (no YADE needed)")
+    ap.add_argument("--layout", action="store_true",
+                    help="time the core laid out in space (its default) against the packing's own order, in turns "
+                         "(no YADE needed)")
     args = ap.parse_args(argv)
+    if args.layout:
+        layout_costs(args)
+        return
     if args.fuzz is not None:
         graded_costs(args)
         return

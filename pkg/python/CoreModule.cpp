@@ -411,6 +411,9 @@ BOOST_PYTHON_MODULE(_core) {
         .def("disorderRatio", +[](BoundCore& c) { return ready(c).disorderRatio(); })
         .def("setDisorderRatio", +[](BoundCore& c, double r) { ready(c).setDisorderRatio(r); })
         .def("recalibrate", +[](BoundCore& c) { ready(c).recalibrate(); })
+        .def("setSpatialOrder", +[](BoundCore& c, bool on) { ready(c).setSpatialOrder(on); },
+             "setSpatialOrder(on): whether the next setBalls lays the balls out in space (the default) or keeps the "
+             "caller's order. No result depends on it; the speed of large specimens does (benchmark_core.py --layout).")
         .def("fluidContent", +[](BoundCore& c) { return ready(c).fluidContent(); })
         .def("ballCount", +[](BoundCore& c) { return ready(c).ballCount(); })
         .def("wallCount", +[](BoundCore& c) { return ready(c).wallCount(); });

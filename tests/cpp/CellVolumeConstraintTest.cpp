@@ -21,7 +21,7 @@ struct Box {
     // The top (+z) wall moves in by dz: the box's volume falls by 1 x 2 x dz.
     void pushTop(double dz) { walls[5].position[2] -= dz; }
     double apply(CellVolumeConstraint& c, const Parameters& p) {
-        return c.apply(p, walls, balls, radius, cubes, increment, solid, pressure, wallForce);
+        return c.apply(p, walls, balls, {}, radius, cubes, increment, solid, pressure, wallForce);
     }
 };
 

@@ -1,7 +1,8 @@
 """Cost of MeasurementSphereFlowEngine in a YADE run, against the same run without it, in one process.
 
     OMP_NUM_THREADS=1 yade -n -j1 -x scripts/benchmark_engine.py [--balls 2000] [--fuzz 0] [--steps 1000] [--threads 0]
-                     [--repeats 5] [--warmup 200] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed] [--runs every1,auto]
+                     [--repeats 5] [--warmup 200] [--chunk 25] [--consolidate-steps 400000] [--start cloud|relaxed|grown] [--seed 1] [--friction 0.6]
+                     [--runs every1,auto]
                      [--scene results/benchmark-box-2000.yade.gz] [--memory] [--json FILE]
 
 A box of balls (msflow.benchmark_scene: the paper's balls, or with --fuzz graded ones, radii uniform in
@@ -33,6 +34,7 @@ from yade.wrapper import NewtonIntegrator, Sphere
 
 from msflow import MeasurementSphereFlowEngine, _core, provenance
 from msflow.benchmark_scene import consolidatedBox, startShear
+from msflow.core import CORE_STAGES
 from msflow.scene_bodies import contactsPerBall
 
 
@@ -67,13 +69,12 @@ def attachFlowEngine(triax):
     return attach_fluid({"kind": "flowengine"}, list(range(6)), 0.0, n0)  # benchmark_scene's walls: ids 0-5, thickness 0
 
 
-STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
 
 
 def stageTotals(fluid):
     """The core's wall time so far in each stage of its update [s] (0 in the lumped model, which has no core step)."""
     d = fluid.diagnostics() if fluid._core is not None else {}
-    return {k: d.get("totalTime" + k, 0.0) for k in STAGES}
+    return {k: d.get("totalTime" + k, 0.0) for k in CORE_STAGES}
 
 
 def residentBytes():
@@ -149,8 +150,12 @@ def parser():
                     "(default results/benchmark-box-<balls>.yade.gz)")
     ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=400000,
                     help="most DEM steps of the consolidation (fewer: an agitated box)")
-    ap.add_argument("--start", default="cloud", choices=("cloud", "relaxed"),
-                    help="how the box starts: a cloud compacted by the walls, or a relaxed random packing (msflow.benchmark_scene)")
+    ap.add_argument("--start", default="cloud", choices=("cloud", "relaxed", "grown"),
+                    help="how the box starts: a cloud compacted by the walls, a relaxed random packing, or a cloud whose "
+                         "radii grow with friction (msflow.benchmark_scene)")
+    ap.add_argument("--seed", type=int, default=1, help="the packing's random seed")
+    ap.add_argument("--friction", type=float, default=0.6, help="the contacts' friction coefficient in the shear "
+                    "(and, for a grown box, in its growth)")
     ap.add_argument("--runs", default=None, help="the runs to time, of: control, every1, every1-nooverlap, every5, "
                     "every20, undrained, auto, flowengine (default all)")
     ap.add_argument("--memory", action="store_true", help="also measure the coupled engine's resident memory per ball")
@@ -162,7 +167,9 @@ def scenePath(args):
     """Where the box of *args* is kept: --scene, else a name under results/ that tells the boxes apart."""
     return args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
                           f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}"
-                          f"{'-relaxed' if args.start == 'relaxed' else ''}.yade.gz")
+                          f"{'' if args.start == 'cloud' else '-' + args.start}"
+                          f"{f'-seed{args.seed}' if args.seed != 1 else ''}"
+                          f"{f'-friction{args.friction:g}' if args.friction != 0.6 else ''}.yade.gz")
 
 
 def box(scene, args):
@@ -173,8 +180,9 @@ def box(scene, args):
         n = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
         print(f"box read from {scene}", flush=True)
     else:
-        triax, n = consolidatedBox(args.balls, maxSeconds=math.inf, maxSteps=args.consolidate, rRelFuzz=args.fuzz,
-                                   start=args.start, progress=lambda line: print(line, flush=True))
+        triax, n = consolidatedBox(args.balls, seed=args.seed, maxSeconds=math.inf, maxSteps=args.consolidate,
+                                   rRelFuzz=args.fuzz, start=args.start, friction=args.friction,
+                                   progress=lambda line: print(line, flush=True))
         os.makedirs(os.path.dirname(scene) or ".", exist_ok=True)
         O.save(scene)
     return triax, n
@@ -194,7 +202,7 @@ def addCounts(fluid, timers, stages, rebuilt):
     for k, v in fluid.timers().items():
         timers[k] += v
     now = stageTotals(fluid)
-    for k in STAGES:
+    for k in CORE_STAGES:
         stages[k] += now[k] - fluid.__dict__["_stagesAtReset"][k]
     if fluid.chosenMode in ("coupled", "undrained"):
         d = fluid.diagnostics()
@@ -208,7 +216,7 @@ def timedRun(kw, args, dryScene, wetScene):
     pair's engine)."""
     rebuilt = dict.fromkeys(("membershipRebuilds", "membershipLocalRebuilds", "updates"), 0)
     dries, walls, timers = [], [], dict.fromkeys(("gather", "core", "scatter", "updates"), 0.0)
-    stages = dict.fromkeys(STAGES, 0.0)
+    stages = dict.fromkeys(CORE_STAGES, 0.0)
     for _ in range(args.repeats):
         wet_kw = None if kw is None or "kind" in kw else dict(kw, threads=args.threads)
         dry, wall, fluid = timed_pair(args.steps, kw if wet_kw is None else wet_kw, dryScene, wetScene, args.chunk,
@@ -238,7 +246,7 @@ def fluidRow(label, t, fluid, n):
             "fluidPerUpdate_us": 1e6 * spent / max(updates, 1), "coreThreads": fluid._core.stepThreads(),
             "overlapped": fluid.diagnostics()["overlappedUpdates"] / max(fluid.updates, 1),
             "perBallPerUpdate_us": {k: 1e6 * timers[k] / max(updates, 1) / n for k in ("gather", "core", "scatter")},
-            "stagesPerBallPerUpdate_ns": {k: 1e9 * stages[k] / max(updates, 1) / n for k in STAGES},
+            "stagesPerBallPerUpdate_ns": {k: 1e9 * stages[k] / max(updates, 1) / n for k in CORE_STAGES},
             "rebuildsPer100": 100.0 * rebuilt["membershipRebuilds"] / max(rebuilt["updates"], 1),
             "localRebuildsPer100": 100.0 * rebuilt["membershipLocalRebuilds"] / max(rebuilt["updates"], 1)}
 

@@ -2,17 +2,20 @@
 
     /usr/bin/python3 scripts/benchmark_scale.py [--sizes 2000,20000,100000] [--yade-threads 1,2] [--steps 1000]
                      [--repeats 3] [--warmup 200] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto,flowengine]
-                     [--flowengine-upto 100000] [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
+                     [--flowengine-upto 100000] [--start relaxed|grown] [--seed 1] [--friction 0.6]
+                     [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
 
 Each size runs in its own ``yade -n -x scripts/benchmark_engine.py`` process (its own memory, so the resident
 memory per ball is the engine's at that size), once per YADE thread count (``yade -jN`` with
 ``OMP_NUM_THREADS=N``). The boxes start as relaxed random packings (msflow.benchmark_scene) consolidated to
 20 kPa for a fixed number of DEM steps, not by wall time, so they are the same on every machine and still
 agitated when the shear starts, as users' boxes often are; each is built once and cached under results/
-(the script says how long each took). Every run is timed in turns against the dry run of the same state in
-the same process (see benchmark_engine.py), YADE's FlowEngine (undrained, its default preset) too on boxes up
-to --flowengine-upto balls. Written: the JSON of every size, doc/scaling.md (tables: ratio to
-dry, ns per ball-step, the core's stages, rebuilds, memory) and doc/figures/scaling.png (log-log ns per
+(the script says how long each took). ``--start grown`` prepares them another way, as many users do: a
+makeCloud whose radii TriaxialStressController grows with friction (``--friction``, ``--seed``). Every run is
+timed in turns against the dry run of the same state in the same process (see benchmark_engine.py), YADE's
+FlowEngine (undrained, its default preset) too on boxes up to --flowengine-upto balls. Written: the JSON of
+every size, doc/scaling.md (tables: ratio to dry, ns per ball-step, the core's stages, rebuilds, memory) and
+doc/figures/scaling.png (log-log ns per
 ball-step against N). ``--quick``: two small boxes, a few steps (a smoke test).
 """
 import argparse
@@ -22,14 +25,18 @@ import subprocess
 import sys
 import time
 
+from msflow.core import CORE_STAGES
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 RUNS = "every1,every5,every20,undrained,auto,flowengine"
-STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
 
 
-def box_path(n, steps, boxes):
-    return os.path.join(boxes, f"benchmark-box-{n}-steps{steps}-relaxed.yade.gz")
+def box_path(n, args):
+    """Where the box of *n* balls is kept: benchmark_engine.py's name for it under --boxes."""
+    return os.path.join(args.boxes, f"benchmark-box-{n}-steps{args.consolidate}-{args.start}"
+                                    f"{f'-seed{args.seed}' if args.seed != 1 else ''}"
+                                    f"{f'-friction{args.friction:g}' if args.friction != 0.6 else ''}.yade.gz")
 
 
 def runsAt(n, args):
@@ -40,10 +47,11 @@ def runsAt(n, args):
 
 def run_size(n, threads, args, out):
     """benchmark_engine.py at *n* balls on *threads* YADE threads; its JSON, with the box's build time."""
-    scene = box_path(n, args.consolidate, args.boxes)
+    scene = box_path(n, args)
     built = not os.path.exists(scene)
     cmd = ["yade", "-n", f"-j{threads}", "-x", os.path.join(HERE, "benchmark_engine.py"), "--balls", str(n),
-           "--start", "relaxed", "--consolidate-steps", str(args.consolidate), "--scene", scene,
+           "--start", args.start, "--seed", str(args.seed), "--friction", str(args.friction),
+           "--consolidate-steps", str(args.consolidate), "--scene", scene,
            "--steps", str(args.steps), "--repeats", str(args.repeats), "--warmup", str(args.warmup), "--runs", runsAt(n, args), "--memory", "--json", out]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     print(f"benchmark_scale: {n} balls, YADE -j{threads}" + (" (building the box first)" if built else ""), flush=True)
@@ -111,7 +119,7 @@ def table(results, threads):
                 cells.append("-")
                 continue
             st, pb = run["stagesPerBallPerUpdate_ns"], run["perBallPerUpdate_us"]
-            cells.append(" / ".join(f"{st.get(k, 0):.0f}" for k in STAGES)
+            cells.append(" / ".join(f"{st.get(k, 0):.0f}" for k in CORE_STAGES)
                          + f" (sum {coreNs(run):.0f}); gather {1e3 * pb.get('gather', 0):.0f}, scatter "
                            f"{1e3 * pb.get('scatter', 0):.0f}; rebuilt {run.get('rebuildsPer100', 0):.0f}, local "
                            f"{run.get('localRebuildsPer100', 0):.0f}")
@@ -189,9 +197,14 @@ def targets(results, kernel):
 
 
 def write_doc(results, args, command, path, figure_path, header, kernel):
+    made = (f"relaxed random packings (seed {args.seed}) consolidated to 20 kPa by the walls"
+            if args.start == "relaxed" else
+            f"makeCloud clouds (seed {args.seed}) whose radii TriaxialStressController grew to 20 kPa with friction "
+            f"{args.friction:g} (internalCompaction)")
     lines = ["# Cost per ball against the number of balls", "", header,
-             f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction 0.6), relaxed random packings "
-             f"consolidated to 20 kPa for {args.consolidate} DEM steps, sheared at 0.01 m/s with the lateral walls at "
+             f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction {args.friction:g}), {made} "
+             f"for at most {args.consolidate} DEM steps (or until within 1% of the stress with an unbalanced force "
+             "below 0.01), sheared at 0.01 m/s with the lateral walls at "
              f"20 kPa; each run sheared {args.warmup} steps, then timed for {args.steps} steps x {args.repeats} pairs in "
              "turns against the dry run "
              "(scripts/benchmark_engine.py). Ratios are fluid / dry wall time of the same steps. The core's stages "
@@ -222,6 +235,12 @@ def main(argv):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--warmup", type=int, default=200, help="steps sheared before each timed run")
     ap.add_argument("--consolidate-steps", dest="consolidate", type=int, default=10000)
+    ap.add_argument("--start", default="relaxed", choices=("relaxed", "grown"),
+                    help="the boxes: relaxed random packings loaded by the walls, or clouds grown by the controller "
+                         "with friction (msflow.benchmark_scene)")
+    ap.add_argument("--seed", type=int, default=1, help="the packings' random seed")
+    ap.add_argument("--friction", type=float, default=0.6, help="the contacts' friction (for grown boxes in the "
+                    "growth too)")
     ap.add_argument("--runs", default=RUNS)
     ap.add_argument("--flowengine-upto", type=int, default=100000, metavar="N",
                     help="time FlowEngine only on boxes of at most N balls")
@@ -251,6 +270,7 @@ def main(argv):
         results, command = saved["results"], saved["command"]
         args.steps, args.repeats, args.consolidate = saved["steps"], saved["repeats"], saved["consolidate"]
         args.warmup = saved.get("warmup", 200)
+        args.start, args.seed, args.friction = saved.get("start", "relaxed"), saved.get("seed", 1), saved.get("friction", 0.6)
         figure(results, args.figure)
         write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""),
                   saved.get("kernel", {}))
@@ -265,11 +285,13 @@ def main(argv):
             results.append(run_size(n, t, args, args.json + f".{n}.j{t}"))
             with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
                 json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
-                           "consolidate": args.consolidate, "warmup": args.warmup, "results": results}, f, indent=1)
+                           "consolidate": args.consolidate, "warmup": args.warmup, "start": args.start, "seed": args.seed,
+                           "friction": args.friction, "results": results}, f, indent=1)
     kernel = kernelNs(sizes, args.json + ".kernel")
     with open(args.json, "w") as f:
         json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
-                   "consolidate": args.consolidate, "warmup": args.warmup, "results": results, "kernel": kernel}, f, indent=1)
+                   "consolidate": args.consolidate, "warmup": args.warmup, "start": args.start, "seed": args.seed,
+                   "friction": args.friction, "results": results, "kernel": kernel}, f, indent=1)
     figure(results, args.figure)
     write_doc(results, args, command, args.doc, args.figure, header, kernel)
     print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)

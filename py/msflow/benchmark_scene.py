@@ -12,28 +12,39 @@ from .paper import PAPER_NORMAL_STIFFNESS
 
 RADIUS, DENSITY, KN = 0.005, 2570.0, PAPER_NORMAL_STIFFNESS
 DEM_DT = 0.3 * math.sqrt(DENSITY * 4 / 3 * math.pi * RADIUS**3 / KN)
+GROWN_CLOUD = 0.25  # the solid fraction of a grown box's cloud (consolidatedBox)
 
 
-def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0, start="cloud", progress=None):
+def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz=0.0, start="cloud", progress=None,
+                    friction=0.6):
     """Build the box in a fresh scene; return (controller, ball count). The balls (radii uniform in
     RADIUS x (1 +- rRelFuzz), as makeCloud draws them) are placed as a cloud of solid fraction 0.15
     (*start* 'cloud'), or as the core's relaxed random packing of solid fraction 0.58 ('relaxed': a packing from
     the first step, which a few thousand steps load to 20 kPa where a cloud takes hundreds of thousands), and
     compacted without friction by the walls until the mean stress is within 1% of
     20 kPa and the unbalanced force below 0.01 (or maxSeconds of wall time, or maxSteps steps, whichever
-    comes first), then given friction 0.6 and 2,000 steps. With maxSeconds=math.inf the box is the same
-    on every machine; a wall-time bound makes it depend on the machine's speed. *progress*, if given, is
-    called as progress(line) every 1,000 steps (a 100,000-ball box takes most of an hour)."""
-    if start not in ("cloud", "relaxed"):
-        raise ValueError(f"start: 'cloud' or 'relaxed', not {start!r}")
+    comes first), then given friction *friction* (the paper's 0.6) and 2,000 steps. Or ('grown') the box is
+    prepared as many YADE users prepare theirs: a makeCloud of solid fraction 0.15 whose radii
+    TriaxialStressController grows (internalCompaction) with friction *friction* from the start until the same
+    criterion holds, the walls then taking over for the 2,000 steps; the balls end near RADIUS. With
+    maxSeconds=math.inf the box is the same on every machine; a wall-time bound makes it depend on the
+    machine's speed. *progress*, if given, is called as progress(line) every 1,000 steps (a 100,000-ball box
+    takes most of an hour)."""
+    if start not in ("cloud", "relaxed", "grown"):
+        raise ValueError(f"start: 'cloud', 'relaxed' or 'grown', not {start!r}")
     O.reset()
     phi = 0.15 if start == "cloud" else 0.58
     side = (nBalls * 4 / 3 * math.pi * RADIUS**3 * (1 + rRelFuzz**2) / phi) ** (1 / 3)
-    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=0.0, density=DENSITY))
+    grown = start == "grown"
+    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=math.atan(friction) if grown else 0.0,
+                                      density=DENSITY))
     O.bodies.append(utils.aabbWalls([(0, 0, 0), (side, side, side)], thickness=0, material=mat))
     sp = pack.SpherePack()
     if start == "cloud":
         sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=rRelFuzz, num=nBalls, seed=seed)
+    elif grown:  # a cloud of solid fraction 0.25: radii (0.25 / 0.58)^(1/3) of the final ones, which the growth restores
+        sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS * (GROWN_CLOUD / phi) ** (1 / 3), rRelFuzz=rRelFuzz,
+                     num=nBalls, seed=seed)
     else:
         import numpy as np
         from msflow import _core
@@ -43,6 +54,11 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
     sp.toSimulation(material=mat)
     triax = TriaxialStressController(thickness=0, stressMask=7, internalCompaction=False, goal1=-2e4, goal2=-2e4,
                                      goal3=-2e4, max_vel=0.5, label="triax")
+    if grown:  # radii grow at every step by at most 5e-5 (0.25 um, about two contact overlaps at 20 kPa: faster
+        # growth shoots balls through the walls), in proportion to the stress still missing, and by a tenth of
+        # that once the stress has been reached
+        triax.internalCompaction, triax.radiusControlInterval = True, 1
+        triax.maxMultiplier, triax.finalMaxMultiplier = 1 + 5e-5, 1 + 5e-6
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
                  InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
                                  [Law2_ScGeom_FrictPhys_CundallStrack()]),
@@ -57,8 +73,9 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
                      f"{-triax.meanStress:.0f} Pa, unbalanced force {unbalanced:.3f}, {time.perf_counter() - start:.0f} s")
         if abs(triax.meanStress + 2e4) < 0.01 * 2e4 and unbalanced < 0.01:
             break
-    O.materials[mat].frictionAngle = math.atan(0.6)
-    utils.setContactFriction(math.atan(0.6))
+    triax.internalCompaction = False
+    O.materials[mat].frictionAngle = math.atan(friction)
+    utils.setContactFriction(math.atan(friction))
     O.run(2000, True)
     return triax, len(sp)
 

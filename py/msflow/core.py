@@ -106,6 +106,12 @@ def as_scalars(value, name, count=None):
     return a
 
 
+#: The core's update in stages, as :meth:`FluidCore.diagnostics` names their wall times (``time<Stage>`` for the
+#: last update, ``totalTime<Stage>`` summed): membership (displacements, candidate lists, members), the strain
+#: fit, the pressure law, Darcy exchange (with cavitation), the pore forces (with the cell-volume constraint).
+CORE_STAGES = ("Membership", "StrainFit", "Pressure", "Darcy", "Forces")
+
+
 class FluidCore(_core.CoreImpl):
     __doc__ = f"""Measurement-sphere pore-fluid core on numpy arrays (no YADE needed).
 

@@ -178,6 +178,9 @@ def _drainage(data):
     parts = [p for p in (_drainage_times(state, a, c) for state, a in autos if a) if p]
     text = ('The drainage number is (L^2/c) / (time for 1 %% axial strain), with c = k Ew/(rho_w g) = %.3g m2/s%s.'
             % (c, ' (%s)' % '; '.join(parts) if parts else ''))
+    text += (' These figures take the platen\'s set speed; the engine\'s reason quotes the number of its last judgement,'
+             ' from the fastest wall speed of that update (the servo-driven side walls included), so it moves with the'
+             ' shear\'s own course (and with any change that moves the shear), not with the specimen.')
     lumped = [(state, a) for state, a in autos if a and a.get('chosen_mode') == 'lumped']
     if lumped:
         below = sorted(set(a['method'].get('lumpedBelow', facts.engine_default('lumpedBelow')) for _, a in lumped))

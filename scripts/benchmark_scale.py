@@ -2,7 +2,7 @@
 
     /usr/bin/python3 scripts/benchmark_scale.py [--sizes 2000,20000,100000] [--yade-threads 1,2] [--steps 1000]
                      [--repeats 3] [--warmup 200] [--consolidate-steps 10000] [--runs every1,every5,every20,undrained,auto,flowengine]
-                     [--flowengine-upto 100000] [--start relaxed|grown] [--seed 1] [--friction 0.6]
+                     [--flowengine-upto 100000] [--start relaxed|grown] [--seed 1] [--friction 0.6] [--fuzz 0]
                      [--json results/benchmark_scale.json] [--doc doc/scaling.md] [--boxes results] [--quick]
 
 Each size runs in its own ``yade -n -x scripts/benchmark_engine.py`` process (its own memory, so the resident
@@ -34,7 +34,8 @@ RUNS = "every1,every5,every20,undrained,auto,flowengine"
 
 def box_path(n, args):
     """Where the box of *n* balls is kept: benchmark_engine.py's name for it under --boxes."""
-    return os.path.join(args.boxes, f"benchmark-box-{n}-steps{args.consolidate}-{args.start}"
+    return os.path.join(args.boxes, f"benchmark-box-{n}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
+                                    f"-steps{args.consolidate}-{args.start}"
                                     f"{f'-seed{args.seed}' if args.seed != 1 else ''}"
                                     f"{f'-friction{args.friction:g}' if args.friction != 0.6 else ''}.yade.gz")
 
@@ -51,6 +52,7 @@ def run_size(n, threads, args, out):
     built = not os.path.exists(scene)
     cmd = ["yade", "-n", f"-j{threads}", "-x", os.path.join(HERE, "benchmark_engine.py"), "--balls", str(n),
            "--start", args.start, "--seed", str(args.seed), "--friction", str(args.friction),
+           "--fuzz", str(args.fuzz),
            "--consolidate-steps", str(args.consolidate), "--scene", scene,
            "--steps", str(args.steps), "--repeats", str(args.repeats), "--warmup", str(args.warmup), "--runs", runsAt(n, args), "--memory", "--json", out]
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
@@ -201,8 +203,11 @@ def write_doc(results, args, command, path, figure_path, header, kernel):
             if args.start == "relaxed" else
             f"makeCloud clouds (seed {args.seed}) whose radii TriaxialStressController grew to 20 kPa with friction "
             f"{args.friction:g} (internalCompaction)")
+    balls = ("the paper's balls (radius 5 mm" if not args.fuzz else
+             f"graded balls (radii uniform in 5 mm x (1 +- {args.fuzz:g}), makeCloud's rRelFuzz") + \
+        f", kn 5.0x10^6.5 N/m, friction {args.friction:g})"
     lines = ["# Cost per ball against the number of balls", "", header,
-             f"Boxes of the paper's balls (radius 5 mm, kn 5.0x10^6.5 N/m, friction {args.friction:g}), {made} "
+             f"Boxes of {balls}, {made} "
              f"for at most {args.consolidate} DEM steps (or until within 1% of the stress with an unbalanced force "
              "below 0.01), sheared at 0.01 m/s with the lateral walls at "
              f"20 kPa; each run sheared {args.warmup} steps, then timed for {args.steps} steps x {args.repeats} pairs in "
@@ -239,6 +244,8 @@ def main(argv):
                     help="the boxes: relaxed random packings loaded by the walls, or clouds grown by the controller "
                          "with friction (msflow.benchmark_scene)")
     ap.add_argument("--seed", type=int, default=1, help="the packings' random seed")
+    ap.add_argument("--fuzz", type=float, default=0.0, help="graded balls: radii uniform in 5 mm x (1 +- fuzz), "
+                    "makeCloud's rRelFuzz")
     ap.add_argument("--friction", type=float, default=0.6, help="the contacts' friction (for grown boxes in the "
                     "growth too)")
     ap.add_argument("--runs", default=RUNS)
@@ -270,7 +277,8 @@ def main(argv):
         results, command = saved["results"], saved["command"]
         args.steps, args.repeats, args.consolidate = saved["steps"], saved["repeats"], saved["consolidate"]
         args.warmup = saved.get("warmup", 200)
-        args.start, args.seed, args.friction = saved.get("start", "relaxed"), saved.get("seed", 1), saved.get("friction", 0.6)
+        args.start, args.seed = saved.get("start", "relaxed"), saved.get("seed", 1)
+        args.friction, args.fuzz = saved.get("friction", 0.6), saved.get("fuzz", 0.0)
         figure(results, args.figure)
         write_doc(results, args, command, args.doc, args.figure, saved["header"] + saved.get("remark", ""),
                   saved.get("kernel", {}))
@@ -286,12 +294,12 @@ def main(argv):
             with open(args.json, "w") as f:  # what is measured so far survives an interrupted run
                 json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
                            "consolidate": args.consolidate, "warmup": args.warmup, "start": args.start, "seed": args.seed,
-                           "friction": args.friction, "results": results}, f, indent=1)
+                           "friction": args.friction, "fuzz": args.fuzz, "results": results}, f, indent=1)
     kernel = kernelNs(sizes, args.json + ".kernel")
     with open(args.json, "w") as f:
         json.dump({"header": header, "command": command, "steps": args.steps, "repeats": args.repeats,
                    "consolidate": args.consolidate, "warmup": args.warmup, "start": args.start, "seed": args.seed,
-                   "friction": args.friction, "results": results, "kernel": kernel}, f, indent=1)
+                   "friction": args.friction, "fuzz": args.fuzz, "results": results, "kernel": kernel}, f, indent=1)
     figure(results, args.figure)
     write_doc(results, args, command, args.doc, args.figure, header, kernel)
     print(f"benchmark_scale: wrote {args.json}, {args.doc} and {args.figure}", flush=True)

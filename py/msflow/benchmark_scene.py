@@ -24,7 +24,7 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
     compacted without friction by the walls until the mean stress is within 1% of
     20 kPa and the unbalanced force below 0.01 (or maxSeconds of wall time, or maxSteps steps, whichever
     comes first), then given friction *friction* (the paper's 0.6) and 2,000 steps. Or ('grown') the box is
-    prepared as many YADE users prepare theirs: a makeCloud of solid fraction 0.15 whose radii
+    prepared as many YADE users prepare theirs: a makeCloud of solid fraction GROWN_CLOUD whose radii
     TriaxialStressController grows (internalCompaction) with friction *friction* from the start until the same
     criterion holds, the walls then taking over for the 2,000 steps; the balls end near RADIUS. With
     maxSeconds=math.inf the box is the same on every machine; a wall-time bound makes it depend on the
@@ -36,13 +36,13 @@ def consolidatedBox(nBalls=2000, seed=1, maxSeconds=240, maxSteps=None, rRelFuzz
     phi = 0.15 if start == "cloud" else 0.58
     side = (nBalls * 4 / 3 * math.pi * RADIUS**3 * (1 + rRelFuzz**2) / phi) ** (1 / 3)
     grown = start == "grown"
-    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, frictionAngle=math.atan(friction) if grown else 0.0,
-                                      density=DENSITY))
+    mat = O.materials.append(FrictMat(young=KN / RADIUS, poisson=0.5, density=DENSITY,
+                                      frictionAngle=math.atan(friction) if grown else 0.0))
     O.bodies.append(utils.aabbWalls([(0, 0, 0), (side, side, side)], thickness=0, material=mat))
     sp = pack.SpherePack()
     if start == "cloud":
         sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS, rRelFuzz=rRelFuzz, num=nBalls, seed=seed)
-    elif grown:  # a cloud of solid fraction 0.25: radii (0.25 / 0.58)^(1/3) of the final ones, which the growth restores
+    elif grown:  # radii (GROWN_CLOUD / 0.58)^(1/3) of the final ones, which the growth restores
         sp.makeCloud((0, 0, 0), (side, side, side), rMean=RADIUS * (GROWN_CLOUD / phi) ** (1 / 3), rRelFuzz=rRelFuzz,
                      num=nBalls, seed=seed)
     else:

@@ -13,7 +13,11 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     gradient.resize(n);
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) gradient[a] = pressureGradient(in, a);
-    if (in.fit.sparseCount) borrowFromNeighbours(L, in.fit.sparse, gradient, borrowed_);
+    if (in.fit.sparseCount) {
+#pragma omp parallel for schedule(static)
+        for (Index a = 0; a < n; ++a)
+            if (in.fit.sparse[a] && !linkedPressureGradient(in, a, gradient[a])) gradient[a] = Vec3::Zero();
+    }
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) ballForce[a] = -(sphereVolume(in.radius[a]) / in.solidFraction[a]) * gradient[a];
     const size_t nw = in.walls.size();

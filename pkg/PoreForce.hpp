@@ -60,7 +60,8 @@ public:
 // cut-disc-weighted mean over the spheres it cuts of their pressure carried to the wall along their fitted
 // gradient, or its drained pressure); ball A feels the seepage force
 // -(V_A / phi_A) grad u, its share of the mixture volume times the least-squares pressure gradient of its
-// sphere (a sparse sphere's, StrainFit.hpp, is its neighbours' mean). A uniform pressure thus loads every wall with u x area and leaves every ball unloaded.
+// sphere (a sparse sphere's, StrainFit.hpp, from its linked spheres: linkedPressureGradient). A uniform
+// pressure thus loads every wall with u x area and leaves every ball unloaded.
 class ConsistentPoreForce : public PoreForceModel {
 public:
     std::string name() const override { return "consistent"; }
@@ -70,7 +71,6 @@ public:
 
 private:
     mutable std::vector<Vec3> gradient_;  // scratch: every sphere's pressure gradient, reused for the walls
-    mutable std::vector<Vec3> borrowed_;  // scratch of the sparse spheres' gradients
 };
 
 // The virtual work of the pressures on the strain measure: ball i feels
@@ -122,5 +122,15 @@ inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
         }
     return in.fit.ballInverse[a] * moment;
 }
+
+// Pressure gradient at the centre of sparse sphere a, whose own members are too few to fit one (StrainFit.hpp):
+// the least-squares plane through the pressures of its linked spheres that are not sparse, at their reference
+// centres, with the fit's weights (pseudo-inverse where they do not span 3D); false when fewer than four
+// such spheres are linked (its ball then feels no seepage force). Its ball is most often a rattler of a graded packing, held by no contact: moving
+// towards some of those centres it compresses their spheres and leaves the others, so this gradient turns
+// against its motion. The mean of those spheres' own gradients, taken at their centres on all sides of it,
+// need not: with it, rattlers of a sealed graded box were driven metres per second through their cages
+// (doc/method.md section 9).
+bool linkedPressureGradient(const PoreForceInput& in, Index a, Vec3& gradient);
 
 }  // namespace msflow

@@ -1,8 +1,8 @@
 """Undrained isotropic compression of a graded box, as a YADE user builds it (issue 11's scene).
 
     yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3[,0.5...]] [--modes auto,undrained,coupled1,coupled5]
-        [--law paper] [--permeability 0] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
-        [--start grown|relaxed] [--balls 700] [--markdown doc/notes/graded-at-rest.md]
+        [--law paper[,porosity]] [--permeability 0] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
+        [--start grown|relaxed|loose] [--balls 700] [--markdown doc/notes/graded-at-rest.md]
 
 The box is :mod:`msflow.graded_scene`'s: ``makeCloud(rMean=2.5 mm, rRelFuzz=fuzz)`` in six ``aabbWalls``,
 grown to 20 kPa by ``TriaxialStressController(internalCompaction=True)`` and left as the growth leaves it
@@ -23,6 +23,10 @@ overlap of a 20 kPa contact), so the grown box's contacts come and go (doc/metho
 at the start of the compression is printed. Each mode's line also gives the spread and share within 50 %
 for the interior spheres and the wall spheres apart. ``--markdown`` writes the lines as a table, headed by
 the commit, command and date.
+
+``--start loose`` takes :func:`msflow.benchmark_scene.consolidatedBox`'s grown box instead (``start='grown'``:
+a makeCloud grown by the controller with friction 0.6 from the start, in radius steps small enough for the
+contacts to follow), a loose packing at rest. ``--law paper,porosity`` runs every mode with each law.
 """
 import argparse
 import ast
@@ -43,7 +47,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.c
 
 def packing(fuzz, seed, dense, cache, start="grown", balls=700):
     """Load the box from the cache, or build it and keep it there; returns the ball ids."""
-    name = f"graded-{fuzz:g}-{seed}-{'dense' if dense else 'loose'}" if start == "grown" else f"relaxed-{fuzz:g}-{seed}-{balls}"
+    name = f"graded-{fuzz:g}-{seed}-{'dense' if dense else 'loose'}" if start == "grown" else f"{start}-{fuzz:g}-{seed}-{balls}"
     path = os.path.join(cache, name + ".yade.gz")
     if os.path.exists(path):
         O.load(path)
@@ -52,7 +56,7 @@ def packing(fuzz, seed, dense, cache, start="grown", balls=700):
         ids = graded_scene.build(fuzz, seed, dense=dense)
     else:
         benchmark_scene.consolidatedBox(nBalls=balls, seed=seed, maxSeconds=math.inf, maxSteps=200000, rRelFuzz=fuzz,
-                                        start="relaxed")
+                                        start="relaxed" if start == "relaxed" else "grown")
         ids = graded_scene.ball_ids()
     os.makedirs(cache, exist_ok=True)
     O.save(path)
@@ -71,7 +75,7 @@ def parser():
     ap.add_argument("--fuzz", default="0.3", help="makeCloud's rRelFuzz (0: equal balls); a comma-separated list runs each")
     ap.add_argument("--modes", default="auto,undrained,coupled1,coupled5",
                     help="comma-separated: auto, undrained, lumped, coupledN (coupled every N steps)")
-    ap.add_argument("--law", default="paper", choices=("paper", "porosity"))
+    ap.add_argument("--law", default="paper", help="paper or porosity; a comma-separated list runs each")
     ap.add_argument("--permeability", type=float, default=0.0)
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
@@ -82,7 +86,7 @@ def parser():
     ap.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
                     help="any other engine attribute (a Python literal), e.g. --engine sphereRadius=\"'ball'\"")
     ap.add_argument("--cache", default="results/graded", help="folder keeping the grown packings")
-    ap.add_argument("--start", default="grown", choices=("grown", "relaxed"),
+    ap.add_argument("--start", default="grown", choices=("grown", "relaxed", "loose"),
                     help="the user's grown box (agitated), or a relaxed packing consolidated to rest")
     ap.add_argument("--balls", type=int, default=700, help="balls of the relaxed box")
     ap.add_argument("--markdown", help="also write the results as a markdown table to this file")
@@ -98,16 +102,16 @@ def prepare(fuzz, seed, args, extra):
             O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
     n = graded_scene.porosity(ids)
     z = graded_scene.contacts_per_ball(ids)
-    state = ('dense' if args.dense else 'loose') if args.start == 'grown' else 'at rest'
+    state = ('dense' if args.dense else 'loose') if args.start == 'grown' else 'loose, at rest' if args.start == 'loose' else 'at rest'
     print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
           f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, "
           f"engine {extra or 'defaults'}", flush=True)
     return ids, n, z
 
 
-def engine_kw(m, args, extra):
-    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps)."""
-    kw = dict(mode=m.rstrip("0123456789"), pressureLaw=args.law, permeability=args.permeability, verbose=False)
+def engine_kw(m, law, args, extra):
+    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps) and pressure law *law*."""
+    kw = dict(mode=m.rstrip("0123456789"), pressureLaw=law, permeability=args.permeability, verbose=False)
     if m.startswith("coupled"):
         kw["every"] = int(m[len("coupled"):] or 1)
     kw.update(extra)
@@ -136,12 +140,12 @@ def dry_compression():
     return dry
 
 
-def compress_mode(m, args, extra, ids, n, dry):
+def compress_mode(m, law, args, extra, ids, n, dry):
     """Compress the kept box with the fluid in mode *m* and print its line; the mode's entries of a row of
     :func:`write_markdown`: (chosen mode, every, the pressures' summary, sparse spheres, wall time over *dry*),
     or ("stopped", 0, the engine's error, 0, 0.0) when the engine stopped the run."""
     O.loadTmp("graded")
-    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, args, extra))
+    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, args, extra))
     t0 = time.time()
     try:
         ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
@@ -150,7 +154,7 @@ def compress_mode(m, args, extra, ids, n, dry):
         return "stopped", 0, str(fluid.lastError), 0, 0.0
     wall = time.time() - t0
     d = fluid.diagnostics()
-    s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if args.law == "porosity" else 1.0))
+    s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if law == "porosity" else 1.0))
     print(mode_line(m, d, ev, s, wall, dry), flush=True)
     return d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry
 
@@ -163,8 +167,9 @@ def main():
     for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
         ids, n, z = prepare(fuzz, seed, args, extra)
         dry = dry_compression()
-        for m in args.modes.split(","):
-            rows.append((fuzz, seed, len(ids), n, z, m) + compress_mode(m, args, extra, ids, n, dry))
+        for law in args.law.split(","):
+            for m in args.modes.split(","):
+                rows.append((fuzz, seed, len(ids), n, z, law, m) + compress_mode(m, law, args, extra, ids, n, dry))
     if args.markdown:
         write_markdown(args, extra, rows)
 
@@ -173,18 +178,18 @@ def write_markdown(args, extra, rows):
     """The runs of this invocation as a table under a provenance header."""
     lines = ["# Undrained isotropic compression of a graded box", "",
              provenance.header(REPO, ["yade", "-n", "-x", "scripts/graded_isotropic_check.py"] + sys.argv[1:]), "",
-             f"Start: {args.start}; {args.law} law; permeability {args.permeability:g}; "
+             f"Start: {args.start}; permeability {args.permeability:g}; "
              f"engine {extra or 'defaults'}. Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
              "within 50 % of M ev; wall spheres have a wall among their members.", "",
-             "| rRelFuzz | seed | balls | porosity | contacts per ball | mode (chosen, every) | mean / M ev | spread | within | "
-             "interior: spread, within | wall: spread, within | sparse | cost / dry |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for fuzz, seed, nb, n, z, m, chosen, every, s, sparse, cost in rows:
+             "| rRelFuzz | seed | balls | porosity | contacts per ball | law | mode (chosen, every) | mean / M ev | spread | "
+             "within | interior: spread, within | wall: spread, within | sparse | cost / dry |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for fuzz, seed, nb, n, z, law, m, chosen, every, s, sparse, cost in rows:
         if chosen == "stopped":  # s holds the engine's error
-            lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {m} (stopped) | {s.split(': ', 1)[-1]} "
+            lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {law} | {m} (stopped) | {s.split(': ', 1)[-1]} "
                          "| | | | | | |")
             continue
-        lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {m} ({chosen}, {every}) | {s['mean']:.3f} | {s['spread']:.1f} | "
+        lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {law} | {m} ({chosen}, {every}) | {s['mean']:.3f} | {s['spread']:.1f} | "
                      f"{100 * s['within']:.0f} % | {s['interior'][1]:.1f}, {100 * s['interior'][2]:.0f} % | "
                      f"{s['wall'][1]:.1f}, {100 * s['wall'][2]:.0f} % | {sparse} | {cost:.2f} |")
     with open(args.markdown, "w") as f:

@@ -102,7 +102,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             raise ValueError(f"drainedWalls: {sorted(unknown)} are not walls the engine sees")
         mode = self.mode if self.mode != "auto" else (self._mode or "coupled")
         core = FluidCore(**{name: getattr(self, name) for name in spec.CORE_SHARED}, darcy=(mode != "undrained"),
-                         wallImages=self._wallImages(),
+                         wallImages=self._wallImages(bodies),
                          minimumPressure=spec.minimumPressure(self.cavitationPressure, self.backPressure))
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
@@ -148,9 +148,13 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         """M [Pa] of the cell of *volume* [m3]: the lumped pressure's stiffness against the cell's strain."""
         return self._fluidStiffness(self._checks.cellPorosity(self, volume))
 
-    def _wallImages(self):
-        """Whether the core fits with wall images: the attribute, or with None on below divergence.MIN_DAMPING."""
-        return self.wallImages if self.wallImages is not None else self._damping() < divergence.MIN_DAMPING
+    def _wallImages(self, bodies=None):
+        """Whether the core fits with wall images: the attribute, or with None on for graded balls (*bodies*, the
+        scanned scene's by default) and below divergence.MIN_DAMPING (doc/method.md sections 9 and 10)."""
+        if self.wallImages is not None:
+            return self.wallImages
+        bodies = bodies if bodies is not None else self._bodies
+        return bool(bodies is not None and bodies.graded) or self._damping() < divergence.MIN_DAMPING
 
     def _damping(self):
         """The local damping of the scene's NewtonIntegrator (0 if there is none), looked up once per (re)build."""

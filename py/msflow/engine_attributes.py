@@ -123,10 +123,12 @@ ATTRIBUTES = {
                    "Let plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror "
                    "images of the sphere's members, each moving as its ball's image does, with the pressure reflected "
                    "evenly at a closed wall and oddly about a drained wall's (as the Darcy network's images are), "
-                   "instead of as one foot point, so that the fits at a wall are two-sided. None (default): on while "
-                   "NewtonIntegrator's damping is below 0.5, where the one-sided fits made an undamped consolidation "
-                   "diverge, off above it, where every figure of doc/ was measured (chosen again when the damping "
-                   "changes; doc/method.md sections 2 and 10). Plane walls only; facets keep their foot points."),
+                   "instead of as one foot point, so that the fits at a wall are two-sided. None (default): on for graded "
+                   "balls (any two radii differ), where the one-sided fits drove balls of a sealed box millimetres "
+                   "through their cages at any damping, and while NewtonIntegrator's damping is below 0.5, where they "
+                   "made an undamped consolidation diverge; off for equal balls above it, where the equal-ball figures "
+                   "of doc/ were measured (chosen again when the damping changes; doc/method.md sections 2, 9 and 10)."
+                   " Plane walls only; facets keep their foot points."),
     "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
     "cavitationPressure": (None, "Pa", _numberOrNone,
                            "Absolute pressure at which the pore water cavitates (about 2.3 kPa, water's vapour pressure at "

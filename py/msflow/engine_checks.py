@@ -37,8 +37,8 @@ class EngineChecks(object):
         damping, images = eng._damping(), eng._wallImages()
         if eng._core is not None and bool(eng._core.wallImages) != images:
             eng._core.wallImages = images
-            eng._log(f"MeasurementSphereFlowEngine: wall images {'on' if images else 'off'} (NewtonIntegrator's "
-                     f"damping {damping:g})")
+            why = "graded balls" if images and eng._bodies.graded else f"NewtonIntegrator's damping {damping:g}"
+            eng._log(f"MeasurementSphereFlowEngine: wall images {'on' if images else 'off'} ({why})")
         if eng.forceModel == "consistent" and not images and damping < divergence.MIN_DAMPING and eng._mode != "lumped":
             eng._log(f"MeasurementSphereFlowEngine: NewtonIntegrator's damping {damping:g} is below "
                      f"{divergence.MIN_DAMPING:g}: the seepage force's one-sided fits at the walls can feed the balls "

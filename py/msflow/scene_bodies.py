@@ -110,6 +110,7 @@ class SceneBodies:
         self.radii = np.array([b.shape.radius for b in balls], dtype=float)
         self.masses = np.array([b.state.mass for b in balls], dtype=float)
         self.volumeWeights = self.radii ** 3  # ball volume / (4 pi / 3)
+        self.graded = bool(len(self.radii)) and float(self.radii.min()) < float(self.radii.max())
         self.volumeWeightSum = float(self.volumeWeights.sum())
         self.wallIds = np.array([b.id for b in walls], dtype=int)
         self.wallStates = [b.state for b in walls]  # kept: looking a body up by id costs more than reading it

@@ -299,3 +299,63 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
     }
     }
 }
+
+// A rattler of a graded packing: a fine ball in a lattice void, whose own sphere (the paper's 2 r) holds no
+// other ball, so it is sparse and its gradient comes from its linked spheres (linkedPressureGradient). Sealed,
+// moving by d it compresses the spheres of the neighbours it approaches and expands those it leaves: the
+// seepage force on it must oppose d, and be the slope of the plane through its face neighbours' pressures.
+// (The mean of the neighbours' own gradients, the former rule, gave it 0.13 of that here: those spheres weigh
+// the fine ball by its volume.) A linear field gives it the seepage force of that field.
+TEST(PoreForce, ASparseSphereTakesTheGradientOfItsLinkedSpheresPressures) {
+    const double r = 0.01, fine = 0.1 * r;
+    std::vector<Vec3> pos;
+    std::vector<double> radius;
+    Index centre = -1;
+    for (int i = 0; i < 7; ++i)
+        for (int j = 0; j < 7; ++j)
+            for (int k = 0; k < 7; ++k) {
+                if (i == 3 && j == 3 && k == 3) centre = Index(pos.size());
+                pos.push_back(2 * r * Vec3(i, j, k));
+                radius.push_back(i == 3 && j == 3 && k == 3 ? fine : r);
+            }
+    Parameters p = paperParameters();
+    p.darcy = false;
+    p.sphereRadius = SphereRadiusRule::Ball;
+    const double volume = 4.0 / 3.0 * pi * fine * fine * fine;
+    {
+        FluidCore core(p);
+        core.setBalls(pos, radius);
+        core.setWalls({});
+        const Vec3 g(2e5, -1e5, 3e5);  // Pa/m
+        std::vector<double> u;
+        for (const auto& x : pos) u.push_back(1e4 + g.dot(x));
+        core.setPressures(u);
+        core.step(pos, {}, 0.0);
+        ASSERT_TRUE(core.sparse()[centre]);
+        const Vec3 expected = -(volume / core.solidFractions()[centre]) * g;
+        EXPECT_LT((core.ballForces()[centre] - expected).norm(), 1e-9 * expected.norm());
+    }
+    FluidCore core(p);
+    core.setBalls(pos, radius);
+    core.setWalls({});
+    core.step(pos, {}, 0.0);
+    const Vec3 d = Vec3(0.3, -0.2, 0.1) * (0.1 * r);
+    std::vector<Vec3> moved = pos;
+    moved[centre] += d;
+    core.step(moved, {}, 0.0);
+    ASSERT_TRUE(core.sparse()[centre]);
+    const Vec3 f = core.ballForces()[centre];
+    const double cosine = f.dot(d) / (f.norm() * d.norm());
+    EXPECT_LT(cosine, -0.999);
+    // The plane through the six face neighbours' pressures, u_b = -Ew eps_b at x_b = +-2 r e_i, has the slope
+    // (u_+ - u_-) / (4 r) along each axis: they are its only linked spheres (the next are 2.8 r away).
+    Vec3 slope;
+    for (int i = 0; i < 3; ++i) {
+        const Index plus = centre + Index(i == 0 ? 49 : i == 1 ? 7 : 1), minus = centre - Index(i == 0 ? 49 : i == 1 ? 7 : 1);
+        slope[i] = (core.pressures()[plus] - core.pressures()[minus]) / (4 * r);
+    }
+    const Vec3 expected = -(volume / core.solidFractions()[centre]) * slope;
+    std::printf("sealed rattler moved by d: force . d / (|force| |d|) = %.6f, |force| / the face neighbours' plane's "
+                "= %.6f\n", cosine, f.norm() / expected.norm());
+    EXPECT_LT((f - expected).norm(), 0.05 * expected.norm());
+}

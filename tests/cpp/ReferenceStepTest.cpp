@@ -263,7 +263,26 @@ Reference referenceStep(const FluidCore& core, const std::vector<Vec3>& refPos, 
             if (member[k]) mom += weight[C.other[k]] * p[C.other[k]] * (pos[C.other[k]] - disp[C.other[k]] - origin - centroid[a]);
         grad[a] = inverse[a] * mom;
     }
-    borrow(grad);
+    // A sparse sphere's gradient: the weighted least-squares plane u = c + g . x through its linked non-sparse
+    // spheres' pressures at their reference centres (no gradient with fewer than four), solved here as the
+    // full 4x4 normal equations rather than about the centroid (positions in units of the sphere's radius, so
+    // that the constant's and the gradient's columns are of one size).
+    for (Index a = 0; a < n; ++a) {
+        if (!sparse[a]) continue;
+        Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+        Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+        long count = 0;
+        for (Index k = C.start[a]; k < C.start[a + 1]; ++k) {
+            const Index b = C.other[k];
+            if (!link[k] || sparse[b]) continue;
+            Eigen::Vector4d row;
+            row << 1.0, (pos[b] - disp[b] - (pos[a] - disp[a])) / rho[a];
+            normal += weight[b] * row * row.transpose();
+            rhs += weight[b] * p[b] * row;
+            ++count;
+        }
+        grad[a] = count < 4 ? Vec3::Zero() : Vec3(normal.ldlt().solve(rhs).tail<3>() / rho[a]);
+    }
     for (Index a = 0; a < n; ++a) out.ballForce[a] = -(sphereVolume(r[a]) / out.phi[a]) * grad[a];
     std::vector<Vec3> inward(nw);
     for (size_t w = 0; w < nw; ++w) inward[w] = walls[w].normal;

@@ -1,7 +1,7 @@
 """Undrained isotropic compression of a graded box, as a YADE user builds it (issue 11's scene).
 
     yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3[,0.5...]] [--modes auto,undrained,coupled1,coupled5]
-        [--law paper[,porosity]] [--permeability 0] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
+        [--law paper[,porosity]] [--permeability 0[,1e-5...]] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
         [--start grown|relaxed|loose] [--balls 700] [--markdown doc/notes/graded-at-rest.md]
 
 The box is :mod:`msflow.graded_scene`'s: ``makeCloud(rMean=2.5 mm, rRelFuzz=fuzz)`` in six ``aabbWalls``,
@@ -26,7 +26,10 @@ the commit, command and date.
 
 ``--start loose`` takes :func:`msflow.benchmark_scene.consolidatedBox`'s grown box instead (``start='grown'``:
 a makeCloud grown by the controller with friction 0.6 from the start, in radius steps small enough for the
-contacts to follow), a loose packing at rest. ``--law paper,porosity`` runs every mode with each law.
+contacts to follow), a loose packing at rest. ``--law`` and ``--permeability`` take comma-separated lists:
+every mode runs with each. Each line also gives the longest distance a ball travelled in the compression
+(the dry compression's in brackets) and whether the engine chose wall images: a ball driven through its
+cage by its pore force travels millimetres where the walls move 0.09 mm (doc/method.md section 9).
 """
 import argparse
 import ast
@@ -76,7 +79,7 @@ def parser():
     ap.add_argument("--modes", default="auto,undrained,coupled1,coupled5",
                     help="comma-separated: auto, undrained, lumped, coupledN (coupled every N steps)")
     ap.add_argument("--law", default="paper", help="paper or porosity; a comma-separated list runs each")
-    ap.add_argument("--permeability", type=float, default=0.0)
+    ap.add_argument("--permeability", default="0", help="k [m/s]; a comma-separated list runs each")
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
     ap.add_argument("--rest", action="store_true", help="stop every ball before the compression (the repo's tests do)")
@@ -109,54 +112,67 @@ def prepare(fuzz, seed, args, extra):
     return ids, n, z
 
 
-def engine_kw(m, law, args, extra):
-    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps) and pressure law *law*."""
-    kw = dict(mode=m.rstrip("0123456789"), pressureLaw=law, permeability=args.permeability, verbose=False)
+def engine_kw(m, law, k, extra):
+    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps), pressure law *law*
+    and permeability *k*."""
+    kw = dict(mode=m.rstrip("0123456789"), pressureLaw=law, permeability=k, verbose=False)
     if m.startswith("coupled"):
         kw["every"] = int(m[len("coupled"):] or 1)
     kw.update(extra)
     return kw
 
 
-def mode_line(m, d, ev, s, wall, dry):
+def mode_line(m, d, ev, s, wall, dry, travel, images):
     """The printed line of mode *m*: the engine's diagnostics *d*, the strain *ev*, :func:`graded_scene.summary`'s
-    *s*, and the wall time *wall* against the dry compression's *dry*."""
-    return (f"  {m:10s} {d['mode']:9s} every {d['every']:3d}: ev {100 * ev:.3f}%, mean / M ev {s['mean']:.3f} "
+    *s*, the wall time *wall* against the dry compression's *dry* (wall time, travel), the longest travel of a
+    ball *travel* [m] and whether the engine fitted with wall *images*."""
+    return (f"  {m:10s} {d['mode']:9s} every {d['every']:3d}{', images' if images else ''}: ev {100 * ev:.3f}%, "
+            f"longest travel {1e6 * travel:.0f} um (dry {1e6 * dry[1]:.0f}), mean / M ev {s['mean']:.3f} "
             f"(plain {s['plainMean']:.3f}), pressures {s['minimum'] / 1e3:.0f}..{s['maximum'] / 1e3:.0f} kPa, "
             f"spread {s['spread']:.1f} x M ev, within 50%: {100 * s['within']:.0f}%, "
-            f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry:.2f} x dry); "
+            f"sparse {d.get('sparseSpheres', 0)}, members {d['meanMembers']:.1f}, {wall:.1f} s ({wall / dry[0]:.2f} x dry); "
             f"interior {s['interior'][0]}: spread {s['interior'][1]:.1f}, within {100 * s['interior'][2]:.0f}%; "
             f"wall {s['wall'][0]}: spread {s['wall'][1]:.1f}, within {100 * s['wall'][2]:.0f}%")
 
 
-def dry_compression():
-    """Keep the box as it is (for every mode) and compress it without fluid: the wall time [s], also printed."""
+def longest_travel(ids, start):
+    """The longest distance [m] a ball of *ids* is from its position in *start* (positions by id)."""
+    return max((O.bodies[i].state.pos - start[i]).norm() for i in ids)
+
+
+def dry_compression(ids):
+    """Keep the box as it is (for every mode) and compress it without fluid: (the wall time [s], the longest
+    travel of a ball [m], the balls' starting positions by id), also printed."""
     O.saveTmp("graded")
     O.loadTmp("graded")
+    start = {i: O.bodies[i].state.pos for i in ids}
     t0 = time.time()
     graded_scene.compress(None)
     dry = time.time() - t0
-    print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps", flush=True)
-    return dry
+    travel = longest_travel(ids, start)
+    print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps, longest travel {1e6 * travel:.0f} um", flush=True)
+    return dry, travel, start
 
 
-def compress_mode(m, law, args, extra, ids, n, dry):
-    """Compress the kept box with the fluid in mode *m* and print its line; the mode's entries of a row of
-    :func:`write_markdown`: (chosen mode, every, the pressures' summary, sparse spheres, wall time over *dry*),
-    or ("stopped", 0, the engine's error, 0, 0.0) when the engine stopped the run."""
+def compress_mode(m, law, k, args, extra, ids, n, dry):
+    """Compress the kept box with the fluid in mode *m*, law *law* and permeability *k* and print its line; the
+    mode's entries of a row of :func:`write_markdown`: (chosen mode, every, the pressures' summary, sparse
+    spheres, wall time over the dry one, longest travel [m] over the dry one's, wall images), or ("stopped", 0,
+    the engine's error, 0, 0.0, nan, False) when the engine stopped the run. *dry*: :func:`dry_compression`'s."""
     O.loadTmp("graded")
-    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, args, extra))
+    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, k, extra))
     t0 = time.time()
     try:
         ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
     except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
         print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
-        return "stopped", 0, str(fluid.lastError), 0, 0.0
+        return "stopped", 0, str(fluid.lastError), 0, 0.0, math.nan, False
     wall = time.time() - t0
     d = fluid.diagnostics()
     s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if law == "porosity" else 1.0))
-    print(mode_line(m, d, ev, s, wall, dry), flush=True)
-    return d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry
+    travel, images = longest_travel(ids, dry[2]), bool(fluid._core.wallImages)
+    print(mode_line(m, d, ev, s, wall, dry, travel, images), flush=True)
+    return d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry[0], travel / dry[1], images
 
 
 def main():
@@ -166,10 +182,12 @@ def main():
     extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
     for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
         ids, n, z = prepare(fuzz, seed, args, extra)
-        dry = dry_compression()
+        dry = dry_compression(ids)
         for law in args.law.split(","):
-            for m in args.modes.split(","):
-                rows.append((fuzz, seed, len(ids), n, z, law, m) + compress_mode(m, law, args, extra, ids, n, dry))
+            for k in [float(v) for v in args.permeability.split(",")]:
+                for m in args.modes.split(","):
+                    rows.append((fuzz, seed, len(ids), n, z, f"{law}, {k:g}", m)
+                                + compress_mode(m, law, k, args, extra, ids, n, dry))
     if args.markdown:
         write_markdown(args, extra, rows)
 
@@ -178,20 +196,22 @@ def write_markdown(args, extra, rows):
     """The runs of this invocation as a table under a provenance header."""
     lines = ["# Undrained isotropic compression of a graded box", "",
              provenance.header(REPO, ["yade", "-n", "-x", "scripts/graded_isotropic_check.py"] + sys.argv[1:]), "",
-             f"Start: {args.start}; permeability {args.permeability:g}; "
+             f"Start: {args.start}; "
              f"engine {extra or 'defaults'}. Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
-             "within 50 % of M ev; wall spheres have a wall among their members.", "",
-             "| rRelFuzz | seed | balls | porosity | contacts per ball | law | mode (chosen, every) | mean / M ev | spread | "
-             "within | interior: spread, within | wall: spread, within | sparse | cost / dry |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for fuzz, seed, nb, n, z, law, m, chosen, every, s, sparse, cost in rows:
+             "within 50 % of M ev; wall spheres have a wall among their members; travel: the longest distance a ball "
+             "travelled, over the dry compression's; images: the engine fitted with wall images.", "",
+             "| rRelFuzz | seed | balls | porosity | contacts per ball | law, k [m/s] | mode (chosen, every) | mean / M ev | "
+             "spread | within | interior: spread, within | wall: spread, within | sparse | travel / dry | cost / dry |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for fuzz, seed, nb, n, z, law, m, chosen, every, s, sparse, cost, travel, images in rows:
         if chosen == "stopped":  # s holds the engine's error
             lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {law} | {m} (stopped) | {s.split(': ', 1)[-1]} "
-                         "| | | | | | |")
+                         "| | | | | | | |")
             continue
-        lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {law} | {m} ({chosen}, {every}) | {s['mean']:.3f} | {s['spread']:.1f} | "
-                     f"{100 * s['within']:.0f} % | {s['interior'][1]:.1f}, {100 * s['interior'][2]:.0f} % | "
-                     f"{s['wall'][1]:.1f}, {100 * s['wall'][2]:.0f} % | {sparse} | {cost:.2f} |")
+        chose = f"{chosen}, {every}{', images' if images else ''}"
+        lines.append(f"| {fuzz:g} | {seed} | {nb} | {n:.3f} | {z:.2f} | {law} | {m} ({chose}) | {s['mean']:.3f} | "
+                     f"{s['spread']:.1f} | {100 * s['within']:.0f} % | {s['interior'][1]:.1f}, {100 * s['interior'][2]:.0f} % | "
+                     f"{s['wall'][1]:.1f}, {100 * s['wall'][2]:.0f} % | {sparse} | {travel:.1f} | {cost:.2f} |")
     with open(args.markdown, "w") as f:
         f.write("\n".join(lines) + "\n\n")
 

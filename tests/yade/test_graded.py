@@ -8,8 +8,7 @@ which the cell-volume constraint holds whatever the spheres' noise; and no spher
 on such a box; doc/method.md, section 9, which also gives what rRelFuzz 0.5 still reaches).
 
 The grown box is no packing at rest (its contacts come and go: doc/method.md section 9), and the engine warns
-of it. On a packing at rest rRelFuzz 0.3 misses the spread bound (doc/notes/graded-at-rest.md); this test
-keeps the grown box's figures from regressing, it does not show the target met.
+of it; its test keeps the grown box's figures from regressing. The packings at rest are the second test's.
 """
 import math
 import warnings
@@ -45,26 +44,52 @@ def test_undrained_compression_of_a_graded_box_stays_near_ew_times_the_strain(bo
     assert s["spread"] < 6.4
 
 
-@pytest.fixture(scope="module")
-def box_at_rest():
-    """A graded packing at rest (rRelFuzz 0.3, 300 balls): the core's relaxed packing consolidated to 20 kPa
-    until the unbalanced force is below 0.01, then friction 0.6 (msflow.benchmark_scene)."""
-    benchmark_scene.consolidatedBox(nBalls=300, seed=1, maxSeconds=math.inf, maxSteps=100000, rRelFuzz=0.3,
+def at_rest(fuzz):
+    """A packing at rest of 300 balls (rRelFuzz *fuzz*): the core's relaxed packing consolidated to 20 kPa until the
+    unbalanced force is below 0.01, then friction 0.6 (msflow.benchmark_scene); kept as a YADE temporary save."""
+    benchmark_scene.consolidatedBox(nBalls=300, seed=1, maxSeconds=math.inf, maxSteps=100000, rRelFuzz=fuzz,
                                     start="relaxed")
-    O.saveTmp(TMP + "-rest")
+    O.saveTmp(f"{TMP}-rest-{fuzz}")
     return graded_scene.ball_ids()
 
 
-def test_a_graded_packing_at_rest_is_a_packing_and_its_mean_pressure_is_ew_times_the_strain(box_at_rest):
-    """The volume-weighted mean within 2 % of Ew ev on a packing the engine does not warn of. (The spread
-    target is not asserted: on packings at rest it is missed, doc/notes/graded-at-rest.md.)"""
-    O.loadTmp(TMP + "-rest")
+def compressed_at_rest(fuzz, ids):
+    """The box of :func:`at_rest` compressed undrained, sealed (permeability 0): (the engine, graded_scene.summary,
+    the longest distance a ball travelled [m], the longest in the same compression dry [m])."""
+    travel = []
+    for fluid in (None, MeasurementSphereFlowEngine(permeability=0.0, mode="undrained", verbose=False)):
+        O.loadTmp(f"{TMP}-rest-{fuzz}")
+        start = {i: O.bodies[i].state.pos for i in ids}
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)  # no "not a packing" warning here
+            ev = graded_scene.compress(fluid)
+        travel.append(max((O.bodies[i].state.pos - start[i]).norm() for i in ids))
+    return fluid, graded_scene.summary(fluid, ids, ev, fluid.fluidModulus), travel[1], travel[0]
+
+
+@pytest.fixture(scope="module")
+def box_at_rest():
+    return at_rest(0.3)
+
+
+@pytest.fixture(scope="module")
+def equal_box_at_rest():
+    return at_rest(0.0)
+
+
+def test_a_graded_packing_at_rest_holds_ew_times_the_strain_no_wider_than_equal_balls(box_at_rest, equal_box_at_rest):
+    """Issue 11's targets on packings at rest: the volume-weighted mean within 2 % of Ew ev on a packing the
+    engine does not warn of, and the sphere pressures no farther from it than on the equal balls' box prepared
+    alike. The cause this guards: with the walls' foot points a sealed graded box drove balls through their cages
+    (6 mm, 42 x the dry compression's longest travel, on 700 balls; doc/method.md section 9). The engine now fits
+    graded balls with wall images by default (equal balls keep the foot points at this damping) and gives a
+    sparse sphere the gradient of its linked spheres' pressures; no ball may then travel ten times as far as dry."""
+    equal, equal_summary, _, _ = compressed_at_rest(0.0, equal_box_at_rest)
     assert graded_scene.contacts_per_ball(box_at_rest) > 3
-    fluid = MeasurementSphereFlowEngine(permeability=0.0, mode="undrained", verbose=False)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", RuntimeWarning)  # no "not a packing" warning here
-        ev = graded_scene.compress(fluid)
-    s = graded_scene.summary(fluid, box_at_rest, ev, fluid.fluidModulus)
-    print(s, fluid.diagnostics()["sparseSpheres"])
+    fluid, s, travel, dry = compressed_at_rest(0.3, box_at_rest)
+    print(s, fluid.diagnostics()["sparseSpheres"], equal_summary["spread"], travel, dry)
+    assert bool(fluid._core.wallImages) and not bool(equal._core.wallImages)
     assert s["mean"] == pytest.approx(1.0, abs=0.02)
     assert fluid.meanPressure() == pytest.approx(s["mean"] * s["expected"], rel=1e-12)
+    assert s["spread"] <= equal_summary["spread"]
+    assert travel < 10 * dry

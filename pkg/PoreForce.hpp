@@ -126,11 +126,11 @@ inline Vec3 pressureGradient(const PoreForceInput& in, Index a) {
 // Pressure gradient at the centre of sparse sphere a, whose own members are too few to fit one (StrainFit.hpp):
 // the least-squares plane through the pressures of its linked spheres that are not sparse, at their reference
 // centres, with the fit's weights (pseudo-inverse where they do not span 3D); false when fewer than four
-// such spheres are linked (its ball then feels no seepage force). Its ball is most often a rattler of a graded packing, held by no contact: moving
-// towards some of those centres it compresses their spheres and leaves the others, so this gradient turns
-// against its motion. The mean of those spheres' own gradients, taken at their centres on all sides of it,
-// need not: with it, rattlers of a sealed graded box were driven metres per second through their cages
-// (doc/method.md section 9).
+// such spheres are linked (its ball then feels no seepage force). Its ball is most often a rattler of a
+// graded packing, held by no contact: moving towards some of those centres it compresses their spheres and
+// leaves the others, so this gradient turns against its motion. The mean of those spheres' own gradients,
+// taken at their centres on all sides of it, need not: with it, rattlers of a sealed graded box were driven
+// through their cages at up to 1.6 m/s (doc/method.md section 9).
 bool linkedPressureGradient(const PoreForceInput& in, Index a, Vec3& gradient);
 
 }  // namespace msflow

@@ -38,7 +38,8 @@ struct StrainFitResult {
     // that det S < 0.01 (tr S / 3)^3. Such a sphere's own fit rests on its own ball's motion and two or three
     // others, so a rattler of a graded packing reads its flight as strain and its neighbours' pressures as
     // a steep gradient; it takes instead the mean volumetric increment of its linked spheres that are not
-    // sparse (its own when none is), and the force models take its pressure gradient the same way.
+    // sparse (its own when none is); the consistent force model fits its pressure gradient to those spheres'
+    // pressures (PoreForce.hpp, linkedPressureGradient).
     std::vector<unsigned char> sparse;
     std::vector<double> borrowed;             // scratch of the sparse spheres' pass
     long degenerateCount = 0, sparseCount = 0;

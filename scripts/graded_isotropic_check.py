@@ -90,8 +90,9 @@ def parser():
                     help="any other engine attribute (a Python literal), e.g. --engine sphereRadius=\"'ball'\"")
     ap.add_argument("--cache", default="results/graded", help="folder keeping the grown packings")
     ap.add_argument("--start", default="grown", choices=("grown", "relaxed", "loose"),
-                    help="the user's grown box (agitated), or a relaxed packing consolidated to rest")
-    ap.add_argument("--balls", type=int, default=700, help="balls of the relaxed box")
+                    help="the user's grown box (agitated), a relaxed packing consolidated to rest (dense), or a "
+                         "packing grown with friction to rest (loose)")
+    ap.add_argument("--balls", type=int, default=700, help="balls of the boxes at rest")
     ap.add_argument("--markdown", help="also write the results as a markdown table to this file")
     return ap
 

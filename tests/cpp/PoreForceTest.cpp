@@ -308,16 +308,10 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
 // the fine ball by its volume.) A linear field gives it the seepage force of that field.
 TEST(PoreForce, ASparseSphereTakesTheGradientOfItsLinkedSpheresPressures) {
     const double r = 0.01, fine = 0.1 * r;
-    std::vector<Vec3> pos;
-    std::vector<double> radius;
-    Index centre = -1;
-    for (int i = 0; i < 7; ++i)
-        for (int j = 0; j < 7; ++j)
-            for (int k = 0; k < 7; ++k) {
-                if (i == 3 && j == 3 && k == 3) centre = Index(pos.size());
-                pos.push_back(2 * r * Vec3(i, j, k));
-                radius.push_back(i == 3 && j == 3 && k == 3 ? fine : r);
-            }
+    const RattlerLattice lattice = rattlerLattice(r, fine);
+    const std::vector<Vec3>& pos = lattice.pos;
+    const std::vector<double>& radius = lattice.radius;
+    const Index centre = lattice.centre;
     Parameters p = paperParameters();
     p.darcy = false;
     p.sphereRadius = SphereRadiusRule::Ball;

@@ -43,6 +43,27 @@ inline BoxScene boxScene(Index n, double r, double phi, const Vec3& aspect, std:
 }
 
 // Random points (not a packing) in the unit cube.
+// A rattler of a graded packing: a 7 x 7 x 7 cubic lattice of balls of radius r at spacing 2 r whose central
+// ball (index centre) has radius fine.
+struct RattlerLattice {
+    std::vector<Vec3> pos;
+    std::vector<double> radius;
+    Index centre = -1;
+};
+
+inline RattlerLattice rattlerLattice(double r, double fine) {
+    RattlerLattice L;
+    for (int i = 0; i < 7; ++i)
+        for (int j = 0; j < 7; ++j)
+            for (int k = 0; k < 7; ++k) {
+                const bool middle = i == 3 && j == 3 && k == 3;
+                if (middle) L.centre = Index(L.pos.size());
+                L.pos.push_back(2 * r * Vec3(i, j, k));
+                L.radius.push_back(middle ? fine : r);
+            }
+    return L;
+}
+
 inline std::vector<Vec3> randomCloud(Index n, std::uint64_t seed) {
     std::mt19937_64 gen(seed);
     std::vector<Vec3> p(n);

@@ -247,17 +247,11 @@ TEST(StrainFit, BallWithoutNeighboursHasZeroStrain) {
 // A fine ball in a lattice void, under the paper's rule (sphere 2 r): its sphere holds no other ball, so it
 // cannot fit a strain of its own and takes its linked neighbours' mean (StrainFit.hpp, "sparse").
 TEST(StrainFit, SparseSphereTakesItsNeighboursMeanStrain) {
-    const double r = 0.01, fine = 0.1 * r;
-    std::vector<Vec3> ref;
-    std::vector<double> radius;
-    Index centre = -1;
-    for (int i = 0; i < 7; ++i)
-        for (int j = 0; j < 7; ++j)
-            for (int k = 0; k < 7; ++k) {
-                if (i == 3 && j == 3 && k == 3) centre = Index(ref.size());
-                ref.push_back(2 * r * Vec3(i, j, k));
-                radius.push_back(i == 3 && j == 3 && k == 3 ? fine : r);
-            }
+    const double r = 0.01;
+    const RattlerLattice lattice = rattlerLattice(r, 0.1 * r);
+    const std::vector<Vec3>& ref = lattice.pos;
+    const std::vector<double>& radius = lattice.radius;
+    const Index centre = lattice.centre;
     std::vector<double> rho;
     measurementRadii(radius, 2.0, SphereRadiusRule::Ball, rho);
     auto fit = [&](const std::vector<Vec3>& disp, Fitted& f) {

@@ -30,7 +30,10 @@ def verdict(data, out):
          'pore-scale flow, six axis-aligned walls (a box), spheres only'],
     ]
     text = table(['method', 'resolves', 'cost (x dry, shear runs)', 'where it breaks (stability map)', 'fits'], rows)
-    return '\n'.join(['## Verdict\n', text + '\n']), []
+    chart = ('On problems with an exact answer (Terzaghi, Skempton, Mandel-Cryer, the drainage sweep) each method\'s '
+             'error against its cost is [doc/accuracy.md](accuracy.md)\'s chart, where the shear\'s distances '
+             'carry their replica spread:\n\n![error against cost](figures/accuracy_vs_cost.png)\n')
+    return '\n'.join(['## Verdict\n', text + '\n', chart]), []
 
 
 #: What each mode of msflow's auto resolves, as the verdict says it.

@@ -30,6 +30,8 @@ contacts to follow), a loose packing at rest. ``--law`` and ``--permeability`` t
 every mode runs with each. Each line also gives the longest distance a ball travelled in the compression
 (the dry compression's in brackets) and whether the engine chose wall images: a ball driven through its
 cage by its pore force travels millimetres where the walls move 0.09 mm (doc/method.md section 9).
+``--drag TAU`` adds a diagnostic drag on each ball's velocity relative to its neighbours (relaxation time TAU
+DEM steps), the Darcy drag that the method lacks: what it would do to the spread.
 """
 import argparse
 import ast
@@ -39,7 +41,9 @@ import os
 import sys
 import time
 
+import numpy as np
 from yade import O
+from yade.minieigenHP import Vector3
 from yade.wrapper import PyRunner
 
 from msflow import MeasurementSphereFlowEngine, benchmark_scene, graded_scene, provenance
@@ -72,6 +76,31 @@ def clear_pore_forces(ids):
     return PyRunner(command="msflow_clear_pore_forces()", iterPeriod=1)
 
 
+def relative_drag(ids, tau):
+    """A PyRunner giving each ball of *ids* at every step the force -m (v - v_n) / (tau O.dt), v_n the mean
+    velocity of the other balls within four mean radii of it: a drag on its velocity relative to its neighbours,
+    as Darcy's law puts on a grain moving through its saturated neighbourhood, with the relaxation time *tau*
+    DEM steps (explicit, so a few steps at least; the pairs are searched in O(N^2), so a few thousand balls at
+    most). A diagnostic of what the method lacks (doc/method.md section 9), not a part of it."""
+    bodies = [O.bodies[i] for i in ids]
+    mass = np.array([b.state.mass for b in bodies])
+    reach = 4.0 * float(np.mean([b.shape.radius for b in bodies]))
+
+    def drag():
+        x = np.array([b.state.pos for b in bodies])
+        v = np.array([b.state.vel for b in bodies])
+        near = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1) < reach * reach
+        np.fill_diagonal(near, False)
+        count = near.sum(axis=1)
+        mean = (near @ v) / np.maximum(count, 1)[:, None]
+        force = -(mass / (tau * O.dt))[:, None] * (v - mean)
+        for b, f, c in zip(bodies, force, count):
+            if c:
+                O.forces.addF(b.id, Vector3(*(float(q) for q in f)))
+    builtins.msflow_relative_drag = drag
+    return PyRunner(command="msflow_relative_drag()", iterPeriod=1)
+
+
 def parser():
     """The command line of this script."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -83,6 +112,9 @@ def parser():
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
     ap.add_argument("--rest", action="store_true", help="stop every ball before the compression (the repo's tests do)")
+    ap.add_argument("--drag", type=float, default=None, metavar="TAU",
+                    help="a diagnostic drag on each ball's velocity relative to its neighbours, relaxation time TAU DEM "
+                         "steps (not the method: what it lacks, doc/method.md section 9); not with --passive")
     ap.add_argument("--passive", action="store_true",
                     help="clear the balls' pore forces after every step: the fluid only measures (what the strain "
                          "fits read from the DEM's own motion, without the fluid's feedback)")
@@ -108,7 +140,8 @@ def prepare(fuzz, seed, args, extra):
     z = graded_scene.contacts_per_ball(ids)
     state = ('dense' if args.dense else 'loose') if args.start == 'grown' else 'loose, at rest' if args.start == 'loose' else 'at rest'
     print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
-          f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, "
+          f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}"
+          f"{f', drag of {args.drag:g} steps' if args.drag else ''}, "
           f"engine {extra or 'defaults'}", flush=True)
     return ids, n, z
 
@@ -164,7 +197,8 @@ def compress_mode(m, law, k, args, extra, ids, n, dry):
     fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, k, extra))
     t0 = time.time()
     try:
-        ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
+        after = clear_pore_forces(ids) if args.passive else relative_drag(ids, args.drag) if args.drag else None
+        ev = graded_scene.compress(fluid, after=after)
     except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
         print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
         return "stopped", 0, str(fluid.lastError), 0, 0.0, math.nan, False
@@ -179,6 +213,8 @@ def compress_mode(m, law, k, args, extra, ids, n, dry):
 def main():
     """Every fuzz, seed and mode of the command line, a line each; with --markdown, their table."""
     args = parser().parse_args()
+    if args.drag is not None and args.passive:
+        parser().error("--drag and --passive: one extra engine at a time")
     rows = []
     extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
     for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
@@ -197,7 +233,8 @@ def write_markdown(args, extra, rows):
     """The runs of this invocation as a table under a provenance header."""
     lines = ["# Undrained isotropic compression of a graded box", "",
              provenance.header(REPO, ["yade", "-n", "-x", "scripts/graded_isotropic_check.py"] + sys.argv[1:]), "",
-             f"Start: {args.start}; "
+             f"Start: {args.start}; " + (f"a diagnostic drag on the balls' velocity relative to their neighbours, "
+                                         f"relaxation time {args.drag:g} DEM steps (--drag); " if args.drag else "") +
              f"engine {extra or 'defaults'}. Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
              "within 50 % of M ev; wall spheres have a wall among their members; travel: the longest distance a ball "
              "travelled, over the dry compression's; images: the engine fitted with wall images.", "",

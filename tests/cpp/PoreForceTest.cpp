@@ -304,8 +304,9 @@ TEST(PoreForce, WorkModelCouplingIsSymmetricTheConsistentOneIsNot) {
 // other ball, so it is sparse and its gradient comes from its linked spheres (linkedPressureGradient). Sealed,
 // moving by d it compresses the spheres of the neighbours it approaches and expands those it leaves: the
 // seepage force on it must oppose d, and be the slope of the plane through its face neighbours' pressures.
-// (The mean of the neighbours' own gradients, the former rule, gave it 0.13 of that here: those spheres weigh
-// the fine ball by its volume.) A linear field gives it the seepage force of that field.
+// (The mean of the neighbours' own gradients, the former rule, gives it a small part of that here, since those
+// spheres weigh the fine ball by its volume, and fails this test.) A linear field gives it the seepage force of
+// that field.
 TEST(PoreForce, ASparseSphereTakesTheGradientOfItsLinkedSpheresPressures) {
     const double r = 0.01, fine = 0.1 * r;
     const RattlerLattice lattice = rattlerLattice(r, fine);

@@ -81,18 +81,19 @@ def test_a_graded_packing_at_rest_holds_ew_times_the_strain_and_its_balls_stay_i
                                                                                               equal_box_at_rest):
     """On a packing at rest: the volume-weighted mean within 2 % of Ew ev on a packing the engine does not warn
     of. The cause this guards: with the walls' foot points a sealed graded box drove balls through their cages
-    (here, with the foot points: 18 x the dry compression's longest travel, interior spread 8.3, wall 9.1; on
-    700 balls 42 x and 28.8, doc/method.md section 9). The engine fits graded balls with wall images by default
-    (equal balls keep the foot points at this damping) and gives a sparse sphere the gradient of its linked
-    spheres' pressures: no ball may then travel ten times as far as dry (4.9 x measured), and the interior
-    spheres stay within 2 Ew ev of it (0.9 measured; equal balls at rest reach 1.2 on 700 balls). Issue 11's
+    (on 700 balls 42 x the dry compression's longest travel and a spread of 28.7, doc/notes/graded-foot-points.md).
+    The engine fits graded balls with wall images by default (equal balls keep the foot points at this damping)
+    and gives a sparse sphere the gradient of its linked spheres' pressures: no ball may then travel ten times as
+    far as dry (the test prints the ratio), and the interior spheres stay within 2 Ew ev of it (equal balls at
+    rest reach 1.2 on 700 balls, doc/notes/graded-at-rest.md). Issue 11's
     spread target, the graded wall spheres no wider than the equal balls', is printed and not asserted: on
-    700 balls it holds (2.3 against 2.8, doc/notes/graded-at-rest.md), on this box of 300, whose spheres are
-    60 % wall spheres, it does not (6.3 against 1.4)."""
+    700 balls it holds (2.3 against 2.8, doc/notes/graded-at-rest.md); on this box of 300, whose spheres are
+    60 % wall spheres, it does not (the test prints both)."""
     equal, equal_summary, _, _ = compressed_at_rest(0.0, equal_box_at_rest)
     assert graded_scene.contacts_per_ball(box_at_rest) > 3
     fluid, s, travel, dry = compressed_at_rest(0.3, box_at_rest)
-    print(s, fluid.diagnostics()["sparseSpheres"], "equal balls' spread", equal_summary["spread"], travel, dry)
+    print(s, fluid.diagnostics()["sparseSpheres"], "equal balls' spread", equal_summary["spread"],
+          "travel over the dry one's", travel / dry)
     assert bool(fluid._core.wallImages) and not bool(equal._core.wallImages)
     assert s["mean"] == pytest.approx(1.0, abs=0.02)
     assert fluid.meanPressure() == pytest.approx(s["mean"] * s["expected"], rel=1e-12)

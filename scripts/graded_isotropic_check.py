@@ -169,21 +169,16 @@ def mode_line(m, d, ev, s, wall, dry, travel, images):
             f"wall {s['wall'][0]}: spread {s['wall'][1]:.1f}, within {100 * s['wall'][2]:.0f}%")
 
 
-def longest_travel(ids, start):
-    """The longest distance [m] a ball of *ids* is from its position in *start* (positions by id)."""
-    return max((O.bodies[i].state.pos - start[i]).norm() for i in ids)
-
-
 def dry_compression(ids):
     """Keep the box as it is (for every mode) and compress it without fluid: (the wall time [s], the longest
     travel of a ball [m], the balls' starting positions by id), also printed."""
     O.saveTmp("graded")
     O.loadTmp("graded")
-    start = {i: O.bodies[i].state.pos for i in ids}
+    start = graded_scene.positions(ids)
     t0 = time.time()
     graded_scene.compress(None)
     dry = time.time() - t0
-    travel = longest_travel(ids, start)
+    travel = graded_scene.longest_travel(ids, start)
     print(f"  {'dry':10s} {dry:.1f} s, {O.iter} steps, longest travel {1e6 * travel:.0f} um", flush=True)
     return dry, travel, start
 
@@ -205,7 +200,7 @@ def compress_mode(m, law, k, args, extra, ids, n, dry):
     wall = time.time() - t0
     d = fluid.diagnostics()
     s = graded_scene.summary(fluid, ids, ev, fluid.fluidModulus / (n if law == "porosity" else 1.0))
-    travel, images = longest_travel(ids, dry[2]), bool(fluid._core.wallImages)
+    travel, images = graded_scene.longest_travel(ids, dry[2]), bool(fluid._core.wallImages)
     print(mode_line(m, d, ev, s, wall, dry, travel, images), flush=True)
     return d["mode"], d["every"], s, d.get("sparseSpheres", 0), wall / dry[0], travel / dry[1], images
 

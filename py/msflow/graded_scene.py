@@ -97,6 +97,17 @@ def compress(fluid, strain=0.0059, rate=0.5, chunk=20, after=None):
     return (v0 - box_volume()) / v0
 
 
+def positions(ids):
+    """The balls' positions by id, to measure their travel from (:func:`longest_travel`)."""
+    return {i: O.bodies[i].state.pos for i in ids}
+
+
+def longest_travel(ids, start):
+    """The longest distance [m] a ball of *ids* is from its position in *start* (:func:`positions`): a ball driven
+    through its cage by its pore force travels millimetres where a compression's walls move 0.09 mm."""
+    return max((O.bodies[i].state.pos - start[i]).norm() for i in ids)
+
+
 def contacts_per_ball(ids):
     """Ball-ball contacts per ball (twice the real interactions between two of *ids*, over their count): a
     frictional packing at rest has about 4 to 6, a cloud of balls flying about next to none."""

@@ -59,11 +59,11 @@ def compressed_at_rest(fuzz, ids):
     travel = []
     for fluid in (None, MeasurementSphereFlowEngine(permeability=0.0, mode="undrained", verbose=False)):
         O.loadTmp(f"{TMP}-rest-{fuzz}")
-        start = {i: O.bodies[i].state.pos for i in ids}
+        start = graded_scene.positions(ids)
         with warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)  # no "not a packing" warning here
             ev = graded_scene.compress(fluid)
-        travel.append(max((O.bodies[i].state.pos - start[i]).norm() for i in ids))
+        travel.append(graded_scene.longest_travel(ids, start))
     return fluid, graded_scene.summary(fluid, ids, ev, fluid.fluidModulus), travel[1], travel[0]
 
 

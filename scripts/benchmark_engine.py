@@ -33,6 +33,7 @@ from yade import O
 from yade.wrapper import NewtonIntegrator, Sphere
 
 from msflow import MeasurementSphereFlowEngine, _core, provenance
+from msflow.benchmark_names import boxName
 from msflow.benchmark_scene import consolidatedBox, startShear
 from msflow.core import CORE_STAGES
 from msflow.scene_bodies import contactsPerBall
@@ -165,11 +166,8 @@ def parser():
 
 def scenePath(args):
     """Where the box of *args* is kept: --scene, else a name under results/ that tells the boxes apart."""
-    return args.scene or (f"results/benchmark-box-{args.balls}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
-                          f"{f'-steps{args.consolidate}' if args.consolidate != 400000 else ''}"
-                          f"{'' if args.start == 'cloud' else '-' + args.start}"
-                          f"{f'-seed{args.seed}' if args.seed != 1 else ''}"
-                          f"{f'-friction{args.friction:g}' if args.friction != 0.6 else ''}.yade.gz")
+    return args.scene or os.path.join("results", boxName(args.balls, args.fuzz, args.consolidate, args.start, args.seed,
+                                                          args.friction))
 
 
 def box(scene, args):

@@ -25,6 +25,7 @@ import subprocess
 import sys
 import time
 
+from msflow.benchmark_names import boxName
 from msflow.core import CORE_STAGES
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -34,10 +35,7 @@ RUNS = "every1,every5,every20,undrained,auto,flowengine"
 
 def box_path(n, args):
     """Where the box of *n* balls is kept: benchmark_engine.py's name for it under --boxes."""
-    return os.path.join(args.boxes, f"benchmark-box-{n}{f'-fuzz{args.fuzz:g}' if args.fuzz else ''}"
-                                    f"-steps{args.consolidate}-{args.start}"
-                                    f"{f'-seed{args.seed}' if args.seed != 1 else ''}"
-                                    f"{f'-friction{args.friction:g}' if args.friction != 0.6 else ''}.yade.gz")
+    return os.path.join(args.boxes, boxName(n, args.fuzz, args.consolidate, args.start, args.seed, args.friction))
 
 
 def runsAt(n, args):

@@ -22,6 +22,7 @@ from yade.wrapper import NewtonIntegrator
 from . import divergence
 from . import engine_attributes as spec
 from . import engine_state
+from . import mpi_link
 from . import runners
 from .core import FluidCore
 from .engine_checks import EngineChecks
@@ -30,16 +31,22 @@ from .engine_runner import AttributedRunner
 from .lumped import LumpedCell
 from .mode_choice import ModeChoice
 from .overlap import Overlap, coreThreads
-from .scene_bodies import SceneBodies, contactsPerBall
+from .mpi_bodies import MasterBodies
+from .scene_bodies import SceneBodies
 
 
 def _run(key):
     """Entry point of the PyRunner command: the live engine, or one restored from the scene (after O.load, or
-    O.loadTmp: the engine in O.engines is then a plain PyRunner, whatever msflow.runners still holds)."""
+    O.loadTmp: the engine in O.engines is then a plain PyRunner, whatever msflow.runners still holds). Under
+    yade.mpy the master's engine updates the fluid and the workers serve it (msflow.mpi_link)."""
+    split = mpi_link.active()
+    if split and mpi_link.rank() > 0:
+        mpi_link.serve(key)
+        return
     eng = runners.get(key) if runners.registered(key) else None
     if eng is None or not any(e is eng for e in O.engines):
         eng = engine_state.restored(MeasurementSphereFlowEngine, key)
-    _reporting(eng, eng._fluidStep)
+    _reporting(eng, eng._splitStep if split else eng._fluidStep)
 
 
 def _launch(key):
@@ -74,6 +81,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         self.__dict__.update(_key=key, _core=None, _bodies=None, _lastTime=None, _mode=None, _every=None, _updates=0,
                              _lumped=LumpedCell(), _choice=ModeChoice(), _checks=EngineChecks(), _overlap=Overlap(key),
                              _ballForces=None, _wallForces=None, _pendingState=None, _pending=None,
+                             _link=mpi_link.MasterLink(),
                              _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
         runners.register(self, key)  # (its command names the key: msflow.runners keeps it while the scene runs it)
 
@@ -95,7 +103,15 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             ids = self._bodies.ballIds.tolist()
             old = (dict(zip(ids, self._core.pressures().tolist())), dict(zip(ids, self._core.vapour().tolist())))
         first = self._bodies is None
-        bodies = SceneBodies(self.ballIds, self.wallIds, warn=self._log if first else None)
+        warn = self._log if first else None
+        split = mpi_link.active()
+        moved = None  # the balls moved to yade.mpy's workers, or back: the same balls keep their whole fluid state
+        if not first and self._core is not None and split != isinstance(self._bodies, MasterBodies):
+            moved = (self._bodies.ballIds, engine_state.encode(self))
+        bodies = MasterBodies(self._link, self.ballIds, self.wallIds, warn) if split else \
+            SceneBodies(self.ballIds, self.wallIds, warn)
+        if moved is not None and np.array_equal(moved[0], bodies.ballIds):
+            self.__dict__["_pendingState"] = moved[1]
         drained = set(self.drainedWalls)
         unknown = drained - set(bodies.wallIds.tolist())
         if unknown:
@@ -116,7 +132,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None)
         self._checks.rebuilt()
         self._choice.scanned(core, self._interior(balls, wallPos), wallPos)
-        contacts = contactsPerBall(len(bodies.ballIds)) if first else None
+        contacts = bodies.contactsPerBall() if first else None
         if contacts is not None and contacts < divergence.MIN_CONTACTS:
             # A cloud's measurement spheres read balls flying past each other as strain: say so, at once.
             warnings.warn("MeasurementSphereFlowEngine: " + divergence.not_a_packing(contacts), RuntimeWarning)
@@ -171,6 +187,18 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             return
         self._begin(background=False)
         self._complete()
+
+    def _splitStep(self):
+        """The update under yade.mpy: the workers serve it from its start to its end, failed or not."""
+        link = self._link
+        link.begin()
+        try:
+            mpi_link.refuseReallocation()
+            self._fluidStep()
+        except BaseException as err:
+            link.finish(self.iterPeriod, err)
+            raise
+        link.finish(self.iterPeriod)
 
     def _begin(self, background):
         """Everything up to the core's update, which runs in the background (see overlap) or here."""

@@ -8,7 +8,6 @@ from yade import O
 
 from . import divergence
 from . import fluid_stiffness
-from .scene_bodies import contactsPerBall
 from .servo_check import check as checkServo
 
 
@@ -138,7 +137,7 @@ class EngineChecks(object):
     def likelyCauses(self, eng):
         """The settings that can have made the run diverge, worst first (msflow.divergence.causes)."""
         d = eng._core.diagnostics() if eng._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
-        contacts = contactsPerBall(len(eng._bodies.ballIds))
+        contacts = eng._bodies.contactsPerBall()
         return divergence.causes(eng._every or 1, self.stableEvery, d["darcyStep"], d["stableStep"], O.dt,
                                  self.stableDt, self.servoRatio, eng.servoLimit, eng._damping(), eng.forceModel,
                                  contacts, eng._wallImages())
@@ -152,7 +151,7 @@ class EngineChecks(object):
         except ValueError:
             return []
         ids = eng._bodies.coreWallIds()
-        forces = np.array([tuple(O.forces.f(int(i))) for i in ids]).reshape(len(ids), 3)
+        forces = eng._bodies.wallForceTotals(ids)
         if eng._wallForces is not None and np.shape(eng._wallForces) == forces.shape:
             forces = forces - eng._wallForces
         return np.abs(np.einsum("ij,ij->i", forces, inward)) / np.maximum(areas, 1e-300)

@@ -13,6 +13,7 @@ from yade.wrapper import PyRunner
 
 from . import _core
 from . import engine_list
+from . import mpi_link
 
 _CORES = os.cpu_count() or 1
 
@@ -29,7 +30,8 @@ class Overlap(object):
 
     def wanted(self, eng):
         """Overlap pays only for the per-sphere modes, and only on a core that YADE's threads leave free."""
-        return eng.overlap and eng._mode in ("coupled", "undrained") and not self.positionsSet and _CORES > _core.threads()
+        return eng.overlap and eng._mode in ("coupled", "undrained") and not self.positionsSet and _CORES > _core.threads() \
+            and not mpi_link.active()  # (the workers serve the update in the engine's own place in the step)
 
     def due(self, eng):
         """Whether *eng* runs in this step and its update can start now, in the background."""

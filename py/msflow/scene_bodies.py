@@ -200,6 +200,14 @@ class SceneBodies:
                     out[r] += k
         return out.max(axis=1)
 
+    def contactsPerBall(self):
+        """:func:`contactsPerBall` of these balls."""
+        return contactsPerBall(len(self.ballIds))
+
+    def wallForceTotals(self, ids):
+        """(len(ids), 3) total forces on the walls *ids* as O.forces has them now [N]."""
+        return np.array([tuple(O.forces.f(int(i))) for i in ids]).reshape(len(ids), 3)
+
     def coreWallIds(self):
         """Body ids of the walls in the core's order."""
         return self.wallIds[self.coreWallOrder] if len(self.wallIds) else self.wallIds

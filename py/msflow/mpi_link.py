@@ -1,0 +1,167 @@
+"""The engine under YADE's MPI layer, :mod:`yade.mpy`: the master computes the fluid, the workers serve it.
+
+After ``mp.mpirun`` splits the scene, the master (rank 0) keeps the walls and every worker the balls of its
+subdomain (plus mirror copies of its neighbours'). The engine's PyRunner runs on every rank at the same steps
+(its schedule comes with the scene). On the master it is the live engine, which runs the fluid update on all
+balls at once; whatever it needs of the balls it asks the workers for while they wait in :func:`serve`:
+
+======================  ========================================================================================
+request                 a worker's reply
+======================  ========================================================================================
+``balls``               its own balls' ids, radii and masses
+``positions``           its own balls' ids and centres
+``contactStiffness``    its own balls' ids and contact stiffness (SceneBodies.contactStiffness)
+``contacts``            its own balls' ends of real interactions (for contactsPerBall)
+``wallForces`` (ids)    its partial force on each of those walls (what ``mpy`` adds on the master after the engine)
+``forces`` (per rank)   none: it sets its own balls' pore forces as permanent forces
+``done`` (period)       none: the update is over; its PyRunner takes the master's next interval
+======================  ========================================================================================
+
+So the fluid update is the serial engine's, on the same numbers: its answer does not depend on the number of
+workers (tests/yade/test_mpi.py). What is distributed is the DEM; the fluid runs on the master's cores
+(``threads``). Every request is one ``bcast`` and one ``gather`` (or ``scatter``) on ``mpy``'s communicator; an
+error on either side goes to every rank, which then raises it, so no rank is left waiting.
+"""
+import sys
+
+import numpy as np
+from yade import O
+from yade.wrapper import PyRunner, Sphere
+
+
+class WorkerError(RuntimeError):
+    """A worker could not answer the master's request (its message names the rank and the cause)."""
+
+
+def _mpy():
+    return sys.modules.get("yade.mpy")
+
+
+def active():
+    """True while the scene is split by ``yade.mpy`` over more than one process."""
+    mp = _mpy()
+    return bool(mp is not None and getattr(O, "splitted", False) and getattr(mp, "numThreads", 1) > 1
+                and getattr(mp, "comm", None) is not None)
+
+
+def rank():
+    return int(_mpy().rank)
+
+
+def refuseReallocation():
+    """Bodies that migrate between subdomains would take their pore forces with them unseen: refuse it."""
+    if getattr(_mpy(), "REALLOCATE_FREQUENCY", 0) > 0:
+        raise RuntimeError("MeasurementSphereFlowEngine under yade.mpy: mpy.REALLOCATE_FREQUENCY > 0 moves balls between "
+                           "subdomains, which the engine does not follow yet: set mpy.REALLOCATE_FREQUENCY = 0 "
+                           "(the default)")
+
+
+class MasterLink(object):
+    """The master's side: requests to the workers, answered only while an update is under way (the workers
+    serve only then)."""
+
+    def __init__(self):
+        self.open = False
+
+    @property
+    def comm(self):
+        return _mpy().comm
+
+    def begin(self):
+        self.open = True
+
+    def ask(self, request, payload=None):
+        """Every worker's reply to *request*, in rank order (the master's own is left out)."""
+        if not self.open:
+            raise RuntimeError(f"MeasurementSphereFlowEngine under yade.mpy: the workers answer '{request}' only during "
+                               "the engine's update (they run the DEM otherwise); ask on the master, from the update")
+        self.comm.bcast((request, payload), root=0)
+        replies = self.comm.gather(None, root=0)[1:]
+        failed = [r for r in replies if isinstance(r, WorkerError)]
+        if failed:
+            raise failed[0]
+        return replies
+
+    def scatter(self, perRank):
+        """Send the k-th item of *perRank* (one per worker) to worker k + 1."""
+        self.comm.bcast(("forces", None), root=0)
+        self.comm.scatter([None] + list(perRank), root=0)
+
+    def finish(self, period, error=None):
+        """End the update: the workers return to the DEM (with the interval till the next update), or raise *error*."""
+        if self.open:
+            self.open = False
+            self.comm.bcast(("done", (int(period), None if error is None else f"{type(error).__name__}: {error}")), root=0)
+
+
+class WorkerBalls(object):
+    """A worker's own balls (of its subdomain, mirror copies excluded), read in bulk, and their pore forces."""
+
+    def __init__(self):
+        from .scene_bodies import SceneBodies
+        own = sorted(b.id for b in O.bodies if b is not None and b.subdomain == rank() and isinstance(b.shape, Sphere))
+        self.bodies = SceneBodies(own, [], warn=None)
+
+    def positions(self):
+        gathered = self.bodies.gather()
+        if gathered is None:  # mpy's collider erased or copied mirror bodies: the rows moved, the own balls did not
+            self.bodies.scan()
+            gathered = self.bodies.gather()
+        return gathered[0]
+
+    def contactEnds(self):
+        own = set(self.bodies.ballIds.tolist())
+        return sum((i.id1 in own) + (i.id2 in own) for i in O.interactions if i.isReal)
+
+
+def _reply(balls, request, payload):
+    b = balls.bodies
+    if request == "balls":
+        return b.ballIds, b.radii, b.masses
+    if request == "positions":
+        return b.ballIds, balls.positions()
+    if request == "contactStiffness":
+        return b.ballIds, b.contactStiffness()
+    if request == "contacts":
+        return balls.contactEnds()
+    if request == "wallForces":
+        present = {int(x.id) for x in O.bodies if x is not None}
+        return np.array([tuple(O.forces.f(int(i))) if int(i) in present else (0.0, 0.0, 0.0) for i in payload]).reshape(-1, 3)
+    raise ValueError(f"unknown request {request!r}")
+
+
+_workers = {}  # key -> (the subdomain, its WorkerBalls)
+
+
+def serve(key):
+    """A worker's part of one fluid update: answer the master until it says ``done``."""
+    comm = _mpy().comm
+    held = _workers.get(key)
+    if held is None or held[0] is not O.subD:  # (a new split, after a merge, gives the worker a new subdomain)
+        held = _workers[key] = (O.subD, WorkerBalls())
+    balls = held[1]
+    while True:
+        request, payload = comm.bcast(None, root=0)
+        if request == "done":
+            period, error = payload
+            _keepSchedule(key, period)
+            if error is not None:
+                raise RuntimeError(f"MeasurementSphereFlowEngine (rank {rank()}): the master's fluid update failed: {error}")
+            return
+        if request == "forces":
+            forces = comm.scatter(None, root=0)
+            if forces is not None:
+                balls.bodies.ballForces.set(forces)
+            continue
+        try:
+            reply = _reply(balls, request, payload)
+        except Exception as err:  # (sent, not raised: the master raises it on every rank)
+            reply = WorkerError(f"rank {rank()} could not answer '{request}': {type(err).__name__}: {err}")
+        comm.gather(reply, root=0)
+
+
+def _keepSchedule(key, period):
+    """The worker's copy of the engine's PyRunner runs when the master's does: the master may change its interval."""
+    for e in O.engines:
+        if isinstance(e, PyRunner) and repr(key) in e.command:
+            e.iterPeriod = period

@@ -1,0 +1,94 @@
+"""The fluid-coupled box under YADE's MPI layer, yade.mpy: a saved box, its walls held still, settling under
+gravity, with the engine coupled; the balls split in x between the workers, the master keeping the walls.
+
+    yade -n -x scripts/mpi_box.py SCENE OUT.json [--np 3] [--prerun K] [--steps N] [--serial] [--dry]
+    mpiexec -n 3 yade -n -x scripts/mpi_box.py SCENE OUT.json --np 3        (on a cluster: one rank per process)
+
+Every rank runs this script (mp.mpirun spawns the workers, which run it too, or mpiexec starts them all). It
+loads SCENE (a box specimen or a benchmark box: its TriaxialStressControllers are taken out and its walls held
+still), adds the engine, runs K steps in the process (every rank alike), then N steps split over NP processes
+(the master and NP - 1 workers), or in one process with --serial. The master then writes to OUT.json the
+pressures, the engine's last ball and wall pore forces, the pore forces each worker holds on its own balls, the
+balls' positions (merged back to the master), and the run's wall time and the engine's timers.
+tests/yade/test_mpi.py and scripts/benchmark_mpi.py run it.
+"""
+import argparse
+import json
+import time
+
+import numpy as np
+from yade import O
+from yade.wrapper import InsertionSortCollider, NewtonIntegrator, Sphere, TriaxialStressController
+
+from msflow import MeasurementSphereFlowEngine, engine_list
+
+parser = argparse.ArgumentParser()
+parser.add_argument("scene")
+parser.add_argument("out")
+parser.add_argument("--np", type=int, default=3)
+parser.add_argument("--prerun", type=int, default=0)
+parser.add_argument("--steps", type=int, default=1)
+parser.add_argument("--serial", action="store_true")
+parser.add_argument("--dry", action="store_true")
+parser.add_argument("--mode", default="coupled")
+parser.add_argument("--every", type=int, default=1)
+parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
+args = parser.parse_args()
+
+O.load(args.scene)
+O.engines = [e for e in O.engines if not isinstance(e, TriaxialStressController)]
+for b in O.bodies:
+    if not isinstance(b.shape, Sphere):
+        b.state.vel = b.state.angVel = (0, 0, 0)
+balls = [b for b in O.bodies if isinstance(b.shape, Sphere)]
+ids = sorted(b.id for b in balls)
+collider = next(e for e in O.engines if isinstance(e, InsertionSortCollider))
+collider.label = "collider"
+collider.verletDist = 0.1 * min(b.shape.radius for b in balls)
+newton = next(e for e in O.engines if isinstance(e, NewtonIntegrator))
+newton.gravity = (0, -9.81, 0)
+O.engines = O.engines  # (binds the labels)
+flow = None if args.dry else engine_list.insert_before(
+    MeasurementSphereFlowEngine(label="flow", mode=args.mode, every=args.every, permeability=1e-4, verbose=False),
+    NewtonIntegrator)
+if args.prerun:
+    O.run(args.prerun, True)
+
+if args.serial:
+    O.run(1, True)
+    start = time.perf_counter()  # (timed from the second step on, as the split run after its split)
+    if args.steps > 1:
+        O.run(args.steps - 1, True)
+    master, held = True, None
+else:
+    from yade import mpy as mp
+    cuts = np.quantile([b.state.pos[0] for b in balls], np.arange(1, args.np - 1) / (args.np - 1))
+    for b in balls:  # slabs in x (a serial NewtonIntegrator moves only subdomain 0's bodies: set them for the split alone)
+        b.subdomain = 1 + int(np.searchsorted(cuts, b.state.pos[0]))
+    mp.REALLOCATE_FREQUENCY = args.reallocate
+    mp.ACCUMULATE_FORCES = True
+    mp.VERBOSE_OUTPUT = False
+    mp.YADE_TIMING = False
+    mp.mpirun(1, args.np, args.steps == 1)  # the split and the first step (merged back if it is the only one)
+    start = time.perf_counter()
+    if args.steps > 1:
+        mp.mpirun(args.steps - 1, args.np, True)
+    master = mp.rank == 0
+    flow = next((e for e in O.engines if isinstance(e, MeasurementSphereFlowEngine)), None) if master else None
+    # (YADE 2023.02a crashes on permF of a scene that never had a permanent force: ask only where some were set)
+    sent = mp.comm.bcast(flow is not None and flow._ballForces is not None if master else None, root=0)
+    own = [b.id for b in O.bodies if b is not None and isinstance(b.shape, Sphere) and b.subdomain == mp.rank] \
+        if sent and not master else []
+    held = mp.comm.gather({i: list(O.forces.permF(i)) for i in own}, root=0)
+
+seconds = time.perf_counter() - start  # (the merge included)
+if master:
+    p = flow.pressures() if flow else np.zeros(max(ids) + 1)
+    json.dump(dict(ids=ids, pressures=[float(p[i]) for i in ids], positions=[list(O.bodies[i].state.pos) for i in ids],
+                   ballForces=np.asarray(flow._ballForces if flow else []).tolist(),
+                   wallForces=np.asarray(flow._wallForces if flow else []).tolist(), updates=flow.updates if flow else 0,
+                   held=None if held is None else {str(k): v for d in held for k, v in d.items()},
+                   seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np),
+              open(args.out, "w"))
+    if not args.serial:
+        mp.disconnect()

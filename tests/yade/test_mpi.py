@@ -1,0 +1,100 @@
+"""The engine under YADE's MPI layer (yade.mpy): the master's fluid update on the workers' balls is the serial
+engine's, to the bit, with 2 and 4 workers, spawned by mp.mpirun or started by mpiexec; each worker holds its own
+balls' pore forces; an error reaches every rank instead of leaving the others waiting.
+
+Each case runs scripts/mpi_box.py in new processes on the paper's loose box specimen (185 balls, its walls
+held still, gravity on). Both runs go K steps in one process first (every rank alike), then one step split (or
+not): that step's update sees the same positions in both, so its pressures and forces must agree exactly. Later
+steps cannot: mpy's split makes every ball-wall contact again, its shear force from zero, so the DEM itself
+departs from the serial run (4e-9 m in the first step here, the same without the engine; doc/user-guide.md).
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+from yade import O
+
+from msflow import specimen
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SPLIT_RUN = os.path.join(HERE, "..", "..", "scripts", "mpi_box.py")
+PRERUN = "20"
+
+pytestmark = pytest.mark.skipif(shutil.which("mpiexec") is None, reason="no MPI launcher")
+
+
+@pytest.fixture(scope="module")
+def scene_file(tmp_path_factory):
+    specimen.prepare("box", "loose", seed=1)  # (mpi_box.py takes its controller out and holds its walls)
+    path = str(tmp_path_factory.mktemp("mpi") / "box.yade.bz2")
+    O.save(path)
+    return path
+
+
+def run(scene, out, *args, launcher=(), timeout=240):
+    """One run of mpi_box.py; returns (its exit code, its output, the master's record or None)."""
+    cmd = list(launcher) + ["yade", "-n", "-x", SPLIT_RUN, scene, out] + list(args)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            env=dict(os.environ, OMP_NUM_THREADS="1"))
+    try:
+        text, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        text, _ = proc.communicate()
+        pytest.fail(f"{' '.join(cmd)} hung for {timeout} s:\n{text[-3000:]}")
+    record = json.load(open(out)) if os.path.exists(out) else None
+    return proc.returncode, text, record
+
+
+@pytest.fixture(scope="module")
+def serial(scene_file, tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("serial") / "serial.json")
+    code, text, record = run(scene_file, out, "--serial", "--prerun", PRERUN, "--steps", "1")
+    assert code == 0 and record is not None, text[-3000:]
+    return record
+
+
+def assert_same_update(serial, split):
+    assert split["ids"] == serial["ids"] and split["updates"] == serial["updates"] == int(PRERUN) + 1
+    p0, p1 = np.array(serial["pressures"]), np.array(split["pressures"])
+    assert np.abs(p0).max() > 100.0  # (gravity has loaded the fluid: a comparison of zeros would prove nothing)
+    scale = np.abs(p0).max()
+    assert np.abs(p1 - p0).max() <= 1e-10 * scale
+    for name in ("ballForces", "wallForces"):
+        f0, f1 = np.array(serial[name]), np.array(split[name])
+        assert f0.shape == f1.shape and np.abs(f0).max() > 0
+        assert np.abs(f1 - f0).max() <= 1e-10 * np.abs(f0).max()
+    held = np.array([split["held"][str(i)] for i in split["ids"]])  # what each worker holds on its own balls
+    assert np.array_equal(held, np.array(split["ballForces"]))
+
+
+@pytest.mark.parametrize("nproc", [3, 5])
+def test_the_split_update_is_the_serial_one_with_two_and_four_workers(scene_file, serial, tmp_path, nproc):
+    code, text, split = run(scene_file, str(tmp_path / "split.json"), "--np", str(nproc), "--prerun", PRERUN, "--steps", "1")
+    assert code == 0 and split is not None, text[-3000:]
+    assert_same_update(serial, split)
+
+
+def test_the_same_under_mpiexec(scene_file, serial, tmp_path):
+    code, text, split = run(scene_file, str(tmp_path / "split.json"), "--np", "3", "--prerun", PRERUN, "--steps", "1",
+                            launcher=("mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "3"))
+    assert code == 0 and split is not None, text[-3000:]
+    assert_same_update(serial, split)
+
+
+def test_auto_keeps_the_workers_on_its_schedule(scene_file, tmp_path):
+    """auto changes the interval (and here picks the lumped model, which asks the workers for nothing but walls):
+    the workers' copies of the PyRunner must follow, or the next update would wait for them for ever."""
+    code, text, split = run(scene_file, str(tmp_path / "auto.json"), "--mode", "auto", "--every", "0", "--steps", "300")
+    assert code == 0 and split is not None, text[-3000:]
+    assert 1 < split["updates"] < 300
+
+
+def test_an_error_on_the_master_stops_every_rank(scene_file, tmp_path):
+    code, text, split = run(scene_file, str(tmp_path / "bad.json"), "--steps", "3", "--reallocate", "1", timeout=120)
+    assert code != 0 and split is None
+    assert "REALLOCATE_FREQUENCY" in text

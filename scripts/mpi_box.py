@@ -9,7 +9,7 @@ loads SCENE (a box specimen or a benchmark box: its TriaxialStressControllers ar
 still), adds the engine, runs K steps in the process (every rank alike), then N steps split over NP processes
 (the master and NP - 1 workers), or in one process with --serial. The master then writes to OUT.json the
 pressures, the engine's last ball and wall pore forces, the pore forces each worker holds on its own balls, the
-balls' positions (merged back to the master), and the run's wall time and the engine's timers.
+balls' positions (merged back to the master), and the wall time and the engine's timers from the second step on.
 tests/yade/test_mpi.py and scripts/benchmark_mpi.py run it.
 """
 import argparse
@@ -32,6 +32,7 @@ parser.add_argument("--serial", action="store_true")
 parser.add_argument("--dry", action="store_true")
 parser.add_argument("--mode", default="coupled")
 parser.add_argument("--every", type=int, default=1)
+parser.add_argument("--threads", type=int, default=0, help="the engine's threads (0: its own choice)")
 parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
 args = parser.parse_args()
 
@@ -49,13 +50,16 @@ newton = next(e for e in O.engines if isinstance(e, NewtonIntegrator))
 newton.gravity = (0, -9.81, 0)
 O.engines = O.engines  # (binds the labels)
 flow = None if args.dry else engine_list.insert_before(
-    MeasurementSphereFlowEngine(label="flow", mode=args.mode, every=args.every, permeability=1e-4, verbose=False),
+    MeasurementSphereFlowEngine(label="flow", mode=args.mode, every=args.every, permeability=1e-4,
+                                threads=args.threads, verbose=False),
     NewtonIntegrator)
 if args.prerun:
     O.run(args.prerun, True)
 
 if args.serial:
     O.run(1, True)
+    if flow is not None:
+        flow.resetTimers()
     start = time.perf_counter()  # (timed from the second step on, as the split run after its split)
     if args.steps > 1:
         O.run(args.steps - 1, True)
@@ -70,6 +74,8 @@ else:
     mp.VERBOSE_OUTPUT = False
     mp.YADE_TIMING = False
     mp.mpirun(1, args.np, args.steps == 1)  # the split and the first step (merged back if it is the only one)
+    if flow is not None and mp.rank == 0:  # (the master's engine is the live one: the same object)
+        flow.resetTimers()
     start = time.perf_counter()
     if args.steps > 1:
         mp.mpirun(args.steps - 1, args.np, True)

@@ -9,7 +9,8 @@ NewtonIntegrator (and, with a TriaxialStressController, anywhere: permanent forc
 It coordinates parts that each do one job: the attributes (:mod:`msflow.engine_runner`), the scene's bodies
 (:mod:`msflow.scene_bodies`), the core (:mod:`msflow.core`), ``auto``'s choice (:mod:`msflow.mode_choice`), the
 lumped model (:mod:`msflow.lumped`), the checks (:mod:`msflow.engine_checks`), the overlap
-(:mod:`msflow.overlap`), the queries (:mod:`msflow.engine_queries`) and persistence (:mod:`msflow.engine_state`).
+(:mod:`msflow.overlap`), the queries (:mod:`msflow.engine_queries`), persistence (:mod:`msflow.engine_state`)
+and the exchange with yade.mpy's workers (:mod:`msflow.mpi_link`, :mod:`msflow.mpi_bodies`).
 """
 import time
 import uuid
@@ -71,7 +72,9 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         "about sphereFactor x its radius (see sphereRadius); its strain is fitted to the motion of the balls and "
         "walls that cut it, its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between "
         "neighbouring spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
-        "compression positive.\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
+        "compression positive. Under yade.mpy (mp.mpirun) the master's engine updates the fluid on the workers' "
+        "balls and the workers hold their balls' pore forces (msflow.mpi_link): query it on the master."
+        "\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
         "volumetricStrain(id), setPressures(values), diagnostics(), criticalStep(), saveScene(path).")
 
     def __init__(self, **kwargs):

@@ -1,7 +1,7 @@
 """The engine under yade.mpy on a benchmark box: the split update against the serial one, and what the split costs.
 
     /usr/bin/python3 scripts/benchmark_mpi.py --scene BOX [--check 3,5] [--time 2,3] [--steps 100] [--rounds 2]
-                     [--every 1] [--out results/mpi] [--doc doc/mpi.md] [--quick]
+                     [--every 1] [--out results/mpi] [--doc doc/mpi.md] [--quick] [--report-from results.json]
 
 BOX is a saved box (a benchmark box of scripts/benchmark_engine.py, or a specimen); every run is one
 ``scripts/mpi_box.py`` (its walls held still, settling under gravity, the engine coupled, one core thread).
@@ -15,7 +15,8 @@ BOX is a saved box (a benchmark box of scripts/benchmark_engine.py, or a specime
    the setting of forces). More processes than this machine has cores (2) time the sharing of the cores, not the
    method, and are marked so.
 
-Writes OUT/results.json and the report ``--doc``.
+Writes OUT/results.json and the report ``--doc`` (``--report-from`` writes it again from a results.json, under
+the header of the run that measured it: nothing is measured again).
 """
 import argparse
 import json
@@ -92,9 +93,8 @@ def cost(scene, work, processes, steps, rounds, every):
     return [best[k] for k in sorted(best)]
 
 
-def report(results, command):
-    from msflow import provenance
-    lines = ["# The engine under yade.mpy", "", provenance.header(REPO, command), "",
+def report(results):
+    lines = ["# The engine under yade.mpy", "", results["header"], "",
              "The master (rank 0) runs the fluid update on every ball; the workers run the DEM of their subdomains and "
              "send their balls' positions for each update, and receive their balls' pore forces "
              "(msflow.mpi_link; doc/user-guide.md, *More than one process*). Scene: `scripts/mpi_box.py` on "
@@ -123,7 +123,23 @@ def report(results, command):
         engine = 1e9 * (r["perStep"] - r["dryPerStep"]) / r["balls"]
         lines.append(f"| {label}{shared} | {r['perStep']:.4f} | {r['dryPerStep']:.4f} | {r['perStep'] / r['dryPerStep']:.2f} | "
                      f"{engine:.0f} | {r['gather']:.0f} | {r['core']:.0f} | {r['scatter']:.0f} |")
+    lines += ["", *reading(results["cost"], results["cores"])]
     return "\n".join(lines) + "\n"
+
+
+def reading(rows, cores):
+    """What the cost table says, computed from it."""
+    serial = rows[0]
+    out = ["What it says:", "",
+           f"* The serial engine's fluid update runs beside YADE's step (the `overlap`, its timer shows only the "
+           f"collection); the split engine's cannot (the workers wait in the engine's own place in the step), so "
+           f"its whole update shows on the master."]
+    for r in rows[1:]:
+        engine = (r["perStep"] - r["dryPerStep"]) / (serial["perStep"] - serial["dryPerStep"])
+        note = " (more processes than cores: shared, not divided)" if r["processes"] > cores else ""
+        out.append(f"* {r['processes'] - 1} worker(s){note}: mpy's own DEM takes {r['dryPerStep'] / serial['dryPerStep']:.2f} x "
+                   f"the serial DEM's time, and the engine {engine:.2f} x its serial cost per step.")
+    return out
 
 
 def main(argv):
@@ -137,7 +153,14 @@ def main(argv):
     ap.add_argument("--out", default="results/mpi")
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "mpi.md"))
     ap.add_argument("--quick", action="store_true", help="3 processes, 10 steps, 1 round, no report")
+    ap.add_argument("--report-from", default=None, help="write the report from a results.json of an earlier run")
     args = ap.parse_args(argv)
+    if args.report_from:
+        results = json.load(open(args.report_from))
+        with open(args.doc, "w") as f:
+            f.write(report(results))
+        print(f"wrote {args.doc}")
+        return
     if not os.path.exists(args.scene):
         ap.error(f"--scene: no file {args.scene} (make one with scripts/benchmark_engine.py, or save a specimen)")
     if args.quick:
@@ -145,7 +168,8 @@ def main(argv):
     if args.steps < 2:
         ap.error("--steps: at least 2 (the first is the split's)")
     os.makedirs(args.out, exist_ok=True)
-    results = dict(scene=args.scene, steps=args.steps, rounds=args.rounds, every=args.every, cores=os.cpu_count() or 1,
+    from msflow import provenance
+    results = dict(header=provenance.header(REPO, ["/usr/bin/python3", "scripts/benchmark_mpi.py"] + argv), scene=args.scene, steps=args.steps, rounds=args.rounds, every=args.every, cores=os.cpu_count() or 1,
                    check=check(args.scene, args.out, [int(x) for x in args.check.split(",")]),
                    cost=cost(args.scene, args.out, [int(x) for x in args.time.split(",")], args.steps, args.rounds, args.every))
     json.dump(results, open(os.path.join(args.out, "results.json"), "w"), indent=1)
@@ -157,7 +181,7 @@ def main(argv):
               f"{r['gather']:.0f}, fluid {r['core']:.0f}, forces {r['scatter']:.0f}")
     if not args.quick:
         with open(args.doc, "w") as f:
-            f.write(report(results, ["/usr/bin/python3", "scripts/benchmark_mpi.py"] + argv))
+            f.write(report(results))
         print(f"wrote {args.doc}")
 
 

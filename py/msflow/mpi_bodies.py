@@ -42,6 +42,25 @@ class MasterBodies(SceneBodies):
         SceneBodies.__init__(self, ballIds, wallIds, warn)
 
     def scan(self):
+        self._scanBalls()
+        existing = [b for b in O.bodies if b is not None and not getattr(b, "isSubdomain", False)]
+        self.existingIds = np.array([b.id for b in existing], dtype=int)
+        self.signature = self._signature()
+        walls = self._selectWalls(existing, {b.id: b for b in existing}, "a Box or Facet of the master (mpy keeps walls there)")
+        self.ballRows = self.wallRows = None
+        balls = self._positions()
+        self._describeWalls(walls, balls.mean(axis=0) if len(balls) else np.zeros(3))
+        self.ballForces = RemoteForces(self.link, self.workerRows)
+        self.wallForces = PermanentForces(self.coreWallIds())
+        used = set(self.wallIds.tolist())
+        ignored = [b.id for b in existing if b.id not in used and not isinstance(b.shape, Sphere)]
+        if ignored and self.warn:
+            self.warn(f"MeasurementSphereFlowEngine: ignoring {len(ignored)} bodies of the master that are not walls "
+                      f"(ids {ignored[:5]}{'...' if len(ignored) > 5 else ''})")
+        return self
+
+    def _scanBalls(self):
+        """The workers' balls in the engine's order (ids ascending, or as asked), and where each worker's go."""
         replies = self.link.ask("balls")
         self.workerIds = [np.asarray(r[0], dtype=int) for r in replies]
         ids = np.concatenate(self.workerIds) if replies else np.zeros(0, dtype=int)
@@ -53,39 +72,9 @@ class MasterBodies(SceneBodies):
         if missing:
             raise ValueError(f"ballIds: bodies {missing[:5]} are not spheres of any worker's subdomain")
         take = np.array([row[i] for i in wanted], dtype=int)
-        self.ballIds, self.radii, self.masses = np.array(wanted, dtype=int), radii[take], masses[take]
-        self.volumeWeights = self.radii ** 3
-        self.graded = bool(len(self.radii)) and float(self.radii.min()) < float(self.radii.max())
-        self.volumeWeightSum = float(self.volumeWeights.sum())
-        # where each worker's rows go in the engine's order, and back
+        self._setBalls(wanted, radii[take], masses[take])
         where = {i: k for k, i in enumerate(wanted)}
         self.workerRows = [np.array([where.get(int(i), -1) for i in w], dtype=int) for w in self.workerIds]
-
-        existing = [b for b in O.bodies if b is not None and not getattr(b, "isSubdomain", False)]
-        self.existingIds = np.array([b.id for b in existing], dtype=int)
-        self.signature = self._signature()
-        byId = {b.id: b for b in existing}
-        wantedWalls = self.requestedWalls if self.requestedWalls is not None else \
-            [b.id for b in existing if isinstance(b.shape, (Box, Facet))]
-        walls = []
-        for i in wantedWalls:
-            b = byId.get(i)
-            if b is None or not isinstance(b.shape, (Box, Facet)):
-                raise ValueError(f"wallIds: body {i} is not a Box or Facet of the master (mpy keeps walls there)")
-            walls.append(b)
-        self.wallIds = np.array([b.id for b in walls], dtype=int)
-        self.wallStates = [b.state for b in walls]
-        self.ballRows = self.wallRows = None
-        balls = self._positions()
-        self._describeWalls(walls, balls.mean(axis=0) if len(balls) else np.zeros(3))
-        self.ballForces = RemoteForces(self.link, self.workerRows)
-        self.wallForces = PermanentForces(self.coreWallIds())
-        ignored = [b.id for b in existing if not isinstance(b.shape, (Box, Facet, Sphere)) or
-                   (isinstance(b.shape, (Box, Facet)) and b.id not in set(self.wallIds.tolist()))]
-        if ignored and self.warn:
-            self.warn(f"MeasurementSphereFlowEngine: ignoring {len(ignored)} bodies of the master that are not walls "
-                      f"(ids {ignored[:5]}{'...' if len(ignored) > 5 else ''})")
-        return self
 
     def _positions(self):
         """The balls' centres in the engine's order, or None when a worker's balls are not those scanned."""

@@ -90,30 +90,17 @@ class SceneBodies:
         self.existingIds = np.array([b.id for b in existing], dtype=int)
         self.signature = self._signature()
         byId = {b.id: b for b in existing}
-        balls, walls, ignored = [], [], []
+        balls = []
         wanted = self.requestedBalls if self.requestedBalls is not None else [b.id for b in existing if isinstance(b.shape, Sphere)]
         for i in wanted:
             b = byId.get(i)
             if b is None or not isinstance(b.shape, Sphere):
                 raise ValueError(f"ballIds: body {i} is not an existing sphere")
             balls.append(b)
-        wantedWalls = self.requestedWalls if self.requestedWalls is not None else \
-            [b.id for b in existing if isinstance(b.shape, (Box, Facet))]
-        for i in wantedWalls:
-            b = byId.get(i)
-            if b is None or not isinstance(b.shape, (Box, Facet)):
-                raise ValueError(f"wallIds: body {i} is not an existing Box or Facet")
-            walls.append(b)
+        walls = self._selectWalls(existing, byId, "an existing Box or Facet")
         used = {b.id for b in balls} | {b.id for b in walls}
         ignored = [b.id for b in existing if b.id not in used]
-        self.ballIds = np.array([b.id for b in balls], dtype=int)
-        self.radii = np.array([b.shape.radius for b in balls], dtype=float)
-        self.masses = np.array([b.state.mass for b in balls], dtype=float)
-        self.volumeWeights = self.radii ** 3  # ball volume / (4 pi / 3)
-        self.graded = bool(len(self.radii)) and float(self.radii.min()) < float(self.radii.max())
-        self.volumeWeightSum = float(self.volumeWeights.sum())
-        self.wallIds = np.array([b.id for b in walls], dtype=int)
-        self.wallStates = [b.state for b in walls]  # kept: looking a body up by id costs more than reading it
+        self._setBalls([b.id for b in balls], [b.shape.radius for b in balls], [b.state.mass for b in balls])
         row = {int(i): k for k, i in enumerate(self.existingIds)}
         self.ballRows = np.array([row[int(i)] for i in self.ballIds], dtype=int)
         self.wallRows = np.array([row[int(i)] for i in self.wallIds], dtype=int)
@@ -124,6 +111,28 @@ class SceneBodies:
             self.warn(f"MeasurementSphereFlowEngine: ignoring {len(ignored)} bodies that are neither balls nor walls "
                       f"(ids {ignored[:5]}{'...' if len(ignored) > 5 else ''})")
         return self
+
+    def _selectWalls(self, existing, byId, what):
+        """The wall bodies asked for (all Boxes and Facets by default), kept with their ids and states."""
+        wanted = self.requestedWalls if self.requestedWalls is not None else \
+            [b.id for b in existing if isinstance(b.shape, (Box, Facet))]
+        walls = []
+        for i in wanted:
+            b = byId.get(i)
+            if b is None or not isinstance(b.shape, (Box, Facet)):
+                raise ValueError(f"wallIds: body {i} is not {what}")
+            walls.append(b)
+        self.wallIds = np.array([b.id for b in walls], dtype=int)
+        self.wallStates = [b.state for b in walls]  # kept: looking a body up by id costs more than reading it
+        return walls
+
+    def _setBalls(self, ids, radii, masses):
+        self.ballIds = np.array(ids, dtype=int).reshape(-1)
+        self.radii = np.array(radii, dtype=float).reshape(-1)
+        self.masses = np.array(masses, dtype=float).reshape(-1)
+        self.volumeWeights = self.radii ** 3  # ball volume / (4 pi / 3)
+        self.graded = bool(len(self.radii)) and float(self.radii.min()) < float(self.radii.max())
+        self.volumeWeightSum = float(self.volumeWeights.sum())
 
     def _describeWalls(self, walls, centre):
         """Boxes become planes on their inner face (normal towards the balls); facets stay triangles."""

@@ -33,15 +33,20 @@ parser.add_argument("--dry", action="store_true")
 parser.add_argument("--mode", default="coupled")
 parser.add_argument("--every", type=int, default=1)
 parser.add_argument("--threads", type=int, default=0, help="the engine's threads (0: its own choice)")
+parser.add_argument("--compress", type=float, default=0.0,
+                    help="the walls' inward speed [m/s] (0: held still): an isotropic compression at constant rate")
 parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
 args = parser.parse_args()
 
 O.load(args.scene)
 O.engines = [e for e in O.engines if not isinstance(e, TriaxialStressController)]
-for b in O.bodies:
-    if not isinstance(b.shape, Sphere):
-        b.state.vel = b.state.angVel = (0, 0, 0)
 balls = [b for b in O.bodies if isinstance(b.shape, Sphere)]
+middle = np.mean([list(b.state.pos) for b in balls], axis=0)
+for b in O.bodies:
+    if not isinstance(b.shape, Sphere):  # (a Box wall moves across its thinnest extent, towards the balls)
+        axis = int(np.argmin(list(b.shape.extents)))
+        b.state.vel = tuple(args.compress * np.sign(middle[axis] - b.state.pos[axis]) * np.eye(3)[axis])
+        b.state.angVel = (0, 0, 0)
 ids = sorted(b.id for b in balls)
 collider = next(e for e in O.engines if isinstance(e, InsertionSortCollider))
 collider.label = "collider"

@@ -41,6 +41,8 @@ def _run(key):
     O.loadTmp: the engine in O.engines is then a plain PyRunner, whatever msflow.runners still holds). Under
     yade.mpy the master's engine updates the fluid and the workers serve it (msflow.mpi_link)."""
     split = mpi_link.active()
+    if split:
+        mpi_link.followWalls()
     if split and mpi_link.rank() > 0:
         mpi_link.serve(key)
         return

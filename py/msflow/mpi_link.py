@@ -56,6 +56,27 @@ def refuseReallocation():
                            "(the default)")
 
 
+def followWalls():
+    """Let the workers' copies of the master's bodies follow them at every step (mpy's MASTER_UPDATE_STATES):
+    the walls the fluid sees, on the master, and those the workers' contacts see must be the same walls. YADE
+    2023.02a's ``sendRecvStates`` then returns on the master before the barrier the workers wait in (every rank
+    hangs at the next collective: doc/notes/mpy.md); the master's barrier is added here. Idempotent; every rank
+    calls it from the engine's first update after the split, before that step's ``sendRecvStates``."""
+    mp = _mpy()
+    mp.MASTER_UPDATE_STATES = True
+    original = mp.sendRecvStates
+    if getattr(original, "msflowBarrier", False):
+        return
+
+    def sendRecvStates():
+        original()
+        if mp.rank == 0 and mp.MASTER_UPDATE_STATES:
+            mp.comm.barrier()
+
+    sendRecvStates.msflowBarrier = True
+    mp.sendRecvStates = sendRecvStates
+
+
 class MasterLink(object):
     """The master's side: requests to the workers, answered only while an update is under way (the workers
     serve only then)."""

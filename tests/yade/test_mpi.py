@@ -86,6 +86,25 @@ def test_the_same_under_mpiexec(scene_file, serial, tmp_path):
     assert_same_update(serial, split)
 
 
+def test_walls_the_master_moves_move_on_the_workers_too(scene_file, tmp_path):
+    """An isotropic compression, the walls moving in at 0.01 m/s for 300 steps: the fluid sees the master's walls,
+    the workers' contacts their copies, which mpy updates only with MASTER_UPDATE_STATES (the engine turns it on,
+    with the barrier YADE 2023.02a misses: msflow.mpi_link.followWalls). With stale copies the largest pressure
+    departs from the serial run's by 39 % and the wall forces by 14 %; with them, by 1 % and 0.4 %: what is left
+    is mpy's own departure (its split makes the ball-wall contacts again), hence the bounds of 10 % and 3 %."""
+    common = ("--steps", "300", "--compress", "0.01")
+    code, text, serial = run(scene_file, str(tmp_path / "serial.json"), "--serial", *common)
+    assert code == 0 and serial is not None, text[-3000:]
+    code, text, split = run(scene_file, str(tmp_path / "split.json"), *common)
+    assert code == 0 and split is not None, text[-3000:]
+    p0, p1 = np.array(serial["pressures"]), np.array(split["pressures"])
+    assert np.abs(p0).max() > 1000.0
+    assert abs(p1.mean() - p0.mean()) <= 1e-3 * abs(p0.mean())  # (the cell's strain, the walls' alone)
+    assert np.abs(p1 - p0).max() <= 0.10 * np.abs(p0).max()
+    w0, w1 = np.array(serial["wallForces"]), np.array(split["wallForces"])
+    assert np.abs(w1 - w0).max() <= 0.03 * np.abs(w0).max()
+
+
 def test_auto_keeps_the_workers_on_its_schedule(scene_file, tmp_path):
     """auto changes the interval (and here picks the lumped model, which asks the workers for nothing but walls):
     the workers' copies of the PyRunner must follow, or the next update would wait for them for ever."""

@@ -27,22 +27,37 @@ class EngineQueries(object):
         if self._core is None:
             self._build()
 
+    def _byId(self, name):
+        """The balls' pressures ("pressure") or cumulative strains ("strain") indexed by body id (NaN for other
+        bodies), kept until the fluid's state changes (an update, setPressures, a new core, bodies appended): a loop
+        of per-ball queries then reads one array instead of copying the core's at every call."""
+        self._ready()
+        key = (self._updates, self._core, self._mode, self.__dict__.get("_edits", 0), len(O.bodies))
+        cache = self.__dict__.setdefault("_idCache", {})
+        if name not in cache or cache[name][0] != key:
+            out = np.full(max(len(O.bodies), int(self._bodies.ballIds.max(initial=-1)) + 1), np.nan)
+            if name == "strain":
+                out[self._bodies.ballIds] = self._core.volumetricStrains()
+            elif self._mode == "lumped" and self._lumped.pressure is not None:
+                out[self._bodies.ballIds] = self._lumped.pressure
+            else:
+                out[self._bodies.ballIds] = self._core.pressures()
+            cache[name] = (key, out)
+        return cache[name][1]
+
+    def _ofBall(self, name, id):
+        values = self._byId(name)
+        if id < 0 or id >= len(values) or not math.isfinite(values[id]):
+            raise ValueError(f"id: body {id} is not a ball the engine sees")
+        return float(values[id])
+
     def pressures(self):
         """Pore pressure [Pa] of every body, indexed by body id (NaN for bodies that are not balls)."""
-        self._ready()
-        out = np.full(max(len(O.bodies), int(self._bodies.ballIds.max(initial=-1)) + 1), np.nan)
-        if self._mode == "lumped" and self._lumped.pressure is not None:
-            out[self._bodies.ballIds] = self._lumped.pressure
-        else:
-            out[self._bodies.ballIds] = self._core.pressures()
-        return out
+        return self._byId("pressure").copy()
 
     def pressure(self, id):
         """Pore pressure [Pa] of the measurement sphere of ball ``id``."""
-        p = self.pressures()
-        if id < 0 or id >= len(p) or not math.isfinite(p[id]):
-            raise ValueError(f"id: body {id} is not a ball the engine sees")
-        return float(p[id])
+        return self._ofBall("pressure", id)
 
     def meanPressure(self):
         """Mean pore pressure [Pa] over the balls, each weighted by its volume (r^3): a ball's share of the
@@ -99,11 +114,7 @@ class EngineQueries(object):
 
     def volumetricStrain(self, id):
         """Cumulative volumetric strain of the measurement sphere of ball ``id`` (expansion positive)."""
-        self._ready()
-        rows = {int(i): k for k, i in enumerate(self._bodies.ballIds)}
-        if id not in rows:
-            raise ValueError(f"id: body {id} is not a ball the engine sees")
-        return float(self._core.volumetricStrains()[rows[id]])
+        return self._ofBall("strain", id)
 
     def setPressures(self, values):
         """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id (any vapour of a
@@ -114,6 +125,7 @@ class EngineQueries(object):
         self._core.setPressures(p)
         self._core.setVapour(np.zeros(len(p)))
         self._lumped.set(p.mean())
+        self.__dict__["_edits"] = self.__dict__.get("_edits", 0) + 1
 
     def diagnostics(self):
         """The core's diagnostics of the last update, with the engine's mode and interval."""

@@ -87,6 +87,25 @@ def test_uniform_pressure_puts_u_times_area_on_every_wall(scene):
     assert np.linalg.norm(np.array(O.forces.f(cell.top_id))) > 0
 
 
+def test_per_ball_queries_follow_every_change_of_the_fluid(scene):
+    """pressure(id) and volumetricStrain(id) read an array kept between changes: it must not outlive one."""
+    fluid = add_engine(mode="coupled", every=1)
+    O.run(3, True)
+    ball = scene.ball_ids[7]
+    assert fluid.pressure(ball) == fluid.pressures()[ball]
+    fluid.setPressures(1234.5)
+    assert fluid.pressure(ball) == 1234.5 and fluid.pressures()[ball] == 1234.5
+    strain = fluid.volumetricStrain(ball)
+    O.run(1, True)
+    assert fluid.pressure(ball) != 1234.5 and fluid.pressure(ball) == fluid.pressures()[ball]
+    assert fluid.volumetricStrain(ball) != strain
+    p = fluid.pressures()
+    p[ball] = -1.0  # (the caller's copy)
+    assert fluid.pressure(ball) != -1.0
+    with pytest.raises(ValueError, match="not a ball"):
+        fluid.pressure(scene.cell.top_id)
+
+
 def test_bad_attribute_values_raise_value_error_naming_the_attribute():
     for name, value in [("fluidModulus", -1.0), ("permeability", float("nan")), ("mode", "drained"), ("every", -2),
                         ("forceModel", "exact"), ("sphereFactor", 0.5), ("drainedWalls", "top")]:

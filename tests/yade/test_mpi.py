@@ -5,8 +5,8 @@ balls' pore forces; an error reaches every rank instead of leaving the others wa
 Each case runs scripts/mpi_box.py in new processes on the paper's loose box specimen (185 balls, its walls
 held still, gravity on). Both runs go K steps in one process first (every rank alike), then one step split (or
 not): that step's update sees the same positions in both, so its pressures and forces must agree exactly. Later
-steps cannot: mpy's split makes every ball-wall contact again, its shear force from zero, so the DEM itself
-departs from the serial run (4e-9 m in the first step here, the same without the engine; doc/user-guide.md).
+steps cannot: mpy's split makes the ball-wall contacts again (their shear forces restart from zero), so the DEM
+itself departs from the serial run (4e-9 m in the first step here, the same without the engine; doc/user-guide.md).
 """
 import json
 import os

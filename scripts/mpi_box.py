@@ -2,6 +2,7 @@
 gravity, with the engine coupled; the balls split in x between the workers, the master keeping the walls.
 
     yade -n -x scripts/mpi_box.py SCENE OUT.json [--np 3] [--prerun K] [--steps N] [--serial] [--dry]
+    yade scripts/mpi_box.py SCENE OUT.json --interactive      (then mp.mpirun(steps, 3) at YADE's prompt)
     mpiexec -n 3 yade -n -x scripts/mpi_box.py SCENE OUT.json --np 3        (on a cluster: one rank per process)
 
 Every rank runs this script (mp.mpirun spawns the workers, which run it too, or mpiexec starts them all). It
@@ -35,6 +36,8 @@ parser.add_argument("--every", type=int, default=1)
 parser.add_argument("--threads", type=int, default=0, help="the engine's threads (0: its own choice)")
 parser.add_argument("--compress", type=float, default=0.0,
                     help="the walls' inward speed [m/s] (0: held still): an isotropic compression at constant rate")
+parser.add_argument("--interactive", action="store_true",
+                    help="build the scene ready to split and leave YADE's prompt (yade without -x): run mp.mpirun there")
 parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
 args = parser.parse_args()
 
@@ -61,39 +64,52 @@ flow = None if args.dry else engine_list.insert_before(
 if args.prerun:
     O.run(args.prerun, True)
 
-if args.serial:
+def serial_run():
+    """The run in this process: (the wall time from the second step on, None: no worker holds forces)."""
     O.run(1, True)
     if flow is not None:
         flow.resetTimers()
     start = time.perf_counter()  # (timed from the second step on, as the split run after its split)
     if args.steps > 1:
         O.run(args.steps - 1, True)
-    master, held = True, None
-else:
+    return time.perf_counter() - start, None
+
+
+def split_ready():
+    """Slabs in x for the workers, walls to the master, mpy's settings (a serial NewtonIntegrator moves only
+    subdomain 0's bodies: they are set for the split alone)."""
     from yade import mpy as mp
     cuts = np.quantile([b.state.pos[0] for b in balls], np.arange(1, args.np - 1) / (args.np - 1))
-    for b in balls:  # slabs in x (a serial NewtonIntegrator moves only subdomain 0's bodies: set them for the split alone)
+    for b in balls:
         b.subdomain = 1 + int(np.searchsorted(cuts, b.state.pos[0]))
     mp.REALLOCATE_FREQUENCY = args.reallocate
     mp.ACCUMULATE_FORCES = True
     mp.VERBOSE_OUTPUT = False
     mp.YADE_TIMING = False
+    return mp
+
+
+def split_run(mp):
+    """The run split by mp.mpirun: (the wall time from the second step on, merge included; what each worker holds
+    as its own balls' pore forces, on the master)."""
+    global flow
     mp.mpirun(1, args.np, args.steps == 1)  # the split and the first step (merged back if it is the only one)
     if flow is not None and mp.rank == 0:  # (the master's engine is the live one: the same object)
         flow.resetTimers()
     start = time.perf_counter()
     if args.steps > 1:
         mp.mpirun(args.steps - 1, args.np, True)
+    seconds = time.perf_counter() - start
     master = mp.rank == 0
     flow = next((e for e in O.engines if isinstance(e, MeasurementSphereFlowEngine)), None) if master else None
     # (YADE 2023.02a crashes on permF of a scene that never had a permanent force: ask only where some were set)
     sent = mp.comm.bcast(flow is not None and flow._ballForces is not None if master else None, root=0)
     own = [b.id for b in O.bodies if b is not None and isinstance(b.shape, Sphere) and b.subdomain == mp.rank] \
         if sent and not master else []
-    held = mp.comm.gather({i: list(O.forces.permF(i)) for i in own}, root=0)
+    return seconds, mp.comm.gather({i: list(O.forces.permF(i)) for i in own}, root=0)
 
-seconds = time.perf_counter() - start  # (the merge included)
-if master:
+
+def record(seconds, held):
     p = flow.pressures() if flow else np.zeros(max(ids) + 1)
     json.dump(dict(ids=ids, pressures=[float(p[i]) for i in ids], positions=[list(O.bodies[i].state.pos) for i in ids],
                    ballForces=np.asarray(flow._ballForces if flow else []).tolist(),
@@ -101,5 +117,17 @@ if master:
                    held=None if held is None else {str(k): v for d in held for k, v in d.items()},
                    seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np),
               open(args.out, "w"))
-    if not args.serial:
-        mp.disconnect()
+
+
+if args.serial:
+    record(*serial_run())
+else:
+    mp = split_ready()
+    if args.interactive:
+        print(f"mpi_box: ready; at the prompt: mp.mpirun(steps, {args.np}), then flow.updates, flow.meanPressure() "
+              f"(on the master), mp.disconnect()", flush=True)
+    else:
+        seconds, held = split_run(mp)
+        if mp.rank == 0:
+            record(seconds, held)
+            mp.disconnect()

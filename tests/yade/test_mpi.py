@@ -1,6 +1,7 @@
 """The engine under YADE's MPI layer (yade.mpy): the master's fluid update on the workers' balls is the serial
 engine's, to the bit, with 2 and 4 workers, spawned by mp.mpirun or started by mpiexec; each worker holds its own
-balls' pore forces; an error reaches every rank instead of leaving the others waiting.
+balls' pore forces; walls the master moves move on the workers; two runs at YADE's prompt follow each other; an
+error reaches every rank instead of leaving the others waiting.
 
 Each case runs scripts/mpi_box.py in new processes on the paper's loose box specimen (185 balls, its walls
 held still, gravity on). Both runs go K steps in one process first (every rank alike), then one step split (or
@@ -35,13 +36,15 @@ def scene_file(tmp_path_factory):
     return path
 
 
-def run(scene, out, *args, launcher=(), timeout=240):
-    """One run of mpi_box.py; returns (its exit code, its output, the master's record or None)."""
-    cmd = list(launcher) + ["yade", "-n", "-x", SPLIT_RUN, scene, out] + list(args)
+def run(scene, out, *args, launcher=(), timeout=240, prompt=None):
+    """One run of mpi_box.py; returns (its exit code, its output, the master's record or None). With *prompt*
+    (lines to type), YADE's prompt is left open (no -x) and they are typed into it."""
+    cmd = list(launcher) + ["yade"] + (["-n", "-x"] if prompt is None else []) + [SPLIT_RUN, scene, out] + list(args)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            stdin=subprocess.PIPE if prompt is not None else subprocess.DEVNULL,
                             env=dict(os.environ, OMP_NUM_THREADS="1"))
     try:
-        text, _ = proc.communicate(timeout=timeout)
+        text, _ = proc.communicate(input=prompt, timeout=timeout)
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         text, _ = proc.communicate()
@@ -103,6 +106,16 @@ def test_walls_the_master_moves_move_on_the_workers_too(scene_file, tmp_path):
     assert np.abs(p1 - p0).max() <= 0.10 * np.abs(p0).max()
     w0, w1 = np.array(serial["wallForces"]), np.array(split["wallForces"])
     assert np.abs(w1 - w0).max() <= 0.03 * np.abs(w0).max()
+
+
+def test_at_yades_prompt_two_runs_one_after_the_other(scene_file, tmp_path):
+    """Interactive: the workers wait in mpy's command loop between runs, and each mp.mpirun at the prompt sends
+    them there; the engine goes on from where the last run left it."""
+    typed = ("mp.mpirun(5, 3, False)\nprint('FIRST', flow.updates)\nmp.mpirun(5, 3, True)\n"
+             "print('SECOND', flow.updates, math.isfinite(flow.meanPressure()))\nmp.disconnect()\nexit()\n")
+    code, text, _ = run(scene_file, str(tmp_path / "unused.json"), "--interactive", prompt="import math\n" + typed)
+    assert code == 0, text[-3000:]
+    assert "FIRST 5" in text and "SECOND 10 True" in text, text[-3000:]
 
 
 def test_auto_keeps_the_workers_on_its_schedule(scene_file, tmp_path):

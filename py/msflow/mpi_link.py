@@ -14,7 +14,9 @@ request                 a worker's reply
 ``contacts``            its own balls' ends of real interactions (for contactsPerBall)
 ``wallForces`` (ids)    its partial force on each of those walls (what ``mpy`` adds on the master after the engine)
 ``forces`` (per rank)   none: it sets its own balls' pore forces as permanent forces
-``done`` (period)       none: the update is over; its PyRunner takes the master's next interval
+``done`` (period)       a failure no reply carried yet (setting its forces), or None; then the master's verdict
+                        (any such failure) comes back, the update is over, and its PyRunner takes the master's
+                        next interval
 ======================  ========================================================================================
 
 So the fluid update is the serial engine's, on the same numbers: its answer does not depend on the number of
@@ -109,10 +111,16 @@ class MasterLink(object):
         self.comm.scatter([None] + list(perRank), root=0)
 
     def finish(self, period, error=None):
-        """End the update: the workers return to the DEM (with the interval till the next update), or raise *error*."""
+        """End the update: the workers return to the DEM (with the interval till the next update), or raise *error*;
+        a worker that failed since its last reply (setting its forces) says so here, and every rank raises it."""
         if self.open:
             self.open = False
             self.comm.bcast(("done", (int(period), None if error is None else f"{type(error).__name__}: {error}")), root=0)
+            failed = [r for r in self.comm.gather(None, root=0)[1:] if r is not None]
+            late = failed[0] if failed and error is None else None
+            self.comm.bcast(None if late is None else str(late), root=0)  # (so that every worker stops with it)
+            if late is not None:
+                raise late
 
 
 class WorkerBalls(object):
@@ -154,30 +162,40 @@ def _reply(balls, request, payload):
 _workers = {}  # key -> (the subdomain, its WorkerBalls)
 
 
-def serve(key):
-    """A worker's part of one fluid update: answer the master until it says ``done``."""
-    comm = _mpy().comm
+def _balls(key):
     held = _workers.get(key)
     if held is None or held[0] is not O.subD:  # (a new split, after a merge, gives the worker a new subdomain)
         held = _workers[key] = (O.subD, WorkerBalls())
-    balls = held[1]
+    return held[1]
+
+
+def serve(key):
+    """A worker's part of one fluid update: answer the master until it says ``done``. Its own failures are sent,
+    not raised (a raising worker would leave the others waiting): the master raises them on every rank."""
+    comm = _mpy().comm
+    failed = None  # a failure that no reply carried yet (setting the forces has none)
     while True:
         request, payload = comm.bcast(None, root=0)
         if request == "done":
             period, error = payload
+            comm.gather(failed, root=0)
+            late = comm.bcast(None, root=0)
             _keepSchedule(key, period)
-            if error is not None:
-                raise RuntimeError(f"MeasurementSphereFlowEngine (rank {rank()}): the master's fluid update failed: {error}")
+            if error is not None or late is not None:
+                raise RuntimeError(f"MeasurementSphereFlowEngine (rank {rank()}): the fluid update failed: {error or late}")
             return
-        if request == "forces":
-            forces = comm.scatter(None, root=0)
-            if forces is not None:
-                balls.bodies.ballForces.set(forces)
-            continue
         try:
-            reply = _reply(balls, request, payload)
-        except Exception as err:  # (sent, not raised: the master raises it on every rank)
+            if request == "forces":
+                forces = comm.scatter(None, root=0)
+                if forces is not None and failed is None:
+                    _balls(key).bodies.ballForces.set(forces)
+                continue
+            reply = _reply(_balls(key), request, payload)
+        except Exception as err:
             reply = WorkerError(f"rank {rank()} could not answer '{request}': {type(err).__name__}: {err}")
+            if request == "forces":
+                failed = reply
+                continue
         comm.gather(reply, root=0)
 
 

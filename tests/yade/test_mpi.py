@@ -36,10 +36,10 @@ def scene_file(tmp_path_factory):
     return path
 
 
-def run(scene, out, *args, launcher=(), timeout=240, prompt=None):
+def run(scene, out, *args, launcher=(), timeout=240, prompt=None, script=SPLIT_RUN):
     """One run of mpi_box.py; returns (its exit code, its output, the master's record or None). With *prompt*
     (lines to type), YADE's prompt is left open (no -x) and they are typed into it."""
-    cmd = list(launcher) + ["yade"] + (["-n", "-x"] if prompt is None else []) + [SPLIT_RUN, scene, out] + list(args)
+    cmd = list(launcher) + ["yade"] + (["-n", "-x"] if prompt is None else []) + [script, scene, out] + list(args)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
                             stdin=subprocess.PIPE if prompt is not None else subprocess.DEVNULL,
                             env=dict(os.environ, OMP_NUM_THREADS="1"))
@@ -124,6 +124,16 @@ def test_auto_keeps_the_workers_on_its_schedule(scene_file, tmp_path):
     code, text, split = run(scene_file, str(tmp_path / "auto.json"), "--mode", "auto", "--every", "0", "--steps", "300")
     assert code == 0 and split is not None, text[-3000:]
     assert 1 < split["updates"] < 300
+
+
+def test_a_worker_that_fails_stops_every_rank(scene_file, tmp_path):
+    """A worker's own failure (here setting its balls' forces, which no reply follows) reaches the master at the
+    update's end, and every rank stops with it."""
+    code, text, split = run(scene_file, str(tmp_path / "bad.json"), "--np", "3", "--steps", "3", timeout=120,
+                            script=os.path.join(HERE, "mpi_fault.py"),
+                            launcher=("mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "3"))
+    assert code != 0 and split is None
+    assert "rank 2 could not answer 'forces'" in text and "a fault put in by the test" in text, text[-3000:]
 
 
 def test_an_error_on_the_master_stops_every_rank(scene_file, tmp_path):

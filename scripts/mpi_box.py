@@ -1,13 +1,14 @@
-"""The fluid-coupled box under YADE's MPI layer, yade.mpy: a saved box, its walls held still, settling under
-gravity, with the engine coupled; the balls split in x between the workers, the master keeping the walls.
+"""The fluid-coupled box under YADE's MPI layer, yade.mpy: a saved box settling under gravity, its walls held
+still or moving in at a constant speed (--compress), with the engine coupled; the balls split in x between the
+workers, the master keeping the walls.
 
     yade -n -x scripts/mpi_box.py SCENE OUT.json [--np 3] [--prerun K] [--steps N] [--serial] [--dry]
     yade scripts/mpi_box.py SCENE OUT.json --interactive      (then mp.mpirun(steps, 3) at YADE's prompt)
     mpiexec -n 3 yade -n -x scripts/mpi_box.py SCENE OUT.json --np 3        (on a cluster: one rank per process)
 
 Every rank runs this script (mp.mpirun spawns the workers, which run it too, or mpiexec starts them all). It
-loads SCENE (a box specimen or a benchmark box: its TriaxialStressControllers are taken out and its walls held
-still), adds the engine, runs K steps in the process (every rank alike), then N steps split over NP processes
+loads SCENE (a box specimen or a benchmark box: its TriaxialStressControllers are taken out, its Box walls given
+their --compress speed), adds the engine, runs K steps in the process (every rank alike), then N steps split over NP processes
 (the master and NP - 1 workers), or in one process with --serial. The master then writes to OUT.json the
 pressures, the engine's last ball and wall pore forces, the pore forces each worker holds on its own balls, the
 balls' positions (merged back to the master), and the wall time and the engine's timers from the second step on.
@@ -19,7 +20,7 @@ import time
 
 import numpy as np
 from yade import O
-from yade.wrapper import InsertionSortCollider, NewtonIntegrator, Sphere, TriaxialStressController
+from yade.wrapper import Box, InsertionSortCollider, NewtonIntegrator, Sphere, TriaxialStressController
 
 from msflow import MeasurementSphereFlowEngine, engine_list
 
@@ -47,8 +48,9 @@ balls = [b for b in O.bodies if isinstance(b.shape, Sphere)]
 middle = np.mean([list(b.state.pos) for b in balls], axis=0)
 for b in O.bodies:
     if not isinstance(b.shape, Sphere):  # (a Box wall moves across its thinnest extent, towards the balls)
-        axis = int(np.argmin(list(b.shape.extents)))
-        b.state.vel = tuple(args.compress * np.sign(middle[axis] - b.state.pos[axis]) * np.eye(3)[axis])
+        speed = args.compress if isinstance(b.shape, Box) else 0.0
+        axis = int(np.argmin(list(b.shape.extents))) if isinstance(b.shape, Box) else 0
+        b.state.vel = tuple(speed * np.sign(middle[axis] - b.state.pos[axis]) * np.eye(3)[axis])
         b.state.angVel = (0, 0, 0)
 ids = sorted(b.id for b in balls)
 collider = next(e for e in O.engines if isinstance(e, InsertionSortCollider))

@@ -11,6 +11,7 @@ packages=(
   libboost-python-dev libboost-numpy-dev   # bindings, as YADE itself uses
   python3-dev python3-numpy python3-matplotlib python3-pytest
   libgtest-dev googletest
+  openmpi-bin python3-mpi4py  # yade.mpy's launcher and communicator (yade depends on them; named for the MPI tests)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,6 +1,6 @@
 """The linearised fluid-skeleton system of the oedometer column: its leapfrog step, static and flutter modes.
 
-    yade -n -x scripts/coupling_spectrum.py [--multipliers 1,10,100] [--configs consistent:images,...]
+    yade -n -x scripts/coupling_spectrum.py [--multipliers 1,10,100] [--configs consistent:images,...] [--drained left,right]
 
 The column of :mod:`msflow.oedometer_scene` (1,000 balls at 10 kPa, every wall held and closed, no Darcy
 flow: the undrained spring, as a sealed scene has it) with Ew set to each multiplier times its constrained
@@ -12,10 +12,15 @@ the stiffest ball's own spring k_f / m (the estimate the DEM-step check used bef
 the engine's 30 products of power iteration come to that eigenvalue, and in what time; the critical step
 exactly, as the engine now bounds it, and from each ball's own spring, next to O.dt; the real
 negative modes (static instability); and the flutter modes' largest need of local damping, pi g / omega,
-with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, and every figure's). The
-table comes under a provenance line, ready for doc/method.md section 10.
+with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, and every figure's). With
+--drained, those walls are drained (the pressure reflected oddly about theirs, as the engine does; still no
+Darcy flow, the limit of a slow drainage): the table then gives each negative mode's growth time in DEM steps
+and its share (of sum m |x|^2) on the drained walls' layer, the balls whose spheres cut those walls
+(MeasurementSphereFlowEngine.wallLayer). The table comes under a provenance line, ready for doc/method.md
+section 10.
 """
 import argparse
+import math
 import os
 import sys
 import time
@@ -38,8 +43,14 @@ def arguments(argv):
     p.add_argument("--damping", type=float, default=0.2, help="NewtonIntegrator damping (the engine reads it)")
     p.add_argument("--nBalls", type=int, default=1000)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--drained", default="", help="walls made drained, comma-separated of " + ",".join(WALLS)
+                   + " (default: every wall closed); the table then says where the negative modes sit")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     return p.parse_args(argv)
+
+
+#: The column's walls by the TriaxialStressController's names.
+WALLS = ("left", "right", "bottom", "top", "back", "front")
 
 
 def contacts(bodies):
@@ -55,13 +66,14 @@ def contacts(bodies):
     return cs.contactMatrix(len(row), pairs, normals, kn, ks)
 
 
-def case(modulus, multiplier, model, images, damping):
+def case(modulus, multiplier, model, images, damping, drained=()):
     O.loadTmp("column")
     tsc = scene.controller()
     tsc.dead = True  # every wall held
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, pressureLaw="porosity",
                                         fluidModulus=multiplier * modulus, permeability=0.0, mode="coupled", every=1,
-                                        forceModel=model, wallImages=images)
+                                        forceModel=model, wallImages=images,
+                                        drainedWalls=[getattr(tsc, f"wall_{name}_id") for name in drained])
     insert(fluid, damping)
     try:
         O.run(1, True)
@@ -75,12 +87,17 @@ def case(modulus, multiplier, model, images, damping):
     power = fluid_stiffness.largestEigenvalue(core.fluidStiffnessProduct, masses)  # as the engine's check does
     powerTime = time.perf_counter() - clock
     own = float(np.max(fluid._checks.ballStiffness(fluid) / masses))
-    lam = cs.eigenvalues(contacts(bodies) + Kf, masses)
+    K = contacts(bodies) + Kf
+    lam = cs.eigenvalues(K, masses)
     need = cs.dampingNeeded(lam)
     finite = need[np.isfinite(need)]
     worst = int(np.argmax(np.where(np.isfinite(need), need, -1)))
     perBall = fluid_stiffness.criticalStep(masses, bodies.contactStiffness(), fluid._checks.ballStiffness(fluid))
-    return dict(ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._checks.stableDt, perBall=perBall,
+    located = None
+    if drained:
+        layer = np.flatnonzero(np.isin(bodies.ballIds, fluid.wallLayer()))
+        located = (len(layer), cs.negativeModeShares(K, masses, layer))
+    return dict(located=located, ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._checks.stableDt, perBall=perBall,
                 negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),
                 omega=float(abs(np.sqrt(complex(lam[worst])).real)), over02=int(np.sum(need > 0.2)),
                 over07=int(np.sum(need > 0.7)), modes=len(lam))
@@ -90,23 +107,35 @@ def main(argv):
     args = arguments(argv)
     modulus = scene.measured(args.cache, args.nBalls, args.seed)
     print(provenance.header(REPO, ["yade", "-n", "-x", "scripts/coupling_spectrum.py"] + list(argv)), flush=True)
-    print(f"column: {args.nBalls} balls, every wall held and closed, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
+    drained = [name for name in args.drained.split(",") if name]
+    unknown = sorted(set(drained) - set(WALLS))
+    if unknown:
+        raise SystemExit(f"--drained: {unknown} are not walls of the column ({', '.join(WALLS)})")
+    walls = f"the {' and '.join(drained)} walls drained, the others closed" if drained else "closed"
+    print(f"column: {args.nBalls} balls, every wall held, {walls}, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
+    where = (" | negative modes' growth time 1 / sqrt(-lambda) [DEM steps] (most negative first) | their share on the "
+             "drained walls' layer (balls in it)") if drained else ""
     print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | the engine's "
           "power iteration / that eigenvalue (its time) | critical step "
           "[us]: exact / engine / from each ball's own spring (O.dt) | real negative modes | flutter: largest "
-          "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all) | wall time |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all)" + where + " | wall time |")
+    print("|---" * (9 + 2 * bool(drained)) + "|")
     for multiplier in (float(m) for m in args.multipliers.split(",")):
         for config in args.configs.split(","):
             model, walls = config.split(":")
             clock = time.time()
-            r = case(modulus, multiplier, model, walls == "images", args.damping)
+            r = case(modulus, multiplier, model, walls == "images", args.damping, drained)
+            located = ""
+            if r["located"] is not None:
+                count, modes = r["located"]
+                located = (" | " + (", ".join(f"{1 / math.sqrt(-lam) / O.dt:.0f}" for lam, _ in modes) or "-") + " | "
+                           + (", ".join(f"{share:.2f}" for _, share in modes) or "-") + f" ({count})")
             print(f"| {multiplier:g} | {model}, {'wall images' if walls == 'images' else 'foot points'} | {r['ratio']:.1f} | "
                   f"{r['power']:.3f} ({1e3 * r['powerTime']:.0f} ms) | "
                   f"{1e6 * r['exact']:.1f} / {1e6 * r['engine']:.1f} / {1e6 * r['perBall']:.1f} ({1e6 * O.dt:.1f}) | "
-                  f"{r['negative']} | {r['need']:.3g} ({r['omega']:.3g}) | {r['over02']} / {r['over07']} ({r['modes']}) | "
-                  f"{time.time() - clock:.0f} s |", flush=True)
+                  f"{r['negative']} | {r['need']:.3g} ({r['omega']:.3g}) | {r['over02']} / {r['over07']} ({r['modes']})"
+                  f"{located} | {time.time() - clock:.0f} s |", flush=True)
 
 
 main(sys.argv[1:])

@@ -65,6 +65,24 @@ def negativeModes(lam, tolerance=1e-9):
     return int(np.sum((lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)))
 
 
+def negativeModeShares(stiffness, masses, rows, tolerance=1e-9):
+    """For each real negative mode of m^-1 K (most negative first): (lambda [1/s^2], the share of the mode's
+    kinetic norm, sum over balls of m |x|^2, on the balls of *rows*): where in the scene the static
+    instability sits. Eigenvectors of the similar matrix m^-1/2 K m^-1/2, whose squared components are that
+    norm's shares."""
+    s = np.repeat(1 / np.sqrt(np.asarray(masses, float)), 3)
+    lam, vectors = np.linalg.eig(s[:, None] * stiffness * s[None, :])
+    top = float(np.abs(lam).max(initial=0.0))
+    negative = np.flatnonzero((lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top))
+    mask = np.zeros(len(masses), dtype=bool)
+    mask[np.asarray(rows, dtype=int)] = True
+    found = []
+    for j in negative[np.argsort(lam.real[negative])]:
+        weight = (np.abs(vectors[:, j]) ** 2).reshape(-1, 3).sum(axis=1)
+        found.append((float(lam.real[j]), float(weight[mask].sum() / weight.sum())))
+    return found
+
+
 def dampingNeeded(lam):
     """pi g / omega for each mode (s = sqrt(lambda) = omega + i g): the local damping that holds it (0 for
     a real positive lambda, inf for a real negative one)."""

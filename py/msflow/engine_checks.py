@@ -132,15 +132,17 @@ class EngineChecks(object):
             return
         ball = int(bodies.ballIds[k]) if not lumped else -1
         raise FloatingPointError(divergence.message(f"update {eng._updates + 1} (O.iter {O.iter})", largest, ball,
-                                                    limit, self.likelyCauses(eng)))
+                                                    limit, self.likelyCauses(eng, ball)))
 
-    def likelyCauses(self, eng):
-        """The settings that can have made the run diverge, worst first (msflow.divergence.causes)."""
+    def likelyCauses(self, eng, ball=-1):
+        """The settings that can have made the run diverge, worst first (msflow.divergence.causes); *ball*: the
+        diverging sphere's (-1: none, the lumped cell)."""
         d = eng._core.diagnostics() if eng._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
         contacts = eng._bodies.contactsPerBall()
+        layer = ball >= 0 and len(eng.drainedWalls) and ball in set(eng._wallLayer(list(eng.drainedWalls)).tolist())
         return divergence.causes(eng._every or 1, self.stableEvery, d["darcyStep"], d["stableStep"], O.dt,
                                  self.stableDt, self.servoRatio, eng.servoLimit, eng._damping(), eng.forceModel,
-                                 contacts, eng._wallImages())
+                                 contacts, eng._wallImages(), ball if layer else None)
 
     @staticmethod
     def _wallStresses(eng, balls, wallPos):

@@ -112,6 +112,28 @@ class EngineQueries(object):
             return (0.0, 0.0, 0.0)
         return tuple(self._wallForces[ids.index(id)])
 
+    def wallLayer(self, ids=None):
+        """Body ids of the balls whose measurement spheres cut any of the walls *ids* (default: the drainedWalls),
+        ascending: the layer of balls the fluid couples to those walls, as the last update's membership has it.
+        At a drained wall that layer is where the coupled system's static instability sits at low damping
+        (doc/method.md section 10, 8.)."""
+        self._ready()
+        if self._mode == "lumped":
+            raise ValueError("wallLayer: mode 'lumped' has one pressure for the cell, no measurement spheres")
+        walls = list(self.drainedWalls) if ids is None else [int(i) for i in ids]
+        unknown = [i for i in walls if i not in self._bodies.coreWallIds().tolist()]
+        if unknown:
+            raise ValueError(f"ids: {unknown} are not walls the engine sees")
+        return self._wallLayer(walls)
+
+    def _wallLayer(self, walls):
+        """wallLayer of the wall body ids *walls*, read from the core as it stands (no update completed)."""
+        order = self._bodies.coreWallIds().tolist()
+        start, wall = (np.asarray(a) for a in self._core.links()[5:7])
+        sphere = np.repeat(np.arange(len(start) - 1), np.diff(start))  # the sphere of each wall entry
+        chosen = np.isin(wall, [k for k, i in enumerate(order) if i in walls])
+        return np.sort(self._bodies.ballIds[np.unique(sphere[chosen])])
+
     def volumetricStrain(self, id):
         """Cumulative volumetric strain of the measurement sphere of ball ``id`` (expansion positive)."""
         return self._ofBall("strain", id)

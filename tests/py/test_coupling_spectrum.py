@@ -43,6 +43,20 @@ def test_a_negative_mode_is_counted_and_no_damping_holds_it():
     assert growth_rate(K, 0.9) > 0
 
 
+def test_a_negative_mode_is_located_on_the_balls_it_moves():
+    # Three balls, the second pushed off by a negative spring stronger than its contacts' and coupled to
+    # the others only weakly: its mode is the negative one, and nearly all of it sits on that ball.
+    n, masses = 3, np.array([1.0, 2.0, 1.0])
+    K = np.eye(3 * n) * 1.0
+    K[3:6, 3:6] = -4.0 * np.eye(3)
+    K[0, 3] = K[3, 0] = K[6, 3] = K[3, 6] = 0.05
+    found = cs.negativeModeShares(K, masses, [1])
+    assert len(found) == 3 == cs.negativeModes(cs.eigenvalues(K, masses))
+    assert found[0][0] == pytest.approx(-2.0, rel=1e-3)  # -4 / m over the ball's mass 2
+    assert all(share > 0.99 for _, share in found)
+    assert all(share < 0.01 for _, share in cs.negativeModeShares(K, masses, [0, 2]))
+
+
 def test_the_contact_matrix_of_a_chain_has_its_known_top_and_critical_step():
     # n balls in a line along x, neighbours joined by kn, the two ends held by walls: the fixed-fixed chain,
     # omega_max^2 = 2 kn / m (1 + cos(pi / (n + 1))).

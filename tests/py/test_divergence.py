@@ -31,3 +31,18 @@ def test_a_box_without_a_skeleton_is_named_first_and_a_sound_scene_gets_the_dem_
     # a DEM step twice the critical one outranks a packing at 1.5 contacts per ball (ratio 2 against 1.33)
     both = divergence.causes(1, 4, 0.0, 1.0, 4e-6, 2e-6, None, 0.5, damping=0.7, contactsPerBall=1.5)
     assert "O.dt" in both[0] and "not a packing" in both[1]
+
+
+def test_a_sphere_at_a_drained_wall_names_the_drained_layer_below_the_damping_that_held_it():
+    at = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=0.2, contactsPerBall=5.2, wallImages=True,
+                           drainedLayerBall=189)
+    assert len(at) == 1 and "ball 189 cuts a drained wall" in at[0] and "raise the damping" in at[0]
+    # held by the damping that held the Mandel column, or not a sphere of the layer: the DEM sentence
+    for damping, ball in ((0.7, 189), (0.2, None)):
+        found = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=damping, contactsPerBall=5.2,
+                                  wallImages=True, drainedLayerBall=ball)
+        assert len(found) == 1 and "check the DEM itself" in found[0]
+    # a DEM step four times the critical one outranks the layer at damping 0.2 (4 against 3.5)
+    both = divergence.causes(1, 4, 0.0, 1.0, 8e-6, 2e-6, None, 0.5, damping=0.2, contactsPerBall=5.2,
+                             wallImages=True, drainedLayerBall=189)
+    assert "O.dt" in both[0] and "drained wall" in both[1]

@@ -74,6 +74,24 @@ def test_drained_top_wall_lets_the_pressure_decay_on_the_darcy_time_scale(scene)
     assert half / (0.197 * height**2 / c) == pytest.approx(1.0, rel=0.20)
 
 
+def test_the_wall_layer_is_the_balls_whose_spheres_cut_the_walls(scene):
+    cell = scene.cell
+    hold_walls(cell)
+    fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=1)
+    O.run(1, True)
+    top = O.bodies[cell.top_id].state.pos[1] - 0.5 * cell.thickness  # the wall's inner face
+    reach = {i: top - O.bodies[i].state.pos[1] for i in scene.ball_ids}
+    # a sphere of radius 2 r cuts the face when its ball's centre lies within 2 r of it (equal balls of r)
+    r = O.bodies[scene.ball_ids[0]].shape.radius
+    expected = sorted(i for i, d in reach.items() if d < 2 * r)
+    layer = fluid.wallLayer()
+    assert list(layer) == expected and 0 < len(layer) < len(scene.ball_ids)
+    both = fluid.wallLayer([cell.top_id, cell.bottom_id])
+    assert set(layer) < set(both)
+    with pytest.raises(ValueError, match="not walls the engine sees"):
+        fluid.wallLayer([scene.ball_ids[0]])
+
+
 def test_uniform_pressure_puts_u_times_area_on_every_wall(scene):
     cell = scene.cell
     hold_walls(cell)

@@ -81,6 +81,21 @@ void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>
     haveNetwork_ = false;
 }
 
+std::vector<unsigned char> FluidCore::drainedGapWalls() const {
+    std::vector<unsigned char> flags;
+    if (params_.drainedGap) markDrainedWalls(walls_, flags);
+    return flags;
+}
+
+StrainFitResult FluidCore::fitInputs() const {
+    StrainFitResult fit;
+    fit.weight = fit_.weight;
+    fit.wallWeight = fit_.wallWeight;
+    fit.drainedWall = drainedGapWalls();
+    fit.wantCurrent = forceModel_->needsStrainDerivative();
+    return fit;
+}
+
 void FluidCore::layoutSphereRadii(const std::vector<double>& callerRadius) {
     std::vector<double> rho;
     measurementRadii(callerRadius, params_.sphereFactor, params_.sphereRadius, rho);  // the packing rule sums them
@@ -173,6 +188,7 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
     const SphereLinks& L = membership_.links();
     diag_.timeMembership = secondsSince(clock);
     fit_.wantCurrent = forceModel_->needsStrainDerivative();
+    fit_.drainedWall = drainedGapWalls();
     fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
     diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, sphereRadius_, solidFraction_);

@@ -130,6 +130,10 @@ public:
 private:
     void checkFinite() const;
     void layoutSphereRadii(const std::vector<double>& callerRadius);
+    // A strain fit's inputs as the update's own fit has them (weights, drained walls, what the force model needs).
+    StrainFitResult fitInputs() const;
+    // The strain fit's drained-wall flags: the drained walls with drainedGap, none without.
+    std::vector<unsigned char> drainedGapWalls() const;
     Parameters params_;
     bool spatialOrder_ = true;
     SpatialOrder order_;

@@ -37,10 +37,7 @@ std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& call
     }
     const std::vector<Vec3> wallDisp(walls_.size(), Vec3::Zero());
     const SphereLinks& L = membership_.links();
-    StrainFitResult fit;
-    fit.weight = fit_.weight;
-    fit.wallWeight = fit_.wallWeight;
-    fit.wantCurrent = forceModel_->needsStrainDerivative();
+    StrainFitResult fit = fitInputs();
     fitStrainIncrementsFromReference(L, refPos_, disp, wallDisp, fit);
     std::vector<double> pressure(n, 0.0);
     applyUndrainedTerm(modulus_, fit.volumetricIncrement, pressure);
@@ -77,10 +74,7 @@ std::vector<double> FluidCore::wallFluidStiffness() const {
     const std::vector<Vec3> still(n, Vec3::Zero());
     const std::vector<double> zero(n, 0.0);
     const bool constrained = params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent;
-    StrainFitResult fit;
-    fit.weight = fit_.weight;
-    fit.wallWeight = fit_.wallWeight;
-    fit.wantCurrent = forceModel_->needsStrainDerivative();
+    StrainFitResult fit = fitInputs();
     std::vector<Vec3> balls, loaded, unloaded;
     for (size_t j = 0; j < nw; ++j) {
         std::vector<Vec3> wallDisp(nw, Vec3::Zero());

@@ -27,6 +27,7 @@ struct Parameters {
     bool substepping = true;                          // split the Darcy step below its stability limit
     bool networkCorrection = true;                    // scale conductances so the network has permeability k
     bool wallImages = false;                          // plane walls enter the fits as mirror images (Membership.hpp)
+    bool drainedGap = false;                          // images across drained walls stay out of the strain (StrainFit.hpp)
     bool cellVolumeConstraint = true;                 // a closed cell's mean pressure follows its volume (CellVolumeConstraint.hpp)
     // The lowest excess pore pressure the fluid takes, cavitation pressure - back pressure [Pa] (Cavitation.hpp);
     // -infinity: no cavitation.

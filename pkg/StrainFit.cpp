@@ -207,6 +207,14 @@ inline Mat3 scatterInverseInternal(const Mat3& m, double relTol, bool& degenerat
     return inv;
 }
 
+// Whether the image of mask's reflections crosses a wall flagged in drained (empty: none is).
+inline bool acrossDrainedWall(const SphereLinks& L, Index a, unsigned mask, const std::vector<unsigned char>& drained) {
+    if (drained.empty()) return false;
+    bool found = false;
+    forEachReflection(L, a, mask, [&](Index k) { found = found || drained[L.wall[k]]; });
+    return found;
+}
+
 // The fit of one member set about its centroids: G minimises sum |u~ - G x~|^2.
 struct SetFit {
     Vec3 centroid, meanDisp;
@@ -261,6 +269,12 @@ void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, 
     if (wallWeight == 1.0) weight.clear();  // all exactly 1 (equal balls): the fit's unweighted path, the same sums
 }
 
+void markDrainedWalls(const std::vector<Wall>& walls, std::vector<unsigned char>& flags) {
+    flags.clear();
+    if (std::none_of(walls.begin(), walls.end(), [](const Wall& w) { return w.drained; })) return;
+    for (const Wall& w : walls) flags.push_back(w.drained);
+}
+
 void fitStrainIncrements(const SphereLinks& L, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out) {
     std::vector<Vec3> ref(pos.size());
@@ -295,18 +309,34 @@ void fitStrainIncrementsFromReference(const SphereLinks& L, const std::vector<Ve
         SetFit f;
         solveGradient(s, f);
         if (mirrored && L.mirrorStart[a + 1] > L.mirrorStart[a]) {
-            // Images are points of the field like balls: the gradient fit takes them too.
+            // Images are points of the field like balls: the gradient fit takes them too. Those across a
+            // drained wall go to the pressure-gradient fit alone (gradientOnly, from the first of them on).
+            MomentSums gradientOnly;
+            bool split = false;
             for (Index m = L.mirrorStart[a]; m < L.mirrorStart[a + 1]; ++m) {
                 const Index b = L.mirrorBall[m];
                 const unsigned mask = L.mirrorMask[m];
                 auto dw = [&](Index k) -> const Vec3& { return wallDisp[L.wall[k]]; };
                 const Vec3 x = imageAcross(L, a, mask, ref[b], [&](Index k) { return Vec3(L.wallFoot[k] - dw(k)); }) - origin;
-                s.add(x, imageDisplacement(L, a, mask, disp[b], dw), weight ? weight[b] : 1.0);
+                const Vec3 u = imageDisplacement(L, a, mask, disp[b], dw);
+                const double w = weight ? weight[b] : 1.0;
+                if (acrossDrainedWall(L, a, mask, out.drainedWall)) {
+                    if (!split) gradientOnly = s;
+                    split = true;
+                    gradientOnly.add(x, u, w);
+                    continue;
+                }
+                s.add(x, u, w);
+                if (split) gradientOnly.add(x, u, w);
             }
-            solveGradient(s, f);
+            solveGradient(split ? gradientOnly : s, f);
+            out.ballInverse[a] = f.inverse;
+            out.ballCentroid[a] = f.centroid;
+            if (split) solveGradient(s, f);
+        } else {
+            out.ballInverse[a] = f.inverse;
+            out.ballCentroid[a] = f.centroid;
         }
-        out.ballInverse[a] = f.inverse;
-        out.ballCentroid[a] = f.centroid;
         bool feet = false;  // a wall represented by its foot point (none when images stand for every wall)
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             if (mirrored && L.wallMirrored[k]) continue;

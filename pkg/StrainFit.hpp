@@ -23,10 +23,18 @@ struct StrainFitResult {
     // counts in the strain (and pressure-gradient) fits by the solid it moves (doc/method.md section 2).
     std::vector<double> weight;
     double wallWeight = 1.0;
+    // Input, kept by the caller: one flag per wall, set where the wall is drained and its gap drains
+    // (Parameters::drainedGap; empty: none). A member's image across such a wall stays out of the strain and
+    // enters only the pressure-gradient fit (ballInverse, ballCentroid): a ball nearing a drained wall nears
+    // its own image, and that pair's approach is the compression of the gap between the ball and the drain,
+    // whose fluid the drain takes at once. Read as the sphere's compression, it raises the pressure that the
+    // seepage force then pushes the ball to the wall with: real negative modes of the coupled system
+    // (doc/method.md section 10, 8.).
+    std::vector<unsigned char> drainedWall;
     std::vector<Mat3> gradient;               // fitted displacement gradient du_i/dX_j of the increment
     std::vector<double> volumetricIncrement;  // log of the members' volume ratio (> 0: expansion; see StrainFit.cpp)
-    std::vector<Mat3> ballInverse;            // (pseudo-)inverse of the balls' scatter matrix, reused by the gradient fit
-    std::vector<Vec3> ballCentroid;           // balls' reference centroid, relative to the sphere's reference centre
+    std::vector<Mat3> ballInverse;            // (pseudo-)inverse of the balls' (and images') scatter matrix, reused by the gradient fit
+    std::vector<Vec3> ballCentroid;           // their reference centroid, relative to the sphere's reference centre
     // With wantCurrent: the members' (balls' and walls') scatter inverse and centroid in the current
     // configuration, whose log det the volumetric increment changes (the work force model's derivative).
     bool wantCurrent = false;
@@ -53,6 +61,9 @@ void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, 
 // relTol * trace marks the member set as degenerate (fewer than four non-coplanar points); the fit is then
 // restricted to the directions the members span and the strain in the others is set to zero.
 Mat3 scatterInverse(const Mat3& scatter, double relTol, bool& degenerate);
+
+// flags: one per wall, 1 where it is drained; left empty where none is.
+void markDrainedWalls(const std::vector<Wall>& walls, std::vector<unsigned char>& flags);
 
 void fitStrainIncrements(const SphereLinks& links, const std::vector<Vec3>& pos, const std::vector<Vec3>& disp,
                          const std::vector<Vec3>& wallDisp, StrainFitResult& out);

@@ -48,6 +48,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.c
 sys.path.insert(0, os.path.join(REPO, "scripts"))
 
 from analytic import report  # noqa: E402  (the scripts' own package, after the path is set)
+from msflow import engine_attributes  # noqa: E402
 
 PERTURBATION = 1e-6
 
@@ -71,6 +72,8 @@ def arguments(argv):
     p.add_argument("--resume", action="store_true", help="ensemble: keep the runs an earlier, stopped run of the same "
                                                          "states and replicas left in OUT/ensemble-work")
     p.add_argument("--perturb", action="store_true", help="also Ew x (1 + 1e-6), the round-off check")
+    p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
+                   help="terzaghi, mandel: another attribute of every msflow engine (--engine drainedGap=True)")
     p.add_argument("--quick", action="store_true", help="a smoke test: few steps, figures meaningless")
     p.add_argument("--out", default=os.path.join(REPO, "results", "accuracy"), help="results folder")
     p.add_argument("--doc", default=None, help="the document (default doc/accuracy.md; with --quick none)")
@@ -78,7 +81,9 @@ def arguments(argv):
     p.add_argument("--report-only", action="store_true", help="render the document from OUT/results.json")
     p.add_argument("--merge", default="", help="with --report-only: more results folders whose cases and rows "
                                                "join OUT's (runs split over processes, e.g. by --dampings)")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    args.engineExtra = engine_attributes.fromOptions(args.engine)
+    return args
 
 
 def merged(paths):

@@ -24,7 +24,7 @@ import sys
 
 from yade import O
 
-from msflow import consolidation, oedometer_scene as scene, provenance
+from msflow import consolidation, engine_attributes, oedometer_scene as scene, provenance
 from msflow.consolidation import CHECKS
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
@@ -58,7 +58,7 @@ def arguments(argv):
 def consolidate(args, modulus, multiplier, damping):
     O.loadTmp("column")
     scene_dt = O.dt
-    extra = {name: eval(value, {}) for name, value in (e.split("=", 1) for e in args.engine)}
+    extra = engine_attributes.fromOptions(args.engine)
     r = consolidation.run(modulus, multiplier * modulus, damping, step=args.step, steps=args.steps, law=args.law,
                           mode=args.mode, every=args.every, servo=args.servo, **extra)
     samples, exact = r["samples"], r["exact"]

@@ -16,8 +16,8 @@ with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, 
 --drained, those walls are drained (the pressure reflected oddly about theirs, as the engine does; still no
 Darcy flow, the limit of a slow drainage): the table then gives each negative mode's growth time in DEM steps
 and its share (of sum m |x|^2) on the drained walls' layer, the balls whose spheres cut those walls
-(MeasurementSphereFlowEngine.wallLayer). The table comes under a provenance line, ready for doc/method.md
-section 10.
+(MeasurementSphereFlowEngine.wallLayer). --engine sets any other attribute of the engine (--engine
+drainedGap=True). The table comes under a provenance line, ready for doc/method.md section 10.
 """
 import argparse
 import math
@@ -28,7 +28,7 @@ import time
 import numpy as np
 from yade import O
 
-from msflow import coupling_spectrum as cs, fluid_stiffness, oedometer_scene as scene, provenance
+from msflow import coupling_spectrum as cs, engine_attributes, fluid_stiffness, oedometer_scene as scene, provenance
 from msflow.consolidation import insert
 from msflow.engine import MeasurementSphereFlowEngine
 
@@ -45,8 +45,12 @@ def arguments(argv):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--drained", default="", help="walls made drained, comma-separated of " + ",".join(WALLS)
                    + " (default: every wall closed); the table then says where the negative modes sit")
+    p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE",
+                   help="another attribute of the engine (--engine drainedGap=True)")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    args.engineExtra = engine_attributes.fromOptions(args.engine)
+    return args
 
 
 #: The column's walls by the TriaxialStressController's names.
@@ -66,14 +70,15 @@ def contacts(bodies):
     return cs.contactMatrix(len(row), pairs, normals, kn, ks)
 
 
-def case(modulus, multiplier, model, images, damping, drained=()):
+def case(modulus, multiplier, model, images, damping, drained=(), extra=None):
     O.loadTmp("column")
     tsc = scene.controller()
     tsc.dead = True  # every wall held
     fluid = MeasurementSphereFlowEngine(label="fluid", verbose=False, pressureLaw="porosity",
                                         fluidModulus=multiplier * modulus, permeability=0.0, mode="coupled", every=1,
                                         forceModel=model, wallImages=images,
-                                        drainedWalls=[getattr(tsc, f"wall_{name}_id") for name in drained])
+                                        drainedWalls=[getattr(tsc, f"wall_{name}_id") for name in drained],
+                                        **(extra or {}))
     insert(fluid, damping)
     try:
         O.run(1, True)
@@ -112,6 +117,7 @@ def main(argv):
     if unknown:
         raise SystemExit(f"--drained: {unknown} are not walls of the column ({', '.join(WALLS)})")
     walls = f"the {' and '.join(drained)} walls drained, the others closed" if drained else "closed"
+    walls += "".join(f", {name} = {value!r}" for name, value in args.engineExtra.items())
     print(f"column: {args.nBalls} balls, every wall held, {walls}, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
     where = (" | negative modes' growth time 1 / sqrt(-lambda) [DEM steps] (most negative first) | their share on the "
@@ -125,7 +131,7 @@ def main(argv):
         for config in args.configs.split(","):
             model, walls = config.split(":")
             clock = time.time()
-            r = case(modulus, multiplier, model, walls == "images", args.damping, drained)
+            r = case(modulus, multiplier, model, walls == "images", args.damping, drained, args.engineExtra)
             located = ""
             if r["located"] is not None:
                 count, modes = r["located"]

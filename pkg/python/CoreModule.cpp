@@ -109,6 +109,7 @@ const std::vector<ParameterField>& parameterFields() {
         {"substepping", nullptr, &Parameters::substepping},
         {"networkCorrection", nullptr, &Parameters::networkCorrection},
         {"wallImages", nullptr, &Parameters::wallImages},
+        {"drainedGap", nullptr, &Parameters::drainedGap},
         {"cellVolumeConstraint", nullptr, &Parameters::cellVolumeConstraint},
         {"minimumPressure", &Parameters::minimumPressure},
         {"forceModel", nullptr, nullptr, [](const Parameters& p) { return forceModelName(p.forceModel); },

@@ -39,6 +39,12 @@ CORE_PARAMETERS = {
         "plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror images of the "
         "sphere's members (pressure reflected evenly at a closed wall, oddly about a drained wall's) instead of as one "
         "foot point: the seepage force by a wall then stays bounded without damping (doc/method.md section 10)"),
+    "drainedGap": (False, "-",
+        "with wallImages, a member's image across a drained wall enters the pressure-gradient fit of the sphere but "
+        "not its strain: a ball nearing a drained wall compresses the gap that the drain empties, not its sphere. "
+        "It removes the real negative modes of the coupled system in a drained wall's layer of balls, which stopped "
+        "Mandel's column at damping 0.2; False: the images enter the strain as at a closed wall, where the figures of "
+        "doc/ were measured (doc/method.md section 10, 8.)"),
     "cellVolumeConstraint": (True, "-",
         "with the consistent force model and walls that close a cell, shift every pressure by one amount at each update"
         " so that the mean pressure follows the cell's volume change (-Ew dV/V by volume weight; porosity law: -(Ew/n) "
@@ -59,6 +65,9 @@ CORE_PARAMETERS = {
     "pressureLaw": ("paper", "-",
         "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
 }
+
+#: The parameters that are True or False (their defaults say which).
+FLAGS = tuple(name for name, (default, *_) in CORE_PARAMETERS.items() if isinstance(default, bool))
 
 
 def _autoThreads(spheres):
@@ -156,7 +165,7 @@ class FluidCore(_core.CoreImpl):
         object.__setattr__(self, "_threads", None if n is None else int(n))
 
     def _apply(self, values):
-        for name in ("darcy", "substepping", "networkCorrection", "wallImages", "cellVolumeConstraint"):
+        for name in FLAGS:
             if not isinstance(values[name], (bool, np.bool_)):
                 raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
         for name in ("forceModel", "pressureLaw", "sphereRadius"):
@@ -168,8 +177,7 @@ class FluidCore(_core.CoreImpl):
                 numbers[name] = float(values[name])
             except (TypeError, ValueError):
                 raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
-        flags = {name: bool(values[name]) for name in ("darcy", "substepping", "networkCorrection", "wallImages",
-                                                       "cellVolumeConstraint")}
+        flags = {name: bool(values[name]) for name in FLAGS}
         choices = {name: values[name] for name in ("forceModel", "pressureLaw", "sphereRadius")}
         self.setParameters(dict(numbers, **flags, **choices))
 

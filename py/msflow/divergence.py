@@ -54,19 +54,18 @@ def bound(wallStresses, drainedPressure, fluidModulus, meanPressure=0.0, fluidSt
 MIN_DAMPING = 0.5
 
 
-#: Local damping that held the Mandel column's drained walls (doc/accuracy.md: every run at 0.2 stopped, none at
-#: 0.7): below it a diverging sphere that cuts a drained wall names the drained layer's instability.
+#: Local damping that held the Mandel column's drained walls without drainedGap (doc/accuracy.md: every run at
+#: 0.2 stopped, none at 0.7): below it, a diverging sphere that cuts a drained wall names the drained layer.
 DRAINED_LAYER_DAMPING = 0.7
 
 
 def drained_layer(ball, damping):
-    """The sentence for a diverging sphere, of ball *ball*, that cuts a drained wall."""
-    return (f"the sphere of ball {ball} cuts a drained wall, where the seepage force pushes a ball of the wall's layer "
-            "towards the drain with its own sphere's pressure, which its motion towards the wall raises: a real "
-            "negative mode of the coupled system wherever the layer's contacts are weaker than that push "
-            f"(doc/method.md section 10, 8.), which only Darcy flow to the wall holds; at NewtonIntegrator's damping "
-            f"{damping:g}, raise the damping (the Mandel column held at {DRAINED_LAYER_DAMPING:g}) or the permeability, "
-            "or close the wall")
+    """The sentence for a diverging sphere, of ball *ball*, that cuts a drained wall (without drainedGap)."""
+    return (f"the sphere of ball {ball} cuts a drained wall, where a ball nearing the wall compresses its own sphere "
+            "and the seepage force pushes it on to the drain: real negative modes of the coupled system wherever the "
+            "layer's contacts hold less than that push, which only Darcy flow to the wall drains (doc/method.md "
+            "section 10, 8.): set drainedGap=True, or raise NewtonIntegrator's damping from "
+            f"{damping:g} (the Mandel column held at {DRAINED_LAYER_DAMPING:g}) or the permeability")
 
 
 #: Contacts per ball below which the balls carry no skeleton (a frictional packing at rest has 4 to 6): their
@@ -83,11 +82,13 @@ def not_a_packing(contactsPerBall):
 
 
 def causes(every, stableEvery, darcyStep, stableDarcyStep, dt, stableDt, servoRatio, servoLimit, damping=1.0,
-           forceModel="consistent", contactsPerBall=None, wallImages=False, drainedLayerBall=None):
+           forceModel="consistent", contactsPerBall=None, wallImages=False, drainedLayerBall=None, drainedGap=False):
     """The settings that can make a run diverge, worst first, as sentences naming what to change;
-    *drainedLayerBall*: the diverging sphere's ball when that sphere cuts a drained wall."""
+    *drainedLayerBall*: the diverging sphere's ball when that sphere cuts a drained wall, which with wall images
+    and without *drainedGap* names the drained layer."""
     found = []
-    if drainedLayerBall is not None and forceModel == "consistent" and damping < DRAINED_LAYER_DAMPING:
+    if (drainedLayerBall is not None and forceModel == "consistent" and wallImages and not drainedGap
+            and damping < DRAINED_LAYER_DAMPING):
         found.append((DRAINED_LAYER_DAMPING / max(damping, 0.01), drained_layer(drainedLayerBall, damping)))
     if contactsPerBall is not None and contactsPerBall < MIN_CONTACTS:
         found.append((MIN_CONTACTS / max(contactsPerBall, 0.01), not_a_packing(contactsPerBall)))

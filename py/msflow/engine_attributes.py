@@ -2,6 +2,7 @@
 attributes in one table): name, default, unit, documentation and check. The constructor, the ValueErrors
 and the docstring are all made from this table; the attributes the core shares take their default, unit and
 documentation from the core's table, so each is written once in Python."""
+import ast
 import math
 
 from .core import CORE_PARAMETERS
@@ -11,7 +12,7 @@ MODES = ("auto", "coupled", "undrained", "lumped")
 #: The attributes the engine hands to its core as they are (darcy and wallImages it chooses itself: darcy off in
 #: mode 'undrained', wallImages by NewtonIntegrator's damping when None).
 CORE_SHARED = ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "sphereRadius", "substepping",
-               "networkCorrection", "cellVolumeConstraint", "forceModel", "pressureLaw")
+               "networkCorrection", "drainedGap", "cellVolumeConstraint", "forceModel", "pressureLaw")
 
 
 def _number(low=None, low_open=False, allow_zero=True):
@@ -129,6 +130,7 @@ ATTRIBUTES = {
                    "made an undamped consolidation diverge; off for equal balls above it, where the equal-ball figures "
                    "of doc/ were measured (chosen again when the damping changes; doc/method.md sections 2, 9 and 10)."
                    " Plane walls only; facets keep their foot points."),
+    "drainedGap": _shared("drainedGap", _flag),
     "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
     "cavitationPressure": (None, "Pa", _numberOrNone,
                            "Absolute pressure at which the pore water cavitates (about 2.3 kPa, water's vapour pressure at "
@@ -190,3 +192,18 @@ def docstring(summary):
     lines += ["", "Results (read-only):", ""]
     lines += [f"  {name}: {doc}" for name, doc in RESULTS.items()]
     return "\n".join(lines)
+
+
+def fromOptions(pairs):
+    """The engine attributes of a script's ``--engine NAME=VALUE`` options, as a dict (each value a Python literal:
+    ``drainedGap=True``, ``forceModel='work'``); ValueError for a pair that is not one."""
+    extra = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name:
+            raise ValueError(f"--engine: expected NAME=VALUE, got {pair!r}")
+        try:
+            extra[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
+    return extra

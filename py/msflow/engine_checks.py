@@ -139,10 +139,10 @@ class EngineChecks(object):
         diverging sphere's (-1: none, the lumped cell)."""
         d = eng._core.diagnostics() if eng._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
         contacts = eng._bodies.contactsPerBall()
-        layer = ball >= 0 and len(eng.drainedWalls) and ball in set(eng._wallLayer(list(eng.drainedWalls)).tolist())
+        layer = ball >= 0 and len(eng.drainedWalls) and ball in eng._wallLayer(list(eng.drainedWalls))
         return divergence.causes(eng._every or 1, self.stableEvery, d["darcyStep"], d["stableStep"], O.dt,
                                  self.stableDt, self.servoRatio, eng.servoLimit, eng._damping(), eng.forceModel,
-                                 contacts, eng._wallImages(), ball if layer else None)
+                                 contacts, eng._wallImages(), ball if layer else None, eng.drainedGap)
 
     @staticmethod
     def _wallStresses(eng, balls, wallPos):

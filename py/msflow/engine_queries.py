@@ -114,9 +114,8 @@ class EngineQueries(object):
 
     def wallLayer(self, ids=None):
         """Body ids of the balls whose measurement spheres cut any of the walls *ids* (default: the drainedWalls),
-        ascending: the layer of balls the fluid couples to those walls, as the last update's membership has it.
-        At a drained wall that layer is where the coupled system's static instability sits at low damping
-        (doc/method.md section 10, 8.)."""
+        ascending: the layer of balls the fluid couples to those walls, as the last update's membership has it
+        (at a drained wall, the layer whose approach to the drain the drain takes: doc/method.md section 10, 8.)."""
         self._ready()
         if self._mode == "lumped":
             raise ValueError("wallLayer: mode 'lumped' has one pressure for the cell, no measurement spheres")

@@ -129,7 +129,7 @@ def terzaghi_case(args, say):
                         continue  # auto's own run: the same engine settings
                     O.loadTmp("column")
                     r = consolidation.run(modulus, ew, damping, steps=steps, timeFactor=timeFactor, law="porosity",
-                                          readings=readings, **kw)
+                                          readings=readings, **kw, **args.engineExtra)
                     if name == "msflow auto" and not perturbed:
                         auto = (r["mode"], r["every"])
                     dts.append(r["dt"])
@@ -275,7 +275,8 @@ def mandel_case(args, say):
         runs = [(name, m, EW, False) for name, m in MANDEL_METHODS]
         if args.perturb:
             runs += [(name, m, EW * (1 + PERTURBATION), True) for name, m in MANDEL_METHODS if name in PERTURBED]
-        for name, method, ew, perturbed in runs:
+        for name, (kind, settings), ew, perturbed in runs:
+            method = (kind, dict(settings, **args.engineExtra) if kind == MSFLOW else settings)
             r = mandel_scene.run(method, elastic, ew, steps=steps, readings=readings, damping=damping)
             e = accuracy.mandel_errors(r["history"], r["nu"], r["nuU"])
             rows.append(dict(method=name, damping=damping, chosen=r["chosen"], failed=r["error"], errors=e,

@@ -36,7 +36,11 @@ def test_a_box_without_a_skeleton_is_named_first_and_a_sound_scene_gets_the_dem_
 def test_a_sphere_at_a_drained_wall_names_the_drained_layer_below_the_damping_that_held_it():
     at = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=0.2, contactsPerBall=5.2, wallImages=True,
                            drainedLayerBall=189)
-    assert len(at) == 1 and "ball 189 cuts a drained wall" in at[0] and "raise the damping" in at[0]
+    assert len(at) == 1 and "ball 189 cuts a drained wall" in at[0] and "set drainedGap=True" in at[0]
+    # with the gap drained there is no such mode to name
+    gap = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=0.2, contactsPerBall=5.2, wallImages=True,
+                            drainedLayerBall=189, drainedGap=True)
+    assert len(gap) == 1 and "check the DEM itself" in gap[0]
     # held by the damping that held the Mandel column, or not a sphere of the layer: the DEM sentence
     for damping, ball in ((0.7, 189), (0.2, None)):
         found = divergence.causes(1, 4, 0.0, 1.0, 1e-6, 2e-6, None, 0.5, damping=damping, contactsPerBall=5.2,

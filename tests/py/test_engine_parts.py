@@ -105,3 +105,12 @@ def test_the_cavitation_pair_is_checked_once_for_the_engine_and_the_scripts():
             check_fluid(SimpleNamespace(cavitation_pressure=bad[0], back_pressure=bad[1]))
         assert "cavitationPressure" not in str(err.value) and "backPressure" not in str(err.value)
     check_fluid(SimpleNamespace(cavitation_pressure=None, back_pressure=None))
+
+
+def test_a_scripts_engine_options_are_python_literals_by_name():
+    from msflow import engine_attributes
+    assert engine_attributes.fromOptions(["drainedGap=True", "forceModel='work'", "every=5"]) == dict(
+        drainedGap=True, forceModel="work", every=5)
+    for bad in ("drainedGap", "=1", "forceModel=work"):
+        with pytest.raises(ValueError, match="--engine"):
+            engine_attributes.fromOptions([bad])

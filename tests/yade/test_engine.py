@@ -92,6 +92,22 @@ def test_the_wall_layer_is_the_balls_whose_spheres_cut_the_walls(scene):
         fluid.wallLayer([scene.ball_ids[0]])
 
 
+def test_a_diverging_sphere_in_a_drained_layer_is_named_until_the_gap_drains(scene):
+    cell = scene.cell
+    hold_walls(cell)
+    newton = next(e for e in O.engines if isinstance(e, NewtonIntegrator))
+    newton.damping = 0.2  # below 0.5: wall images
+    fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=1)
+    O.run(1, True)
+    at, away = int(fluid.wallLayer()[0]), next(i for i in scene.ball_ids if i not in set(fluid.wallLayer()))
+    assert "cuts a drained wall" in fluid._checks.likelyCauses(fluid, at)[0]
+    assert not any("drained wall" in c for c in fluid._checks.likelyCauses(fluid, away))
+    fluid.drainedGap = True
+    O.run(1, True)
+    assert fluid._core.drainedGap  # the core fits with it from this update on
+    assert not any("drained wall" in c for c in fluid._checks.likelyCauses(fluid, at))
+
+
 def test_uniform_pressure_puts_u_times_area_on_every_wall(scene):
     cell = scene.cell
     hold_walls(cell)

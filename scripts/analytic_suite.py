@@ -82,7 +82,10 @@ def arguments(argv):
     p.add_argument("--merge", default="", help="with --report-only: more results folders whose cases and rows "
                                                "join OUT's (runs split over processes, e.g. by --dampings)")
     args = p.parse_args(argv)
-    args.engineExtra = engine_attributes.fromOptions(args.engine)
+    try:
+        args.engineExtra = engine_attributes.fromOptions(args.engine)
+    except ValueError as err:
+        p.error(str(err))
     return args
 
 

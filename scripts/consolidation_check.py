@@ -52,13 +52,18 @@ def arguments(argv):
                    help="also Darcy's part alone: the column held still, a uniform pressure drained at the top")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE", help="any other engine attribute")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    try:
+        args.engineExtra = engine_attributes.fromOptions(args.engine)
+    except ValueError as err:
+        p.error(str(err))
+    return args
 
 
 def consolidate(args, modulus, multiplier, damping):
     O.loadTmp("column")
     scene_dt = O.dt
-    extra = engine_attributes.fromOptions(args.engine)
+    extra = args.engineExtra
     r = consolidation.run(modulus, multiplier * modulus, damping, step=args.step, steps=args.steps, law=args.law,
                           mode=args.mode, every=args.every, servo=args.servo, **extra)
     samples, exact = r["samples"], r["exact"]

@@ -49,7 +49,10 @@ def arguments(argv):
                    help="another attribute of the engine (--engine drainedGap=True)")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     args = p.parse_args(argv)
-    args.engineExtra = engine_attributes.fromOptions(args.engine)
+    try:
+        args.engineExtra = engine_attributes.fromOptions(args.engine)
+    except ValueError as err:
+        p.error(str(err))
     return args
 
 

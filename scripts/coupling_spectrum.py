@@ -16,7 +16,8 @@ with how many modes need more than 0.2 and more than 0.7 (YADE's usual damping, 
 --drained, those walls are drained (the pressure reflected oddly about theirs, as the engine does; still no
 Darcy flow, the limit of a slow drainage): the table then gives each negative mode's growth time in DEM steps
 and its share (of sum m |x|^2) on the drained walls' layer, the balls whose spheres cut those walls
-(MeasurementSphereFlowEngine.wallLayer). --engine sets any other attribute of the engine (--engine
+(MeasurementSphereFlowEngine.wallLayer), and the flutter modes' that need more than 0.7 of damping, with their
+share on the balls without contacts (msflow.coupling_spectrum.unheldModes). --engine sets any other attribute of the engine (--engine
 drainedGap=True). The table comes under a provenance line, ready for doc/method.md section 10.
 """
 import argparse
@@ -104,7 +105,8 @@ def case(modulus, multiplier, model, images, damping, drained=(), extra=None):
     located = None
     if drained:
         layer = np.flatnonzero(np.isin(bodies.ballIds, fluid.wallLayer()))
-        located = (len(layer), cs.negativeModeShares(K, masses, layer))
+        loose = np.flatnonzero(np.abs(contacts(bodies)).reshape(len(masses), 3, -1).sum(axis=(1, 2)) == 0)
+        located = (len(layer), len(loose), cs.unheldModes(K, masses, {"layer": layer, "loose": loose}))
     return dict(located=located, ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._checks.stableDt, perBall=perBall,
                 negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),
                 omega=float(abs(np.sqrt(complex(lam[worst])).real)), over02=int(np.sum(need > 0.2)),
@@ -124,12 +126,13 @@ def main(argv):
     print(f"column: {args.nBalls} balls, every wall held, {walls}, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)
     where = (" | negative modes' growth time 1 / sqrt(-lambda) [DEM steps] (most negative first) | their share on the "
-             "drained walls' layer (balls in it)") if drained else ""
+             "drained walls' layer (balls in it) | flutter needing > 0.7: mean share on the layer / on balls without "
+             "contacts (balls without contacts)") if drained else ""
     print("| Ew / M | force model, walls | fluid's largest eigenvalue / stiffest ball's own k_f / m | the engine's "
           "power iteration / that eigenvalue (its time) | critical step "
           "[us]: exact / engine / from each ball's own spring (O.dt) | real negative modes | flutter: largest "
           "damping needed (omega [1/s]) | modes needing > 0.2 / > 0.7 (of all)" + where + " | wall time |")
-    print("|---" * (9 + 2 * bool(drained)) + "|")
+    print("|---" * (9 + 3 * bool(drained)) + "|")
     for multiplier in (float(m) for m in args.multipliers.split(",")):
         for config in args.configs.split(","):
             model, walls = config.split(":")
@@ -137,9 +140,14 @@ def main(argv):
             r = case(modulus, multiplier, model, walls == "images", args.damping, drained, args.engineExtra)
             located = ""
             if r["located"] is not None:
-                count, modes = r["located"]
-                located = (" | " + (", ".join(f"{1 / math.sqrt(-lam) / O.dt:.0f}" for lam, _ in modes) or "-") + " | "
-                           + (", ".join(f"{share:.2f}" for _, share in modes) or "-") + f" ({count})")
+                count, loose, modes = r["located"]
+                negative = [m for m in modes if math.isinf(m["need"])]
+                flutter = [m for m in modes if not math.isinf(m["need"])]
+                located = (" | " + (", ".join(f"{1 / math.sqrt(-m['lam'].real) / O.dt:.0f}" for m in negative) or "-")
+                           + " | " + (", ".join(f"{m['shares']['layer']:.2f}" for m in negative) or "-") + f" ({count})"
+                           + " | " + (f"{np.mean([m['shares']['layer'] for m in flutter]):.2f} / "
+                                      f"{np.mean([m['shares']['loose'] for m in flutter]):.2f}" if flutter else "-")
+                           + f" ({loose})")
             print(f"| {multiplier:g} | {model}, {'wall images' if walls == 'images' else 'foot points'} | {r['ratio']:.1f} | "
                   f"{r['power']:.3f} ({1e3 * r['powerTime']:.0f} ms) | "
                   f"{1e6 * r['exact']:.1f} / {1e6 * r['engine']:.1f} / {1e6 * r['perBall']:.1f} ({1e6 * O.dt:.1f}) | "

@@ -65,21 +65,27 @@ def negativeModes(lam, tolerance=1e-9):
     return int(np.sum((lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)))
 
 
-def negativeModeShares(stiffness, masses, rows, tolerance=1e-9):
-    """For each real negative mode of m^-1 K (most negative first): (lambda [1/s^2], the share of the mode's
-    kinetic norm, sum over balls of m |x|^2, on the balls of *rows*): where in the scene the static
-    instability sits. Eigenvectors of the similar matrix m^-1/2 K m^-1/2, whose squared components are that
-    norm's shares."""
+def unheldModes(stiffness, masses, groups, damping=0.7, tolerance=1e-9):
+    """The modes of m^-1 K that a local damping of *damping* does not hold, worst first: the real negative ones
+    (need inf) and the flutter modes needing more (:func:`dampingNeeded`), one of each conjugate pair. Each a
+    dict: lambda [1/s^2], need, and shares, the share of the mode's kinetic norm (sum over balls of m |x|^2)
+    on the ball rows of each of *groups* (name -> rows): where in the scene it sits. Eigenvectors of the
+    similar matrix m^-1/2 K m^-1/2, whose squared components are that norm's shares."""
     s = np.repeat(1 / np.sqrt(np.asarray(masses, float)), 3)
     lam, vectors = np.linalg.eig(s[:, None] * stiffness * s[None, :])
     top = float(np.abs(lam).max(initial=0.0))
-    negative = np.flatnonzero((lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top))
-    mask = np.zeros(len(masses), dtype=bool)
-    mask[np.asarray(rows, dtype=int)] = True
+    negative = (lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)
+    need = np.where(negative, np.inf, dampingNeeded(lam))
+    chosen = np.flatnonzero((need > damping) & (lam.imag >= -tolerance * top))
+    masks = {}
+    for name, rows in groups.items():
+        masks[name] = np.zeros(len(masses), dtype=bool)
+        masks[name][np.asarray(rows, dtype=int)] = True
     found = []
-    for j in negative[np.argsort(lam.real[negative])]:
+    for j in chosen[np.lexsort((lam.real[chosen], -need[chosen]))]:
         weight = (np.abs(vectors[:, j]) ** 2).reshape(-1, 3).sum(axis=1)
-        found.append((float(lam.real[j]), float(weight[mask].sum() / weight.sum())))
+        found.append(dict(lam=complex(lam[j]), need=float(need[j]),
+                          shares={name: float(weight[m].sum() / weight.sum()) for name, m in masks.items()}))
     return found
 
 

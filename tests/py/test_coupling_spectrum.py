@@ -43,18 +43,30 @@ def test_a_negative_mode_is_counted_and_no_damping_holds_it():
     assert growth_rate(K, 0.9) > 0
 
 
-def test_a_negative_mode_is_located_on_the_balls_it_moves():
-    # Three balls, the second pushed off by a negative spring stronger than its contacts' and coupled to
-    # the others only weakly: its mode is the negative one, and nearly all of it sits on that ball.
+def test_the_modes_damping_does_not_hold_are_located_on_the_balls_they_move():
+    # Three balls: the second pushed off by a negative spring stronger than its contacts' and coupled to the
+    # others only weakly (three negative modes, nearly all on it); the first and third joined by a circulatory
+    # pair of strength b in x and y (flutter, need pi g / omega with s^2 = 1 +- i b).
     n, masses = 3, np.array([1.0, 2.0, 1.0])
     K = np.eye(3 * n) * 1.0
     K[3:6, 3:6] = -4.0 * np.eye(3)
     K[0, 3] = K[3, 0] = K[6, 3] = K[3, 6] = 0.05
-    found = cs.negativeModeShares(K, masses, [1])
-    assert len(found) == 3 == cs.negativeModes(cs.eigenvalues(K, masses))
-    assert found[0][0] == pytest.approx(-2.0, rel=1e-3)  # -4 / m over the ball's mass 2
-    assert all(share > 0.99 for _, share in found)
-    assert all(share < 0.01 for _, share in cs.negativeModeShares(K, masses, [0, 2]))
+    b = 0.8
+    K[0, 6], K[6, 0] = b, -b
+    K[1, 7], K[7, 1] = b, -b
+    lam = cs.eigenvalues(K, masses)
+    found = cs.unheldModes(K, masses, {"second": [1], "ends": [0, 2]}, damping=0.7)
+    negative = [m for m in found if math.isinf(m["need"])]
+    assert len(negative) == 3 == cs.negativeModes(lam)
+    assert negative[0]["lam"].real == pytest.approx(-2.0, rel=1e-2)  # -4 / m over the ball's mass 2
+    assert all(m["shares"]["second"] > 0.99 for m in negative)
+    flutter = [m for m in found if not math.isinf(m["need"])]
+    s = np.sqrt(complex(1, b))
+    assert len(flutter) == 2  # one of each conjugate pair, the x and the y one
+    assert all(m["need"] == pytest.approx(math.pi * abs(s.imag) / abs(s.real), rel=1e-2) for m in flutter)
+    assert all(m["shares"]["ends"] > 0.99 for m in flutter)
+    above = cs.unheldModes(K, masses, {}, damping=2.0)  # above every flutter's need, only the negative ones remain
+    assert [m["lam"] for m in above] == [m["lam"] for m in negative]
 
 
 def test_the_contact_matrix_of_a_chain_has_its_known_top_and_critical_step():

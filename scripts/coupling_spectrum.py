@@ -121,7 +121,8 @@ def main(argv):
     unknown = sorted(set(drained) - set(WALLS))
     if unknown:
         raise SystemExit(f"--drained: {unknown} are not walls of the column ({', '.join(WALLS)})")
-    walls = f"the {' and '.join(drained)} walls drained, the others closed" if drained else "closed"
+    walls = (f"the {' and '.join(drained)} wall{'s' if len(drained) > 1 else ''} drained, the others closed" if drained
+             else "closed")
     walls += "".join(f", {name} = {value!r}" for name, value in args.engineExtra.items())
     print(f"column: {args.nBalls} balls, every wall held, {walls}, no Darcy flow, O.dt {O.dt:.3g} s, NewtonIntegrator "
           f"damping {args.damping:g}; constrained modulus M {modulus:.3g} Pa (dry step of 1 kPa)", flush=True)

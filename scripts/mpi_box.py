@@ -16,7 +16,9 @@ tests/yade/test_mpi.py and scripts/benchmark_mpi.py run it.
 """
 import argparse
 import json
+import sys
 import time
+import traceback
 
 import numpy as np
 from yade import O
@@ -111,6 +113,17 @@ def split_run(mp):
     return seconds, mp.comm.gather({i: list(O.forces.permF(i)) for i in own}, root=0)
 
 
+def abort_all(mp):
+    """The master's end of a failed split run: its error printed, every process stopped (MPI_Abort). The ranks
+    stop the step with the same error (msflow.mpi_link), but what YADE 2023.02a's mpy then does with spawned
+    workers that raised is left to Open MPI's finalisation, which now and then hung the script for minutes
+    (a test's run, once in several under load)."""
+    traceback.print_exc()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    mp.comm.Abort(1)
+
+
 def record(seconds, held):
     p = flow.pressures() if flow else np.zeros(max(ids) + 1)
     json.dump(dict(ids=ids, pressures=[float(p[i]) for i in ids], positions=[list(O.bodies[i].state.pos) for i in ids],
@@ -129,7 +142,12 @@ else:
         print(f"mpi_box: ready; at the prompt: mp.mpirun(steps, {args.np}), then flow.updates, flow.meanPressure() "
               f"(on the master), mp.disconnect()", flush=True)
     else:
-        seconds, held = split_run(mp)
+        try:
+            seconds, held = split_run(mp)
+        except BaseException:
+            if mp.rank == 0:  # every rank has stopped with the engine's error: end them all, at once
+                abort_all(mp)
+            raise
         if mp.rank == 0:
             record(seconds, held)
             mp.disconnect()

@@ -82,10 +82,7 @@ def arguments(argv):
     p.add_argument("--merge", default="", help="with --report-only: more results folders whose cases and rows "
                                                "join OUT's (runs split over processes, e.g. by --dampings)")
     args = p.parse_args(argv)
-    try:
-        args.engineExtra = engine_attributes.fromOptions(args.engine)
-    except ValueError as err:
-        p.error(str(err))
+    args.engineExtra = engine_attributes.fromOptions(args.engine, p)
     return args
 
 

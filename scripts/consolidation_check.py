@@ -53,10 +53,7 @@ def arguments(argv):
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     p.add_argument("--engine", action="append", default=[], metavar="NAME=VALUE", help="any other engine attribute")
     args = p.parse_args(argv)
-    try:
-        args.engineExtra = engine_attributes.fromOptions(args.engine)
-    except ValueError as err:
-        p.error(str(err))
+    args.engineExtra = engine_attributes.fromOptions(args.engine, p)
     return args
 
 

@@ -50,10 +50,7 @@ def arguments(argv):
                    help="another attribute of the engine (--engine drainedGap=True)")
     p.add_argument("--cache", default="results/consolidation", help="folder keeping the built column")
     args = p.parse_args(argv)
-    try:
-        args.engineExtra = engine_attributes.fromOptions(args.engine)
-    except ValueError as err:
-        p.error(str(err))
+    args.engineExtra = engine_attributes.fromOptions(args.engine, p)
     return args
 
 

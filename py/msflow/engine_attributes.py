@@ -194,16 +194,22 @@ def docstring(summary):
     return "\n".join(lines)
 
 
-def fromOptions(pairs):
+def fromOptions(pairs, parser=None):
     """The engine attributes of a script's ``--engine NAME=VALUE`` options, as a dict (each value a Python literal:
-    ``drainedGap=True``, ``forceModel='work'``); ValueError for a pair that is not one."""
+    ``drainedGap=True``, ``forceModel='work'``); a pair that is not one is a ValueError, or the usage error of
+    the script's argparse *parser* when given."""
     extra = {}
     for pair in pairs:
         name, sep, value = pair.partition("=")
-        if not sep or not name:
-            raise ValueError(f"--engine: expected NAME=VALUE, got {pair!r}")
         try:
-            extra[name] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
+            if not sep or not name:
+                raise ValueError(f"--engine: expected NAME=VALUE, got {pair!r}")
+            try:
+                extra[name] = ast.literal_eval(value)
+            except (ValueError, SyntaxError):
+                raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
+        except ValueError as err:
+            if parser is None:
+                raise
+            parser.error(str(err))
     return extra

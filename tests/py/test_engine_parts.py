@@ -114,3 +114,6 @@ def test_a_scripts_engine_options_are_python_literals_by_name():
     for bad in ("drainedGap", "=1", "forceModel=work"):
         with pytest.raises(ValueError, match="--engine"):
             engine_attributes.fromOptions([bad])
+    import argparse
+    with pytest.raises(SystemExit):  # a script's parser reports it as its usage error
+        engine_attributes.fromOptions(["forceModel=work"], argparse.ArgumentParser())

@@ -93,7 +93,8 @@ def case(modulus, multiplier, model, images, damping, drained=(), extra=None):
     power = fluid_stiffness.largestEigenvalue(core.fluidStiffnessProduct, masses)  # as the engine's check does
     powerTime = time.perf_counter() - clock
     own = float(np.max(fluid._checks.ballStiffness(fluid) / masses))
-    K = contacts(bodies) + Kf
+    Kc = contacts(bodies)
+    K = Kc + Kf
     lam = cs.eigenvalues(K, masses)
     need = cs.dampingNeeded(lam)
     finite = need[np.isfinite(need)]
@@ -102,7 +103,7 @@ def case(modulus, multiplier, model, images, damping, drained=(), extra=None):
     located = None
     if drained:
         layer = np.flatnonzero(np.isin(bodies.ballIds, fluid.wallLayer()))
-        loose = np.flatnonzero(np.abs(contacts(bodies)).reshape(len(masses), 3, -1).sum(axis=(1, 2)) == 0)
+        loose = np.flatnonzero(np.abs(Kc).reshape(len(masses), 3, -1).sum(axis=(1, 2)) == 0)
         located = (len(layer), len(loose), cs.unheldModes(K, masses, {"layer": layer, "loose": loose}))
     return dict(located=located, ratio=fluidTop / own, power=power / fluidTop, powerTime=powerTime, exact=cs.criticalStep(lam), engine=fluid._checks.stableDt, perBall=perBall,
                 negative=cs.negativeModes(lam), need=float(finite.max(initial=0.0)),

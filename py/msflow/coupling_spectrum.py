@@ -59,10 +59,15 @@ def criticalStep(lam):
     return 2 / math.sqrt(top) if top > 0 else math.inf
 
 
+def realNegative(lam, tolerance=1e-9):
+    """Which eigenvalues are real and negative (beyond *tolerance* x the largest |lambda|)."""
+    top = float(np.abs(lam).max(initial=0.0))
+    return (lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)
+
+
 def negativeModes(lam, tolerance=1e-9):
     """How many eigenvalues are real and negative (beyond *tolerance* x the largest |lambda|)."""
-    top = float(np.abs(lam).max(initial=0.0))
-    return int(np.sum((lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)))
+    return int(np.sum(realNegative(lam, tolerance)))
 
 
 def unheldModes(stiffness, masses, groups, damping=0.7, tolerance=1e-9):
@@ -73,10 +78,8 @@ def unheldModes(stiffness, masses, groups, damping=0.7, tolerance=1e-9):
     similar matrix m^-1/2 K m^-1/2, whose squared components are that norm's shares."""
     s = np.repeat(1 / np.sqrt(np.asarray(masses, float)), 3)
     lam, vectors = np.linalg.eig(s[:, None] * stiffness * s[None, :])
-    top = float(np.abs(lam).max(initial=0.0))
-    negative = (lam.real < -tolerance * top) & (np.abs(lam.imag) <= tolerance * top)
-    need = np.where(negative, np.inf, dampingNeeded(lam))
-    chosen = np.flatnonzero((need > damping) & (lam.imag >= -tolerance * top))
+    need = np.where(realNegative(lam, tolerance), np.inf, dampingNeeded(lam))
+    chosen = np.flatnonzero((need > damping) & (lam.imag >= -tolerance * float(np.abs(lam).max(initial=0.0))))
     masks = {}
     for name, rows in groups.items():
         masks[name] = np.zeros(len(masses), dtype=bool)

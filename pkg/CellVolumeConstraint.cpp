@@ -12,12 +12,15 @@ namespace msflow {
 
 namespace {
 // A point inside the cell: the balls' centroid, or the walls' (inside a convex cell too).
-Vec3 interiorPoint(const std::vector<Wall>& walls, const std::vector<Vec3>& pos, const std::vector<Index>& byCaller) {
+Vec3 interiorPoint(const std::vector<Wall>& walls, const std::vector<Vec3>& pos, const std::vector<Index>& byCaller,
+                   double count, const Partition& part) {
     Vec3 c = Vec3::Zero();
-    if (!pos.empty()) {
-        const double w = 1.0 / double(pos.size());
-        forEachInCallerOrder(byCaller, Index(pos.size()), [&](Index a) { c += w * pos[a]; });
-        return c;
+    if (count > 0) {
+        const double w = 1.0 / count;
+        forEachOwnedInCallerOrder(part, byCaller, Index(pos.size()), [&](Index a) { c += w * pos[a]; });
+        std::vector<double> sum{c[0], c[1], c[2]};
+        part.sum(sum);
+        return Vec3(sum[0], sum[1], sum[2]);
     }
     for (const Wall& wall : walls) c += wall.position;
     return c / double(walls.size());
@@ -32,26 +35,31 @@ CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& par
                                                             const std::vector<Vec3>& pos, const std::vector<Index>& byCaller,
                                                             const std::vector<double>& radius, double ballVolumeSum,
                                                             const std::vector<double>& strainIncrement,
-                                                            const std::vector<double>& solidFraction) {
+                                                            const std::vector<double>& solidFraction, const Partition& part) {
     Shift out;
     if (walls.empty()) return out;
+    double count = 0;  // the cell's balls
+    forEachOwnedInCallerOrder(part, byCaller, Index(pos.size()), [&](Index) { count += 1; });
+    count = part.sum(count);
     try {
-        out.cell = closedCellGeometry(walls, interiorPoint(walls, pos, byCaller));
+        out.cell = closedCellGeometry(walls, interiorPoint(walls, pos, byCaller, count, part));
     } catch (const std::invalid_argument&) {
         return out;  // an open cell has no volume to follow
     }
     const CellGeometry& cell = out.cell;
     const double previous = volume;
     volume = cell.volume;
-    if (!std::isfinite(previous) || radius.empty()) return out;
+    if (!std::isfinite(previous) || !(count > 0)) return out;
     const double strain = (cell.volume - previous) / previous;
     // sum w de over the balls, w = r^3 (each sphere's share of the mixture), and the porosity law's sum w n
-    double weightedStrain = 0, weightedPorosity = 0;
-    forEachInCallerOrder(byCaller, Index(radius.size()), [&](Index i) {
+    std::vector<double> sums{0.0, 0.0};
+    forEachOwnedInCallerOrder(part, byCaller, Index(radius.size()), [&](Index i) {
         const double w = radius[i] * radius[i] * radius[i];
-        weightedStrain += w * strainIncrement[i];
-        if (params.pressureLaw == PressureLawKind::Porosity) weightedPorosity += w * std::max(1.0 - solidFraction[i], 0.01);
+        sums[0] += w * strainIncrement[i];
+        if (params.pressureLaw == PressureLawKind::Porosity) sums[1] += w * std::max(1.0 - solidFraction[i], 0.01);
     });
+    part.sum(sums);
+    const double weightedStrain = sums[0], weightedPorosity = sums[1];
     out.value = params.pressureLaw == PressureLawKind::Paper
                     ? -params.fluidModulus * (strain - weightedStrain / ballVolumeSum)
                     : -params.fluidModulus * (strain / cellPorosity(ballVolumeSum, cell.volume) - weightedStrain / weightedPorosity);
@@ -67,8 +75,8 @@ CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& par
 double CellVolumeConstraint::apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
                                    const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
                                    const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
-                                   std::vector<double>& pressure, std::vector<Vec3>& wallForce) {
-    const Shift s = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction);
+                                   std::vector<double>& pressure, std::vector<Vec3>& wallForce, const Partition& part) {
+    const Shift s = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction, part);
     if (s.value == 0) return 0;
     for (double& p : pressure) p += s.value;
     for (size_t w = 0; w < walls.size(); ++w)
@@ -79,8 +87,9 @@ double CellVolumeConstraint::apply(const Parameters& params, const std::vector<W
 double CellVolumeConstraint::applyToPressures(const Parameters& params, const std::vector<Wall>& walls,
                                               const std::vector<Vec3>& pos, const std::vector<Index>& byCaller,
                                               const std::vector<double>& radius, double ballVolumeSum, const std::vector<double>& strainIncrement,
-                                              const std::vector<double>& solidFraction, std::vector<double>& pressure) {
-    const double shift = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction).value;
+                                              const std::vector<double>& solidFraction, std::vector<double>& pressure,
+                                              const Partition& part) {
+    const double shift = shiftFor(params, walls, pos, byCaller, radius, ballVolumeSum, strainIncrement, solidFraction, part).value;
     for (double& p : pressure) p += shift;
     return shift;
 }

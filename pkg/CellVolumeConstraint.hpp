@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Parameters.hpp"
+#include "Partition.hpp"
 #include "SpatialOrder.hpp"
 #include "Types.hpp"
 #include "Walls.hpp"
@@ -28,17 +29,18 @@ struct CellVolumeConstraint {
 
     // Shifts pressure and corrects wallForce for the walls at their current positions; returns the shift [Pa]
     // (0 when the walls close no cell, or at the first update). ballVolumeSum is sum r^3 [m3 / (4 pi / 3)].
+    // part: the balls are part of the cell's (Partition.hpp); the sums over the cell are every core's.
     // Throws NumericalFailure when the shift is not finite. byCaller: the balls in the caller's order, which the
     // sums over them follow (SphereLinks::byCaller).
     double apply(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
                  const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
                  const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
-                 std::vector<double>& pressure, std::vector<Vec3>& wallForce);
+                 std::vector<double>& pressure, std::vector<Vec3>& wallForce, const Partition& part = wholeCell());
     // The same shift of pressure alone, for a force stage that comes after it and gives the walls their share.
     double applyToPressures(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
                             const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
                             const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction,
-                            std::vector<double>& pressure);
+                            std::vector<double>& pressure, const Partition& part = wholeCell());
 
 private:
     struct Shift {
@@ -47,7 +49,7 @@ private:
     };
     Shift shiftFor(const Parameters& params, const std::vector<Wall>& walls, const std::vector<Vec3>& pos,
                    const std::vector<Index>& byCaller, const std::vector<double>& radius, double ballVolumeSum,
-                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction);
+                   const std::vector<double>& strainIncrement, const std::vector<double>& solidFraction, const Partition& part);
 };
 
 }  // namespace msflow

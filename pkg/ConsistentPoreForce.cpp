@@ -23,7 +23,7 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
     const size_t nw = in.walls.size();
     // Each sphere's pressure is carried to the wall along its fitted gradient, so a linear field is exact.
     std::vector<double> weighted(nw, 0.0), weight(nw, 0.0);
-    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, n, [&](Index a) {
         if (L.wallStart[a + 1] == L.wallStart[a]) return;
         const double rho = in.sphereRadius[a];
         const Vec3& grad = gradient[a];
@@ -34,6 +34,8 @@ void ConsistentPoreForce::compute(const PoreForceInput& in, const std::vector<do
             weight[L.wall[k]] += disc;
         }
     });
+    L.part().sum(weighted);
+    L.part().sum(weight);
     wallForce.assign(nw, Vec3::Zero());
     std::vector<double> layerPerDisc(nw, 0.0);  // a drained wall's layer force per unit of cut disc [Pa]
     for (size_t w = 0; w < nw; ++w) {

@@ -110,11 +110,13 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         std::copy(mine.begin(), mine.end(), net.ghost.begin() + net.ghostStart[lo]);
     }
     // The sums of the volumes and moments in the caller's sphere order, whatever the thread count and layout.
-    double volume = 0, moment = 0;
-    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
-        volume += sphereVolume(rho[a]);
-        moment += net.sphereMoment[a];
+    std::vector<double> sums{0.0, 0.0};  // the volumes and the moments, over the cell
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, n, [&](Index a) {
+        sums[0] += sphereVolume(rho[a]);
+        sums[1] += net.sphereMoment[a];
     });
+    L.part().sum(sums);
+    const double volume = sums[0], moment = sums[1];
     // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
     // only if sum_B w_AB d_AB^2 = 6 V_A; images make spheres at walls count like interior ones.
     net.meanFieldCorrection = (params.networkCorrection && moment > 0) ? 6 * volume / moment : 1.0;
@@ -129,8 +131,9 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (c[k] *= kappa);
         for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghost[g].conductance *= kappa);
         // Gershgorin: every eigenvalue of K lies below max_A 2 (M_A/V_A) sum of the sphere's conductances.
-        maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
+        if (L.part().owns(a)) maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
     }
+    maxExtent = L.part().max(maxExtent);  // every core then takes the same sub-steps
     net.stableStep = maxExtent > 0 ? 2 / maxExtent : std::numeric_limits<double>::infinity();
 }
 
@@ -144,6 +147,7 @@ long exchangeFluid(const DarcyNetwork& net, const SphereLinks& L, double dt, boo
     const Index n = Index(p.size());
     scratch.resize(n);
     for (long s = 0; s < steps; ++s) {
+        L.part().refresh(p);  // a halo sphere's flow lacks the neighbours beyond the halo: its owner's pressure
 #pragma omp parallel for schedule(static)
         for (Index a = 0; a < n; ++a) {
             double flow = 0;
@@ -161,12 +165,14 @@ long exchangeFluid(const DarcyNetwork& net, const SphereLinks& L, double dt, boo
 
 double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxIterations) {
     const Index n = Index(net.rate.size());
-    if (n == 0 || !std::isfinite(net.stableStep)) return std::numeric_limits<double>::infinity();
+    // (a core holding part of a cell iterates with the others even without balls of its own)
+    if ((n == 0 && L.part().whole()) || !std::isfinite(net.stableStep)) return std::numeric_limits<double>::infinity();
     // K is self-adjoint in the storage-weighted product <x, y> = sum x y / rate.
+    const Partition& part = L.part();
     auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) {
         double s = 0;
-        forEachInCallerOrder(L.byCaller, n, [&](Index a) { s += x[a] * y[a] / net.rate[a]; });
-        return s;
+        forEachOwnedInCallerOrder(part, L.byCaller, n, [&](Index a) { s += x[a] * y[a] / net.rate[a]; });
+        return part.sum(s);
     };
     std::vector<double> y(n), ky(n);
     unsigned long long state = 0x9E3779B97F4A7C15ull;
@@ -179,6 +185,7 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
         const double norm = std::sqrt(dot(y, y));
         if (!(norm > 0)) break;
         for (auto& v : y) v /= norm;
+        part.refresh(y);  // the halo's rows (its own random start, then K y, which a halo sphere cannot form) from their owners
         applyOperator(net, L, y, ky);
         const double next = dot(y, ky);
         y.swap(ky);
@@ -193,8 +200,8 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
 
 double fluidContent(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& p) {
     double s = 0;
-    forEachInCallerOrder(L.byCaller, Index(p.size()), [&](Index a) { s += p[a] / net.rate[a]; });
-    return s;
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, Index(p.size()), [&](Index a) { s += p[a] / net.rate[a]; });
+    return L.part().sum(s);
 }
 
 }  // namespace msflow

@@ -45,6 +45,8 @@ void linkWeights(const SphereLinks& links, const std::vector<double>& radius, st
 
 // Advances the pressures by dt; splits dt into equal sub-steps no longer than half the stable bound when
 // substepping, else takes one step (which may diverge: that is what the switch is for). Returns the count.
+// On a core that holds part of the cell (SphereLinks::partition) the halo's pressures are refreshed from their
+// owners before every sub-step, so that the owned spheres' flows are the whole cell's.
 long exchangeFluid(const DarcyNetwork& net, const SphereLinks& links, double dt, bool substepping,
                    std::vector<double>& pressure, std::vector<double>& scratch);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -33,10 +34,15 @@ void requireFinite(const std::vector<Vec3>& v, const char* name) {
 }
 }  // namespace
 
-FluidCore::FluidCore(const Parameters& params) { setParameters(params); }
+FluidCore::FluidCore(const Parameters& params) {
+    membership_.setPartition(partition_.get());
+    setParameters(params);
+}
 
 void FluidCore::setParameters(const Parameters& params) {
     params.validate();
+    if (partitioned() && params.forceModel == ForceModel::Work)
+        throw std::invalid_argument("forceModel: 'work' reads the halo spheres' strain derivatives, which a core holding part of a cell lacks");
     if (params.sphereFactor != params_.sphereFactor || params.sphereRadius != params_.sphereRadius || params.skin != params_.skin)
         membership_.invalidate();
     params_ = params;
@@ -51,16 +57,17 @@ void FluidCore::setParameters(const Parameters& params) {
 void FluidCore::setBalls(const std::vector<Vec3>& pos, const std::vector<double>& radius) {
     requireSize(radius.size(), pos.size(), "radii");
     requireFinite(pos, "positions");
-    double sum = 0, cubes = 0;
+    double cubes = 0;
     for (size_t i = 0; i < radius.size(); ++i) {
         if (!std::isfinite(radius[i]) || radius[i] <= 0)
             throw std::invalid_argument("radii: entry " + std::to_string(i) + " must be finite and > 0, got " + std::to_string(radius[i]));
-        sum += radius[i];
         cubes += radius[i] * radius[i] * radius[i];
     }
+    *partition_ = Partition();
+    cellRadii_ = radiusStats(radius);
     ballVolumeSum_ = cubes;
     volumeConstraint_ = CellVolumeConstraint();
-    meanRadius_ = radius.empty() ? 0 : sum / double(radius.size());
+    meanRadius_ = cellRadii_.mean();
     // A sphere's members lie in its own row of cells and the rows beside it.
     order_.build(pos, 2 * params_.sphereFactor * meanRadius_, spatialOrder_);
     membership_.setOrder(order_);
@@ -98,8 +105,39 @@ StrainFitResult FluidCore::fitInputs() const {
 
 void FluidCore::layoutSphereRadii(const std::vector<double>& callerRadius) {
     std::vector<double> rho;
-    measurementRadii(callerRadius, params_.sphereFactor, params_.sphereRadius, rho);  // the packing rule sums them
+    measurementRadii(callerRadius, params_.sphereFactor, params_.sphereRadius, cellRadii_, rho);
     sphereRadius_ = order_.toInner(rho);
+}
+
+void FluidCore::setPartition(const std::vector<unsigned char>& owned, std::shared_ptr<Exchange> exchange) {
+    requireSize(owned.size(), radius_.size(), "owned");
+    if (!exchange) throw std::invalid_argument("exchange: a core that holds part of a cell needs one to reach the others");
+    if (params_.forceModel == ForceModel::Work)
+        throw std::invalid_argument("forceModel: 'work' reads the halo spheres' strain derivatives, which a core holding part of a cell lacks");
+    partition_->owned = order_.toInner(owned);
+    partition_->exchange = std::move(exchange);
+    partition_->innerOf = order_.innerOf();
+    // The cell's radii, sums in the caller's order over the owned balls and then over the cores.
+    const std::vector<double> radius = order_.toCaller(radius_);
+    std::vector<double> weight;
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> extremes{-inf, 0.0};  // -smallest, largest
+    for (size_t j = 0; j < radius.size(); ++j)
+        if (owned[j]) extremes = {std::max(extremes[0], -radius[j]), std::max(extremes[1], radius[j])};
+    partition_->max(extremes);
+    fitWeights(radius, extremes[1], weight);
+    std::vector<double> sums{0.0, 0.0, 0.0, 0.0};  // count, sum r, sum r^3, sum of the fit's weights
+    for (size_t j = 0; j < radius.size(); ++j)
+        if (owned[j]) sums = {sums[0] + 1, sums[1] + radius[j], sums[2] + radius[j] * radius[j] * radius[j], sums[3] + weight[j]};
+    partition_->sum(sums);
+    cellRadii_ = RadiusStats{sums[0], sums[1], -extremes[0], extremes[1]};
+    meanRadius_ = cellRadii_.mean();
+    ballVolumeSum_ = sums[2];
+    layoutSphereRadii(radius);
+    fit_.wallWeight = sums[0] > 0 ? sums[3] / sums[0] : 1.0;
+    fit_.weight = fit_.wallWeight == 1.0 ? std::vector<double>() : order_.toInner(weight);
+    membership_.invalidate();
+    haveNetwork_ = false;
 }
 
 void FluidCore::setWalls(const std::vector<Wall>& walls) {
@@ -190,6 +228,12 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
     fit_.wantCurrent = forceModel_->needsStrainDerivative();
     fit_.drainedWall = drainedGapWalls();
     fitStrainIncrementsFromReference(L, refX_, disp_, wallDisp_, fit_);
+    if (partitioned()) {
+        // A sparse sphere borrows its neighbours' strain: the halo's is their owners'.
+        partition_->refresh(fit_.volumetricIncrement);
+        partition_->refresh(fit_.sparse);
+        borrowSparseIncrements(L, fit_);
+    }
     diag_.timeStrainFit = secondsSince(clock);
     computeSolidFractions(L, radius_, sphereRadius_, solidFraction_);
     law_->moduli(params_.fluidModulus, solidFraction_, modulus_);
@@ -200,6 +244,9 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
     haveNetwork_ = params_.darcy && params_.permeability > 0;
     if (haveNetwork_) {
         if (params_.networkCorrection && !homogenized_) {
+            if (partitioned())
+                throw std::invalid_argument("disorderRatio: a core holding part of a cell cannot measure it: set the whole cell's, "
+                                            "or turn networkCorrection off");
             // Disorder changes slowly with the packing: measured once per ball set (see recalibrate()).
             std::vector<double> w;
             linkWeights(L, radius_, w);
@@ -218,18 +265,19 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
         // no ball force, only the walls').
         if (constrained)
             volumeConstraint_.applyToPressures(params_, walls_, pos, L.byCaller, radius_, ballVolumeSum_, fit_.volumetricIncrement,
-                                               solidFraction_, pressure_);
+                                               solidFraction_, pressure_, *partition_);
         diag_.cavitatedSpheres = cavitation_.apply(params_.minimumPressure, pressure_);
     }
     diag_.timeDarcy = secondsSince(clock);
 
+    partition_->refresh(pressure_);  // the owned balls' forces read the halo spheres' pressures
     wallInward_ = wallInwardNormals(L, pos, walls_);
-    if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_);
+    if (forceModel_->needsWettedAreas()) computeWettedAreas(walls_, wallInward_, pos, radius_, wettedArea_, *partition_);
     const PoreForceInput in{L, pos, disp_, refX_, radius_, walls_, wallInward_, pressure_, fit_, solidFraction_, sphereRadius_, wallDisp_};
     forceModel_->compute(in, wettedArea_, ballForce_, wallForce_);
     if (constrained && !params_.cavitates())
         volumeConstraint_.apply(params_, walls_, pos, L.byCaller, radius_, ballVolumeSum_, fit_.volumetricIncrement, solidFraction_,
-                                pressure_, wallForce_);
+                                pressure_, wallForce_, *partition_);
     diag_.timeForces = secondsSince(clock);
 
     for (Index i = 0; i < n; ++i) cumulativeStrain_[i] += fit_.volumetricIncrement[i];
@@ -283,7 +331,8 @@ double FluidCore::fluidContent() const {
 }
 
 void FluidCore::checkFinite() const {
-    const auto finite = [&](Index i) { return std::isfinite(pressure_[i]) && ballForce_[i].allFinite(); };
+    // A halo sphere's rows are not its own (Partition.hpp): its owner checks them.
+    const auto finite = [&](Index i) { return !partition_->owns(i) || (std::isfinite(pressure_[i]) && ballForce_[i].allFinite()); };
     const Index n = Index(pressure_.size());
     Index bad = 0;
     while (bad < n && finite(bad)) ++bad;

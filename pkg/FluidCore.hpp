@@ -15,6 +15,7 @@
 #include "CellVolumeConstraint.hpp"
 #include "DarcyExchange.hpp"
 #include "NetworkHomogenization.hpp"
+#include "Partition.hpp"
 #include "PoreForce.hpp"
 #include "PressureLaw.hpp"
 #include "StrainFit.hpp"
@@ -63,6 +64,16 @@ public:
 
     // New ball set: positions become the reference, pressures start at zero (excess pore pressure).
     void setBalls(const std::vector<Vec3>& pos, const std::vector<double>& radius);
+    // Makes this core the holder of part of a cell (Partition.hpp): owned[i] (caller's order) marks the balls it
+    // answers for, the others are its halo; exchange reaches the other cores, each of which calls this, and then
+    // every update, at the same time. The owned balls' pressures, strains and forces, and the walls' forces (the
+    // same on every core), are then the whole cell's; the halo's rows are not. The mean ball size and the sums
+    // over the cell are every core's; the disorder ratio, which is not measured on part of a cell, must be the
+    // whole cell's (setDisorderRatio) when networkCorrection is on. The diagnostics count the halo too. A new
+    // setBalls makes the core whole again. Throws for the work force model (its forces read the halo spheres'
+    // strain derivatives) and, later, from the fluid-stiffness products.
+    void setPartition(const std::vector<unsigned char>& owned, std::shared_ptr<Exchange> exchange);
+    bool partitioned() const { return !partition_->whole(); }
     // New wall set; their body positions become the reference.
     void setWalls(const std::vector<Wall>& walls);
 
@@ -129,7 +140,7 @@ public:
 
 private:
     void checkFinite() const;
-    void layoutSphereRadii(const std::vector<double>& callerRadius);
+    void layoutSphereRadii(const std::vector<double>& callerRadius);  // with cellRadii_
     // A strain fit's inputs as the update's own fit has them (weights, drained walls, what the force model needs).
     StrainFitResult fitInputs() const;
     // The strain fit's drained-wall flags: the drained walls with drainedGap, none without.
@@ -140,6 +151,7 @@ private:
     std::unique_ptr<PressureLaw> law_;
     std::unique_ptr<PoreForceModel> forceModel_;
     std::vector<double> radius_, sphereRadius_;
+    RadiusStats cellRadii_;  // the cell's (every core's, when partitioned)
     double meanRadius_ = 0;
     double ballVolumeSum_ = 0;  // sum r^3: the cell-volume constraint's weights and the cell's porosity
     std::vector<Vec3> pos_, refPos_, disp_, refX_;  // the core's order (order_), as every array below
@@ -147,6 +159,7 @@ private:
     std::vector<Vec3> refWallPos_, wallDisp_, wallInward_;
     std::vector<double> pressure_, scratch_, cumulativeStrain_, solidFraction_, modulus_, wettedArea_;
     std::vector<Vec3> ballForce_, wallForce_;
+    std::unique_ptr<Partition> partition_ = std::make_unique<Partition>();  // the links point at it: it stays put when the core moves
     Membership membership_;
     StrainFitResult fit_;
     CellVolumeConstraint volumeConstraint_;

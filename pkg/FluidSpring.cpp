@@ -15,7 +15,15 @@
 
 namespace msflow {
 
+namespace {
+// The products' stages sum over the cell, which on part of one would wait for cores that do not call them.
+void requireWhole(bool partitioned, const char* name) {
+    if (partitioned) throw std::logic_error(std::string(name) + ": not on a core holding part of a cell");
+}
+}  // namespace
+
 std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& callerV) const {
+    requireWhole(partitioned(), "fluidStiffnessProduct");
     if (callerV.size() != radius_.size())
         throw std::invalid_argument("displacements: expected one per ball (" + std::to_string(radius_.size()) + "), got " +
                                     std::to_string(callerV.size()));
@@ -63,6 +71,7 @@ std::vector<Vec3> FluidCore::fluidStiffnessProduct(const std::vector<Vec3>& call
 // that ratio at every step (doc/method.md section 10). Linearised as the ball product above: the fit of a wall
 // displacement, the undrained term, the forces and the constraint's shift, as FluidCore::step orders them.
 std::vector<double> FluidCore::wallFluidStiffness() const {
+    requireWhole(partitioned(), "wallFluidStiffness");
     if (diag_.updates == 0) throw std::runtime_error("wallFluidStiffness: call step() first (it needs the spheres' members)");
     const size_t nw = walls_.size();
     const Index n = Index(radius_.size());

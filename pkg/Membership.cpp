@@ -269,12 +269,13 @@ std::vector<Vec3> wallInwardNormals(const SphereLinks& L, const std::vector<Vec3
     std::vector<Vec3> inward(walls.size(), Vec3::Zero());
     std::vector<double> side(walls.size(), 0.0);
     const Index n = Index(pos.size());
-    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, n, [&](Index a) {
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const Wall& w = walls[L.wall[k]];
             side[L.wall[k]] += (pos[a] - L.wallFoot[k]).dot(w.normal);
         }
     });
+    L.part().sum(side);
     for (size_t w = 0; w < walls.size(); ++w) {
         if (walls[w].shape == Wall::Shape::Plane) inward[w] = walls[w].normal;
         else if (side[w] != 0) inward[w] = side[w] > 0 ? walls[w].normal : Vec3(-walls[w].normal);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "CandidateLists.hpp"
+#include "Partition.hpp"
 #include "SpatialOrder.hpp"
 #include "Walls.hpp"
 
@@ -40,6 +41,10 @@ struct SphereLinks {
     // Bit w set if sphere A cuts wall w (only kept when there are at most 64 walls: wallMaskValid).
     std::vector<unsigned long long> wallMask;
     bool wallMaskValid = false;
+    // The core's share of the cell when it holds part of one (Partition.hpp); null: the whole cell. Sums over the
+    // cell take the owned spheres, then every core's.
+    const Partition* partition = nullptr;
+    const Partition& part() const { return partition ? *partition : wholeCell(); }
     bool cutsWall(Index a, Index w) const {
         if (wallMaskValid) return (wallMask[a] >> w) & 1ull;
         for (Index k = wallStart[a]; k < wallStart[a + 1]; ++k)
@@ -93,6 +98,8 @@ public:
         candidates_.invalidate();
     }
     double skin() const { return candidates_.skin(); }
+    // The core's share of the cell (SphereLinks::partition); it must outlive the links.
+    void setPartition(const Partition* partition) { links_.partition = partition; }
 
 private:
     void refreshWalls(const std::vector<Vec3>& pos, const std::vector<Vec3>& disp, const std::vector<double>& sphereRadius,

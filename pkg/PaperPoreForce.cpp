@@ -21,13 +21,20 @@ void PaperPoreForce::compute(const PoreForceInput& in, const std::vector<double>
         }
         ballForce[b] = f;
     }
-    forEachInCallerOrder(L.byCaller, n, [&](Index a) {
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, n, [&](Index a) {
         const double rho = in.sphereRadius[a];
         for (Index k = L.wallStart[a]; k < L.wallStart[a + 1]; ++k) {
             const double l = L.wallDistance[k];
             wallForce[L.wall[k]] += in.pressure[a] * pi * (rho * rho - l * l) * L.wallOutward[k];
         }
     });
+    if (!L.part().whole()) {
+        std::vector<double> sum(3 * wallForce.size());
+        for (size_t w = 0; w < wallForce.size(); ++w)
+            for (int i = 0; i < 3; ++i) sum[3 * w + i] = wallForce[w][i];
+        L.part().sum(sum);
+        for (size_t w = 0; w < wallForce.size(); ++w) wallForce[w] = Vec3(sum[3 * w], sum[3 * w + 1], sum[3 * w + 2]);
+    }
 }
 
 }  // namespace msflow

@@ -15,7 +15,18 @@ enum class SphereRadiusRule { Ball, Packing };
 SphereRadiusRule sphereRadiusRuleFromName(const std::string& name);
 std::string sphereRadiusRuleName(SphereRadiusRule rule);
 
+// What the rules and the strain fit's weights read of the packing's radii: a core that holds part of a cell
+// (Partition.hpp) takes the whole cell's.
+struct RadiusStats {
+    double count = 0, sum = 0, smallest = 0, largest = 0;
+    double mean() const { return count > 0 ? sum / count : 0; }
+};
+RadiusStats radiusStats(const std::vector<double>& radius);
+
 // rho_A for every ball from its radius r_A and sphereFactor f: 'ball' f r_A, 'packing' r_A + (f - 1) r_mean.
 void measurementRadii(const std::vector<double>& radius, double sphereFactor, SphereRadiusRule rule, std::vector<double>& rho);
+// The same with the mean and extremes of the cell the balls belong to.
+void measurementRadii(const std::vector<double>& radius, double sphereFactor, SphereRadiusRule rule, const RadiusStats& cell,
+                      std::vector<double>& rho);
 
 }  // namespace msflow

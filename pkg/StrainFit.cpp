@@ -255,16 +255,20 @@ __attribute__((always_inline)) inline double volumetricIncrement(const MomentSum
 
 Mat3 scatterInverse(const Mat3& m, double relTol, bool& degenerate) { return scatterInverseInternal(m, relTol, degenerate); }
 
-void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight) {
-    double largest = 0;
-    for (double r : radius) largest = std::max(largest, r);
+void fitWeights(const std::vector<double>& radius, double largest, std::vector<double>& weight) {
     weight.resize(radius.size());
-    double sum = 0;
     for (size_t i = 0; i < radius.size(); ++i) {
         const double q = radius[i] / largest;  // exactly 1 where r is the largest
         weight[i] = q * q * q;
-        sum += weight[i];
     }
+}
+
+void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight) {
+    double largest = 0;
+    for (double r : radius) largest = std::max(largest, r);
+    fitWeights(radius, largest, weight);
+    double sum = 0;
+    for (double w : weight) sum += w;
     wallWeight = radius.empty() ? 1.0 : sum / double(radius.size());
     if (wallWeight == 1.0) weight.clear();  // all exactly 1 (equal balls): the fit's unweighted path, the same sums
 }

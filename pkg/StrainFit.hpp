@@ -56,6 +56,9 @@ struct StrainFitResult {
 // The fit's weights of balls of these radii: (r / r_max)^3, and the mean of them for a wall member. For
 // equal balls every weight is 1 to the last bit: *weight* is then left empty (the unweighted fit).
 void fitWeights(const std::vector<double>& radius, std::vector<double>& weight, double& wallWeight);
+// The weights alone, r_max the cell's largest radius: a core that holds part of a cell (Partition.hpp) then
+// takes the wall weight, the mean of the cell's weights, from every core's sums.
+void fitWeights(const std::vector<double>& radius, double largest, std::vector<double>& weight);
 
 // (Pseudo-)inverse of a symmetric positive semi-definite 3x3 scatter matrix. A pivot below
 // relTol * trace marks the member set as degenerate (fewer than four non-coplanar points); the fit is then

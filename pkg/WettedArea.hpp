@@ -6,6 +6,7 @@
 #pragma once
 #include <vector>
 
+#include "Partition.hpp"
 #include "Walls.hpp"
 
 namespace msflow {
@@ -17,8 +18,9 @@ Polygon clipByHalfSpace(const Polygon& poly, const Vec3& point, const Vec3& inwa
 double polygonArea(const Polygon& poly);
 
 // inward[w]: the wall's normal oriented into the fluid (zero: the wall clips nothing).
+// part: the balls are part of a cell's (Partition.hpp), whose box is every core's.
 void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>& inward, const std::vector<Vec3>& ballPos,
-                        const std::vector<double>& radius, std::vector<double>& area);
+                        const std::vector<double>& radius, std::vector<double>& area, const Partition& part = wholeCell());
 
 // The closed cell the walls bound around an interior point: each wall's polygon clipped by the others
 // (planes oriented towards the point, facets too), its area, and the enclosed volume by the divergence

@@ -202,6 +202,36 @@ void setWalls(BoundCore& c, const np::ndarray& planePoints, const np::ndarray& p
     ready(c).setWalls(walls);
 }
 
+// The other cores of a partitioned cell as a Python object reaches them (msflow.partition: mpi4py under
+// yade.mpy): refresh(values), sum(values) and max(values), each taking and returning a float64 array. A Python
+// error raised there comes back out of the update that called it.
+class PythonExchange : public Exchange {
+public:
+    explicit PythonExchange(bp::object peer) : peer_(std::move(peer)) {}
+    void refresh(std::vector<double>& v) override { call("refresh", v); }
+    void sum(std::vector<double>& v) override { call("sum", v); }
+    void max(std::vector<double>& v) override { call("max", v); }
+
+private:
+    void call(const char* name, std::vector<double>& v) {
+        const bp::object out = peer_.attr(name)(fromScalars(v));
+        const np::ndarray a = np::from_object(out, np::dtype::get_builtin<double>(), 1, 1, np::ndarray::C_CONTIGUOUS);
+        const std::vector<double> back = toScalars(a, name);
+        if (back.size() != v.size())
+            throw std::invalid_argument(std::string("exchange.") + name + ": returned " + std::to_string(back.size()) + " values for " +
+                                        std::to_string(v.size()));
+        v = back;
+    }
+    bp::object peer_;
+};
+
+void setPartition(BoundCore& c, const np::ndarray& owned, bp::object exchange) {
+    const std::vector<double> flags = toScalars(owned, "owned");
+    std::vector<unsigned char> mask(flags.size());
+    for (size_t i = 0; i < flags.size(); ++i) mask[i] = flags[i] != 0;
+    ready(c).setPartition(mask, exchange.is_none() ? nullptr : std::make_shared<PythonExchange>(exchange));
+}
+
 void step(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt) {
     ready(c).step(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt);
 }
@@ -223,7 +253,8 @@ void stepOnThreads(BoundCore& c, const np::ndarray& pos, const np::ndarray& wall
 // The update of step(), started on the core's worker thread (threads: its OpenMP threads); any later call
 // waits for it, finishStep() explicitly, and raises what it raised.
 void startStep(BoundCore& c, const np::ndarray& pos, const np::ndarray& wallPos, double dt, int threads) {
-    ready(c);
+    // Its exchange calls Python, which the worker thread must not.
+    if (ready(c).partitioned()) throw std::logic_error("startStep: a core holding part of a cell updates in the caller's thread (step)");
     c.background.start(toVec3(pos, "positions"), toVec3(wallPos, "wallPositions"), dt, threads);
 }
 void finishStep(BoundCore& c) { ready(c); }
@@ -378,6 +409,10 @@ BOOST_PYTHON_MODULE(_core) {
         .def("setParameters", &setParameters)
         .def("setBalls", &setBalls)
         .def("setWalls", &setWalls)
+        .def("setPartition", &setPartition,
+             "setPartition(owned, exchange): the core holds part of a cell (pkg/Partition.hpp): owned (float64, one per "
+             "ball, nonzero: owned; the others are its halo) and exchange, an object with refresh, sum and max.")
+        .def("partitioned", +[](BoundCore& c) { return ready(c).partitioned(); })
         .def("step", &step)
         .def("stepOnThreads", &stepOnThreads)
         .def("startStep", &startStep)

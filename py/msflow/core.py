@@ -251,6 +251,23 @@ class FluidCore(_core.CoreImpl):
         super().setWalls(points, normals, verts, fpos, areas, drainedArr, held)
         object.__setattr__(self, "_wallCount", nw)
 
+    def setPartition(self, owned, exchange):
+        """Make this core the holder of part of a cell (pkg/Partition.hpp): *owned* (n,) marks the balls it answers
+        for, the others being its halo, which must hold every ball within rho_max + r_max of an owned one;
+        *exchange* reaches the cores holding the other parts, each of which calls this, and then every update, at
+        the same time: ``refresh(values)`` returns values (n,) with every halo row its owner's, ``sum(values)`` and
+        ``max(values)`` the element-wise total and maximum over the cores (msflow.mpi_fluid does it over yade.mpy's
+        workers). The owned balls' pressures, strains and forces and the walls' forces are then the whole cell's;
+        the halo rows are not. Set the whole cell's disorder ratio (setDisorderRatio) with networkCorrection.
+        A new setBalls makes the core whole again."""
+        mask = np.ascontiguousarray(np.asarray(owned, dtype=bool).astype(np.float64))
+        if mask.shape != (self.ballCount(),):
+            raise ValueError(f"owned: expected one flag per ball ({self.ballCount()}), got shape {mask.shape}")
+        missing = [m for m in ("refresh", "sum", "max") if not callable(getattr(exchange, m, None))]
+        if missing:
+            raise ValueError(f"exchange: needs methods refresh, sum and max (missing: {', '.join(missing)})")
+        super().setPartition(mask, exchange)
+
     def _stepInput(self, positions, dt, wallPositions):
         pos = as_points(positions, "positions", self.ballCount())
         wp = self.referenceWallPositions() if wallPositions is None else as_points(wallPositions, "wallPositions", self.wallCount())

@@ -42,6 +42,10 @@ parser.add_argument("--compress", type=float, default=0.0,
 parser.add_argument("--interactive", action="store_true",
                     help="build the scene ready to split and leave YADE's prompt (yade without -x): run mp.mpirun there")
 parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
+parser.add_argument("--mpi-fluid", default="master", choices=("master", "workers", "check"),
+                    help="the engine's mpiFluid: who updates the fluid under mpy (msflow.mpi_update)")
+parser.add_argument("--thin-halo", action="store_true",
+                    help="keep mpy's own halo (the engine's widening undone): the workers' update must refuse it")
 args = parser.parse_args()
 
 O.load(args.scene)
@@ -63,7 +67,7 @@ newton.gravity = (0, -9.81, 0)
 O.engines = O.engines  # (binds the labels)
 flow = None if args.dry else engine_list.insert_before(
     MeasurementSphereFlowEngine(label="flow", mode=args.mode, every=args.every, permeability=1e-4,
-                                threads=args.threads, verbose=False),
+                                threads=args.threads, verbose=False, mpiFluid=args.mpi_fluid),
     NewtonIntegrator)
 if args.prerun:
     O.run(args.prerun, True)
@@ -90,6 +94,9 @@ def split_ready():
     mp.ACCUMULATE_FORCES = True
     mp.VERBOSE_OUTPUT = False
     mp.YADE_TIMING = False
+    if args.thin_halo:
+        from msflow import mpi_fluid
+        mpi_fluid.widenHalo = lambda margin: False  # (every rank runs this script)
     return mp
 
 
@@ -130,7 +137,9 @@ def record(seconds, held):
                    ballForces=np.asarray(flow._ballForces if flow else []).tolist(),
                    wallForces=np.asarray(flow._wallForces if flow else []).tolist(), updates=flow.updates if flow else 0,
                    held=None if held is None else {str(k): v for d in held for k, v in d.items()},
-                   seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np),
+                   seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np,
+                   mpiCheck=flow.mpiCheck if flow else {}, halo=flow._workersUpdate.halo if flow else None,
+                   haloBytes=flow._workersUpdate.bytes if flow else None),
               open(args.out, "w"))
 
 

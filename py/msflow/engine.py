@@ -24,6 +24,7 @@ from . import divergence
 from . import engine_attributes as spec
 from . import engine_state
 from . import mpi_link
+from . import mpi_update
 from . import runners
 from .core import FluidCore
 from .engine_checks import EngineChecks
@@ -86,7 +87,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         self.__dict__.update(_key=key, _core=None, _bodies=None, _lastTime=None, _mode=None, _every=None, _updates=0,
                              _lumped=LumpedCell(), _choice=ModeChoice(), _checks=EngineChecks(), _overlap=Overlap(key),
                              _ballForces=None, _wallForces=None, _pendingState=None, _pending=None,
-                             _link=mpi_link.MasterLink(),
+                             _link=mpi_link.MasterLink(), _workersUpdate=mpi_update.WorkersUpdate(), _wallSpec=None,
                              _timers=dict.fromkeys(("gather", "core", "scatter"), 0.0))
         runners.register(self, key)  # (its command names the key: msflow.runners keeps it while the scene runs it)
 
@@ -95,6 +96,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
     drainageNumber = property(lambda self: self._choice.drainage)
     updates = property(lambda self: self._updates)
     lastError = property(lambda self: self.__dict__.get("_lastError"))
+    mpiCheck = property(lambda self: dict(self._workersUpdate.check))
 
     def _log(self, text):
         if self.verbose:
@@ -128,13 +130,15 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         balls, wallPos = bodies.gather()
         core.setBalls(balls, bodies.radii)
         coreIds = bodies.coreWallIds()
-        core.setWalls(planes=(wallPos[:len(bodies.planeIndex)], bodies.planeNormals), facets=bodies.facetVertices,
-                      facetPositions=wallPos[len(bodies.planeIndex):], drained=[int(i) in drained for i in coreIds],
-                      drainedPressures=[self.drainedPressure] * len(coreIds))
+        walls = dict(planes=(wallPos[:len(bodies.planeIndex)], bodies.planeNormals), facets=bodies.facetVertices,
+                     facetPositions=wallPos[len(bodies.planeIndex):], drained=[int(i) in drained for i in coreIds],
+                     drainedPressures=[self.drainedPressure] * len(coreIds))
+        core.setWalls(**walls)
         if old:
             core.setPressures([old[0].get(int(i), 0.0) for i in bodies.ballIds])
             core.setVapour([old[1].get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None, _wallSpec=walls)
+        self._workersUpdate.reset()
         self._checks.rebuilt()
         self._choice.scanned(core, self._interior(balls, wallPos), wallPos)
         contacts = bodies.contactsPerBall() if first else None
@@ -194,12 +198,21 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         self._complete()
 
     def _splitStep(self):
-        """The update under yade.mpy: the workers serve it from its start to its end, failed or not."""
+        """The update under yade.mpy: the workers serve it from its start to its end, failed or not. With mpiFluid
+        other than 'master' they take the update over after the master's first (msflow.mpi_update)."""
         link = self._link
         link.begin()
         try:
             mpi_link.refuseReallocation()
-            self._fluidStep()
+            workers = self._workersUpdate
+            if self.mpiFluid != "master" and not workers.handedOver and workers.ready(self):
+                workers.handOver(self)
+            if workers.handedOver and self.mpiFluid != "master":
+                workers.step(self)
+            else:
+                self._fluidStep()
+                if self.mpiFluid != "master" and not workers.widened and isinstance(self._bodies, MasterBodies):
+                    workers.widen(self)
         except BaseException as err:
             link.finish(self.iterPeriod, err)
             raise

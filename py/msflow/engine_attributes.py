@@ -171,6 +171,13 @@ ATTRIBUTES = {
                 "same bit for bit. For this a PyRunner is put first in O.engines. An engine that sets positions "
                 "itself before this one would make the update read the old ones: the engine checks the walls, warns "
                 "and stops overlapping; for balls set it False."),
+    "mpiFluid": ("master", "-", _choice(("master", "workers", "check")),
+                 "Under yade.mpy, who updates the fluid: 'master', every ball on the master (the serial update, to the "
+                 "bit; the workers send their positions and receive their forces: msflow.mpi_link); 'workers', each "
+                 "worker its own balls' spheres, on a halo of its neighbours' that the engine widens to the spheres' "
+                 "reach, after one update by the master (msflow.mpi_update; O.dt and the damping must then stay as they "
+                 "are); 'check', as 'workers', with the master's own update beside it from the same positions, its "
+                 "largest differences in mpiCheck. Ignored in one process."),
     "verbose": (True, "-", _flag, "Print what auto picked and why, and rescans of the scene."),
 }
 
@@ -182,6 +189,8 @@ RESULTS = {
                       "c = k Ew / (rho_w g), L the cell's largest extent.",
     "updates": "Fluid updates done.",
     "lastError": "The exception that stopped the last run (YADE reports it as 'PyRunner error.'), or None.",
+    "mpiCheck": "With mpiFluid='check': the largest relative differences of the workers' update from the master's "
+                "(pressures, strains, ballForces, wallForces; each over its largest value) since the split.",
 }
 
 

@@ -30,6 +30,8 @@ import numpy as np
 from yade import O
 from yade.wrapper import PyRunner, Sphere
 
+from . import mpi_fluid
+
 
 class WorkerError(RuntimeError):
     """A worker could not answer the master's request (its message names the rank and the cause)."""
@@ -93,12 +95,15 @@ class MasterLink(object):
     def begin(self):
         self.open = True
 
-    def ask(self, request, payload=None):
-        """Every worker's reply to *request*, in rank order (the master's own is left out)."""
+    def ask(self, request, payload=None, between=None):
+        """Every worker's reply to *request*, in rank order (the master's own is left out); *between(comm)* is the
+        master's part of a collective call that the workers make while they answer (a communicator's split)."""
         if not self.open:
             raise RuntimeError(f"MeasurementSphereFlowEngine under yade.mpy: the workers answer '{request}' only during "
                                "the engine's update (they run the DEM otherwise); ask on the master, from the update")
         self.comm.bcast((request, payload), root=0)
+        if between is not None:
+            between(self.comm)
         replies = self.comm.gather(None, root=0)[1:]
         failed = [r for r in replies if isinstance(r, WorkerError)]
         if failed:
@@ -159,7 +164,28 @@ def _reply(balls, request, payload):
     raise ValueError(f"unknown request {request!r}")
 
 
+_fluids = {}  # key -> the worker's share of the fluid, once the master handed the update over (msflow.mpi_fluid)
+
+
+def _fluidReply(key, request, payload):
+    """The requests of the workers' own fluid update (msflow.mpi_update on the master)."""
+    if request == "widen":
+        mpi_fluid.widenHalo(payload)
+        return None
+    if request == "handover":
+        comm = _mpy().comm.Split(1, rank())  # (collective: the master's part is its own split)
+        _fluids[key] = mpi_fluid.WorkerFluid(comm, payload)
+        return _fluids[key].checkHalo()
+    held = _fluids.get(key)
+    if held is None or held.subdomain is not O.subD:
+        raise RuntimeError("the master asked for a fluid update that was not handed over to this subdomain")
+    if request == "update":
+        return held.update(*payload)
+    return held.ballForces()
+
+
 _workers = {}  # key -> (the subdomain, its WorkerBalls)
+_FLUID = ("widen", "handover", "update", "ballForces")
 
 
 def _balls(key):
@@ -190,7 +216,7 @@ def serve(key):
                 if forces is not None and failed is None:
                     _balls(key).bodies.ballForces.set(forces)
                 continue
-            reply = _reply(_balls(key), request, payload)
+            reply = _fluidReply(key, request, payload) if request in _FLUID else _reply(_balls(key), request, payload)
         except Exception as err:
             reply = WorkerError(f"rank {rank()} could not answer '{request}': {type(err).__name__}: {err}")
             if request == "forces":

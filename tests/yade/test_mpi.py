@@ -1,7 +1,8 @@
 """The engine under YADE's MPI layer (yade.mpy): the master's fluid update on the workers' balls is the serial
 engine's, to the bit, with 2 and 4 workers, spawned by mp.mpirun or started by mpiexec; each worker holds its own
 balls' pore forces; walls the master moves move on the workers; two runs at YADE's prompt follow each other; an
-error reaches every rank instead of leaving the others waiting.
+error reaches every rank instead of leaving the others waiting. The workers' own update (mpiFluid='workers') is
+the master's to round-off, and refuses a halo too thin for the measurement spheres.
 
 Each case runs scripts/mpi_box.py in new processes on the paper's loose box specimen (185 balls, its walls
 held still, gravity on). Both runs go K steps in one process first (every rank alike), then one step split (or
@@ -140,3 +141,43 @@ def test_an_error_on_the_master_stops_every_rank(scene_file, tmp_path):
     code, text, split = run(scene_file, str(tmp_path / "bad.json"), "--steps", "3", "--reallocate", "1", timeout=120)
     assert code != 0 and split is None
     assert "REALLOCATE_FREQUENCY" in text
+
+
+@pytest.mark.parametrize("nproc", [3, 5])
+def test_the_workers_update_is_the_masters_with_two_and_four_workers(scene_file, tmp_path, nproc):
+    """mpiFluid='check': after the master's first update the workers update their own spheres on their halos
+    (msflow.mpi_fluid), and the master updates every ball beside them from the same positions. Over 30 updates
+    their pressures, strains and ball forces agree to round-off (the cell's sums add in another order); a wall's
+    force to its pressure's round-off over its area (the largest wall force here is a small part of the largest
+    pressure times a wall's area, so it is the scale)."""
+    code, text, run_ = run(scene_file, str(tmp_path / "check.json"), "--np", str(nproc), "--prerun", PRERUN,
+                           "--steps", "30", "--mpi-fluid", "check")
+    assert code == 0 and run_ is not None, text[-3000:]
+    found = run_["mpiCheck"]
+    assert set(found) == {"pressures", "strains", "ballForces", "wallForces", "wallPressures"}, found
+    for name in ("pressures", "strains", "ballForces", "wallPressures"):
+        assert found[name] <= 1e-10, (name, found)
+    assert len(run_["halo"]) == nproc - 1 and min(run_["halo"]) > 0 and min(run_["haloBytes"]) > 0
+
+
+def test_the_workers_and_the_master_follow_the_same_run(scene_file, tmp_path):
+    """60 steps with the workers' update and with the master's: the same DEM (mpy's), the same fluid to round-off."""
+    common = ("--np", "3", "--prerun", PRERUN, "--steps", "60")
+    records = {}
+    for mode in ("master", "workers"):
+        code, text, records[mode] = run(scene_file, str(tmp_path / f"{mode}.json"), *common, "--mpi-fluid", mode)
+        assert code == 0 and records[mode] is not None, text[-3000:]
+    p0, p1 = (np.array(records[m]["pressures"]) for m in ("master", "workers"))
+    assert records["master"]["updates"] == records["workers"]["updates"] == int(PRERUN) + 60
+    assert np.abs(p0).max() > 100.0
+    assert np.abs(p1 - p0).max() <= 1e-9 * np.abs(p0).max()
+    w0, w1 = (np.array(records[m]["wallForces"]) for m in ("master", "workers"))
+    assert np.abs(w1 - w0).max() <= 1e-8 * np.abs(w0).max()
+
+
+def test_a_halo_too_thin_for_the_spheres_is_refused(scene_file, tmp_path):
+    """mpy's own halo reaches a ball radius or two: without the engine's widening, the workers refuse to update."""
+    code, text, run_ = run(scene_file, str(tmp_path / "thin.json"), "--np", "3", "--prerun", PRERUN, "--steps", "5",
+                           "--mpi-fluid", "workers", "--thin-halo", timeout=120)
+    assert code != 0 and run_ is None
+    assert "the halo is too thin for the measurement spheres" in text, text[-3000:]

@@ -9,10 +9,12 @@ BOX is a saved box (a benchmark box of scripts/benchmark_engine.py, or a specime
 1. **Same answer**: 20 steps in one process, then one more step in one process and, in turn, split over each of
    ``--check`` processes (the master and 2, 4 workers by default): the largest difference of that step's pressures,
    ball and wall pore forces, relative to the largest value, and whether each worker holds its own balls' forces.
-2. **Cost**: ``--steps`` steps in one process and split over each of ``--time`` processes, each coupled and dry
-   (no engine) in turns for ``--rounds`` rounds (the best of each is kept): seconds per step after the split, the
-   engine's cost (coupled less dry) and its own timers on the master (the gather of positions, the fluid update,
-   the setting of forces). More processes than this machine has cores (2) time the sharing of the cores, not the
+   Then the workers' update (``mpiFluid='check'``, ``--workers-steps`` split steps) against the master's from the
+   same positions.
+2. **Cost**: ``--steps`` steps in one process and split over each of ``--time`` processes (the fluid by the master
+   and by the workers), each coupled and dry (no engine) in turns for ``--rounds`` rounds (the best of each is
+   kept): seconds per step after the split, the engine's cost (coupled less dry) and its own timers on the master
+   (the gather of positions, the fluid update, the setting of forces), and the halo's size and traffic. More processes than this machine has cores (2) time the sharing of the cores, not the
    method, and are marked so.
 
 Writes OUT/results.json and the report ``--doc`` (``--report-from`` writes it again from a results.json, under
@@ -74,23 +76,38 @@ def check(scene, work, processes):
     return rows
 
 
+def checkWorkers(scene, work, processes, steps):
+    """mpiFluid='check': the workers' update against the master's from the same positions, over *steps* steps."""
+    print("the workers' update:", flush=True)
+    rows = []
+    for nproc in processes:
+        rec = run(scene, os.path.join(work, f"workers-check-np{nproc}.json"), "--np", nproc, "--prerun", 20, "--steps",
+                  steps, "--mpi-fluid", "check")
+        rows.append(dict(rec["mpiCheck"], processes=nproc, balls=len(rec["ids"]), halo=rec["halo"], updates=rec["updates"]))
+    return rows
+
+
 def cost(scene, work, processes, steps, rounds, every):
     """Per process count, the best of *rounds* of the coupled and the dry run (timed in turns)."""
     print("cost:", flush=True)
     best, dry = {}, {}
+    runs = [(1, "master")] + [(n, fluid) for n in processes for fluid in ("master", "workers")]
     for r in range(rounds):
-        for nproc in [1] + list(processes):
-            where = ["--serial"] if nproc == 1 else ["--np", nproc]
-            rec = run(scene, os.path.join(work, f"cost-np{nproc}-round{r}.json"), "--steps", steps, "--every", every, *where)
+        for nproc, fluid in runs:
+            where = ["--serial"] if nproc == 1 else ["--np", nproc, "--mpi-fluid", fluid]
+            rec = run(scene, os.path.join(work, f"cost-np{nproc}-{fluid}-round{r}.json"), "--steps", steps, "--every", every,
+                      *where)
             perStep = rec["seconds"] / (steps - 1)
-            if nproc not in best or perStep < best[nproc]["perStep"]:
-                best[nproc] = dict(perStep=perStep, processes=nproc, balls=len(rec["ids"]), updates=rec["timers"]["updates"],
-                                   **perUpdate(rec))
-            rec = run(scene, os.path.join(work, f"dry-np{nproc}-round{r}.json"), "--steps", steps, "--dry", *where)
-            dry[nproc] = min(dry.get(nproc, float("inf")), rec["seconds"] / (steps - 1))
-    for nproc, row in best.items():
+            if (nproc, fluid) not in best or perStep < best[nproc, fluid]["perStep"]:
+                best[nproc, fluid] = dict(perStep=perStep, processes=nproc, fluid=fluid, balls=len(rec["ids"]),
+                                          updates=rec["timers"]["updates"], halo=rec["halo"], margin=rec["haloMargin"],
+                                          meanRadius=rec["meanRadius"], **perUpdate(rec))
+            if fluid == "master":  # (the dry run has no fluid to place)
+                rec = run(scene, os.path.join(work, f"dry-np{nproc}-round{r}.json"), "--steps", steps, "--dry", *where[:2])
+                dry[nproc] = min(dry.get(nproc, float("inf")), rec["seconds"] / (steps - 1))
+    for (nproc, _), row in best.items():
         row["dryPerStep"] = dry[nproc]
-    return [best[k] for k in sorted(best)]
+    return [best[k] for k in runs]
 
 
 def report(results):
@@ -108,23 +125,72 @@ def report(results):
     for r in results["check"]:
         lines.append(f"| {r['processes']} ({r['processes'] - 1}) | {r['balls']:,} | {r['pressures']:.1e} | "
                      f"{r['ballForces']:.1e} | {r['wallForces']:.1e} | {'yes' if r['held'] else '**no**'} |")
+    lines += ["", "### The workers' update", "",
+              "mpiFluid='check' (msflow.mpi_update): 20 steps in one process, then "
+              f"{results['workersSteps']} split, the first update by the master (on every ball), the others by the "
+              "workers (each its own balls' spheres on its halo), the master updating every ball beside them from the "
+              "same positions: the largest difference over those updates, relative to the largest value (a wall's "
+              "force: over the largest pressure times its area).", "",
+              "| processes (workers) | pressures | strains | ball forces | wall forces / (p_max x area) | "
+              "own balls per worker | halo balls per worker |", "|---|---|---|---|---|---|---|"]
+    for r in results["workersCheck"]:
+        lines.append(f"| {r['processes']} ({r['processes'] - 1}) | {r['pressures']:.1e} | {r['strains']:.1e} | "
+                     f"{r['ballForces']:.1e} | {r['wallPressures']:.1e} | "
+                     f"{', '.join(f'{h[0]:,}' for h in r['halo'])} | {', '.join(f'{h[1]:,}' for h in r['halo'])} |")
     lines += ["", "## Cost", "",
               f"{results['steps']} steps, best of {results['rounds']} rounds, each coupled run in turn with the dry run "
               "(no engine) of the same processes; time per step after the split; the engine's cost per ball-step "
               "(coupled less dry); and the engine's own timers on the master per ball and update (ns): the gather of "
               "positions, the fluid update, the setting of forces. On the master a timer also holds the time it waits "
-              "for the workers' DEM to reach the engine.", "",
-              "| processes (workers) | s per step | dry s per step | coupled / dry | engine, ns per ball-step | gather | "
-              "fluid update | forces |",
-              "|---|---|---|---|---|---|---|---|"]
+              "for the workers' DEM to reach the engine. With the workers' update (mpiFluid='workers') the first "
+              "timer holds the whole of it as the master waits for it (the workers' DEM and fluid), the second the "
+              "master's taking of the workers' state and its checks; the dry run is mpy's own, with its own halo.", "",
+              "| processes (workers) | fluid by | s per step | dry s per step | coupled / dry | engine, ns per ball-step | "
+              "gather (wait) | fluid update (state) | forces |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for r in results["cost"]:
         label = "1 (serial)" if r["processes"] == 1 else f"{r['processes']} ({r['processes'] - 1})"
         shared = ", more processes than cores" if r["processes"] > results["cores"] else ""
         engine = 1e9 * (r["perStep"] - r["dryPerStep"]) / r["balls"]
-        lines.append(f"| {label}{shared} | {r['perStep']:.4f} | {r['dryPerStep']:.4f} | {r['perStep'] / r['dryPerStep']:.2f} | "
-                     f"{engine:.0f} | {r['gather']:.0f} | {r['core']:.0f} | {r['scatter']:.0f} |")
-    lines += ["", *reading(results["cost"], results["cores"])]
+        lines.append(f"| {label}{shared} | {'-' if r['processes'] == 1 else r['fluid']} | {r['perStep']:.4f} | "
+                     f"{r['dryPerStep']:.4f} | {r['perStep'] / r['dryPerStep']:.2f} | {engine:.0f} | {r['gather']:.0f} | "
+                     f"{r['core']:.0f} | {r['scatter']:.0f} |")
+    lines += ["", *reading(results["cost"], results["cores"]), "", *halo(results)]
     return "\n".join(lines) + "\n"
+
+
+def halo(results):
+    """What the halo costs, from the runs' counters, and what that predicts for 64 workers of 50,000 balls."""
+    rows = [r for r in results["cost"] if r["processes"] > 1 and r["fluid"] == "workers" and r["halo"]]
+    if not rows:
+        return []
+    out = ["## The halo", "",
+           "Per worker, from its counters in the workers' runs above: its own balls, the halo it holds (mpy's mirrors, "
+           "widened by the engine to rho_max + r_max + 2 verletDist), the bytes its refreshes of the halo send per "
+           "update, and those over the own balls a neighbour mirrors (8 bytes per value and refresh: the refreshes "
+           "per update).", "",
+           "| processes (workers) | own balls | halo balls | bytes sent per update | refreshes per update |", "|---|---|---|---|---|"]
+    perBall = []
+    for r in rows:
+        for own, held, sent in r["halo"]:
+            # (slabs in x: each worker's halo is as large as what it sends, to its one or two neighbours)
+            refreshes = sent / (8.0 * held) if held else 0.0
+            perBall.append(refreshes)
+            out.append(f"| {r['processes']} ({r['processes'] - 1}) | {own:,} | {held:,} | {sent:,.0f} | {refreshes:.1f} |")
+    refreshes = float(np.median(perBall))
+    # A cube of 50,000 balls (solid fraction 0.6) in a cubic decomposition: its own balls within the halo's width of
+    # its faces go to its neighbours at each refresh.
+    diameter = 2 * rows[0]["meanRadius"]
+    width = rows[0]["margin"] / diameter  # [diameters]
+    side = (50000 * np.pi / 6 / 0.6) ** (1.0 / 3.0)  # [diameters]
+    shell = 1.0 - max(side - 2 * width, 0.0) ** 3 / side ** 3
+    out += ["", f"Prediction for 64 workers of 50,000 balls each (a 4 x 4 x 4 decomposition of cubes at solid fraction "
+            f"0.6, {side:.0f} diameters a side): the engine widened the halo to {width:.2f} ball diameters, so "
+            f"{shell:.0%} of a cube's balls lie within it of a face, and each refresh sends about "
+            f"{8 * shell * 50000 / 1e3:,.0f} kB to its neighbours: {refreshes:.1f} refreshes per update, "
+            f"{8 * shell * 50000 * refreshes / 1e6:.2f} MB per worker and update, independent of the number of workers "
+            "(weak scaling); the sums over the cell add a few values per wall per update (allgather)."]
+    return out
 
 
 def reading(rows, cores):
@@ -137,8 +203,10 @@ def reading(rows, cores):
     for r in rows[1:]:
         engine = (r["perStep"] - r["dryPerStep"]) / (serial["perStep"] - serial["dryPerStep"])
         note = " (more processes than cores: shared, not divided)" if r["processes"] > cores else ""
-        out.append(f"* {r['processes'] - 1} worker(s){note}: mpy's own DEM takes {r['dryPerStep'] / serial['dryPerStep']:.2f} x "
-                   f"the serial DEM's time, and the engine {engine:.2f} x its serial cost per step.")
+        out.append(f"* {r['processes'] - 1} worker(s), the fluid by the {r['fluid']}{note}: mpy's own DEM takes "
+                   f"{r['dryPerStep'] / serial['dryPerStep']:.2f} x the serial DEM's time, the engine "
+                   f"{engine:.2f} x its serial cost per step, and the coupled step {r['perStep'] / serial['perStep']:.2f} x "
+                   "the serial coupled step.")
     return out
 
 
@@ -150,6 +218,7 @@ def main(argv):
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--every", type=int, default=1)
+    ap.add_argument("--workers-steps", type=int, default=30, help="split steps of the workers' update check")
     ap.add_argument("--out", default="results/mpi")
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "mpi.md"))
     ap.add_argument("--quick", action="store_true", help="3 processes, 10 steps, 1 round, no report")
@@ -164,21 +233,26 @@ def main(argv):
     if not os.path.exists(args.scene):
         ap.error(f"--scene: no file {args.scene} (make one with scripts/benchmark_engine.py, or save a specimen)")
     if args.quick:
-        args.check, args.time, args.steps, args.rounds = "3", "3", 10, 1
+        args.check, args.time, args.steps, args.rounds, args.workers_steps = "3", "3", 10, 1, 5
     if args.steps < 2:
         ap.error("--steps: at least 2 (the first is the split's)")
     os.makedirs(args.out, exist_ok=True)
     from msflow import provenance
     results = dict(header=provenance.header(REPO, ["/usr/bin/python3", "scripts/benchmark_mpi.py"] + argv), scene=args.scene, steps=args.steps, rounds=args.rounds, every=args.every, cores=os.cpu_count() or 1,
                    check=check(args.scene, args.out, [int(x) for x in args.check.split(",")]),
+                   workersSteps=args.workers_steps,
+                   workersCheck=checkWorkers(args.scene, args.out, [int(x) for x in args.check.split(",")], args.workers_steps),
                    cost=cost(args.scene, args.out, [int(x) for x in args.time.split(",")], args.steps, args.rounds, args.every))
     json.dump(results, open(os.path.join(args.out, "results.json"), "w"), indent=1)
     for r in results["check"]:
         print(f"np {r['processes']}: pressures {r['pressures']:.1e}, ball forces {r['ballForces']:.1e}, wall forces "
               f"{r['wallForces']:.1e}, held {r['held']}")
+    for r in results["workersCheck"]:
+        print(f"np {r['processes']}, the workers' update: pressures {r['pressures']:.1e}, ball forces {r['ballForces']:.1e}, "
+              f"walls {r['wallPressures']:.1e}; halo {r['halo']}")
     for r in results["cost"]:
-        print(f"np {r['processes']}: {r['perStep']:.4f} s per step (dry {r['dryPerStep']:.4f}); ns per ball-update: gather "
-              f"{r['gather']:.0f}, fluid {r['core']:.0f}, forces {r['scatter']:.0f}")
+        print(f"np {r['processes']} ({r['fluid']}): {r['perStep']:.4f} s per step (dry {r['dryPerStep']:.4f}); ns per "
+              f"ball-update: gather {r['gather']:.0f}, fluid {r['core']:.0f}, forces {r['scatter']:.0f}")
     if not args.quick:
         with open(args.doc, "w") as f:
             f.write(report(results))

@@ -139,7 +139,8 @@ def record(seconds, held):
                    held=None if held is None else {str(k): v for d in held for k, v in d.items()},
                    seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np,
                    mpiCheck=flow.mpiCheck if flow else {}, halo=flow._workersUpdate.halo if flow else None,
-                   haloBytes=flow._workersUpdate.bytes if flow else None),
+                   haloMargin=flow._workersUpdate.margin if flow else None, workers=flow._workersUpdate.work if flow else None,
+                   meanRadius=float(np.mean([O.bodies[i].shape.radius for i in ids]))),
               open(args.out, "w"))
 
 

@@ -22,6 +22,7 @@ again, the halo changes: every worker then builds its core again, its own rows f
 from their owners (a reference position, pressure, strain and vapour per sphere).
 """
 import sys
+import time
 
 import numpy as np
 from yade import O
@@ -74,7 +75,26 @@ def widenHalo(margin):
 
     checkAndCollide.msflowOriginal = checker
     mp.checkAndCollide = checkAndCollide
+    _countDetections(mp)
     return True
+
+
+#: mpy's parallel collision detections since the halo was widened: each may change the halo (msflow's count).
+detections = 0
+
+
+def _countDetections(mp):
+    original = mp.parallelCollide
+    if getattr(original, "msflowCounted", False):
+        return
+
+    def parallelCollide(*args, **kwargs):
+        global detections
+        detections += 1
+        return original(*args, **kwargs)
+
+    parallelCollide.msflowCounted = True
+    mp.parallelCollide = parallelCollide
 
 
 class WorkerExchange(object):
@@ -152,6 +172,7 @@ class WorkerFluid(object):
         self.subdomain = O.subD
         self.core = self.bodies = self.own = None
         self.snapshot = None
+        self.builds, self.buildSeconds, self.stepSeconds = 0, 0.0, 0.0  # (for the benchmark's breakdown)
 
     def checkHalo(self):
         """Refuse, naming the first, the balls within the halo's width of an own ball that mpy does not mirror here
@@ -185,8 +206,8 @@ class WorkerFluid(object):
         ids = sorted(set(own) | halo)
         return own, ids, sends, receives
 
-    def _build(self):
-        own, ids, sends, receives = self._layout()
+    def _build(self, layout=None):
+        own, ids, sends, receives = layout or self._layout()
         row = {i: k for k, i in enumerate(ids)}
         old = self._state() if self.core is not None else self.spec["state"]
         bodies = SceneBodies(ids, [], warn=None)
@@ -194,7 +215,8 @@ class WorkerFluid(object):
         core = FluidCore(**self.spec["parameters"])
         core.setBalls(balls, bodies.radii)
         core.setWalls(**self.spec["walls"])
-        owned = np.array([i in set(own) for i in ids])
+        ownSet = set(own)
+        owned = np.array([i in ownSet for i in ids])
         exchange = WorkerExchange(self.comm, [(p, np.array([row[i] for i in r], dtype=int)) for p, r in sends],
                                   [(p, np.array([row[i] for i in r], dtype=int)) for p, r in receives])
         core.setPartition(owned, exchange)
@@ -210,9 +232,11 @@ class WorkerFluid(object):
             core.setCellVolume(old["cellVolume"])
         core.threads = self.spec["threads"]
         self.core, self.bodies, self.own, self.exchange = core, bodies, np.array(own, dtype=int), exchange
+        self.layout = (own, ids, sends, receives)
         self.ids, self.owned = np.array(ids, dtype=int), owned
         self.ownForces = SceneBodies(own, [], warn=None).ballForces if own else None
         self.snapshot = self._snapshotNow()
+        self.updates = 0  # since this build (the exchange's bytes are counted from it too)
 
     @staticmethod
     def _rows(state, name, ids, owned, column=None):
@@ -229,26 +253,37 @@ class WorkerFluid(object):
 
     @staticmethod
     def _snapshotNow():
-        s = O.subD
-        return (tuple(int(i) for i in s.ids), tuple(tuple(int(i) for i in m) for m in s.mirrorIntersections),
-                tuple(tuple(int(i) for i in m) for m in s.intersections))
+        """What tells that the halo may have changed: mpy's detections, counted (widenHalo), and the subdomain."""
+        return detections, id(O.subD)
 
     def update(self, dt, wallPos):
         """One update: rebuild if mpy's halo changed (every worker agrees), step, set the own balls' forces; the
         reply for the master."""
-        changed = self.core is None or self._snapshotNow() != self.snapshot
+        layout = None
+        if self.core is not None and self._snapshotNow() != self.snapshot:  # mpy detected: the same halo, most often
+            layout = self._layout()
+            self.snapshot = self._snapshotNow()
+        changed = self.core is None or (layout is not None and layout != self.layout)
         if self.comm.allreduce(int(changed)) > 0:
-            self._build()
+            t = time.perf_counter()
+            self._build(layout)
+            self.builds += 1
+            self.buildSeconds += time.perf_counter() - t
         gathered = self.bodies.gather()
         if gathered is None:  # mpy moved mirror bodies: the same ids, found again
             self.bodies.scan()
             gathered = self.bodies.gather()
+        t = time.perf_counter()
         self.core.step(gathered[0], dt, np.asarray(wallPos, dtype=float))
+        self.stepSeconds += time.perf_counter() - t
         keep = self.owned
         if self.ownForces is not None:
             self.ownForces.set(np.ascontiguousarray(self.core.ballForces()[keep]))
+        self.updates += 1
         reply = self._state()
-        reply.update(wallForces=self.core.wallForces(), halo=int(len(keep) - keep.sum()), bytes=self.exchange.bytes)
+        reply.update(wallForces=self.core.wallForces(), halo=int(len(keep) - keep.sum()), own=int(keep.sum()),
+                     bytesPerUpdate=self.exchange.bytes / self.updates, builds=self.builds, buildSeconds=self.buildSeconds,
+                     stepSeconds=self.stepSeconds)
         return reply
 
     def ballForces(self):

@@ -31,12 +31,15 @@ class WorkersUpdate(object):
         self.handedOver = False
         self.widened = False
         self.check = {}     # the largest relative differences from the master's own update ('check')
-        self.halo = None    # halo balls per worker at the last update
-        self.bytes = None   # sent by each worker's refreshes since its core was built
+        self.halo = None    # per worker at the last update: (own balls, halo balls, bytes its refreshes send per update)
+        self.margin = None  # how far mpy's halo was widened [m]
+        self.rows = None    # per worker, its balls' ids and their rows in the engine's order
+        self.work = None    # per worker: its core's builds, and the seconds they and its updates took
 
     def reset(self):
         """A new core on the master (a rescan, a new split): the next update is the master's again."""
         self.handedOver = self.widened = False
+        self.rows = None
 
     def ready(self, eng):
         """Whether the master's core can hand the update over at this one."""
@@ -50,7 +53,7 @@ class WorkersUpdate(object):
         margin = mpi_fluid.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius) + 2 * _verletDist()
         eng._link.ask("widen", margin)
         mpi_fluid.widenHalo(margin)
-        self.widened = True
+        self.widened, self.margin = True, margin
 
     def handOver(self, eng):
         core = eng._core
@@ -93,24 +96,26 @@ class WorkersUpdate(object):
         t2 = time.perf_counter()
         eng._bodies.wallForces.set(wallForces)
         eng.__dict__.update(_ballForces=None, _wallForces=wallForces)
-        self.halo = [r["halo"] for r in replies]
-        self.bytes = [r["bytes"] for r in replies]
+        self.halo = [(r["own"], r["halo"], r["bytesPerUpdate"]) for r in replies]
+        self.work = [dict(builds=r["builds"], buildSeconds=r["buildSeconds"], stepSeconds=r["stepSeconds"]) for r in replies]
         timers = eng._timers
         timers["gather"] += t1 - t0  # (the workers' update, as the master waits for it)
         timers["core"] += t2 - t1
         timers["scatter"] += time.perf_counter() - t2
         eng.__dict__["_updates"] = eng._updates + 1
 
-    @staticmethod
-    def _assemble(eng, replies):
-        """The workers' rows in the engine's order of the balls."""
+    def _assemble(self, eng, replies):
+        """The workers' rows in the engine's order of the balls (each worker's rows found once: its balls stay)."""
         ids = eng._bodies.ballIds
-        row = {int(i): k for k, i in enumerate(ids)}
+        cached = self.rows
+        if cached is None or len(cached) != len(replies) or not all(np.array_equal(c[0], r["ids"]) for c, r in zip(cached, replies)):
+            row = {int(i): k for k, i in enumerate(ids)}
+            cached = self.rows = [(np.array(r["ids"]), np.array([row[int(i)] for i in r["ids"]], dtype=int))
+                                               for r in replies]
         out = dict(pressures=np.empty(len(ids)), strains=np.empty(len(ids)), vapour=np.empty(len(ids)),
                    reference=np.empty((len(ids), 3)))
         seen = 0
-        for r in replies:
-            rows = np.array([row[int(i)] for i in r["ids"]], dtype=int)
+        for (_, rows), r in zip(cached, replies):
             seen += len(rows)
             for name in out:
                 out[name][rows] = r[name]

@@ -157,7 +157,7 @@ def test_the_workers_update_is_the_masters_with_two_and_four_workers(scene_file,
     assert set(found) == {"pressures", "strains", "ballForces", "wallForces", "wallPressures"}, found
     for name in ("pressures", "strains", "ballForces", "wallPressures"):
         assert found[name] <= 1e-10, (name, found)
-    assert len(run_["halo"]) == nproc - 1 and min(run_["halo"]) > 0 and min(run_["haloBytes"]) > 0
+    assert len(run_["halo"]) == nproc - 1 and all(own > 0 and halo > 0 and sent > 0 for own, halo, sent in run_["halo"])
 
 
 def test_the_workers_and_the_master_follow_the_same_run(scene_file, tmp_path):

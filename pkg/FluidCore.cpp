@@ -117,14 +117,20 @@ void FluidCore::setPartition(const std::vector<unsigned char>& owned, std::share
     partition_->owned = order_.toInner(owned);
     partition_->exchange = std::move(exchange);
     partition_->innerOf = order_.innerOf();
-    // The cell's radii, sums in the caller's order over the owned balls and then over the cores.
+    takeCellRadii(owned);
+    membership_.invalidate();
+    haveNetwork_ = false;
+}
+
+void FluidCore::takeCellRadii(const std::vector<unsigned char>& owned) {
+    // Sums in the caller's order over the owned balls, then over the cores.
     const std::vector<double> radius = order_.toCaller(radius_);
-    std::vector<double> weight;
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> extremes{-inf, 0.0};  // -smallest, largest
     for (size_t j = 0; j < radius.size(); ++j)
         if (owned[j]) extremes = {std::max(extremes[0], -radius[j]), std::max(extremes[1], radius[j])};
     partition_->max(extremes);
+    std::vector<double> weight;
     fitWeights(radius, extremes[1], weight);
     std::vector<double> sums{0.0, 0.0, 0.0, 0.0};  // count, sum r, sum r^3, sum of the fit's weights
     for (size_t j = 0; j < radius.size(); ++j)
@@ -136,8 +142,6 @@ void FluidCore::setPartition(const std::vector<unsigned char>& owned, std::share
     layoutSphereRadii(radius);
     fit_.wallWeight = sums[0] > 0 ? sums[3] / sums[0] : 1.0;
     fit_.weight = fit_.wallWeight == 1.0 ? std::vector<double>() : order_.toInner(weight);
-    membership_.invalidate();
-    haveNetwork_ = false;
 }
 
 void FluidCore::setWalls(const std::vector<Wall>& walls) {

@@ -141,6 +141,8 @@ public:
 private:
     void checkFinite() const;
     void layoutSphereRadii(const std::vector<double>& callerRadius);  // with cellRadii_
+    // The cell's radii, sphere radii and fit weights from every core's owned balls (setPartition).
+    void takeCellRadii(const std::vector<unsigned char>& owned);
     // A strain fit's inputs as the update's own fit has them (weights, drained walls, what the force model needs).
     StrainFitResult fitInputs() const;
     // The strain fit's drained-wall flags: the drained walls with drainedGap, none without.

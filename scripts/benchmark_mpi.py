@@ -112,9 +112,11 @@ def cost(scene, work, processes, steps, rounds, every):
 
 def report(results):
     lines = ["# The engine under yade.mpy", "", results["header"], "",
-             "The master (rank 0) runs the fluid update on every ball; the workers run the DEM of their subdomains and "
-             "send their balls' positions for each update, and receive their balls' pore forces "
-             "(msflow.mpi_link; doc/user-guide.md, *More than one process*). Scene: `scripts/mpi_box.py` on "
+             "With mpiFluid='master' (the default) the master (rank 0) runs the fluid update on every ball; the "
+             "workers run the DEM of their subdomains and send their balls' positions for each update, and receive "
+             "their balls' pore forces (msflow.mpi_link). With mpiFluid='workers' each worker updates its own balls' "
+             "spheres on a halo of its neighbours' after the master's first update (msflow.mpi_update, "
+             "msflow.mpi_fluid; doc/user-guide.md, *More than one process*). Scene: `scripts/mpi_box.py` on "
              f"`{os.path.basename(results['scene'])}`, walls held still, settling under gravity, coupled every "
              f"{results['every']}, one core thread.", "",
              "## Same answer", "",

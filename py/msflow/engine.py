@@ -10,7 +10,8 @@ It coordinates parts that each do one job: the attributes (:mod:`msflow.engine_r
 (:mod:`msflow.scene_bodies`), the core (:mod:`msflow.core`), ``auto``'s choice (:mod:`msflow.mode_choice`), the
 lumped model (:mod:`msflow.lumped`), the checks (:mod:`msflow.engine_checks`), the overlap
 (:mod:`msflow.overlap`), the queries (:mod:`msflow.engine_queries`), persistence (:mod:`msflow.engine_state`)
-and the exchange with yade.mpy's workers (:mod:`msflow.mpi_link`, :mod:`msflow.mpi_bodies`).
+and the exchange with yade.mpy's workers (:mod:`msflow.mpi_link`, :mod:`msflow.mpi_bodies`, and for their own
+update :mod:`msflow.mpi_update`, :mod:`msflow.mpi_fluid`).
 """
 import time
 import uuid
@@ -76,7 +77,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         "walls that cut it, its volumetric strain changes its pore pressure, Darcy's law exchanges fluid between "
         "neighbouring spheres, and the pressures push on balls and walls. Pressures are excess pore pressures [Pa], "
         "compression positive. Under yade.mpy (mp.mpirun) the master's engine updates the fluid on the workers' "
-        "balls and the workers hold their balls' pore forces (msflow.mpi_link): query it on the master."
+        "balls and the workers hold their balls' pore forces (msflow.mpi_link), or, with mpiFluid='workers', each "
+        "worker updates its own balls' spheres (msflow.mpi_update): query it on the master."
         "\n\nMethods: pressure(id), pressures(), meanPressure(), wallForce(id), "
         "volumetricStrain(id), setPressures(values), diagnostics(), criticalStep(), saveScene(path).")
 

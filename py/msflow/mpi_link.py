@@ -19,6 +19,11 @@ request                 a worker's reply
                         next interval
 ======================  ========================================================================================
 
+With ``mpiFluid='workers'`` (:mod:`msflow.mpi_update`) four more requests let the workers update their own
+spheres (:mod:`msflow.mpi_fluid`): ``widen`` (the halo's margin), ``handover`` (the master's core: its
+parameters, walls and state), ``update`` (the time step and the wall positions; the reply is the walls' forces
+and the worker's balls' state) and ``ballForces`` (the check's: the worker's balls' pore forces).
+
 So the fluid update is the serial engine's, on the same numbers: its answer does not depend on the number of
 workers (tests/yade/test_mpi.py). What is distributed is the DEM; the fluid runs on the master's cores
 (``threads``). Every request is one ``bcast`` and one ``gather`` (or ``scatter``) on ``mpy``'s communicator; an

@@ -21,7 +21,7 @@ import time
 import numpy as np
 from yade import O
 
-from . import mpi_fluid
+from . import halo, mpi_fluid
 
 
 class WorkersUpdate(object):
@@ -50,7 +50,7 @@ class WorkersUpdate(object):
 
     def widen(self, eng):
         """Every rank grows mpy's halo now (the master's update goes on as usual this step)."""
-        margin = mpi_fluid.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius) + 2 * _verletDist()
+        margin = halo.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius) + 2 * _verletDist()
         eng._link.ask("widen", margin)
         mpi_fluid.widenHalo(margin)
         self.widened, self.margin = True, margin
@@ -59,7 +59,7 @@ class WorkersUpdate(object):
         core = eng._core
         spec = dict(ballIds=eng._bodies.ballIds, parameters=dict(core._values), walls=eng._wallSpec,
                     disorder=core.disorderRatio(), threads=eng._core.stepThreads(),
-                    width=mpi_fluid.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius),
+                    width=halo.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius),
                     state=dict(ids=eng._bodies.ballIds, pressures=core.pressures(), vapour=core.vapour(),
                                strains=core.volumetricStrains(), reference=core.referencePositions(),
                                wallReference=core.referenceWallPositions(),

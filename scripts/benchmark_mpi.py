@@ -243,15 +243,16 @@ def main(argv):
     results = dict(header=provenance.header(REPO, ["/usr/bin/python3", "scripts/benchmark_mpi.py"] + argv), scene=args.scene, steps=args.steps, rounds=args.rounds, every=args.every, cores=os.cpu_count() or 1,
                    check=check(args.scene, args.out, [int(x) for x in args.check.split(",")]),
                    workersSteps=args.workers_steps,
-                   workersCheck=checkWorkers(args.scene, args.out, [int(x) for x in args.check.split(",")], args.workers_steps),
+                   workersCheck=checkWorkers(args.scene, args.out, [int(x) for x in args.check.split(",")],
+                                             args.workers_steps),
                    cost=cost(args.scene, args.out, [int(x) for x in args.time.split(",")], args.steps, args.rounds, args.every))
     json.dump(results, open(os.path.join(args.out, "results.json"), "w"), indent=1)
     for r in results["check"]:
         print(f"np {r['processes']}: pressures {r['pressures']:.1e}, ball forces {r['ballForces']:.1e}, wall forces "
               f"{r['wallForces']:.1e}, held {r['held']}")
     for r in results["workersCheck"]:
-        print(f"np {r['processes']}, the workers' update: pressures {r['pressures']:.1e}, ball forces {r['ballForces']:.1e}, "
-              f"walls {r['wallPressures']:.1e}; halo {r['halo']}")
+        print(f"np {r['processes']}, the workers' update: pressures {r['pressures']:.1e}, ball forces "
+              f"{r['ballForces']:.1e}, walls {r['wallPressures']:.1e}; halo {r['halo']}")
     for r in results["cost"]:
         print(f"np {r['processes']} ({r['fluid']}): {r['perStep']:.4f} s per step (dry {r['dryPerStep']:.4f}); ns per "
               f"ball-update: gather {r['gather']:.0f}, fluid {r['core']:.0f}, forces {r['scatter']:.0f}")

@@ -22,7 +22,7 @@ import traceback
 
 import numpy as np
 from yade import O
-from yade.wrapper import Box, InsertionSortCollider, NewtonIntegrator, Sphere, TriaxialStressController
+from yade.wrapper import Box, InsertionSortCollider, NewtonIntegrator, PyRunner, Sphere, TriaxialStressController
 
 from msflow import MeasurementSphereFlowEngine, engine_list
 
@@ -44,6 +44,8 @@ parser.add_argument("--interactive", action="store_true",
 parser.add_argument("--reallocate", type=int, default=0, help="mpy.REALLOCATE_FREQUENCY (the engine refuses > 0)")
 parser.add_argument("--mpi-fluid", default="master", choices=("master", "workers", "check"),
                     help="the engine's mpiFluid: who updates the fluid under mpy (msflow.mpi_update)")
+parser.add_argument("--dt-change", type=int, default=0,
+                    help="at this step (counted from the split) every rank shortens O.dt by 10 %% (0: never)")
 parser.add_argument("--thin-halo", action="store_true",
                     help="keep mpy's own halo (the engine's widening undone): the workers' update must refuse it")
 args = parser.parse_args()
@@ -71,6 +73,8 @@ flow = None if args.dry else engine_list.insert_before(
     NewtonIntegrator)
 if args.prerun:
     O.run(args.prerun, True)
+if args.dt_change:  # (a PyRunner: it runs on every rank, in the scene mpy sends the workers)
+    O.engines = O.engines + [PyRunner(iterPeriod=1, command=f"if O.iter == {O.iter + args.dt_change}: O.dt *= 0.9")]
 
 def serial_run():
     """The run in this process: (the wall time from the second step on, None: no worker holds forces)."""
@@ -139,7 +143,9 @@ def record(seconds, held):
                    held=None if held is None else {str(k): v for d in held for k, v in d.items()},
                    seconds=seconds, timers=flow.timers() if flow else {}, processes=1 if args.serial else args.np,
                    mpiCheck=flow.mpiCheck if flow else {}, halo=flow._workersUpdate.halo if flow else None,
-                   haloMargin=flow._workersUpdate.margin if flow else None, workers=flow._workersUpdate.work if flow else None,
+                   haloMargin=flow._workersUpdate.margin if flow else None,
+                   handovers=flow._workersUpdate.handovers if flow else 0,
+                   workers=flow._workersUpdate.work if flow else None,
                    meanRadius=float(np.mean([O.bodies[i].shape.radius for i in ids]))),
               open(args.out, "w"))
 

@@ -139,7 +139,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         if old:
             core.setPressures([old[0].get(int(i), 0.0) for i in bodies.ballIds])
             core.setVapour([old[1].get(int(i), 0.0) for i in bodies.ballIds])
-        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None, _wallSpec=walls)
+        self.__dict__.update(_core=core, _bodies=bodies, _mode=mode, _stale=False, _judged=None, _newton=None,
+                             _wallSpec=walls)
         self._workersUpdate.reset()
         self._checks.rebuilt()
         self._choice.scanned(core, self._interior(balls, wallPos), wallPos)
@@ -207,9 +208,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         try:
             mpi_link.refuseReallocation()
             workers = self._workersUpdate
-            if self.mpiFluid != "master" and not workers.handedOver and workers.ready(self):
-                workers.handOver(self)
-            if workers.handedOver and self.mpiFluid != "master":
+            if workers.takes(self):
                 workers.step(self)
             else:
                 self._fluidStep()

@@ -175,8 +175,8 @@ ATTRIBUTES = {
                  "Under yade.mpy, who updates the fluid: 'master', every ball on the master (the serial update, to the "
                  "bit; the workers send their positions and receive their forces: msflow.mpi_link); 'workers', each "
                  "worker its own balls' spheres, on a halo of its neighbours' that the engine widens to the spheres' "
-                 "reach, after one update by the master (msflow.mpi_update; O.dt and the damping must then stay as they "
-                 "are); 'check', as 'workers', with the master's own update beside it from the same positions, its "
+                 "reach, after one update by the master, which makes one again whenever O.dt or the damping changes "
+                 "(msflow.mpi_update); 'check', as 'workers', with the master's own update beside it from the same positions, its "
                  "largest differences in mpiCheck. Ignored in one process."),
     "verbose": (True, "-", _flag, "Print what auto picked and why, and rescans of the scene."),
 }

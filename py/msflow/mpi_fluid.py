@@ -16,10 +16,14 @@ mirror bodies mpy keeps on it, made a part of the cell by :meth:`FluidCore.setPa
   the same wall forces, sub-step count and constraint to the bit.
 
 The master keeps the walls and the engine's decisions: it sends each update's time step and wall positions
-(``update``), and receives the walls' pore forces, every ball's pressure and strain (for its queries and
-checks), and the largest pressure. The workers set their own balls' pore forces. When mpy detects collisions
-again, the halo changes: every worker then builds its core again, its own rows from the old core and the halo's
-from their owners (a reference position, pressure, strain and vapour per sphere).
+(``update``), and receives the walls' pore forces and each worker's balls' pressures, strains, vapour and
+reference positions (msflow.mpi_update). The workers set their own balls' pore forces. When mpy detects
+collisions again (counted here), the halo may change: where its balls did, every worker builds its core again,
+its own rows from the old core and the halo's from their owners.
+
+Errors: the ones raised before an update's first collective step (its inputs) and after its last (the core's
+check of its results) reach every rank as in msflow.mpi_link; one raised on a single worker between them would
+leave the others waiting in the next collective step, as any MPI code's would.
 """
 import sys
 import time
@@ -207,7 +211,8 @@ class WorkerFluid(object):
         keep = self.owned
         return dict(ids=self.ids[keep], pressures=c.pressures()[keep], vapour=c.vapour()[keep],
                     strains=c.volumetricStrains()[keep], reference=c.referencePositions()[keep],
-                    wallReference=c.referenceWallPositions(), cellVolume=None if np.isnan(c.cellVolume()) else c.cellVolume())
+                    wallReference=c.referenceWallPositions(),
+                    cellVolume=None if np.isnan(c.cellVolume()) else c.cellVolume())
 
     @staticmethod
     def _snapshotNow():

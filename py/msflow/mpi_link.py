@@ -178,7 +178,12 @@ def _fluidReply(key, request, payload):
         mpi_fluid.widenHalo(payload)
         return None
     if request == "handover":
-        comm = _mpy().comm.Split(1, rank())  # (collective: the master's part is its own split)
+        if payload["newComm"]:
+            comm = _mpy().comm.Split(1, rank())  # (collective: the master's part is its own split)
+        elif key in _fluids:
+            comm = _fluids[key].comm
+        else:
+            raise RuntimeError("the master handed the fluid over again, but this worker never had it")
         _fluids[key] = mpi_fluid.WorkerFluid(comm, payload)
         return _fluids[key].checkHalo()
     held = _fluids.get(key)

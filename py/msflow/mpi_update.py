@@ -12,9 +12,10 @@ queries, checks, ``saveScene`` and a later merge see the fluid as it is. ``'chec
 updates the master's core on every ball from the same positions, and keeps the largest differences
 (:attr:`MeasurementSphereFlowEngine.mpiCheck`): the test of the workers' update against the serial one.
 
-What the workers' update does not do yet: judge again (a change of O.dt or of NewtonIntegrator's damping stops
-the run with a RuntimeError), ``auto``'s later choices (the mode of the first update is kept), the lumped mode
-(its one pressure stays on the master) and the overlap.
+When O.dt or NewtonIntegrator's damping changes, the master makes the next update itself (its core holds the
+fluid as the workers left it), which judges the interval and the time step again, and hands over again at the
+one after. What the workers' update does not do yet: ``auto``'s later choices (the mode of the first update is
+kept), the lumped mode (its one pressure stays on the master) and the overlap.
 """
 import time
 
@@ -30,6 +31,8 @@ class WorkersUpdate(object):
     def __init__(self):
         self.handedOver = False
         self.widened = False
+        self.commSplit = False  # the workers have their communicator for this core
+        self.handovers = 0  # since the engine was made
         self.check = {}     # the largest relative differences from the master's own update ('check')
         self.halo = None    # per worker at the last update: (own balls, halo balls, bytes its refreshes send per update)
         self.margin = None  # how far mpy's halo was widened [m]
@@ -38,8 +41,21 @@ class WorkersUpdate(object):
 
     def reset(self):
         """A new core on the master (a rescan, a new split): the next update is the master's again."""
-        self.handedOver = self.widened = False
+        self.handedOver = self.widened = self.commSplit = False
         self.rows = None
+
+    def takes(self, eng):
+        """Whether the workers make this update: handed over, or handed over now. After a change of O.dt or of the
+        damping the master makes one update itself, which judges the interval and the time step again (its core
+        holds the fluid as the workers left it), and hands over again at the next."""
+        if eng.mpiFluid == "master":
+            return False
+        if self.handedOver and eng.__dict__.get("_judged") != (O.dt, eng._damping()):
+            self.handedOver = False
+            eng._log("MeasurementSphereFlowEngine: O.dt or the damping changed: the master updates once and judges again")
+        if not self.handedOver and self.ready(eng):
+            self.handOver(eng)
+        return self.handedOver
 
     def ready(self, eng):
         """Whether the master's core can hand the update over at this one."""
@@ -65,19 +81,15 @@ class WorkersUpdate(object):
                                wallReference=core.referenceWallPositions(),
                                cellVolume=None if np.isnan(core.cellVolume()) else core.cellVolume()))
         from mpi4py import MPI
-        eng._link.ask("handover", spec, between=lambda comm: comm.Split(MPI.UNDEFINED, 0))
-        self.handedOver = True
+        spec["newComm"] = not self.commSplit  # (the workers' communicator: split once per core of the master)
+        eng._link.ask("handover", spec, between=(lambda comm: comm.Split(MPI.UNDEFINED, 0)) if spec["newComm"] else None)
+        self.handedOver = self.commSplit = True
+        self.handovers += 1
         eng._log(f"MeasurementSphereFlowEngine: the workers update the fluid from update {eng._updates + 1} on "
                  f"(halo {spec['width']:.3g} m)")
 
     def step(self, eng):
         """One update by the workers (and, with 'check', by the master too)."""
-        judged = eng.__dict__.get("_judged")
-        if judged != (O.dt, eng._damping()):
-            raise RuntimeError(f"MeasurementSphereFlowEngine: O.dt or NewtonIntegrator's damping changed (from {judged} to "
-                               f"{(O.dt, eng._damping())}) while the workers update the fluid (mpiFluid='workers'), which "
-                               "do not judge the interval and the time step again yet: keep them during an mpy run, or use "
-                               "mpiFluid='master'")
         now = O.time
         dt = 0.0 if eng._lastTime is None else now - eng._lastTime
         eng.__dict__["_lastTime"] = now
@@ -108,7 +120,9 @@ class WorkersUpdate(object):
         """The workers' rows in the engine's order of the balls (each worker's rows found once: its balls stay)."""
         ids = eng._bodies.ballIds
         cached = self.rows
-        if cached is None or len(cached) != len(replies) or not all(np.array_equal(c[0], r["ids"]) for c, r in zip(cached, replies)):
+        fresh = cached is not None and len(cached) == len(replies) and \
+            all(np.array_equal(c[0], r["ids"]) for c, r in zip(cached, replies))
+        if not fresh:
             row = {int(i): k for k, i in enumerate(ids)}
             cached = self.rows = [(np.array(r["ids"]), np.array([row[int(i)] for i in r["ids"]], dtype=int))
                                                for r in replies]

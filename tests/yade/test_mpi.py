@@ -160,6 +160,18 @@ def test_the_workers_update_is_the_masters_with_two_and_four_workers(scene_file,
     assert len(run_["halo"]) == nproc - 1 and all(own > 0 and halo > 0 and sent > 0 for own, halo, sent in run_["halo"])
 
 
+def test_a_new_time_step_is_judged_by_the_master_and_handed_over_again(scene_file, tmp_path):
+    """O.dt shortened at the 10th split step: that update is the master's, which judges it, and the workers take
+    the next ones again, still the master's update to round-off."""
+    code, text, run_ = run(scene_file, str(tmp_path / "dt.json"), "--np", "3", "--prerun", PRERUN, "--steps", "30",
+                           "--mpi-fluid", "check", "--dt-change", "10")
+    assert code == 0 and run_ is not None, text[-3000:]
+    assert run_["updates"] == int(PRERUN) + 30
+    for name in ("pressures", "strains", "ballForces", "wallPressures"):
+        assert run_["mpiCheck"][name] <= 1e-10, (name, run_["mpiCheck"])
+    assert run_["handovers"] == 2
+
+
 def test_the_workers_and_the_master_follow_the_same_run(scene_file, tmp_path):
     """60 steps with the workers' update and with the master's: the same DEM (mpy's), the same fluid to round-off."""
     common = ("--np", "3", "--prerun", PRERUN, "--steps", "60")

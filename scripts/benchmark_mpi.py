@@ -101,7 +101,7 @@ def cost(scene, work, processes, steps, rounds, every):
             if (nproc, fluid) not in best or perStep < best[nproc, fluid]["perStep"]:
                 best[nproc, fluid] = dict(perStep=perStep, processes=nproc, fluid=fluid, balls=len(rec["ids"]),
                                           updates=rec["timers"]["updates"], halo=rec["halo"], margin=rec["haloMargin"],
-                                          meanRadius=rec["meanRadius"], **perUpdate(rec))
+                                          meanRadius=rec["meanRadius"], workers=rec["workers"], **perUpdate(rec))
             if fluid == "master":  # (the dry run has no fluid to place)
                 rec = run(scene, os.path.join(work, f"dry-np{nproc}-round{r}.json"), "--steps", steps, "--dry", *where[:2])
                 dry[nproc] = min(dry.get(nproc, float("inf")), rec["seconds"] / (steps - 1))
@@ -163,22 +163,28 @@ def report(results):
 
 def halo(results):
     """What the halo costs, from the runs' counters, and what that predicts for 64 workers of 50,000 balls."""
-    rows = [r for r in results["cost"] if r["processes"] > 1 and r["fluid"] == "workers" and r["halo"]]
+    rows = [r for r in results["cost"] if r["processes"] > 1 and r["fluid"] == "workers" and r["halo"] and r.get("workers")]
     if not rows:
         return []
     out = ["## The halo", "",
            "Per worker, from its counters in the workers' runs above: its own balls, the halo it holds (mpy's mirrors, "
            "widened by the engine to rho_max + r_max + 2 verletDist), the bytes its refreshes of the halo send per "
-           "update, and those over the own balls a neighbour mirrors (8 bytes per value and refresh: the refreshes "
-           "per update).", "",
-           "| processes (workers) | own balls | halo balls | bytes sent per update | refreshes per update |", "|---|---|---|---|---|"]
+           "update, those over the halo's size (8 bytes per value and refresh: the refreshes per update; slabs in x "
+           "send as many balls as they mirror), the seconds per update of its core's update and of its core's builds "
+           "(the first, and again where mpy's detections changed the halo's balls).", "",
+           "| processes (workers) | own balls | halo balls | bytes sent per update | refreshes per update | core update, ms | "
+           "builds, s (count) |", "|---|---|---|---|---|---|---|"]
     perBall = []
     for r in rows:
-        for own, held, sent in r["halo"]:
-            # (slabs in x: each worker's halo is as large as what it sends, to its one or two neighbours)
-            refreshes = sent / (8.0 * held) if held else 0.0
-            perBall.append(refreshes)
-            out.append(f"| {r['processes']} ({r['processes'] - 1}) | {own:,} | {held:,} | {sent:,.0f} | {refreshes:.1f} |")
+        for (own, held, sent), work in zip(r["halo"], r["workers"]):
+            refreshes = sent / (8.0 * held) if held else float("nan")
+            if held:
+                perBall.append(refreshes)
+            step = 1e3 * work["stepSeconds"] / max(r["updates"] - 2, 1)  # (the first two updates are the master's)
+            out.append(f"| {r['processes']} ({r['processes'] - 1}) | {own:,} | {held:,} | {sent:,.0f} | "
+                       f"{refreshes:.1f} | {step:.1f} | {work['buildSeconds']:.2f} ({work['builds']}) |")
+    if not perBall:
+        return out
     refreshes = float(np.median(perBall))
     # A cube of 50,000 balls (solid fraction 0.6) in a cubic decomposition: its own balls within the halo's width of
     # its faces go to its neighbours at each refresh.
@@ -209,6 +215,19 @@ def reading(rows, cores):
                    f"{r['dryPerStep'] / serial['dryPerStep']:.2f} x the serial DEM's time, the engine "
                    f"{engine:.2f} x its serial cost per step, and the coupled step {r['perStep'] / serial['perStep']:.2f} x "
                    "the serial coupled step.")
+    byKey = {(r["processes"], r["fluid"]): r for r in rows}
+    for n in sorted({r["processes"] for r in rows if r["processes"] > 1}):
+        master, workers = byKey.get((n, "master")), byKey.get((n, "workers"))
+        if master is None or workers is None or not workers.get("workers"):
+            continue
+        extra = 1e3 * (workers["perStep"] - master["perStep"])
+        core = 1e3 * max(w["stepSeconds"] for w in workers["workers"]) / max(workers["updates"] - 2, 1)
+        masterCore = 1e-6 * master["core"] * master["balls"]
+        out.append(f"* {n - 1} worker(s): the workers' update costs {extra:+.1f} ms per step against the master's. Its "
+                   f"slowest worker's core takes {core:.1f} ms per update where the master's took {masterCore:.1f} ms on "
+                   "every ball; the rest is what the workers' update adds: the halo's refreshes, the state each worker "
+                   "sends the master per update (pressure, strain, vapour and reference position: 48 bytes per ball), "
+                   "and the wider halo in mpy's own exchange of states at every step.")
     return out
 
 

@@ -129,9 +129,7 @@ constexpr double kDt = 5e-5;  // several Darcy sub-steps per update
 
 Trajectory wholeCell(const BoxScene& s, const Parameters& params) {
     Trajectory t;
-    FluidCore core(params);
-    core.setBalls(s.packing.positions, s.packing.radii);
-    core.setWalls(s.walls);
+    FluidCore core = coreOn(s, params);
     std::vector<Vec3> pos = s.packing.positions, wallPos = wallPositions(s.walls);
     std::mt19937_64 gen(9);
     std::normal_distribution<double> noise(0, 3e-4 * 0.005);

@@ -182,7 +182,8 @@ def halo(results):
                 perBall.append(refreshes)
             step = 1e3 * work["stepSeconds"] / max(r["updates"] - 2, 1)  # (the first two updates are the master's)
             out.append(f"| {r['processes']} ({r['processes'] - 1}) | {own:,} | {held:,} | {sent:,.0f} | "
-                       f"{refreshes:.1f} | {step:.1f} | {work['buildSeconds']:.2f} ({work['builds']}) |")
+                       f"{f'{refreshes:.1f}' if held else '- (no neighbour)'} | {step:.1f} | "
+                       f"{work['buildSeconds']:.2f} ({work['builds']}) |")
     if not perBall:
         return out
     refreshes = float(np.median(perBall))

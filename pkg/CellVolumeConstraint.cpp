@@ -38,9 +38,12 @@ CellVolumeConstraint::Shift CellVolumeConstraint::shiftFor(const Parameters& par
                                                             const std::vector<double>& solidFraction, const Partition& part) {
     Shift out;
     if (walls.empty()) return out;
-    double count = 0;  // the cell's balls
-    forEachOwnedInCallerOrder(part, byCaller, Index(pos.size()), [&](Index) { count += 1; });
-    count = part.sum(count);
+    double count = double(pos.size());  // the cell's balls
+    if (!part.whole()) {
+        count = 0;
+        forEachOwnedInCallerOrder(part, byCaller, Index(pos.size()), [&](Index) { count += 1; });
+        count = part.sum(count);
+    }
     try {
         out.cell = closedCellGeometry(walls, interiorPoint(walls, pos, byCaller, count, part));
     } catch (const std::invalid_argument&) {

@@ -110,13 +110,16 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         std::copy(mine.begin(), mine.end(), net.ghost.begin() + net.ghostStart[lo]);
     }
     // The sums of the volumes and moments in the caller's sphere order, whatever the thread count and layout.
-    std::vector<double> sums{0.0, 0.0};  // the volumes and the moments, over the cell
+    double volume = 0, moment = 0;  // over the cell
     forEachOwnedInCallerOrder(L.part(), L.byCaller, n, [&](Index a) {
-        sums[0] += sphereVolume(rho[a]);
-        sums[1] += net.sphereMoment[a];
+        volume += sphereVolume(rho[a]);
+        moment += net.sphereMoment[a];
     });
-    L.part().sum(sums);
-    const double volume = sums[0], moment = sums[1];
+    if (!L.part().whole()) {
+        std::vector<double> sums{volume, moment};
+        L.part().sum(sums);
+        volume = sums[0], moment = sums[1];
+    }
     // Mean-field consistency: the operator (1/V_A) sum_B w_AB (p_B - p_A) of a smooth field is div grad p
     // only if sum_B w_AB d_AB^2 = 6 V_A; images make spheres at walls count like interior ones.
     net.meanFieldCorrection = (params.networkCorrection && moment > 0) ? 6 * volume / moment : 1.0;
@@ -124,6 +127,8 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
     const double kappa = params.darcyMobility() * net.correction;
     net.rate.resize(n);
     double maxExtent = 0;
+    const Partition& part = L.part();
+    const bool whole = part.owned.empty();
 #pragma omp parallel for schedule(static) reduction(max : maxExtent)
     for (Index a = 0; a < n; ++a) {
         net.rate[a] = modulus[a] / sphereVolume(rho[a]);
@@ -131,9 +136,9 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (c[k] *= kappa);
         for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghost[g].conductance *= kappa);
         // Gershgorin: every eigenvalue of K lies below max_A 2 (M_A/V_A) sum of the sphere's conductances.
-        if (L.part().owns(a)) maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
+        if (whole || part.owned[size_t(a)]) maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
     }
-    maxExtent = L.part().max(maxExtent);  // every core then takes the same sub-steps
+    maxExtent = part.max(maxExtent);  // every core then takes the same sub-steps
     net.stableStep = maxExtent > 0 ? 2 / maxExtent : std::numeric_limits<double>::infinity();
 }
 

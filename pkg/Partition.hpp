@@ -57,8 +57,12 @@ const Partition& wholeCell();
 // Calls f(a) for every owned ball a in the caller's order (a partial sum over the cell: reduce it with sum).
 template <class F>
 void forEachOwnedInCallerOrder(const Partition& part, const std::vector<Index>& byCaller, Index n, F&& f) {
+    if (part.owned.empty()) {  // (the whole cell: no test per ball in its hot sums)
+        forEachInCallerOrder(byCaller, n, f);
+        return;
+    }
     forEachInCallerOrder(byCaller, n, [&](Index a) {
-        if (part.owns(a)) f(a);
+        if (part.owned[size_t(a)]) f(a);
     });
 }
 

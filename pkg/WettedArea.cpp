@@ -35,19 +35,20 @@ double polygonArea(const Polygon& poly) {
 void computeWettedAreas(const std::vector<Wall>& walls, const std::vector<Vec3>& inward, const std::vector<Vec3>& pos,
                         const std::vector<double>& radius, std::vector<double>& area, const Partition& part) {
     area.assign(walls.size(), 0.0);
-    // The balls' box as maxima (-lo, hi, r_max), over every core's balls: extrema are exact in any order.
     const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> extent{-inf, -inf, -inf, -inf, -inf, -inf, 0.0};
-    for (size_t i = 0; i < pos.size(); ++i)
-        for (int axis = 0; axis < 3; ++axis) {
-            extent[axis] = std::max(extent[axis], -pos[i][axis]);
-            extent[3 + axis] = std::max(extent[3 + axis], pos[i][axis]);
-            extent[6] = std::max(extent[6], radius[i]);
-        }
-    part.max(extent);
-    if (!(extent[3] > -inf)) return;  // no balls
-    Vec3 lo(-extent[0], -extent[1], -extent[2]), hi(extent[3], extent[4], extent[5]);
-    const double rMax = extent[6];
+    Vec3 lo = Vec3::Constant(inf), hi = Vec3::Constant(-inf);
+    double rMax = 0;
+    for (size_t i = 0; i < pos.size(); ++i) {
+        lo = lo.cwiseMin(pos[i]);
+        hi = hi.cwiseMax(pos[i]);
+        rMax = std::max(rMax, radius[i]);
+    }
+    if (!part.whole()) {  // the box of every core's balls, as maxima: extrema are exact in any order
+        std::vector<double> extent{-lo[0], -lo[1], -lo[2], hi[0], hi[1], hi[2], rMax};
+        part.max(extent);
+        lo = Vec3(-extent[0], -extent[1], -extent[2]), hi = Vec3(extent[3], extent[4], extent[5]), rMax = extent[6];
+    }
+    if (!(hi[0] > -inf)) return;  // no balls
     // A ball reaches r beyond its centre; one more radius keeps walls standing slightly off the balls
     // inside the box, so that only the walls themselves clip a closed cell.
     lo.array() -= 2 * rMax;

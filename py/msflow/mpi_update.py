@@ -49,6 +49,7 @@ class WorkersUpdate(object):
         damping the master makes one update itself, which judges the interval and the time step again (its core
         holds the fluid as the workers left it), and hands over again at the next."""
         if eng.mpiFluid == "master":
+            self.handedOver = False  # (the workers' cores miss these updates: hand over afresh if asked again)
             return False
         if self.handedOver and eng.__dict__.get("_judged") != (O.dt, eng._damping()):
             self.handedOver = False
@@ -82,7 +83,8 @@ class WorkersUpdate(object):
                                cellVolume=None if np.isnan(core.cellVolume()) else core.cellVolume()))
         from mpi4py import MPI
         spec["newComm"] = not self.commSplit  # (the workers' communicator: split once per core of the master)
-        eng._link.ask("handover", spec, between=(lambda comm: comm.Split(MPI.UNDEFINED, 0)) if spec["newComm"] else None)
+        split = (lambda comm: comm.Split(MPI.UNDEFINED, 0)) if spec["newComm"] else None
+        eng._link.ask("handover", spec, between=split)
         self.handedOver = self.commSplit = True
         self.handovers += 1
         eng._log(f"MeasurementSphereFlowEngine: the workers update the fluid from update {eng._updates + 1} on "
@@ -109,7 +111,8 @@ class WorkersUpdate(object):
         eng._bodies.wallForces.set(wallForces)
         eng.__dict__.update(_ballForces=None, _wallForces=wallForces)
         self.halo = [(r["own"], r["halo"], r["bytesPerUpdate"]) for r in replies]
-        self.work = [dict(builds=r["builds"], buildSeconds=r["buildSeconds"], stepSeconds=r["stepSeconds"]) for r in replies]
+        self.work = [dict(builds=r["builds"], buildSeconds=r["buildSeconds"], stepSeconds=r["stepSeconds"])
+                     for r in replies]
         timers = eng._timers
         timers["gather"] += t1 - t0  # (the workers' update, as the master waits for it)
         timers["core"] += t2 - t1

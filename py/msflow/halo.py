@@ -4,13 +4,12 @@ Pure functions on arrays, for msflow.mpi_fluid (yade.mpy's workers) and its test
 import numpy as np
 
 
-def haloWidth(radii, sphereFactor, sphereRadius):
-    """rho_max + r_max [m]: how far from an own ball the halo must reach (pkg/Partition.hpp)."""
-    radii = np.asarray(radii, dtype=float)
+def haloWidth(sphereRadii, radii):
+    """rho_max + r_max [m]: how far from an own ball the halo must reach (pkg/Partition.hpp), from a core's
+    measurement-sphere radii (FluidCore.sphereRadii) and its balls' radii."""
     if not len(radii):
         return 0.0
-    shell = (sphereFactor - 1) * (radii.mean() if sphereRadius == "packing" and radii.min() != radii.max() else radii.max())
-    return float(radii.max() + shell + radii.max())
+    return float(np.max(sphereRadii) + np.max(radii))
 
 
 def missingNeighbours(ids, positions, own, present, width):

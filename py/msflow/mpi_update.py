@@ -35,6 +35,7 @@ class WorkersUpdate(object):
         self.handovers = 0  # since the engine was made
         self.check = {}     # the largest relative differences from the master's own update ('check')
         self.halo = None    # per worker at the last update: (own balls, halo balls, bytes its refreshes send per update)
+        self.reach = None   # rho_max + r_max [m], what the halo must hold (msflow.halo.haloWidth)
         self.margin = None  # how far mpy's halo was widened [m]
         self.rows = None    # per worker, its balls' ids and their rows in the engine's order
         self.work = None    # per worker: its core's builds, and the seconds they and its updates took
@@ -67,7 +68,8 @@ class WorkersUpdate(object):
 
     def widen(self, eng):
         """Every rank grows mpy's halo now (the master's update goes on as usual this step)."""
-        margin = halo.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius) + 2 * _verletDist()
+        self.reach = halo.haloWidth(eng._core.sphereRadii(), eng._bodies.radii)
+        margin = self.reach + 2 * _verletDist()
         eng._link.ask("widen", margin)
         mpi_fluid.widenHalo(margin)
         self.widened, self.margin = True, margin
@@ -76,7 +78,7 @@ class WorkersUpdate(object):
         core = eng._core
         spec = dict(ballIds=eng._bodies.ballIds, parameters=dict(core._values), walls=eng._wallSpec,
                     disorder=core.disorderRatio(), threads=eng._core.stepThreads(),
-                    width=halo.haloWidth(eng._bodies.radii, eng.sphereFactor, eng.sphereRadius),
+                    width=self.reach,
                     state=dict(ids=eng._bodies.ballIds, pressures=core.pressures(), vapour=core.vapour(),
                                strains=core.volumetricStrains(), reference=core.referencePositions(),
                                wallReference=core.referenceWallPositions(),

@@ -26,11 +26,18 @@ def core_on(pos, radii, lo, hi):
 
 @pytest.mark.parametrize("rule", ["packing", "ball"])
 @pytest.mark.parametrize("spread", [0.0, 0.3])
-def test_the_halo_width_is_the_largest_sphere_plus_the_largest_ball(rule, spread):
-    pos, radii, lo, hi = packing(200, spread)
+def test_the_halo_width_holds_every_link_of_the_spheres(rule, spread):
+    """A sphere's links (its members and Darcy neighbours) all lie within the width, and the width is not far
+    beyond the longest of them."""
+    pos, radii, lo, hi = packing(400, spread)
     core = FluidCore(sphereRadius=rule)
     core.setBalls(pos, radii)
-    assert haloWidth(radii, 2.0, rule) == pytest.approx(core.sphereRadii().max() + radii.max(), rel=1e-14)
+    core.setWalls(planes=box_planes(lo, hi))
+    core.step(pos, 1e-5)
+    _, _, distance, link = core.links()[:4]
+    longest = distance[link.astype(bool)].max()
+    width = haloWidth(core.sphereRadii(), radii)
+    assert longest < width < 1.25 * longest
 
 
 def test_missing_neighbours_are_those_within_the_width_that_are_absent():
@@ -90,7 +97,7 @@ def test_two_cores_in_threads_give_the_owned_balls_the_whole_cells_update():
     for x in steps:
         whole.step(x, 2e-4)
         expected.append((whole.pressures(), whole.ballForces(), whole.wallForces()))
-    width = 1.02 * haloWidth(radii, 2.0, "packing")
+    width = 1.02 * haloWidth(whole.sphereRadii(), radii)
     cut = 0.5 * (lo[0] + hi[0])
     parts = []
     for rank, mine in enumerate((pos[:, 0] < cut, pos[:, 0] >= cut)):

@@ -16,15 +16,13 @@ tests/yade/test_mpi.py and scripts/benchmark_mpi.py run it.
 """
 import argparse
 import json
-import sys
 import time
-import traceback
 
 import numpy as np
 from yade import O
 from yade.wrapper import Box, InsertionSortCollider, NewtonIntegrator, PyRunner, Sphere, TriaxialStressController
 
-from msflow import MeasurementSphereFlowEngine, engine_list
+from msflow import MeasurementSphereFlowEngine, engine_list, mpi_split
 
 parser = argparse.ArgumentParser()
 parser.add_argument("scene")
@@ -88,16 +86,8 @@ def serial_run():
 
 
 def split_ready():
-    """Slabs in x for the workers, walls to the master, mpy's settings (a serial NewtonIntegrator moves only
-    subdomain 0's bodies: they are set for the split alone)."""
-    from yade import mpy as mp
-    cuts = np.quantile([b.state.pos[0] for b in balls], np.arange(1, args.np - 1) / (args.np - 1))
-    for b in balls:
-        b.subdomain = 1 + int(np.searchsorted(cuts, b.state.pos[0]))
-    mp.REALLOCATE_FREQUENCY = args.reallocate
-    mp.ACCUMULATE_FORCES = True
-    mp.VERBOSE_OUTPUT = False
-    mp.YADE_TIMING = False
+    """Slabs in x for the workers, walls to the master, mpy's settings (msflow.mpi_split)."""
+    mp = mpi_split.ready(args.np - 1, balls, args.reallocate)
     if args.thin_halo:
         from msflow import mpi_fluid
         mpi_fluid.widenHalo = lambda margin: False  # (every rank runs this script)
@@ -122,17 +112,6 @@ def split_run(mp):
     own = [b.id for b in O.bodies if b is not None and isinstance(b.shape, Sphere) and b.subdomain == mp.rank] \
         if sent and not master else []
     return seconds, mp.comm.gather({i: list(O.forces.permF(i)) for i in own}, root=0)
-
-
-def abort_all(mp):
-    """The master's end of a failed split run: its error printed, every process stopped (MPI_Abort). The ranks
-    stop the step with the same error (msflow.mpi_link), but what YADE 2023.02a's mpy then does with spawned
-    workers that raised is left to Open MPI's finalisation, which now and then hung the script for minutes
-    (a test's run, once in several under load)."""
-    traceback.print_exc()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    mp.comm.Abort(1)
 
 
 def record(seconds, held):
@@ -162,7 +141,7 @@ else:
             seconds, held = split_run(mp)
         except BaseException:
             if mp.rank == 0:  # every rank has stopped with the engine's error: end them all, at once
-                abort_all(mp)
+                mpi_split.abortAll(mp)
             raise
         if mp.rank == 0:
             record(seconds, held)

@@ -1,0 +1,173 @@
+"""The box's undrained shear under yade.mpy against the serial run: scripts/triaxial_mpi.py in turn in one
+process and split, on the same specimen, and doc/mpi-shear.md with its figure.
+
+    /usr/bin/python3 scripts/mpi_shear_report.py --specimen BOX [--steps 2000] [--workers 2,4] [--out results/mpi-shear]
+
+mpy's split makes again the contacts that cross two subdomains (ball-wall, and ball-ball between two slabs: their
+shear forces restart from zero), so the split run is a different run from the serial one from its first step.
+The serial run that matches it makes the same contacts again at the same step (triaxial_mpi.py
+--reset-contacts); the split run is compared with that one, and the difference is set against the serial run's
+own sensitivity to round-off: the same serial run with every ball's coordinates moved by one unit in the last
+place (--perturb-ulp). Each split run is timed against the serial one in the same session; every run is one
+process after another, on one core thread each.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+SCRIPT = os.path.join(REPO, "scripts", "triaxial_mpi.py")
+
+
+def run(name, out, specimen, steps, row, *options):
+    """One run of triaxial_mpi.py into out/name; returns its run.json."""
+    where = os.path.join(out, name)
+    cmd = ["yade", "-n", "-x", SCRIPT, specimen, "--steps", str(steps), "--row", str(row), "--out", where,
+           "--no-plots"] + [str(o) for o in options]
+    print("mpi_shear_report:", " ".join(cmd), flush=True)
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          env=dict(os.environ, OMP_NUM_THREADS="1"), timeout=7200)
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}")
+    return json.load(open(os.path.join(where, "run.json")))
+
+
+def series(record, key):
+    return np.array([r[key] for r in record["rows"]])
+
+
+def largest(a, b, key, scale):
+    return float(np.abs(series(a, key) - series(b, key)).max() / scale)
+
+
+def measure(args):
+    runs = dict(serial=run("serial", args.out, args.specimen, args.steps, args.row, "--serial"))
+    for w in args.workers:
+        np_ = w + 1
+        runs[f"reset{w}"] = run(f"serial-reset-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
+                                "--reset-contacts", "--np", np_)
+        runs[f"ulp{w}"] = run(f"serial-reset-ulp-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
+                              "--reset-contacts", "--perturb-ulp", "--np", np_)
+        for fluid in ("master", "workers"):
+            runs[f"split{w}-{fluid}"] = run(f"split-{w}-{fluid}", args.out, args.specimen, args.steps, args.row,
+                                            "--np", np_, "--mpi-fluid", fluid)
+    return runs
+
+
+def report(runs, args, header):
+    serial = runs["serial"]
+    s3 = serial["sigma3"]
+    rows = []
+    for w in args.workers:
+        ref, ulp = runs[f"reset{w}"], runs[f"ulp{w}"]
+        sens = largest(ulp, ref, "u", s3)
+        rows.append(f"| {w} workers | serial, contacts made again (reference) | 0 | 0 | 0 | "
+                    f"{ref['secondsPerStep']:.4f} | {ref['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
+        rows.append(f"| | serial, contacts made again, coordinates + 1 ulp | {sens:.1e} | {largest(ulp, ref, 'q', s3):.1e} | "
+                    f"{np.abs(np.array(ulp['positions']) - np.array(ref['positions'])).max():.1e} | "
+                    f"{ulp['secondsPerStep']:.4f} | {ulp['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
+        for fluid in ("master", "workers"):
+            rec = runs[f"split{w}-{fluid}"]
+            rows.append(f"| | split, mpiFluid='{fluid}' | {largest(rec, ref, 'u', s3):.1e} | {largest(rec, ref, 'q', s3):.1e} | "
+                        f"{np.abs(np.array(rec['positions']) - np.array(ref['positions'])).max():.1e} | "
+                        f"{rec['secondsPerStep']:.4f} | {rec['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
+        rows.append(f"| | serial, as loaded (contacts kept) | {largest(serial, ref, 'u', s3):.1e} | "
+                    f"{largest(serial, ref, 'q', s3):.1e} | "
+                    f"{np.abs(np.array(serial['positions']) - np.array(ref['positions'])).max():.1e} | "
+                    f"{serial['secondsPerStep']:.4f} | 1 |")
+    side = max(max(abs(r["sigmaX"] - s3), abs(r["sigmaZ"] - s3)) for rec in runs.values() for r in rec["rows"]) / s3
+    last = serial["rows"][-1]
+    text = f"""# The box's undrained shear under yade.mpy
+
+{header}
+`scripts/triaxial_mpi.py` on `{os.path.basename(args.specimen)}` ({serial['balls']:,} balls, sigma3 = {s3 / 1e3:.1f} kPa from
+its controller): the side walls held at sigma3 (total stress) by msflow's servo after mpy's force sum
+(msflow.mpi_servo), the top platen moving in at {serial['velocity']} m/s, the bottom still, the engine coupled every
+{serial['every']} step in a closed cell; {args.steps} steps, a row every {args.row}. The balls are split in x between the
+workers, the walls kept by the master.
+
+## Same answer
+
+mpy's split makes again the contacts that cross two subdomains (ball-wall, and ball-ball between two slabs: their
+shear forces restart from zero), so the split run departs from the serial run from its first step. The serial
+run that makes the same contacts again at the same step (`--reset-contacts`) is the reference; the serial run's
+own sensitivity to round-off is that run with every ball's coordinates moved by one unit in the last place
+(`--perturb-ulp`). Largest differences over the rows from the reference: the mean pore pressure u and the
+deviator q over sigma3, the balls' final positions in metres; then the time per step (from the second step on)
+and its ratio to the serial run's, each run in turn in this session, the engine on one core thread.
+
+| workers | run | u / sigma3 | q / sigma3 | positions [m] | s per step | / serial |
+|---|---|---|---|---|---|---|
+{chr(10).join(rows)}
+
+At the end of the serial run: axial strain {100 * last['axialStrain']:.3f} %, q = {last['q'] / 1e3:.2f} kPa,
+u = {last['u'] / 1e3:.2f} kPa; the side walls' total stress stayed within {100 * side:.2f} % of sigma3 in every row of
+every run.
+
+![u and q, and the differences from the reference](figures/mpi-shear.png)
+"""
+    open(args.doc, "w").write(text)
+    figure(runs, args, os.path.join(os.path.dirname(args.doc), "figures", "mpi-shear.png"))
+
+
+def figure(runs, args, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    s3 = runs["serial"]["sigma3"]
+    w = args.workers[0]
+    ref = runs[f"reset{w}"]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    e = 100 * series(ref, "axialStrain")
+    for name, label in ((f"reset{w}", "serial (contacts made again)"), (f"split{w}-master", f"split, {w} workers")):
+        ax[0].plot(100 * series(runs[name], "axialStrain"), series(runs[name], "u") / 1e3, label=f"u, {label}")
+        ax[0].plot(100 * series(runs[name], "axialStrain"), series(runs[name], "q") / 1e3, "--", label=f"q, {label}")
+    ax[0].set_xlabel("axial strain, %")
+    ax[0].set_ylabel("kPa")
+    ax[0].legend(fontsize=8)
+    for name, label in (("serial", "serial, contacts kept"), (f"ulp{w}", "serial + 1 ulp"),
+                        (f"split{w}-master", "split, mpiFluid='master'"), (f"split{w}-workers", "split, mpiFluid='workers'")):
+        d = np.abs(series(runs[name], "u") - series(ref, "u")) / s3
+        ax[1].semilogy(e, np.maximum(d, 1e-17), label=label)
+    ax[1].set_xlabel("axial strain, %")
+    ax[1].set_ylabel("|u - u_reference| / sigma3")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--specimen", required=True)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--row", type=int, default=50)
+    ap.add_argument("--workers", default="2", help="worker counts, comma-separated (default 2)")
+    ap.add_argument("--out", default=os.path.join(REPO, "results", "mpi-shear"))
+    ap.add_argument("--doc", default=os.path.join(REPO, "doc", "mpi-shear.md"))
+    ap.add_argument("--report-from", default=None, help="a runs.json of an earlier call: only write the report")
+    argv = sys.argv[1:] if argv is None else argv
+    args = ap.parse_args(argv)
+    args.workers = [int(w) for w in args.workers.split(",")]
+    if not os.path.exists(args.specimen):
+        ap.error(f"--specimen: no file {args.specimen}")
+    os.makedirs(args.out, exist_ok=True)
+    from msflow import provenance
+    if args.report_from:
+        saved = json.load(open(args.report_from))
+        header, runs = saved["header"], saved["runs"]
+    else:
+        header = provenance.header(REPO, ["/usr/bin/python3", "scripts/mpi_shear_report.py"] + argv)
+        runs = measure(args)
+        json.dump(dict(header=header, runs=runs), open(os.path.join(args.out, "runs.json"), "w"))
+    report(runs, args, header)
+    print("mpi_shear_report: wrote", args.doc)
+
+
+if __name__ == "__main__":
+    main()

@@ -46,6 +46,8 @@ parser.add_argument("--dt-change", type=int, default=0,
                     help="at this step (counted from the split) every rank shortens O.dt by 10 %% (0: never)")
 parser.add_argument("--thin-halo", action="store_true",
                     help="keep mpy's own halo (the engine's widening undone): the workers' update must refuse it")
+parser.add_argument("--collider-label", default="collider",
+                    help="the collider's label (mpy needs 'collider': another is refused, msflow.mpi_link.requireCollider)")
 args = parser.parse_args()
 
 O.load(args.scene)
@@ -60,7 +62,7 @@ for b in O.bodies:
         b.state.angVel = (0, 0, 0)
 ids = sorted(b.id for b in balls)
 collider = next(e for e in O.engines if isinstance(e, InsertionSortCollider))
-collider.label = "collider"
+collider.label = args.collider_label
 collider.verletDist = 0.1 * min(b.shape.radius for b in balls)
 newton = next(e for e in O.engines if isinstance(e, NewtonIntegrator))
 newton.gravity = (0, -9.81, 0)

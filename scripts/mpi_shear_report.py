@@ -2,6 +2,7 @@
 process and split, on the same specimen, and doc/mpi-shear.md with its figure.
 
     /usr/bin/python3 scripts/mpi_shear_report.py --specimen BOX [--steps 2000] [--workers 2,4] [--out results/mpi-shear]
+                                                 [--cost-specimen BIGBOX --cost-steps 200]
 
 mpy's split makes again the contacts that cross two subdomains (ball-wall, and ball-ball between two slabs: their
 shear forces restart from zero), so the split run is a different run from the serial one from its first step.
@@ -9,7 +10,8 @@ The serial run that matches it makes the same contacts again at the same step (t
 --reset-contacts); the split run is compared with that one, and the difference is set against the serial run's
 own sensitivity to round-off: the same serial run with every ball's coordinates moved by one unit in the last
 place (--perturb-ulp). Each split run is timed against the serial one in the same session; every run is one
-process after another, on one core thread each.
+process after another, on one core thread each. With --cost-specimen the same shear of a second box is timed
+alone: in one process and split over 2 workers, the fluid by the master and by the workers.
 """
 import argparse
 import json
@@ -56,7 +58,35 @@ def measure(args):
         for fluid in ("master", "workers"):
             runs[f"split{w}-{fluid}"] = run(f"split-{w}-{fluid}", args.out, args.specimen, args.steps, args.row,
                                             "--np", np_, "--mpi-fluid", fluid)
+    if args.cost_specimen:
+        for name, options in (("serial", ("--serial",)), ("split-master", ("--np", 3, "--mpi-fluid", "master")),
+                              ("split-workers", ("--np", 3, "--mpi-fluid", "workers"))):
+            runs[f"cost-{name}"] = run(f"cost-{name}", args.out, args.cost_specimen, args.cost_steps, args.cost_steps,
+                                       *options)
     return runs
+
+
+def costSection(runs, args):
+    """The timing of the second box, or nothing without one."""
+    if "cost-serial" not in runs:
+        return ""
+    serial = runs["cost-serial"]
+    rows = [f"| {label} | {runs[name]['secondsPerStep']:.3f} | {serial['secondsPerStep'] / runs[name]['secondsPerStep']:.2f} |"
+            for name, label in (("cost-serial", "one process"), ("cost-split-master", "2 workers, mpiFluid='master'"),
+                                ("cost-split-workers", "2 workers, mpiFluid='workers'"))]
+    best = max(serial["secondsPerStep"] / runs[n]["secondsPerStep"] for n in ("cost-split-master", "cost-split-workers"))
+    return f"""
+## Cost at {serial['balls']:,} balls
+
+The same shear of `{os.path.basename(serial['specimen'])}` ({serial['balls']:,} balls), {serial['steps']} steps, timed alone
+(seconds per step from the second step on; speed-up = the serial time over the run's). On this 2-core machine
+the master and 2 workers share two cores: the best split run is {best:.2f} times as fast as one process (issue 17
+asks 1.6). What the split gains with a core per worker is not measured here.
+
+| run | s per step | speed-up over one process |
+|---|---|---|
+{chr(10).join(rows)}
+"""
 
 
 def report(runs, args, header):
@@ -110,7 +140,7 @@ u = {last['u'] / 1e3:.2f} kPa; the side walls' total stress stayed within {100 *
 every run.
 
 ![u and q, and the differences from the reference](figures/mpi-shear.png)
-"""
+{costSection(runs, args)}"""
     open(args.doc, "w").write(text)
     figure(runs, args, os.path.join(os.path.dirname(args.doc), "figures", "mpi-shear.png"))
 
@@ -148,14 +178,17 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--row", type=int, default=50)
     ap.add_argument("--workers", default="2", help="worker counts, comma-separated (default 2)")
+    ap.add_argument("--cost-specimen", default=None, help="a second box to time the shear on (e.g. 100,000 balls)")
+    ap.add_argument("--cost-steps", type=int, default=200)
     ap.add_argument("--out", default=os.path.join(REPO, "results", "mpi-shear"))
     ap.add_argument("--doc", default=os.path.join(REPO, "doc", "mpi-shear.md"))
     ap.add_argument("--report-from", default=None, help="a runs.json of an earlier call: only write the report")
     argv = sys.argv[1:] if argv is None else argv
     args = ap.parse_args(argv)
     args.workers = [int(w) for w in args.workers.split(",")]
-    if not os.path.exists(args.specimen):
-        ap.error(f"--specimen: no file {args.specimen}")
+    for name in ("specimen", "cost_specimen"):
+        if getattr(args, name) and not os.path.exists(getattr(args, name)):
+            ap.error(f"--{name.replace('_', '-')}: no file {getattr(args, name)}")
     os.makedirs(args.out, exist_ok=True)
     from msflow import provenance
     if args.report_from:

@@ -44,7 +44,7 @@ def _run(key):
     yade.mpy the master's engine updates the fluid and the workers serve it (msflow.mpi_link)."""
     split = mpi_link.active()
     if split:
-        mpi_link.followWalls()
+        mpi_link.splitReady()
     if split and mpi_link.rank() > 0:
         mpi_link.serve(key)
         return

@@ -65,6 +65,25 @@ def refuseReallocation():
                            "(the default)")
 
 
+def splitReady():
+    """What every rank checks and sets at each split step, before mpy's ``sendRecvStates`` (idempotent): the
+    collider mpy needs (:func:`requireCollider`) and the walls that follow the master (:func:`followWalls`)."""
+    requireCollider()
+    followWalls()
+
+
+def requireCollider():
+    """mpy's collision detection across subdomains finds the collider by its label, ``collider`` (as YADE's mpy
+    examples label it). Without it YADE 2023.02a splits the scene with no intersections: every worker then sees
+    neither the walls nor its neighbours' balls, no contact force reaches the master's walls and the fluid has
+    no halo, all without an error (measured: a box's side walls felt no force at all)."""
+    from yade.wrapper import InsertionSortCollider
+    if not any(isinstance(e, InsertionSortCollider) and e.label == "collider" for e in O.engines):
+        raise RuntimeError("under yade.mpy the InsertionSortCollider must be labelled 'collider' (mpy finds it by that "
+                           "label; without it the workers see neither the walls nor each other): give it "
+                           "label='collider' before mp.mpirun")
+
+
 def followWalls():
     """Let the workers' copies of the master's bodies follow them at every step (mpy's MASTER_UPDATE_STATES):
     the walls the fluid sees, on the master, and those the workers' contacts see must be the same walls. YADE

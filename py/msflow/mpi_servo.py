@@ -88,7 +88,7 @@ class SideServo(object):
         mp = sys.modules["yade.mpy"]
         if not getattr(mp.isendRecvForces, "msflowServos", False):  # (every rank wraps it at the same step)
             _hookForceSum(mp)
-        mpi_link.followWalls()
+        mpi_link.splitReady()
 
     def step(self, comm):
         """One step: the stiffness summed (over *comm*, mpy's communicator, when split), then on the master (or

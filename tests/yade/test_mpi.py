@@ -24,6 +24,7 @@ from msflow import specimen
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SPLIT_RUN = os.path.join(HERE, "..", "..", "scripts", "mpi_box.py")
+SHEAR = os.path.join(HERE, "..", "..", "scripts", "triaxial_mpi.py")
 PRERUN = "20"
 
 pytestmark = pytest.mark.skipif(shutil.which("mpiexec") is None, reason="no MPI launcher")
@@ -37,10 +38,9 @@ def scene_file(tmp_path_factory):
     return path
 
 
-def run(scene, out, *args, launcher=(), timeout=240, prompt=None, script=SPLIT_RUN):
-    """One run of mpi_box.py; returns (its exit code, its output, the master's record or None). With *prompt*
-    (lines to type), YADE's prompt is left open (no -x) and they are typed into it."""
-    cmd = list(launcher) + ["yade"] + (["-n", "-x"] if prompt is None else []) + [script, scene, out] + list(args)
+def launch(cmd, timeout=240, prompt=None):
+    """Run *cmd* in a new session; returns (its exit code, its output). With *prompt*, those lines are typed into
+    its standard input."""
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
                             stdin=subprocess.PIPE if prompt is not None else subprocess.DEVNULL,
                             env=dict(os.environ, OMP_NUM_THREADS="1"))
@@ -50,8 +50,16 @@ def run(scene, out, *args, launcher=(), timeout=240, prompt=None, script=SPLIT_R
         os.killpg(proc.pid, signal.SIGKILL)
         text, _ = proc.communicate()
         pytest.fail(f"{' '.join(cmd)} hung for {timeout} s:\n{text[-3000:]}")
+    return proc.returncode, text
+
+
+def run(scene, out, *args, launcher=(), timeout=240, prompt=None, script=SPLIT_RUN):
+    """One run of mpi_box.py; returns (its exit code, its output, the master's record or None). With *prompt*
+    (lines to type), YADE's prompt is left open (no -x) and they are typed into it."""
+    cmd = list(launcher) + ["yade"] + (["-n", "-x"] if prompt is None else []) + [script, scene, out] + list(args)
+    code, text = launch(cmd, timeout, prompt)
     record = json.load(open(out)) if os.path.exists(out) else None
-    return proc.returncode, text, record
+    return code, text, record
 
 
 @pytest.fixture(scope="module")
@@ -193,3 +201,54 @@ def test_a_halo_too_thin_for_the_spheres_is_refused(scene_file, tmp_path):
                            "--mpi-fluid", "workers", "--thin-halo", timeout=120)
     assert code != 0 and run_ is None
     assert "the halo is too thin for the measurement spheres" in text, text[-3000:]
+
+
+def test_a_collider_without_the_label_mpy_needs_is_refused(scene_file, tmp_path):
+    """mpy finds the collider by its label 'collider': without it the split has no intersections (no wall, no
+    halo on any worker), which the engine refuses on every rank instead of running on without contact forces."""
+    code, text, run_ = run(scene_file, str(tmp_path / "unlabelled.json"), "--np", "3", "--steps", "3",
+                           "--collider-label", "sweeper", timeout=120)
+    assert code != 0 and run_ is None
+    assert "must be labelled 'collider'" in text, text[-3000:]
+
+
+def shear(scene, where, *args):
+    """One run of triaxial_mpi.py (200 steps, a row every 20) into *where*; returns its run.json."""
+    code, text = launch(["yade", "-n", "-x", SHEAR, scene, "--out", str(where), "--steps", "200", "--row", "20",
+                         "--no-plots"] + list(args))
+    assert code == 0 and os.path.exists(os.path.join(where, "run.json")), text[-3000:]
+    return json.load(open(os.path.join(where, "run.json")))
+
+
+@pytest.fixture(scope="module")
+def serial_shears(scene_file, tmp_path_factory):
+    """The serial shear as loaded, and the one that makes the contacts that the split of 2 workers makes again."""
+    where = tmp_path_factory.mktemp("shear")
+    return (shear(scene_file, where / "as-loaded", "--serial"),
+            shear(scene_file, where / "reset", "--serial", "--reset-contacts", "--np", "3"))
+
+
+@pytest.mark.parametrize("fluid", ["master", "workers"])
+def test_the_triaxial_shear_split_is_the_serial_one(scene_file, serial_shears, tmp_path, fluid):
+    """scripts/triaxial_mpi.py: the undrained shear of the box, its side walls held at sigma3 by msflow's servo
+    after mpy's force sum (msflow.mpi_servo), split over 2 workers. It is the serial run that makes the split's
+    contacts again (--reset-contacts) to round-off: the contact stiffness the workers sum equals the serial one,
+    and over 200 steps the mean pore pressure and q agree within 1e-8 sigma3 and the balls' positions within
+    1e-9 m, where the serial run's own sensitivity to a one-ulp move of every coordinate is 1e-12 sigma3 at 100
+    steps (measured; the split adds its sums in another order, which is such a perturbation). The serial run as
+    loaded departs from it by 6e-4 sigma3 (measured): the bound tells the two apart. A servo that read the walls
+    before mpy's sum would see no contact force and move the walls at full speed."""
+    loaded, reference = serial_shears
+    split = shear(scene_file, tmp_path / "split", "--np", "3", "--mpi-fluid", fluid)
+    s3 = reference["sigma3"]
+    assert [r["iter"] for r in split["rows"]] == [r["iter"] for r in reference["rows"]] and len(split["rows"]) == 10
+    k0, k1 = np.array(reference["firstStiffness"]), np.array(split["firstStiffness"])
+    assert k0.min() > 0 and np.abs(k1 - k0).max() <= 1e-12 * k0.max()
+    u0, u1, uLoaded = (np.array([r["u"] for r in rec["rows"]]) for rec in (reference, split, loaded))
+    q0, q1 = (np.array([r["q"] for r in rec["rows"]]) for rec in (reference, split))
+    assert u0[-1] > 50.0 and q0[-1] > 5e3  # (the shear has loaded the fluid and the skeleton)
+    assert np.abs(u1 - u0).max() <= 1e-8 * s3 and np.abs(q1 - q0).max() <= 1e-8 * s3
+    assert np.abs(np.array(split["positions"]) - np.array(reference["positions"])).max() <= 1e-9
+    assert np.abs(uLoaded - u0).max() > 1e-5 * s3
+    for r in split["rows"]:
+        assert abs(r["sigmaX"] - s3) <= 0.02 * s3 and abs(r["sigmaZ"] - s3) <= 0.02 * s3, r

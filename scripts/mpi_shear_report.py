@@ -47,46 +47,23 @@ def largest(a, b, key, scale):
     return float(np.abs(series(a, key) - series(b, key)).max() / scale)
 
 
-def measure(args):
-    runs = dict(serial=run("serial", args.out, args.specimen, args.steps, args.row, "--serial"))
-    for w in args.workers:
-        np_ = w + 1
-        runs[f"reset{w}"] = run(f"serial-reset-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
-                                "--reset-contacts", "--np", np_)
-        runs[f"ulp{w}"] = run(f"serial-reset-ulp-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
-                              "--reset-contacts", "--perturb-ulp", "--np", np_)
-        for fluid in ("master", "workers"):
-            runs[f"split{w}-{fluid}"] = run(f"split-{w}-{fluid}", args.out, args.specimen, args.steps, args.row,
-                                            "--np", np_, "--mpi-fluid", fluid)
-    if args.cost_specimen:
-        for name, options in (("serial", ("--serial",)), ("split-master", ("--np", 3, "--mpi-fluid", "master")),
-                              ("split-workers", ("--np", 3, "--mpi-fluid", "workers"))):
-            runs[f"cost-{name}"] = run(f"cost-{name}", args.out, args.cost_specimen, args.cost_steps, args.cost_steps,
-                                       *options)
-    return runs
+def within(a, b, scale, tol=1e-6):
+    """Steps from the split to the last row before the first whose u differs from *b*'s by more than *tol* x
+    *scale* (the k-th row, from 0, is at step (k + 1) x the row period)."""
+    past = np.nonzero(np.abs(series(a, "u") - series(b, "u")) > tol * scale)[0]
+    if not len(past):
+        return a["steps"]
+    rows = a["rows"]
+    return int(past[0]) * (rows[1]["iter"] - rows[0]["iter"])
 
 
-def costSection(runs, args):
-    """The timing of the second box, or nothing without one."""
-    if "cost-serial" not in runs:
-        return ""
-    serial = runs["cost-serial"]
-    rows = [f"| {label} | {runs[name]['secondsPerStep']:.3f} | {serial['secondsPerStep'] / runs[name]['secondsPerStep']:.2f} |"
-            for name, label in (("cost-serial", "one process"), ("cost-split-master", "2 workers, mpiFluid='master'"),
-                                ("cost-split-workers", "2 workers, mpiFluid='workers'"))]
-    best = max(serial["secondsPerStep"] / runs[n]["secondsPerStep"] for n in ("cost-split-master", "cost-split-workers"))
-    return f"""
-## Cost at {serial['balls']:,} balls
-
-The same shear of `{os.path.basename(serial['specimen'])}` ({serial['balls']:,} balls), {serial['steps']} steps, timed alone
-(seconds per step from the second step on; speed-up = the serial time over the run's). On this 2-core machine
-the master and 2 workers share two cores: the best split run is {best:.2f} times as fast as one process (issue 17
-asks 1.6). What the split gains with a core per worker is not measured here.
-
-| run | s per step | speed-up over one process |
-|---|---|---|
-{chr(10).join(rows)}
-"""
+def line(workers, label, rec, ref, serial):
+    """A row of the table: *rec* against the reference *ref*."""
+    s3 = ref["sigma3"]
+    return (f"| {workers} | {label} | {largest(rec, ref, 'u', s3):.1e} | {within(rec, ref, s3)} | "
+            f"{largest(rec, ref, 'q', s3):.1e} | "
+            f"{np.abs(np.array(rec['positions']) - np.array(ref['positions'])).max():.1e} | "
+            f"{rec['secondsPerStep']:.4f} | {rec['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
 
 
 def report(runs, args, header):
@@ -94,22 +71,31 @@ def report(runs, args, header):
     s3 = serial["sigma3"]
     rows = []
     for w in args.workers:
-        ref, ulp = runs[f"reset{w}"], runs[f"ulp{w}"]
-        sens = largest(ulp, ref, "u", s3)
-        rows.append(f"| {w} workers | serial, contacts made again (reference) | 0 | 0 | 0 | "
-                    f"{ref['secondsPerStep']:.4f} | {ref['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
-        rows.append(f"| | serial, contacts made again, coordinates + 1 ulp | {sens:.1e} | {largest(ulp, ref, 'q', s3):.1e} | "
-                    f"{np.abs(np.array(ulp['positions']) - np.array(ref['positions'])).max():.1e} | "
-                    f"{ulp['secondsPerStep']:.4f} | {ulp['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
+        ref = runs[f"reset{w}"]
+        rows.append(line(f"{w} workers", "serial, contacts made again (reference)", ref, ref, serial))
+        rows.append(line("", "serial, contacts made again, coordinates + 1 ulp", runs[f"ulp{w}"], ref, serial))
         for fluid in ("master", "workers"):
-            rec = runs[f"split{w}-{fluid}"]
-            rows.append(f"| | split, mpiFluid='{fluid}' | {largest(rec, ref, 'u', s3):.1e} | {largest(rec, ref, 'q', s3):.1e} | "
-                        f"{np.abs(np.array(rec['positions']) - np.array(ref['positions'])).max():.1e} | "
-                        f"{rec['secondsPerStep']:.4f} | {rec['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
-        rows.append(f"| | serial, as loaded (contacts kept) | {largest(serial, ref, 'u', s3):.1e} | "
-                    f"{largest(serial, ref, 'q', s3):.1e} | "
-                    f"{np.abs(np.array(serial['positions']) - np.array(ref['positions'])).max():.1e} | "
-                    f"{serial['secondsPerStep']:.4f} | 1 |")
+            rows.append(line("", f"split, mpiFluid='{fluid}'", runs[f"split{w}-{fluid}"], ref, serial))
+        rows.append(line("", "serial, as loaded (contacts kept)", serial, ref, serial))
+    said = []
+    for w in args.workers:
+        ref, ulp = runs[f"reset{w}"], runs[f"ulp{w}"]
+        splits = [runs[f"split{w}-{f}"] for f in ("master", "workers")]
+        said.append(f"* {w} workers: a one-ulp move of every coordinate of the serial run grows to "
+                    f"{largest(ulp, ref, 'u', s3):.1e} sigma3 in u over {args.steps} steps, past 1e-6 sigma3 after "
+                    f"{within(ulp, ref, s3)} steps; the split runs (the fluid by the master, by the workers) depart by "
+                    f"{largest(splits[0], ref, 'u', s3):.1e} and {largest(splits[1], ref, 'u', s3):.1e}, past 1e-6 "
+                    f"sigma3 after {within(splits[0], ref, s3)} and {within(splits[1], ref, s3)} steps: "
+                    f"{largest(splits[0], ref, 'u', s3) / largest(ulp, ref, 'u', s3):.1f} and "
+                    f"{largest(splits[1], ref, 'u', s3) / largest(ulp, ref, 'u', s3):.1f} times the round-off's own.")
+    ratios = [largest(runs[f"split{w}-{f}"], runs[f"reset{w}"], "u", s3) / largest(runs[f"ulp{w}"], runs[f"reset{w}"], "u", s3)
+              for w in args.workers for f in ("master", "workers")]
+    verdict = ("So the split runs are the serial run to within its own sensitivity to round-off (at most "
+               f"{max(ratios):.1f} times it), which the shear's chaos amplifies past 1e-6 sigma3 in a few hundred steps: "
+               "issue 17's 1e-6 sigma3 at every output holds only as long as it holds between two serial runs that "
+               "differ by one ulp." if max(ratios) <= 3.0 else
+               f"So a split run departs from the serial one by up to {max(ratios):.1f} times what round-off alone "
+               "does: more than summation order explains.")
     side = max(max(abs(r["sigmaX"] - s3), abs(r["sigmaZ"] - s3)) for rec in runs.values() for r in rec["rows"]) / s3
     last = serial["rows"][-1]
     text = f"""# The box's undrained shear under yade.mpy
@@ -127,13 +113,19 @@ mpy's split makes again the contacts that cross two subdomains (ball-wall, and b
 shear forces restart from zero), so the split run departs from the serial run from its first step. The serial
 run that makes the same contacts again at the same step (`--reset-contacts`) is the reference; the serial run's
 own sensitivity to round-off is that run with every ball's coordinates moved by one unit in the last place
-(`--perturb-ulp`). Largest differences over the rows from the reference: the mean pore pressure u and the
-deviator q over sigma3, the balls' final positions in metres; then the time per step (from the second step on)
-and its ratio to the serial run's, each run in turn in this session, the engine on one core thread.
+(`--perturb-ulp`). Largest differences over the rows from the reference: the mean pore pressure u over sigma3,
+and the steps over which u stays within 1e-6 sigma3 of it; the deviator q over sigma3; the balls' final positions
+in metres; then the time per step (from the second step on) and its ratio to the serial run's, each run in
+turn in this session, the engine on one core thread.
 
-| workers | run | u / sigma3 | q / sigma3 | positions [m] | s per step | / serial |
-|---|---|---|---|---|---|---|
+| workers | run | u / sigma3 | steps within 1e-6 sigma3 | q / sigma3 | positions [m] | s per step | / serial |
+|---|---|---|---|---|---|---|---|
 {chr(10).join(rows)}
+
+What it says:
+
+{chr(10).join(said)}
+* {verdict}
 
 At the end of the serial run: axial strain {100 * last['axialStrain']:.3f} %, q = {last['q'] / 1e3:.2f} kPa,
 u = {last['u'] / 1e3:.2f} kPa; the side walls' total stress stayed within {100 * side:.2f} % of sigma3 in every row of

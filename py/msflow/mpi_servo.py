@@ -92,10 +92,9 @@ class SideServo(object):
 
     def step(self, comm):
         """One step: the stiffness summed (over *comm*, mpy's communicator, when split), then on the master (or
-        the one process) the walls' speeds set and, every rowPeriod steps, a row kept. A step whose walls have
-        no loaded contact anywhere (mpy's first split step: the contacts its split makes again carry no force
-        in it, so the master's walls feel none) leaves the side walls still and sums the stiffness again at the
-        next step."""
+        the one process) the walls' speeds set and, every rowPeriod steps, a row kept. Until a wall has a loaded
+        contact the stiffness is summed again at every step (the servo law moves a wall that touches nothing at
+        its speed cap)."""
         if self.calls % STIFFNESS_PERIOD == 0 or not self.stiffness.any():
             own = ownStiffness(self.walls, None if comm is None else comm.rank)
             self.stiffness = own if comm is None else comm.allreduce(own)  # (every rank then agrees on the next sum)
@@ -123,8 +122,6 @@ class SideServo(object):
                                      float(np.prod(size)), -area[1] * self.platenSpeed * O.dt, spring)
         cap = 3.0 * size / size.sum() * self.maxSpeed
         v = wall_servo.speeds(d, O.dt, self.gain, [cap[a] for a in axis])
-        if not self.stiffness.any():
-            v = 0.0 * v
         for k, a, o, vk in zip(side, axis, out, v):
             vel = Vector3(0, 0, 0)
             vel[a] = o * float(vk)

@@ -66,13 +66,56 @@ def line(workers, label, rec, ref, serial):
             f"{rec['secondsPerStep']:.4f} | {rec['secondsPerStep'] / serial['secondsPerStep']:.2f} |")
 
 
+def measure(args):
+    runs = dict(serial=run("serial", args.out, args.specimen, args.steps, args.row, "--serial"))
+    for w in args.workers:
+        np_ = w + 1
+        runs[f"reset{w}"] = run(f"serial-reset-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
+                                "--reset-contacts", "--np", np_)
+        runs[f"ulp{w}"] = run(f"serial-reset-ulp-{w}", args.out, args.specimen, args.steps, args.row, "--serial",
+                              "--reset-contacts", "--perturb-ulp", "--np", np_)
+        for fluid in ("master", "workers"):
+            runs[f"split{w}-{fluid}"] = run(f"split-{w}-{fluid}", args.out, args.specimen, args.steps, args.row,
+                                            "--np", np_, "--mpi-fluid", fluid)
+    if args.cost_specimen:
+        for name, options in (("serial", ("--serial",)), ("split-master", ("--np", 3, "--mpi-fluid", "master")),
+                              ("split-workers", ("--np", 3, "--mpi-fluid", "workers"))):
+            runs[f"cost-{name}"] = run(f"cost-{name}", args.out, args.cost_specimen, args.cost_steps, args.cost_steps,
+                                       *options)
+    return runs
+
+
+def costSection(runs, args):
+    """The timing of the second box, or nothing without one."""
+    if "cost-serial" not in runs:
+        return ""
+    serial = runs["cost-serial"]
+    rows = [f"| {label} | {runs[name]['secondsPerStep']:.3f} | {serial['secondsPerStep'] / runs[name]['secondsPerStep']:.2f} |"
+            for name, label in (("cost-serial", "one process"), ("cost-split-master", "2 workers, mpiFluid='master'"),
+                                ("cost-split-workers", "2 workers, mpiFluid='workers'"))]
+    best = max(serial["secondsPerStep"] / runs[n]["secondsPerStep"] for n in ("cost-split-master", "cost-split-workers"))
+    return f"""
+## Cost at {serial['balls']:,} balls
+
+The same shear of `{os.path.basename(serial['specimen'])}` ({serial['balls']:,} balls), {serial['steps']} steps, timed alone
+(seconds per step from the second step on; speed-up = the serial time over the run's). On this 2-core machine
+the master and 2 workers share two cores: the best split run is {best:.2f} times as fast as one process (issue 17
+asks 1.6). What the split gains with a core per worker is not measured here.
+
+| run | s per step | speed-up over one process |
+|---|---|---|
+{chr(10).join(rows)}
+"""
+
+
 def report(runs, args, header):
     serial = runs["serial"]
     s3 = serial["sigma3"]
     rows = []
     for w in args.workers:
         ref = runs[f"reset{w}"]
-        rows.append(line(f"{w} workers", "serial, contacts made again (reference)", ref, ref, serial))
+        shared = ", more processes than cores" if w + 1 > (os.cpu_count() or 1) else ""
+        rows.append(line(f"{w} workers{shared}", "serial, contacts made again (reference)", ref, ref, serial))
         rows.append(line("", "serial, contacts made again, coordinates + 1 ulp", runs[f"ulp{w}"], ref, serial))
         for fluid in ("master", "workers"):
             rows.append(line("", f"split, mpiFluid='{fluid}'", runs[f"split{w}-{fluid}"], ref, serial))

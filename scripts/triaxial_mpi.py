@@ -3,7 +3,7 @@ TriaxialStressController's walls and confining stress), the side walls held at t
 servo (msflow.mpi_servo), the top platen moving in at --velocity, the bottom still, the engine coupled in a
 closed cell; the balls split in x between the workers, the master keeping the walls.
 
-    yade -n -x scripts/triaxial_mpi.py SPECIMEN --np 3 [--steps 2000] [--out DIR]
+    yade -n -x scripts/triaxial_mpi.py SPECIMEN --np 3 [--steps 2000 | --strain 0.2] [--out DIR]
     yade -n -x scripts/triaxial_mpi.py SPECIMEN --serial            (the same test in one process)
     mpiexec -n 3 yade -n -x scripts/triaxial_mpi.py SPECIMEN --np 3     (on a cluster: one rank per process)
 
@@ -37,6 +37,8 @@ parser.add_argument("--out", default="results/triaxial_mpi")
 parser.add_argument("--np", type=int, default=3, help="processes: the master and NP - 1 workers")
 parser.add_argument("--serial", action="store_true", help="run in one process")
 parser.add_argument("--steps", type=int, default=2000)
+parser.add_argument("--strain", type=float, default=None,
+                    help="the axial strain to reach instead of --steps (the steps it takes at --velocity and O.dt)")
 parser.add_argument("--prerun", type=int, default=0, help="steps in the process before the split")
 parser.add_argument("--velocity", type=float, default=0.01, help="the top platen's speed [m/s] (default 0.01)")
 parser.add_argument("--row", type=int, default=50, help="steps between two rows")
@@ -52,10 +54,13 @@ parser.add_argument("--reset-contacts", action="store_true",
                     help="serial: take out after the prerun the contacts that the split of --np makes again")
 parser.add_argument("--perturb-ulp", action="store_true",
                     help="serial: move every ball's coordinates by one unit in the last place after the prerun")
+parser.add_argument("--progress", type=int, default=10, help="rows between two progress lines (0: none)")
 parser.add_argument("--no-plots", action="store_true")
 args = parser.parse_args()
 if args.steps < 1 or args.row < 1 or args.np < 2 or args.velocity < 0:
     parser.error("--steps and --row must be at least 1, --np at least 2, --velocity not negative")
+if not os.path.isfile(args.specimen):
+    parser.error(f"no specimen file {args.specimen} (a box saved by scripts/make_specimens.py --cell box, or a benchmark box)")
 if (args.reset_contacts or args.perturb_ulp) and not args.serial:
     parser.error("--reset-contacts and --perturb-ulp stand for the split in a serial run: give --serial")
 
@@ -67,6 +72,12 @@ tsc = controllers[0]
 walls = [tsc.wall_left_id, tsc.wall_right_id, tsc.wall_bottom_id, tsc.wall_top_id, tsc.wall_back_id,
          tsc.wall_front_id]
 sigma3 = abs(tsc.goal1)
+if args.strain is not None:
+    if not 0 < args.strain < 0.5 or args.velocity <= 0:
+        parser.error("--strain must lie between 0 and 0.5, with a positive --velocity")
+    height = (O.bodies[walls[3]].state.pos[1] - O.bodies[walls[3]].shape.extents[1]
+              - O.bodies[walls[2]].state.pos[1] - O.bodies[walls[2]].shape.extents[1])
+    args.steps = max(1, int(np.ceil(args.strain * height / (args.velocity * O.dt))))
 O.engines = [e for e in O.engines if not isinstance(e, TriaxialStressController)]
 balls = [b for b in O.bodies if isinstance(b.shape, Sphere)]
 ballIds = sorted(b.id for b in balls)  # (a master's wrappers of its balls are stale after the split: keep the ids)
@@ -81,6 +92,23 @@ flow = None if args.dry else engine_list.insert_before(
     NewtonIntegrator)
 servo = mpi_servo.SideServo(walls, sigma3, args.velocity, ballVolume, tsc.max_vel, args.gain, args.row)
 servo.install()
+started = time.perf_counter()
+
+
+def progress(row):
+    """A progress line on the master every --progress rows: the steps, strain, q, u, the side walls' stress."""
+    kept = len(servo.rows)
+    if not args.progress or kept % args.progress:
+        return
+    done = row["iter"] - servo.rows[0]["iter"] + args.row
+    elapsed = time.perf_counter() - started
+    print(f"triaxial_mpi: step {done}/{args.steps + args.prerun}  axial strain {100 * row['axialStrain']:.4f} %  "
+          f"q {row['q'] / 1e3:.2f} kPa  u {row['u'] / 1e3:.3f} kPa  side walls {row['sigmaX'] / 1e3:.2f} / "
+          f"{row['sigmaZ'] / 1e3:.2f} kPa  elapsed {elapsed:.0f} s  left ~{elapsed * (args.steps + args.prerun - done) / done:.0f} s",
+          flush=True)
+
+
+servo.onRow = progress
 if args.prerun:
     O.run(args.prerun, True)
 

@@ -70,6 +70,7 @@ class SideServo(object):
         self.rowPeriod, self.label = int(rowPeriod), label
         self.rows, self.calls, self.stiffness, self.firstStiffness = [], 0, np.zeros(len(self.walls)), None
         self.height0 = self.volume0 = None
+        self.onRow = None  # (called with each row as it is kept, on the master: a script's progress line)
         servos[label] = self
 
     def install(self):
@@ -107,6 +108,8 @@ class SideServo(object):
         self.setSpeeds()
         if self.calls % self.rowPeriod == 0:
             self.rows.append(self.row())
+            if self.onRow is not None:
+                self.onRow(self.rows[-1])
 
     def setSpeeds(self):
         lo, hi = _faces(self.walls)

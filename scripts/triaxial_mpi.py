@@ -60,7 +60,7 @@ args = parser.parse_args()
 if args.steps < 1 or args.row < 1 or args.np < 2 or args.velocity < 0:
     parser.error("--steps and --row must be at least 1, --np at least 2, --velocity not negative")
 if not os.path.isfile(args.specimen):
-    parser.error(f"no specimen file {args.specimen} (a box saved by scripts/make_specimens.py --cell box, or a benchmark box)")
+    parser.error(f"no specimen file {args.specimen} (a box saved by scripts/make_specimens.py --cells box, or a benchmark box)")
 if (args.reset_contacts or args.perturb_ulp) and not args.serial:
     parser.error("--reset-contacts and --perturb-ulp stand for the split in a serial run: give --serial")
 

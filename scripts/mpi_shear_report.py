@@ -177,6 +177,7 @@ every run.
 ![u and q, and the differences from the reference](figures/mpi-shear.png)
 {costSection(runs, args)}"""
     open(args.doc, "w").write(text)
+    os.makedirs(os.path.join(os.path.dirname(args.doc), "figures"), exist_ok=True)
     figure(runs, args, os.path.join(os.path.dirname(args.doc), "figures", "mpi-shear.png"))
 
 

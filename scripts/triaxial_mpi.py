@@ -6,13 +6,15 @@ closed cell; the balls split in x between the workers, the master keeping the wa
     yade -n -x scripts/triaxial_mpi.py SPECIMEN --np 3 [--steps 2000 | --strain 0.2] [--out DIR]
     yade -n -x scripts/triaxial_mpi.py SPECIMEN --serial            (the same test in one process)
     mpiexec -n 3 yade -n -x scripts/triaxial_mpi.py SPECIMEN --np 3     (on a cluster: one rank per process)
+    yade scripts/triaxial_mpi.py SPECIMEN --np 3 --interactive      (then mp.mpirun(steps, 3) at YADE's prompt)
 
 Every rank runs this script (mp.mpirun spawns the workers, which run it too, or mpiexec starts them all). It
 loads SPECIMEN (a box made by scripts/make_specimens.py or the triaxial scripts, or a benchmark box of
 scripts/benchmark_engine.py), runs --prerun steps in the process (every rank alike), then --steps split over
 --np processes (the master and --np - 1 workers), or in one process with --serial. The master writes to DIR
 history.csv (a row every --row steps: axial strain, the walls' total stresses, q, the mean pore pressure),
-run.json (the rows, the time per step, the servo's first summed contact stiffness, the balls' final positions)
+run.json (the rows, the time per step, the servo's first summed contact stiffness, the balls' final positions,
+None for balls a split scene not merged back holds on the workers)
 and shear.png. Two options make the serial run comparable with a split one (scripts/mpi_shear_report.py):
 --reset-contacts takes out, after the prerun, the contacts that mpy's split makes again (ball-wall, and
 ball-ball between two slabs), and --perturb-ulp moves every ball's coordinates by one unit in the last place,
@@ -56,6 +58,8 @@ parser.add_argument("--perturb-ulp", action="store_true",
                     help="serial: move every ball's coordinates by one unit in the last place after the prerun")
 parser.add_argument("--progress", type=int, default=10, help="rows between two progress lines (0: none)")
 parser.add_argument("--no-plots", action="store_true")
+parser.add_argument("--interactive", action="store_true",
+                    help="build the test ready to split and leave YADE's prompt (yade without -x): run mp.mpirun there")
 args = parser.parse_args()
 if args.steps < 1 or args.row < 1 or args.np < 2 or args.velocity < 0:
     parser.error("--steps and --row must be at least 1, --np at least 2, --velocity not negative")
@@ -150,7 +154,7 @@ def write(seconds, processes):
                    mpiFluid=args.mpi_fluid, dry=args.dry, resetContacts=args.reset_contacts,
                    perturbUlp=args.perturb_ulp, secondsPerStep=seconds, rows=rows,
                    firstStiffness=servo.firstStiffness, updates=flow.updates if flow else 0,
-                   positions=[list(O.bodies[i].state.pos) for i in ballIds]),
+                   positions=[list(O.bodies[i].state.pos) if O.bodies[i] is not None else None for i in ballIds]),
               open(os.path.join(args.out, "run.json"), "w"))
     if not args.no_plots:
         plot(rows)
@@ -180,6 +184,10 @@ def plot(rows):
 if args.serial:
     mimicSplit()
     write(timed(lambda n, last: O.run(n, True)), 1)
+elif args.interactive:
+    mp = mpi_split.ready(args.np - 1, balls)
+    print(f"triaxial_mpi: ready; at the prompt: mp.mpirun(steps, {args.np}), then servo.rows[-1] and flow.meanPressure() "
+          f"(on the master), write(0, {args.np}) to save to {args.out}, mp.disconnect()", flush=True)
 else:
     mp = mpi_split.ready(args.np - 1, balls)
     try:

@@ -228,6 +228,18 @@ def serial_shears(scene_file, tmp_path_factory):
             shear(scene_file, where / "reset", "--serial", "--reset-contacts", "--np", "3"))
 
 
+def test_the_triaxial_shear_at_yades_prompt(scene_file, tmp_path):
+    """triaxial_mpi.py --interactive: two runs typed at YADE's prompt follow each other, and write() saves them."""
+    typed = ("mp.mpirun(40, 3, False)\nprint('FIRST', len(servo.rows))\nmp.mpirun(40, 3, True)\n"
+             "print('SECOND', len(servo.rows), servo.rows[-1]['iter'] - servo.rows[0]['iter'])\nwrite(0, 3)\n"
+             "mp.disconnect()\nexit()\n")
+    code, text = launch(["yade", SHEAR, scene_file, "--out", str(tmp_path / "prompt"), "--row", "20", "--no-plots",
+                         "--interactive"], prompt=typed)
+    assert code == 0, text[-3000:]
+    assert "FIRST 2" in text and "SECOND 4 60" in text, text[-3000:]
+    assert len(json.load(open(tmp_path / "prompt" / "run.json"))["rows"]) == 4
+
+
 @pytest.mark.parametrize("fluid", ["master", "workers"])
 def test_the_triaxial_shear_split_is_the_serial_one(scene_file, serial_shears, tmp_path, fluid):
     """scripts/triaxial_mpi.py: the undrained shear of the box, its side walls held at sigma3 by msflow's servo

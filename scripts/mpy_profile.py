@@ -5,6 +5,7 @@ each worker holds (doc/performance.md, *More than one process*).
     yade -n -x scripts/mpy_profile.py BOX --np 1        (one process)
     yade -n -x scripts/mpy_profile.py BOX --np 3        (the master and 2 workers)
     yade -n -x scripts/mpy_profile.py BOX --np 3 --nice-master   (the master's threads at the lowest priority)
+    yade -n -x scripts/mpy_profile.py BOX --np 1 --remake-interactions   (the collider's order of interactions)
 
 Each rank prints one line per measure, "mpy_profile: ..." (every rank runs this script; mp.mpirun spawns the
 workers). Open MPI's own settings go in its environment (OMPI_MCA_mpi_yield_when_idle=1, for one).
@@ -23,6 +24,9 @@ parser.add_argument("box")
 parser.add_argument("--np", type=int, default=3)
 parser.add_argument("--steps", type=int, default=200)
 parser.add_argument("--nice-master", action="store_true", help="every thread of the master at nice 19")
+parser.add_argument("--remake-interactions", action="store_true",
+                    help="one process: clear the interactions first, the collider makes them again (in its order; the "
+                         "contacts' shear forces restart from zero)")
 args = parser.parse_args()
 
 O.load(args.box)
@@ -55,6 +59,8 @@ def interactions(rank):
 
 
 if args.np == 1:
+    if args.remake_interactions:
+        O.interactions.clear()
     O.timingEnabled = True
     timed(lambda n: O.run(n, True), 0)
     interactions(0)

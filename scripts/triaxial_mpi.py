@@ -76,6 +76,9 @@ tsc = controllers[0]
 walls = [tsc.wall_left_id, tsc.wall_right_id, tsc.wall_bottom_id, tsc.wall_top_id, tsc.wall_back_id,
          tsc.wall_front_id]
 sigma3 = abs(tsc.goal1)
+if not sigma3 > 0 or not tsc.stressMask & 1:
+    raise SystemExit(f"{args.specimen}: its controller holds no lateral stress (goal1 {tsc.goal1}, stressMask "
+                     f"{tsc.stressMask}): the test takes sigma3 from a stress-controlled x axis")
 if args.strain is not None:
     if not 0 < args.strain < 0.5 or args.velocity <= 0:
         parser.error("--strain must lie between 0 and 0.5, with a positive --velocity")

@@ -67,9 +67,16 @@ def refuseReallocation():
 
 def splitReady():
     """What every rank checks and sets at each split step, before mpy's ``sendRecvStates`` (idempotent): the
-    collider mpy needs (:func:`requireCollider`) and the walls that follow the master (:func:`followWalls`)."""
-    requireCollider()
+    collider mpy needs (:func:`requireCollider`, once per process) and the walls that follow the master
+    (:func:`followWalls`)."""
+    global _colliderChecked
+    if not _colliderChecked:  # (every rank at its first split step; not again at every step)
+        requireCollider()
+        _colliderChecked = True
     followWalls()
+
+
+_colliderChecked = False
 
 
 def requireCollider():

@@ -22,6 +22,8 @@ from yade import O, Vector3
 from yade.wrapper import NewtonIntegrator, PyRunner, Sphere
 
 from . import mpi_link, wall_servo
+from .cell import _face
+from .servo_check import contactStiffness
 
 #: The servos of this process, by label: a PyRunner's command finds its servo here on every rank (the script
 #: that built it ran on each).
@@ -33,27 +35,18 @@ STIFFNESS_PERIOD = 10
 
 def _faces(walls):
     """The box's inner faces (lo, hi) [m] from its walls in aabbWalls order (x-, x+, y-, y+, z-, z+)."""
-    def face(i, axis, sign):
-        b = O.bodies[walls[i]]
-        return b.state.pos[axis] + sign * b.shape.extents[axis]
-    return (np.array([face(0, 0, 1), face(2, 1, 1), face(4, 2, 1)]),
-            np.array([face(1, 0, -1), face(3, 1, -1), face(5, 2, -1)]))
+    return (np.array([_face(walls[0], 0, 1), _face(walls[2], 1, 1), _face(walls[4], 2, 1)]),
+            np.array([_face(walls[1], 0, -1), _face(walls[3], 1, -1), _face(walls[5], 2, -1)]))
 
 
 def ownStiffness(walls, rank=None):
     """The summed normal stiffness [N/m] of each wall's loaded contacts with the balls this process owns (all of
     them with *rank* None; under mpy those of subdomain *rank*: a worker also holds its neighbours' copies)."""
-    k = np.zeros(len(walls))
-    for j, w in enumerate(walls):
-        if w >= len(O.bodies) or O.bodies[w] is None:  # (a wall that meets none of a worker's balls is not there)
-            continue
-        for i in O.interactions.withBody(w):
-            other = O.bodies[i.id2 if i.id1 == w else i.id1]
-            if not i.isReal or not isinstance(other.shape, Sphere) or i.phys.normalForce.norm() <= 0:
-                continue
-            if rank is None or other.subdomain == rank:
-                k[j] += i.phys.kn
-    return k
+    keep = (lambda b: isinstance(b.shape, Sphere)) if rank is None else \
+        (lambda b: isinstance(b.shape, Sphere) and b.subdomain == rank)
+    # (a wall that meets none of a worker's balls is not there)
+    return np.array([contactStiffness(w, keep) if w < len(O.bodies) and O.bodies[w] is not None else 0.0
+                     for w in walls])
 
 
 class SideServo(object):

@@ -31,10 +31,12 @@ def servoedWalls(controller):
             if getattr(controller, f"wall_{side}_activated") and controller.stressMask & (1 << axis)]
 
 
-def contactStiffness(wallId):
-    """Summed normal stiffness [N/m] of the loaded contacts of a wall: the controller's own estimate."""
+def contactStiffness(wallId, keep=None):
+    """Summed normal stiffness [N/m] of the loaded contacts of a wall: the controller's own estimate. *keep*: a
+    test of the body at the contact's other end (under yade.mpy, a worker's own balls: msflow.mpi_servo)."""
     return sum(getattr(i.phys, "kn", 0.0) for i in O.interactions.withBody(wallId)
-               if i.isReal and i.phys.normalForce.norm() > 0)
+               if i.isReal and i.phys.normalForce.norm() > 0
+               and (keep is None or keep(O.bodies[i.id2 if i.id1 == wallId else i.id1])))
 
 
 def worstRatio(wallIds, areas, volume, modulus):

@@ -28,6 +28,20 @@ SHEAR = os.path.join(HERE, "..", "..", "scripts", "triaxial_mpi.py")
 PRERUN = "20"
 
 pytestmark = pytest.mark.skipif(shutil.which("mpiexec") is None, reason="no MPI launcher")
+MPIEXEC = ("mpiexec", "--allow-run-as-root", "--oversubscribe")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def mpi_starts():
+    """Skip the module, with Open MPI's own words, where two ranks cannot start and meet (a container without a
+    usable network interface, a launcher without slots): that is the machine's limit, not the engine's fault."""
+    cmd = list(MPIEXEC) + ["-n", "2", "/usr/bin/python3", "-c", "from mpi4py import MPI; MPI.COMM_WORLD.barrier()"]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        pytest.skip("MPI cannot start here: two ranks of mpi4py did not meet within 120 s")
+    if done.returncode != 0:
+        pytest.skip(f"MPI cannot start here: {(done.stdout + done.stderr).strip()[-500:]}")
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +107,7 @@ def test_the_split_update_is_the_serial_one_with_two_and_four_workers(scene_file
 
 def test_the_same_under_mpiexec(scene_file, serial, tmp_path):
     code, text, split = run(scene_file, str(tmp_path / "split.json"), "--np", "3", "--prerun", PRERUN, "--steps", "1",
-                            launcher=("mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "3"))
+                            launcher=MPIEXEC + ("-n", "3"))
     assert code == 0 and split is not None, text[-3000:]
     assert_same_update(serial, split)
 
@@ -140,7 +154,7 @@ def test_a_worker_that_fails_stops_every_rank(scene_file, tmp_path):
     update's end, and every rank stops with it."""
     code, text, split = run(scene_file, str(tmp_path / "bad.json"), "--np", "3", "--steps", "3", timeout=120,
                             script=os.path.join(HERE, "mpi_fault.py"),
-                            launcher=("mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "3"))
+                            launcher=MPIEXEC + ("-n", "3"))
     assert code != 0 and split is None
     assert "rank 2 could not answer 'forces'" in text and "a fault put in by the test" in text, text[-3000:]
 

@@ -128,7 +128,6 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
     net.rate.resize(n);
     double maxExtent = 0;
     const Partition& part = L.part();
-    const bool whole = part.owned.empty();
 #pragma omp parallel for schedule(static) reduction(max : maxExtent)
     for (Index a = 0; a < n; ++a) {
         net.rate[a] = modulus[a] / sphereVolume(rho[a]);
@@ -136,7 +135,7 @@ void buildDarcyNetwork(const SphereLinks& L, const std::vector<Vec3>& pos, const
         for (Index k = L.start[a]; k < L.start[a + 1]; ++k) sumC += (c[k] *= kappa);
         for (Index g = net.ghostStart[a]; g < net.ghostStart[a + 1]; ++g) sumC += (net.ghost[g].conductance *= kappa);
         // Gershgorin: every eigenvalue of K lies below max_A 2 (M_A/V_A) sum of the sphere's conductances.
-        if (whole || part.owned[size_t(a)]) maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
+        if (part.owns(a)) maxExtent = std::max(maxExtent, 2 * net.rate[a] * sumC);
     }
     maxExtent = part.max(maxExtent);  // every core then takes the same sub-steps
     net.stableStep = maxExtent > 0 ? 2 / maxExtent : std::numeric_limits<double>::infinity();

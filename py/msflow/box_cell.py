@@ -13,6 +13,12 @@ from . import wall_servo
 from .cell import Cell, _face
 
 
+def faces(walls):
+    """A box's inner faces (lo, hi) [m] from its six wall ids in aabbWalls order (x-, x+, y-, y+, z-, z+)."""
+    return (np.array([_face(walls[0], 0, +1), _face(walls[2], 1, +1), _face(walls[4], 2, +1)]),
+            np.array([_face(walls[1], 0, -1), _face(walls[3], 1, -1), _face(walls[5], 2, -1)]))
+
+
 class BoxCell(Cell):
     """Box cell: six :yref:`Box` walls from :yref:`yade.utils.aabbWalls` driven by a
     :yref:`TriaxialStressController` (label ``<label>``).
@@ -144,7 +150,6 @@ class BoxCell(Cell):
         lo, hi = self._faces()
         size = hi - lo
         area = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]])
-        cap = 3.0 * size / size.sum() * tsc.max_vel
         goals = (tsc.goal1, tsc.goal2, tsc.goal3)
         walls = [(k, k // 2, -1.0 if k % 2 == 0 else 1.0) for k in range(6) if self.servoed[k]]
         stressed = [(k, axis, out) for k, axis, out in walls if tsc.stressMask & (1 << axis)]
@@ -155,18 +160,15 @@ class BoxCell(Cell):
         self._calls = calls + 1
         speed = {}
         if stressed:
-            errors = [out * O.forces.f(self.wall_ids[k])[axis] / area[axis] + goals[axis] for k, axis, out in stressed]
             # what the other walls will do to the volume in this step: strain-controlled ones at their rate, the
             # sheared platen at the shear speed (the controller zeroes its velocity before the TranslationEngine)
             ids = [j for j, _, _ in stressed]
             others = sum(area[axis] * 0.5 * goals[axis] * size[axis] for k, axis, _ in walls if k not in ids) * O.dt
             if self.shearing:
                 others -= area[1] * self.shear_velocity * O.dt
-            spring = (wall_servo.wallSpring([[self.wall_ids[k]] for k, _, _ in stressed])
-                      if getattr(self, 'measured_spring', True) else None)
-            d = wall_servo.displacements(errors, [area[axis] for _, axis, _ in stressed], [self._kc[k] for k, _, _ in stressed],
-                                         wall_servo.fluidModulus(self.porosity()), float(np.prod(size)), others, spring)
-            v = wall_servo.speeds(d, O.dt, self.servo_gain, [cap[axis] for _, axis, _ in stressed])
+            v = wall_servo.boxSpeeds(self.wall_ids, size, stressed, [-goals[axis] for _, axis, _ in stressed],
+                                     [self._kc[k] for k, _, _ in stressed], self.porosity(), others, self.servo_gain,
+                                     tsc.max_vel, getattr(self, 'measured_spring', True))
             speed = {k: float(vk) for (k, _, _), vk in zip(stressed, v)}
         for k, axis, out in walls:
             # strain control: goal is the rate of the axis's strain, compression negative
@@ -239,9 +241,7 @@ class BoxCell(Cell):
         return c, c.engines(confining, max_vel=rate * height * scale)
 
     def _faces(self):
-        w = self.wall_ids
-        return (np.array([_face(w[0], 0, +1), _face(w[2], 1, +1), _face(w[4], 2, +1)]),
-                np.array([_face(w[1], 0, -1), _face(w[3], 1, -1), _face(w[5], 2, -1)]))
+        return faces(self.wall_ids)
 
     def bounds(self):
         return self._faces()

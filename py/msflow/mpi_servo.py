@@ -22,7 +22,7 @@ from yade import O, Vector3
 from yade.wrapper import NewtonIntegrator, PyRunner, Sphere
 
 from . import mpi_link, wall_servo
-from .cell import _face
+from .box_cell import faces
 from .servo_check import contactStiffness
 
 #: The servos of this process, by label: a PyRunner's command finds its servo here on every rank (the script
@@ -31,12 +31,6 @@ servos = {}
 
 #: Steps between two sums of the walls' contact stiffness (YADE's controller refreshes its own as often).
 STIFFNESS_PERIOD = 10
-
-
-def _faces(walls):
-    """The box's inner faces (lo, hi) [m] from its walls in aabbWalls order (x-, x+, y-, y+, z-, z+)."""
-    return (np.array([_face(walls[0], 0, 1), _face(walls[2], 1, 1), _face(walls[4], 2, 1)]),
-            np.array([_face(walls[1], 0, -1), _face(walls[3], 1, -1), _face(walls[5], 2, -1)]))
 
 
 def ownStiffness(walls, rank=None):
@@ -96,7 +90,7 @@ class SideServo(object):
         if comm is not None and comm.rank != 0:
             return
         if self.firstStiffness is None:
-            lo, hi = _faces(self.walls)
+            lo, hi = faces(self.walls)
             self.firstStiffness, self.height0, self.volume0 = self.stiffness.tolist(), hi[1] - lo[1], np.prod(hi - lo)
         self.setSpeeds()
         if self.calls % self.rowPeriod == 0:
@@ -105,20 +99,13 @@ class SideServo(object):
                 self.onRow(self.rows[-1])
 
     def setSpeeds(self):
-        lo, hi = _faces(self.walls)
+        lo, hi = faces(self.walls)
         size = hi - lo
-        area = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]])
-        side = [0, 1, 4, 5]  # (x-, x+, z-, z+)
-        axis = [k // 2 for k in side]
-        out = [-1.0 if k % 2 == 0 else 1.0 for k in side]
-        errors = [o * O.forces.f(self.walls[k])[a] / area[a] - self.sigma3 for k, a, o in zip(side, axis, out)]
-        spring = wall_servo.wallSpring([[self.walls[k]] for k in side])
-        modulus = wall_servo.fluidModulus(1.0 - self.ballVolume / float(np.prod(size)))
-        d = wall_servo.displacements(errors, [area[a] for a in axis], [self.stiffness[k] for k in side], modulus,
-                                     float(np.prod(size)), -area[1] * self.platenSpeed * O.dt, spring)
-        cap = 3.0 * size / size.sum() * self.maxSpeed
-        v = wall_servo.speeds(d, O.dt, self.gain, [cap[a] for a in axis])
-        for k, a, o, vk in zip(side, axis, out, v):
+        side = [(k, k // 2, -1.0 if k % 2 == 0 else 1.0) for k in (0, 1, 4, 5)]  # (x-, x+, z-, z+)
+        v = wall_servo.boxSpeeds(self.walls, size, side, [self.sigma3] * 4, [self.stiffness[k] for k, _, _ in side],
+                                 1.0 - self.ballVolume / float(np.prod(size)), -size[0] * size[2] * self.platenSpeed * O.dt,
+                                 self.gain, self.maxSpeed)
+        for (k, a, o), vk in zip(side, v):
             vel = Vector3(0, 0, 0)
             vel[a] = o * float(vk)
             O.bodies[self.walls[k]].state.vel = vel
@@ -128,7 +115,7 @@ class SideServo(object):
     def row(self):
         """The test's state now: axial strain, the walls' total stresses [Pa] (compression positive), the mean pore
         pressure [Pa] of the live engine (0 without one) and the effective mean stress."""
-        lo, hi = _faces(self.walls)
+        lo, hi = faces(self.walls)
         size = hi - lo
         f = [O.forces.f(w) for w in self.walls]
         sx = 0.5 * (f[1][0] - f[0][0]) / (size[1] * size[2])

@@ -85,3 +85,20 @@ def speeds(displacement, span, gain, caps):
     """Outward speeds [m/s]: *gain* x *displacement* over the servo period *span* [s], each within +-cap."""
     v = gain * np.asarray(displacement, float) / span
     return np.clip(v, -np.asarray(caps, float), np.asarray(caps, float))
+
+
+def boxSpeeds(walls, size, stressed, targets, stiffness, porosity, volumeChange, gain, maxSpeed, measured=True):
+    """Outward speeds [m/s] of a box's *stressed* walls, one servo step (O.dt) of the law above: *walls* the six
+    ids in aabbWalls order (x-, x+, y-, y+, z-, z+), *size* [m] the box's inner size, *stressed* the (k, axis,
+    out) of the walls to move (out: +1 for a face whose outward normal points along +axis), *targets* [Pa] their
+    total stresses (compression positive), *stiffness* [N/m] their contacts', *porosity* the cell's, *volumeChange*
+    [m3] what the other walls do to the volume in the step; with *measured* the engine's own wall springs
+    (:func:`wallSpring`). The speed cap *maxSpeed* is shared by the axes in proportion to the box's size, as
+    YADE's controller shares its max_vel. One function for BoxCell's servo and msflow.mpi_servo's."""
+    area = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]])
+    errors = [out * O.forces.f(walls[k])[axis] / area[axis] - t for (k, axis, out), t in zip(stressed, targets)]
+    spring = wallSpring([[walls[k]] for k, _, _ in stressed]) if measured else None
+    d = displacements(errors, [area[axis] for _, axis, _ in stressed], stiffness, fluidModulus(porosity),
+                      float(np.prod(size)), volumeChange, spring)
+    cap = 3.0 * size / size.sum() * maxSpeed
+    return speeds(d, O.dt, gain, [cap[axis] for _, axis, _ in stressed])

@@ -24,7 +24,7 @@ add_library(msflow_core STATIC
   pkg/SolidFraction.cpp pkg/PressureLaw.cpp pkg/DarcyExchange.cpp pkg/WettedArea.cpp
   pkg/PoreForce.cpp pkg/PaperPoreForce.cpp pkg/ConsistentPoreForce.cpp pkg/WorkPoreForce.cpp pkg/FluidCore.cpp pkg/FluidSpring.cpp
   pkg/RandomPacking.cpp pkg/NetworkHomogenization.cpp pkg/BackgroundStep.cpp pkg/SphereRadius.cpp
-  pkg/Cavitation.cpp pkg/SpatialOrder.cpp
+  pkg/Cavitation.cpp pkg/SpatialOrder.cpp pkg/RelativeMotion.cpp
   pkg/CellVolumeConstraint.cpp pkg/Partition.cpp)
 target_include_directories(msflow_core PUBLIC pkg)
 target_link_libraries(msflow_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads)

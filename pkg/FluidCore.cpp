@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "NetworkHomogenization.hpp"
+#include "RelativeMotion.hpp"
 #include "SolidFraction.hpp"
 #include "WettedArea.hpp"
 
@@ -305,6 +306,14 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
     diag_.meanMembers = n ? 1.0 + double(L.memberCount) / double(n) : 0;
     diag_.meanWallMembers = n ? double(L.wall.size()) / double(n) : 0;
     checkFinite();
+}
+
+std::vector<Vec3> FluidCore::relativeDisplacements() const {
+    if (diag_.updates == 0 || disp_.size() != radius_.size() || fit_.gradient.size() != radius_.size())
+        throw std::logic_error("relativeDisplacements: no update of this ball set yet: call step() first");
+    std::vector<Vec3> out;
+    msflow::relativeDisplacements(membership_.links(), refX_, disp_, fit_, out);
+    return order_.toCaller(out);
 }
 
 void FluidCore::exchange(double dt) {

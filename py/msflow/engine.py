@@ -26,6 +26,7 @@ from . import engine_attributes as spec
 from . import engine_state
 from . import mpi_link
 from . import mpi_update
+from . import relative_drag
 from . import runners
 from .core import FluidCore
 from .engine_checks import EngineChecks
@@ -207,6 +208,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         link.begin()
         try:
             mpi_link.refuseReallocation()
+            if self.mpiFluid != "master" and self.dragPermeability is not None:
+                raise ValueError("dragPermeability: not with mpiFluid 'workers' or 'check' (the master's update only)")
             workers = self._workersUpdate
             if workers.takes(self):
                 workers.step(self)
@@ -241,7 +244,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
             if balls is None and self._mode != "lumped":
                 balls, wallPos = self._gather()
         t1 = time.perf_counter()
-        pending = dict(balls=balls, wallPos=wallPos, gather=t1 - t0, forces=None, background=False)
+        pending = dict(balls=balls, wallPos=wallPos, gather=t1 - t0, forces=None, background=False, dt=dt)
         if self._mode == "lumped":
             pending["forces"] = (None, self._lumped.wallForces(self._core, wallPos, self._interior(balls, wallPos),
                                                                self._cellStiffness, floor=self._core.minimumPressure))
@@ -266,6 +269,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         if pending["background"]:
             self._overlap.checkWallsStill(self._bodies, pending["wallPos"])
         self._checks.bounded(self, pending["balls"], pending["wallPos"])
+        if ballForces is not None and self.dragPermeability is not None:
+            ballForces = ballForces + self._drag(pending["dt"])
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
         timers = self._timers
@@ -276,6 +281,15 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         self._overlap.overlapped += pending["background"]
         if not pending["background"]:  # the launcher started this update, so it is in place and on time
             self._overlap.keep(self)
+
+    def _drag(self, measured):
+        """Darcy's drag on the balls' motion relative to their neighbours over the last *measured* seconds, held
+        until the next update (dragPermeability; msflow.relative_drag)."""
+        k, core = self.dragPermeability, self._core
+        beta = relative_drag.coefficient(self._bodies.radii, core.solidFractions(), k, self.fluidDensity,
+                                         self.gravity) if k > 0 else None
+        return relative_drag.forces(core.relativeDisplacements(), measured, self._every * O.dt, self._bodies.masses,
+                                    beta)
 
     def _switch(self, mode, balls, wallPos):
         """Change mode keeping the fluid state: a lumped pressure spreads to every sphere, and back."""

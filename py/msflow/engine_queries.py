@@ -28,8 +28,8 @@ class EngineQueries(object):
             self._build()
 
     def _byId(self, name):
-        """The balls' pressures ("pressure") or cumulative strains ("strain") indexed by body id (NaN for other
-        bodies), kept until the fluid's state changes (an update, setPressures, a new core, bodies appended): a loop
+        """The balls' pressures ("pressure"), cumulative strains ("strain") or solid fractions ("solidFraction")
+        indexed by body id (NaN for other bodies), kept until the fluid's state changes (an update, setPressures, a new core, bodies appended): a loop
         of per-ball queries then reads one array instead of copying the core's at every call."""
         self._ready()
         key = (self._updates, self._core, self._mode, self.__dict__.get("_edits", 0), len(O.bodies))
@@ -38,6 +38,8 @@ class EngineQueries(object):
             out = np.full(max(len(O.bodies), int(self._bodies.ballIds.max(initial=-1)) + 1), np.nan)
             if name == "strain":
                 out[self._bodies.ballIds] = self._core.volumetricStrains()
+            elif name == "solidFraction":
+                out[self._bodies.ballIds] = self._core.solidFractions()
             elif self._mode == "lumped" and self._lumped.pressure is not None:
                 out[self._bodies.ballIds] = self._lumped.pressure
             else:
@@ -136,6 +138,11 @@ class EngineQueries(object):
     def volumetricStrain(self, id):
         """Cumulative volumetric strain of the measurement sphere of ball ``id`` (expansion positive)."""
         return self._ofBall("strain", id)
+
+    def solidFraction(self, id):
+        """Solid fraction of the measurement sphere of ball ``id`` at the last update (the porosity law's and the
+        drag's phi)."""
+        return self._ofBall("solidFraction", id)
 
     def setPressures(self, values):
         """Impose pore pressures [Pa]: one value for all balls, or an array indexed by body id (any vapour of a

@@ -1,0 +1,59 @@
+"""Darcy's drag on a ball's motion relative to the grains around it (the engine's ``relativeDrag``).
+
+The paper's pore forces are the pressure's: each ball takes -V grad u / phi, the seepage force of the fluid
+flowing through the skeleton as a whole. A ball that moves through its cage while its neighbours stand still
+(a rattler of a loose or graded packing, a ball of a drained wall's layer) pushes the pore fluid aside as it
+goes, and in a saturated packing that flow is resisted as any flow through the pores is, by Darcy's law. With
+n = 1 - phi the porosity, k the hydraulic conductivity [m/s] and gamma_w = rho_w g, the fluid acts on the solid
+of a unit volume of mixture with (n^2 gamma_w / k) (v_f - v_s); a ball of volume V carries V / phi of that
+volume, so a ball moving at w relative to the fluid around it feels
+
+    F = -beta w,        beta = n^2 gamma_w V / (k phi)    [N s/m]                      (:func:`coefficient`)
+
+Here w is the ball's velocity relative to the grains around it, whose pores hold that fluid: its displacement
+over the last fluid update relative to its measurement sphere's members' affine motion
+(``FluidCore.relativeDisplacements``), over the update's interval. Rigid and affine motion give none.
+
+beta / m is large: for a quartz ball of radius 2.5 mm at phi 0.6 and k = 1e-3 m/s the relaxation time m / beta
+is about 0.3 ms, a hundred DEM steps; sealed (k -> 0) it is zero. A drag held over the next interval T as
+-beta w would overshoot once beta T / m > 2, so the force is the one that takes out, over T, the part of w the
+drag alone would take out, exactly:
+
+    F = -m (1 - exp(-beta T / m)) w / T                                                (:func:`forces`)
+
+which is -beta w where beta T / m is small, and at most stops the relative motion in one interval (k = 0
+included). Fluid and skeleton then move together at the grain scale, as a saturated packing does, while the
+pressures still come from the spheres' strains; the drag is a dissipation only (it does no work on a ball that
+moves with its neighbours).
+
+k here is the grain-scale conductivity (``dragPermeability``, or the engine's ``permeability``): an undrained
+test's specimen is sealed at its boundary, not in its pores, so a user who models it with permeability 0 gives
+the sand's own k for the drag.
+"""
+import math
+
+import numpy as np
+
+
+def coefficient(radii, solidFractions, conductivity, fluidDensity=1000.0, gravity=9.81):
+    """beta [N s/m] per ball (module docstring) for ball *radii* [m], the *solidFractions* phi of their measurement
+    spheres and the hydraulic *conductivity* k [m/s] (> 0; the drag of k = 0 is infinite: :func:`forces` takes
+    its limit)."""
+    if not conductivity > 0:
+        raise ValueError(f"conductivity: must be > 0 [m/s], got {conductivity!r}")
+    phi = np.clip(np.asarray(solidFractions, float), 1e-6, 1.0)
+    n = 1.0 - phi
+    volume = 4.0 / 3.0 * math.pi * np.asarray(radii, float) ** 3
+    return n * n * fluidDensity * gravity * volume / (conductivity * phi)
+
+
+def forces(relativeDisplacements, measured, held, masses, beta):
+    """The drag [N] per ball, held over the next interval *held* [s]: -m (1 - exp(-beta T / m)) w / T, T = *held*,
+    w = relative displacement / *measured* (the last update's interval; module docstring). *beta* None: k = 0,
+    the limit -m w / T. Without both intervals (the first update), no drag."""
+    d = np.asarray(relativeDisplacements, float).reshape(-1, 3)
+    if not (measured > 0 and held > 0):
+        return np.zeros_like(d)
+    m = np.asarray(masses, float)
+    taken = np.ones_like(m) if beta is None else -np.expm1(-np.asarray(beta, float) * held / m)
+    return -(m * taken / (measured * held))[:, None] * d

@@ -1,0 +1,44 @@
+"""Darcy's drag on a ball's motion relative to its neighbours (msflow.relative_drag): the coefficient is Darcy's,
+and the force held over each interval makes the relative velocity decay exactly as the drag alone would,
+exp(-beta t / m), at any beta T / m, sealed pores included."""
+import math
+
+import numpy as np
+import pytest
+
+from msflow import relative_drag
+
+
+def test_the_coefficient_is_darcys_share_of_one_ball():
+    # r = 2.5 mm, phi = 0.6, k = 1e-3 m/s: n^2 gamma_w V / (k phi) = 0.16 * 9810 * 6.545e-8 / 6e-4
+    beta = relative_drag.coefficient([0.0025], [0.6], 1e-3)
+    assert beta[0] == pytest.approx(0.16 * 1000 * 9.81 * 4 / 3 * math.pi * 0.0025 ** 3 / (1e-3 * 0.6), rel=1e-12)
+    # a looser sphere drags more (n^2 / phi grows as phi falls)
+    assert relative_drag.coefficient([0.0025], [0.5], 1e-3)[0] > beta[0]
+    with pytest.raises(ValueError, match="conductivity"):
+        relative_drag.coefficient([0.0025], [0.6], 0.0)
+
+
+@pytest.mark.parametrize("ratio", [0.01, 1.0, 100.0, None])
+def test_the_held_force_makes_the_relative_velocity_decay_as_darcys_drag_alone(ratio):
+    # One ball moving at v through neighbours at rest, the force of each interval T held over the next: v_n is
+    # v0 exp(-beta n T / m) exactly (None: sealed pores, the motion stopped in the first interval).
+    m, T, v0 = 2.0e-4, 1e-5, np.array([1e-3, -2e-3, 5e-4])
+    beta = None if ratio is None else np.array([ratio * m / T])
+    v = v0.copy()
+    for n in range(1, 21):
+        f = relative_drag.forces([v * T], T, T, [m], beta)[0]
+        v = v + f * T / m
+        expected = np.zeros(3) if ratio is None else v0 * math.exp(-ratio * n)
+        assert np.abs(v - expected).max() <= 1e-12 * np.abs(v0).max()
+
+
+def test_a_small_drag_is_beta_times_the_relative_velocity_and_none_without_an_interval():
+    m, T = 2.0e-4, 1e-5
+    beta = np.array([1e-4 * m / T])
+    d = np.array([[1e-9, 0.0, -2e-9]])
+    f = relative_drag.forces(d, T, T, [m], beta)
+    assert f == pytest.approx(-beta[0] * d / T, rel=1e-4)  # (1 - exp(-x)) / x = 1 - x / 2: 5e-5 off
+    assert not relative_drag.forces(d, 0.0, T, [m], beta).any()
+    # w is measured over the last interval, the force is held over the next
+    assert relative_drag.forces(d, 2 * T, T, [m], None) == pytest.approx(-m * d / (2 * T * T))

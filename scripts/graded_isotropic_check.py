@@ -2,7 +2,7 @@
 
     yade -n -x scripts/graded_isotropic_check.py [--fuzz 0.3[,0.5...]] [--modes auto,undrained,coupled1,coupled5]
         [--law paper[,porosity]] [--permeability 0[,1e-5...]] [--seeds 1] [--dense] [--engine sphereRadius='ball'] [--cache DIR]
-        [--start grown|relaxed|loose] [--balls 700] [--markdown doc/notes/graded-at-rest.md]
+        [--start grown|relaxed|loose] [--balls 700] [--drag off,1e-3,0] [--markdown doc/notes/graded-at-rest.md]
 
 The box is :mod:`msflow.graded_scene`'s: ``makeCloud(rMean=2.5 mm, rRelFuzz=fuzz)`` in six ``aabbWalls``,
 grown to 20 kPa by ``TriaxialStressController(internalCompaction=True)`` and left as the growth leaves it
@@ -30,23 +30,21 @@ contacts to follow), a loose packing at rest. ``--law`` and ``--permeability`` t
 every mode runs with each. Each line also gives the longest distance a ball travelled in the compression
 (the dry compression's in brackets) and whether the engine chose wall images: a ball driven through its
 cage by its pore force travels millimetres where the walls move 0.09 mm (doc/method.md section 9).
-``--drag TAU`` adds a diagnostic drag on each ball's velocity relative to its neighbours (relaxation time TAU
-DEM steps), the Darcy drag that the method lacks: what it would do to the spread.
+``--drag K[,K...]`` runs every mode with the engine's Darcy drag on the balls' motion relative to their
+neighbours (``relativeDrag``) at the grain-scale conductivity K [m/s] (``dragPermeability``; 0: sealed pores),
+and ``off`` in the list without it: what the drag does to the spread and to the balls' travel.
 """
 import argparse
-import ast
 import builtins
 import math
 import os
 import sys
 import time
 
-import numpy as np
 from yade import O
-from yade.minieigenHP import Vector3
 from yade.wrapper import PyRunner
 
-from msflow import MeasurementSphereFlowEngine, benchmark_scene, graded_scene, provenance
+from msflow import MeasurementSphereFlowEngine, benchmark_scene, engine_attributes, graded_scene, provenance
 
 # Under ``yade -x`` __file__ is /usr/bin/yade (YADE execs the script in its own globals): the code object knows.
 REPO = os.path.dirname(os.path.dirname(os.path.abspath((lambda: None).__code__.co_filename)))
@@ -76,31 +74,6 @@ def clear_pore_forces(ids):
     return PyRunner(command="msflow_clear_pore_forces()", iterPeriod=1)
 
 
-def relative_drag(ids, tau):
-    """A PyRunner giving each ball of *ids* at every step the force -m (v - v_n) / (tau O.dt), v_n the mean
-    velocity of the other balls within four mean radii of it: a drag on its velocity relative to its neighbours,
-    as Darcy's law puts on a grain moving through its saturated neighbourhood, with the relaxation time *tau*
-    DEM steps (explicit, so a few steps at least; the pairs are searched in O(N^2), so a few thousand balls at
-    most). A diagnostic of what the method lacks (doc/method.md section 9), not a part of it."""
-    bodies = [O.bodies[i] for i in ids]
-    mass = np.array([b.state.mass for b in bodies])
-    reach = 4.0 * float(np.mean([b.shape.radius for b in bodies]))
-
-    def drag():
-        x = np.array([b.state.pos for b in bodies])
-        v = np.array([b.state.vel for b in bodies])
-        near = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1) < reach * reach
-        np.fill_diagonal(near, False)
-        count = near.sum(axis=1)
-        mean = (near @ v) / np.maximum(count, 1)[:, None]
-        force = -(mass / (tau * O.dt))[:, None] * (v - mean)
-        for b, f, c in zip(bodies, force, count):
-            if c:
-                O.forces.addF(b.id, Vector3(*(float(q) for q in f)))
-    builtins.msflow_relative_drag = drag
-    return PyRunner(command="msflow_relative_drag()", iterPeriod=1)
-
-
 def parser():
     """The command line of this script."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -112,9 +85,9 @@ def parser():
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--dense", action="store_true", help="grow the balls without friction")
     ap.add_argument("--rest", action="store_true", help="stop every ball before the compression (the repo's tests do)")
-    ap.add_argument("--drag", type=float, default=None, metavar="TAU",
-                    help="a diagnostic drag on each ball's velocity relative to its neighbours, relaxation time TAU DEM "
-                         "steps (not the method: what it lacks, doc/method.md section 9); not with --passive")
+    ap.add_argument("--drag", default="off", metavar="K[,K...]",
+                    help="the engine's Darcy drag on the balls' relative motion at grain-scale conductivity K [m/s] "
+                         "(relativeDrag, dragPermeability; 0: sealed); 'off': none; a comma-separated list runs each")
     ap.add_argument("--passive", action="store_true",
                     help="clear the balls' pore forces after every step: the fluid only measures (what the strain "
                          "fits read from the DEM's own motion, without the fluid's feedback)")
@@ -140,20 +113,34 @@ def prepare(fuzz, seed, args, extra):
     z = graded_scene.contacts_per_ball(ids)
     state = ('dense' if args.dense else 'loose') if args.start == 'grown' else 'loose, at rest' if args.start == 'loose' else 'at rest'
     print(f"seed {seed}: {len(ids)} balls, {args.start}, rRelFuzz {fuzz:g}, porosity {n:.3f}, {z:.2f} contacts per ball, "
-          f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}"
-          f"{f', drag of {args.drag:g} steps' if args.drag else ''}, "
+          f"{state}{', stopped' if args.rest else ''}{', passive fluid' if args.passive else ''}, "
           f"engine {extra or 'defaults'}", flush=True)
     return ids, n, z
 
 
-def engine_kw(m, law, k, extra):
-    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps), pressure law *law*
-    and permeability *k*."""
+def engine_kw(m, law, k, drag, extra):
+    """The fluid engine's attributes for mode *m* of --modes (coupledN: coupled every N steps), pressure law *law*,
+    permeability *k* and the drag's conductivity *drag* (None: no drag)."""
     kw = dict(mode=m.rstrip("0123456789"), pressureLaw=law, permeability=k, verbose=False)
     if m.startswith("coupled"):
         kw["every"] = int(m[len("coupled"):] or 1)
+    if drag is not None:
+        kw.update(relativeDrag=True, dragPermeability=drag)
     kw.update(extra)
     return kw
+
+
+def drags(text, ap):
+    """--drag's list: None for 'off', else the conductivity [m/s]."""
+    out = []
+    for v in text.split(","):
+        try:
+            out.append(None if v == "off" else float(v))
+        except ValueError:
+            ap.error(f"--drag: expected 'off' or a conductivity [m/s], got {v!r}")
+        if out[-1] is not None and not out[-1] >= 0:
+            ap.error(f"--drag: a conductivity must be >= 0, got {v!r}")
+    return out
 
 
 def mode_line(m, d, ev, s, wall, dry, travel, images):
@@ -183,17 +170,17 @@ def dry_compression(ids):
     return dry, travel, start
 
 
-def compress_mode(m, law, k, args, extra, ids, n, dry):
-    """Compress the kept box with the fluid in mode *m*, law *law* and permeability *k* and print its line; the
+def compress_mode(m, law, k, drag, args, extra, ids, n, dry):
+    """Compress the kept box with the fluid in mode *m*, law *law*, permeability *k* and drag *drag* (its
+    conductivity, or None) and print its line; the
     mode's entries of a row of :func:`write_markdown`: (chosen mode, every, the pressures' summary, sparse
     spheres, wall time over the dry one, longest travel [m] over the dry one's, wall images), or ("stopped", 0,
     the engine's error, 0, 0.0, nan, False) when the engine stopped the run. *dry*: :func:`dry_compression`'s."""
     O.loadTmp("graded")
-    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, k, extra))
+    fluid = MeasurementSphereFlowEngine(label="fluid", **engine_kw(m, law, k, drag, extra))
     t0 = time.time()
     try:
-        after = clear_pore_forces(ids) if args.passive else relative_drag(ids, args.drag) if args.drag else None
-        ev = graded_scene.compress(fluid, after=after)
+        ev = graded_scene.compress(fluid, after=clear_pore_forces(ids) if args.passive else None)
     except RuntimeError:  # the engine stopped the run (YADE says "PyRunner error."; the engine keeps why)
         print(f"  {m:10s} stopped at O.iter {O.iter}: {fluid.lastError}", flush=True)
         return "stopped", 0, str(fluid.lastError), 0, 0.0, math.nan, False
@@ -207,19 +194,23 @@ def compress_mode(m, law, k, args, extra, ids, n, dry):
 
 def main():
     """Every fuzz, seed and mode of the command line, a line each; with --markdown, their table."""
-    args = parser().parse_args()
-    if args.drag is not None and args.passive:
-        parser().error("--drag and --passive: one extra engine at a time")
+    ap = parser()
+    args = ap.parse_args()
+    dragList = drags(args.drag, ap)
+    if args.passive and any(d is not None for d in dragList):
+        ap.error("--drag and --passive: a passive fluid puts no force on the balls")
     rows = []
-    extra = dict((k, ast.literal_eval(v)) for k, v in (e.split("=", 1) for e in args.engine))
+    extra = engine_attributes.fromOptions(args.engine, ap)
     for fuzz, seed in [(float(f), int(k)) for f in args.fuzz.split(",") for k in args.seeds.split(",")]:
         ids, n, z = prepare(fuzz, seed, args, extra)
         dry = dry_compression(ids)
         for law in args.law.split(","):
             for k in [float(v) for v in args.permeability.split(",")]:
-                for m in args.modes.split(","):
-                    rows.append((fuzz, seed, len(ids), n, z, f"{law}, {k:g}", m)
-                                + compress_mode(m, law, k, args, extra, ids, n, dry))
+                for drag in dragList:
+                    for m in args.modes.split(","):
+                        label = f"{law}, {k:g}" + ("" if drag is None else f", drag k {drag:g}")
+                        rows.append((fuzz, seed, len(ids), n, z, label, m)
+                                    + compress_mode(m, law, k, drag, args, extra, ids, n, dry))
     if args.markdown:
         write_markdown(args, extra, rows)
 
@@ -228,12 +219,12 @@ def write_markdown(args, extra, rows):
     """The runs of this invocation as a table under a provenance header."""
     lines = ["# Undrained isotropic compression of a graded box", "",
              provenance.header(REPO, ["yade", "-n", "-x", "scripts/graded_isotropic_check.py"] + sys.argv[1:]), "",
-             f"Start: {args.start}; " + (f"a diagnostic drag on the balls' velocity relative to their neighbours, "
-                                         f"relaxation time {args.drag:g} DEM steps (--drag); " if args.drag else "") +
-             f"engine {extra or 'defaults'}. Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
+             f"Start: {args.start}; engine {extra or 'defaults'}; drag k: the engine's Darcy drag on the balls' "
+             "motion relative to their neighbours (relativeDrag) at that grain-scale conductivity (dragPermeability). "
+             "Spread: the largest |u - M ev| / (M ev); within: the share of spheres "
              "within 50 % of M ev; wall spheres have a wall among their members; travel: the longest distance a ball "
              "travelled, over the dry compression's; images: the engine fitted with wall images.", "",
-             "| rRelFuzz | seed | balls | porosity | contacts per ball | law, k [m/s] | mode (chosen, every) | mean / M ev | "
+             "| rRelFuzz | seed | balls | porosity | contacts per ball | law, k [m/s], drag | mode (chosen, every) | mean / M ev | "
              "spread | within | interior: spread, within | wall: spread, within | sparse | travel / dry | cost / dry |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for fuzz, seed, nb, n, z, law, m, chosen, every, s, sparse, cost, travel, images in rows:

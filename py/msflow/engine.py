@@ -208,8 +208,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         link.begin()
         try:
             mpi_link.refuseReallocation()
-            if self.mpiFluid != "master" and self.dragPermeability is not None:
-                raise ValueError("dragPermeability: not with mpiFluid 'workers' or 'check' (the master's update only)")
+            if self.mpiFluid != "master" and self.relativeDrag:
+                raise ValueError("relativeDrag: not with mpiFluid 'workers' or 'check' (the master's update only)")
             workers = self._workersUpdate
             if workers.takes(self):
                 workers.step(self)
@@ -269,7 +269,7 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         if pending["background"]:
             self._overlap.checkWallsStill(self._bodies, pending["wallPos"])
         self._checks.bounded(self, pending["balls"], pending["wallPos"])
-        if ballForces is not None and self.dragPermeability is not None:
+        if ballForces is not None and self.relativeDrag:
             ballForces = ballForces + self._drag(pending["dt"])
         t2 = time.perf_counter()
         self._scatter(ballForces, wallForces)
@@ -284,8 +284,9 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
 
     def _drag(self, measured):
         """Darcy's drag on the balls' motion relative to their neighbours over the last *measured* seconds, held
-        until the next update (dragPermeability; msflow.relative_drag)."""
-        k, core = self.dragPermeability, self._core
+        until the next update (relativeDrag; msflow.relative_drag)."""
+        k = self.permeability if self.dragPermeability is None else self.dragPermeability
+        core = self._core
         beta = relative_drag.coefficient(self._bodies.radii, core.solidFractions(), k, self.fluidDensity,
                                          self.gravity) if k > 0 else None
         return relative_drag.forces(core.relativeDisplacements(), measured, self._every * O.dt, self._bodies.masses,

@@ -135,14 +135,16 @@ ATTRIBUTES = {
                    "of doc/ were measured (chosen again when the damping changes; doc/method.md sections 2, 9 and 10)."
                    " Plane walls only; facets keep their foot points."),
     "drainedGap": _shared("drainedGap", _flag),
+    "relativeDrag": (False, "-", _flag,
+                     "Darcy's drag on each ball's motion relative to the grains around it (msflow.relative_drag): "
+                     "beta = n^2 rho_w g V / (k phi) per ball, applied so that it can at most stop the relative motion "
+                     "in one update interval. A rattler or a ball of a drained wall's layer then moves with the fluid in "
+                     "its cage instead of flying through it. Off (default), as in the paper. Per-ball modes only; not "
+                     "with mpiFluid 'workers' or 'check'."),
     "dragPermeability": (None, "m/s", _nonNegativeOrNone,
-                         "Darcy's drag on each ball's motion relative to the grains around it (msflow.relative_drag): the "
-                         "grain-scale hydraulic conductivity k that sets it, beta = n^2 rho_w g V / (k phi) per ball, applied "
-                         "so that it can at most stop the relative motion in one update interval (0: that limit, pores "
-                         "sealed). A rattler or a ball of a drained wall's layer then moves with the fluid in its cage "
-                         "instead of flying through it. An undrained specimen is sealed at its boundary, not in its pores: "
-                         "give the sand's own k. None (default): no drag, as in the paper. Per-ball modes only; not with "
-                         "mpiFluid 'workers'."),
+                         "The grain-scale hydraulic conductivity k of relativeDrag; None (default): permeability. An "
+                         "undrained specimen is sealed at its boundary, not in its pores: with permeability 0 give the "
+                         "sand's own k here (0 itself is the sealed limit: the relative motion stopped in one interval)."),
     "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
     "cavitationPressure": (None, "Pa", _numberOrNone,
                            "Absolute pressure at which the pore water cavitates (about 2.3 kPa, water's vapour pressure at "

@@ -26,9 +26,9 @@ included). Fluid and skeleton then move together at the grain scale, as a satura
 pressures still come from the spheres' strains; the drag is a dissipation only (it does no work on a ball that
 moves with its neighbours).
 
-k here is the grain-scale conductivity (``dragPermeability``, or the engine's ``permeability``): an undrained
-test's specimen is sealed at its boundary, not in its pores, so a user who models it with permeability 0 gives
-the sand's own k for the drag.
+k here is the grain-scale conductivity (``dragPermeability``, by default the engine's ``permeability``): an
+undrained test's specimen is sealed at its boundary, not in its pores, so a user who models it with permeability
+0 gives the sand's own k for the drag.
 """
 import math
 

@@ -1,4 +1,4 @@
-"""Darcy's drag on a ball's motion relative to its neighbours (the engine's dragPermeability) in YADE: a rattler
+"""Darcy's drag on a ball's motion relative to its neighbours (the engine's relativeDrag) in YADE: a rattler
 of the paper's loose box, sent moving through its cage of held balls, slows as exp(-t / tau) with Darcy's
 tau = m / beta, beta = n^2 rho_w g V / (k phi); without the drag it keeps its speed. The fluid's modulus is set
 to 1 Pa, so the pore forces of its motion (the pressure's, not the drag) are a millionth of the paper's."""
@@ -42,7 +42,7 @@ def moving_rattler(box, **engine):
 
 
 def test_a_rattler_slows_as_darcys_drag_on_its_relative_motion_says(box):
-    ball, fluid = moving_rattler(box, dragPermeability=K)
+    ball, fluid = moving_rattler(box, relativeDrag=True, dragPermeability=K)
     b = O.bodies[ball]
     phi = fluid.solidFraction(ball)
     volume = 4.0 / 3.0 * math.pi * b.shape.radius ** 3
@@ -58,6 +58,17 @@ def test_a_rattler_slows_as_darcys_drag_on_its_relative_motion_says(box):
     # (measured 2e-6 off; the pore forces of its motion at 1 Pa are what is left)
     assert ratio == pytest.approx(math.exp(-(O.time - t0) / tau), rel=1e-4)
     assert ratio < 0.5
+
+
+def test_the_drag_takes_the_engines_permeability_unless_given_its_own(box):
+    k = 3 * K
+    ball, fluid = moving_rattler(box, relativeDrag=True, permeability=k)
+    b = O.bodies[ball]
+    v0 = b.state.vel.norm()
+    O.run(20, True)
+    phi = fluid.solidFraction(ball)
+    tau = b.state.mass * k * phi / ((1 - phi) ** 2 * 1000.0 * 9.81 * 4.0 / 3.0 * math.pi * b.shape.radius ** 3)
+    assert b.state.vel.norm() / v0 == pytest.approx(math.exp(-20 * O.dt / tau), rel=1e-3)
 
 
 def test_without_the_drag_the_rattler_keeps_its_speed(box):

@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "NetworkHomogenization.hpp"
-#include "RelativeMotion.hpp"
 #include "SolidFraction.hpp"
 #include "WettedArea.hpp"
 
@@ -308,12 +307,12 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
     checkFinite();
 }
 
-std::vector<Vec3> FluidCore::relativeDisplacements() const {
+RelativeMotion FluidCore::relativeMotion() const {
     if (diag_.updates == 0 || disp_.size() != radius_.size() || fit_.gradient.size() != radius_.size())
-        throw std::logic_error("relativeDisplacements: no update of this ball set yet: call step() first");
-    std::vector<Vec3> out;
-    msflow::relativeDisplacements(membership_.links(), refX_, disp_, fit_, out);
-    return order_.toCaller(out);
+        throw std::logic_error("relativeMotion: no update of this ball set yet: call step() first");
+    RelativeMotion inner;
+    msflow::relativeMotion(membership_.links(), refX_, disp_, fit_, inner);
+    return RelativeMotion{order_.toCaller(inner.displacement), order_.toCaller(inner.reach)};
 }
 
 void FluidCore::exchange(double dt) {

@@ -18,6 +18,7 @@
 #include "Partition.hpp"
 #include "PoreForce.hpp"
 #include "PressureLaw.hpp"
+#include "RelativeMotion.hpp"
 #include "StrainFit.hpp"
 #include "WettedArea.hpp"
 
@@ -92,9 +93,9 @@ public:
     std::vector<double> solidFractions() const { return order_.toCaller(solidFraction_); }
     const std::vector<double>& wettedAreas() const { return wettedArea_; }
     // Per ball, its displacement over the last update relative to its measurement sphere's members' affine
-    // motion (RelativeMotion.hpp) [m]: what a drag on the balls' motion through the fluid acts on. The rows of a
-    // partitioned core's halo are not the cell's.
-    std::vector<Vec3> relativeDisplacements() const;
+    // motion [m], and that reference's reach (RelativeMotion.hpp): what a drag on the balls' motion through the
+    // fluid acts on. The rows of a partitioned core's halo are not the cell's.
+    RelativeMotion relativeMotion() const;
     std::vector<unsigned char> degenerate() const { return order_.toCaller(fit_.degenerate); }
     std::vector<unsigned char> sparse() const { return order_.toCaller(fit_.sparse); }
     // The closed cell's volume at the last update, the cell-volume constraint's state [m3] (NaN: none yet).

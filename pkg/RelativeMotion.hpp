@@ -17,10 +17,18 @@
 
 namespace msflow {
 
+struct RelativeMotion {
+    std::vector<Vec3> displacement;  // per ball [m]
+    // Per ball, 1 + sum_b |c_b|, where its reference displacement is sum_b c_b u_b over the members b: a
+    // Gershgorin bound of how much a mode of the balls' motion can exceed a ball's own motion relative to its
+    // reference (2 for a ball at its members' centroid, more off it). A drag that takes out a fraction g of the
+    // relative motion per step stays free of overshoot where g x reach <= 1 (msflow.relative_drag).
+    std::vector<double> reach;
+};
+
 // refX, disp: the update's reference positions and displacements; fit: its strain fit (weights, gradients,
-// sparse flags).
-// out: per ball, in the core's order.
-void relativeDisplacements(const SphereLinks& links, const std::vector<Vec3>& refX, const std::vector<Vec3>& disp,
-                           const StrainFitResult& fit, std::vector<Vec3>& out);
+// sparse flags). out: per ball, in the core's order.
+void relativeMotion(const SphereLinks& links, const std::vector<Vec3>& refX, const std::vector<Vec3>& disp,
+                    const StrainFitResult& fit, RelativeMotion& out);
 
 }  // namespace msflow

@@ -285,7 +285,10 @@ np::ndarray volumetricStrains(BoundCore& c) { return fromScalars(ready(c).volume
 np::ndarray solidFractions(BoundCore& c) { return fromScalars(ready(c).solidFractions()); }
 np::ndarray sphereRadii(BoundCore& c) { return fromScalars(ready(c).sphereRadii()); }
 np::ndarray wettedAreas(BoundCore& c) { return fromScalars(ready(c).wettedAreas()); }
-np::ndarray relativeDisplacements(BoundCore& c) { return fromVec3(ready(c).relativeDisplacements()); }
+bp::tuple relativeMotionOf(BoundCore& c) {
+    const RelativeMotion m = ready(c).relativeMotion();
+    return bp::make_tuple(fromVec3(m.displacement), fromScalars(m.reach));
+}
 np::ndarray degenerate(BoundCore& c) { return fromIntegers(ready(c).degenerate()); }
 np::ndarray sparse(BoundCore& c) { return fromIntegers(ready(c).sparse()); }
 double cellVolume(BoundCore& c) { return ready(c).cellVolume(); }
@@ -432,7 +435,7 @@ BOOST_PYTHON_MODULE(_core) {
         .def("solidFractions", &solidFractions)
         .def("sphereRadii", &sphereRadii)
         .def("wettedAreas", &wettedAreas)
-        .def("relativeDisplacements", &relativeDisplacements)
+        .def("relativeMotion", &relativeMotionOf)
         .def("degenerate", &degenerate)
         .def("sparse", &sparse)
         .def("referencePositions", &referencePositions)

@@ -289,8 +289,8 @@ class MeasurementSphereFlowEngine(EngineQueries, AttributedRunner):
         core = self._core
         beta = relative_drag.coefficient(self._bodies.radii, core.solidFractions(), k, self.fluidDensity,
                                          self.gravity) if k > 0 else None
-        return relative_drag.forces(core.relativeDisplacements(), measured, self._every * O.dt, self._bodies.masses,
-                                    beta)
+        displacement, reach = core.relativeMotion()
+        return relative_drag.forces(displacement, reach, measured, self._every * O.dt, self._bodies.masses, beta)
 
     def _switch(self, mode, balls, wallPos):
         """Change mode keeping the fluid state: a lumped pressure spreads to every sphere, and back."""

@@ -12,19 +12,25 @@ volume, so a ball moving at w relative to the fluid around it feels
 
 Here w is the ball's velocity relative to the grains around it, whose pores hold that fluid: its displacement
 over the last fluid update relative to its measurement sphere's members' affine motion
-(``FluidCore.relativeDisplacements``), over the update's interval. Rigid and affine motion give none.
+(``FluidCore.relativeMotion``), over the update's interval. Rigid and affine motion give none.
 
 beta / m is large: for a quartz ball of radius 2.5 mm at phi 0.6 and k = 1e-3 m/s the relaxation time m / beta
 is about 0.3 ms, a hundred DEM steps; sealed (k -> 0) it is zero. A drag held over the next interval T as
--beta w would overshoot once beta T / m > 2, so the force is the one that takes out, over T, the part of w the
-drag alone would take out, exactly:
+-beta w would overshoot once beta T / m > 2, so the force is the one that takes out, over T, the part g of w
+that the drag alone would take out, exactly:
 
-    F = -m (1 - exp(-beta T / m)) w / T                                                (:func:`forces`)
+    F = -m g w / T,     g = 1 - exp(-beta T / m)                                       (:func:`forces`)
 
-which is -beta w where beta T / m is small, and at most stops the relative motion in one interval (k = 0
-included). Fluid and skeleton then move together at the grain scale, as a saturated packing does, while the
-pressures still come from the spheres' strains; the drag is a dissipation only (it does no work on a ball that
-moves with its neighbours).
+which is -beta w where beta T / m is small. One more bound keeps it stable where it is large: a ball's
+reference is a weighted sum of its members' displacements, so a mode in which neighbours move against each
+other has a relative motion up to *reach* times a ball's own (``RelativeMotion.reach``, 2 for a ball at its
+members' centroid, more near a wall). An explicit drag that takes out g of it per interval overshoots, and in
+the sealed limit of coupled every=1 diverged (a graded box's sphere at 3e8 Pa, scripts/graded_isotropic_check.py
+--drag 0), where g x reach > 1; so g is at most 1 / reach. That bound acts only where the relaxation time is
+within a few intervals: such balls then follow their neighbours within a few intervals instead of one.
+Fluid and skeleton then move together at the grain scale, as a saturated packing does, while the pressures
+still come from the spheres' strains; the drag is a dissipation only (it does no work on a ball that moves
+with its neighbours).
 
 k here is the grain-scale conductivity (``dragPermeability``, by default the engine's ``permeability``): an
 undrained test's specimen is sealed at its boundary, not in its pores, so a user who models it with permeability
@@ -47,13 +53,14 @@ def coefficient(radii, solidFractions, conductivity, fluidDensity=1000.0, gravit
     return n * n * fluidDensity * gravity * volume / (conductivity * phi)
 
 
-def forces(relativeDisplacements, measured, held, masses, beta):
-    """The drag [N] per ball, held over the next interval *held* [s]: -m (1 - exp(-beta T / m)) w / T, T = *held*,
-    w = relative displacement / *measured* (the last update's interval; module docstring). *beta* None: k = 0,
-    the limit -m w / T. Without both intervals (the first update), no drag."""
+def forces(relativeDisplacements, reach, measured, held, masses, beta):
+    """The drag [N] per ball, held over the next interval *held* [s]: -m g w / T, T = *held*, w = relative
+    displacement / *measured* (the last update's interval), g = min(1 - exp(-beta T / m), 1 / *reach*) (module
+    docstring). *beta* None: k = 0, g = 1 / reach. Without both intervals (the first update), no drag."""
     d = np.asarray(relativeDisplacements, float).reshape(-1, 3)
     if not (measured > 0 and held > 0):
         return np.zeros_like(d)
     m = np.asarray(masses, float)
-    taken = np.ones_like(m) if beta is None else -np.expm1(-np.asarray(beta, float) * held / m)
+    cap = 1.0 / np.maximum(np.asarray(reach, float), 1.0)
+    taken = cap if beta is None else np.minimum(-np.expm1(-np.asarray(beta, float) * held / m), cap)
     return -(m * taken / (measured * held))[:, None] * d

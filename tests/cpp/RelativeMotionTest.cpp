@@ -42,7 +42,7 @@ TEST(RelativeMotion, AnAffineMotionMovesNoBallAgainstItsNeighbours) {
     }
     core.step(moved, {}, 1e-5);
     ASSERT_GT(core.diagnostics().sparseSpheres, 0);
-    const std::vector<Vec3> rel = core.relativeDisplacements();
+    const std::vector<Vec3> rel = core.relativeMotion().displacement;
     ASSERT_EQ(rel.size(), moved.size());
     EXPECT_LT(largestNorm(rel), 1e-9 * largestNorm(disp));
 }
@@ -50,7 +50,8 @@ TEST(RelativeMotion, AnAffineMotionMovesNoBallAgainstItsNeighbours) {
 // The central ball of a cubic lattice of touching equal balls moved alone by d: its 18 members (the face and
 // edge neighbours) lie symmetrically about it, so their centroid is its own position and the gradient term
 // vanishes whatever the fit; the members stand still, so it moves by d relative to them. A ball whose sphere
-// and links do not reach the moved ball moves by nothing.
+// and links do not reach the moved ball moves by nothing. The reach of the centre's reference is 2; a corner
+// ball's, whose members lie to one side of it, is more.
 TEST(RelativeMotion, ABallMovedAloneInASymmetricCageMovesByAllOfItsDisplacement) {
     const double r = 0.01;
     const RattlerLattice lattice = rattlerLattice(r, r);
@@ -65,8 +66,13 @@ TEST(RelativeMotion, ABallMovedAloneInASymmetricCageMovesByAllOfItsDisplacement)
     std::vector<Vec3> moved = lattice.pos;
     moved[lattice.centre] += d;
     core.step(moved, {}, 1e-5);
-    const std::vector<Vec3> rel = core.relativeDisplacements();
+    const RelativeMotion motion = core.relativeMotion();
+    const std::vector<Vec3>& rel = motion.displacement;
     EXPECT_LT((rel[lattice.centre] - d).norm(), 1e-9 * d.norm());
+    // its reference is the plain mean of its members (weights 1/18 each): reach 1 + 1
+    EXPECT_NEAR(motion.reach[lattice.centre], 2.0, 1e-12);
+    // a corner ball's members (3 face, 3 edge neighbours) lie to one side: its reference leans on the far ones
+    EXPECT_GT(motion.reach[0], 2.5);
     long far = 0;
     for (size_t i = 0; i < rel.size(); ++i) {
         if ((lattice.pos[i] - lattice.pos[lattice.centre]).norm() < 3.5 * r) continue;  // (a sphere reaches 3 r)
@@ -81,5 +87,5 @@ TEST(RelativeMotion, IsRefusedBeforeAnUpdate) {
     FluidCore core(paperParameters());
     core.setBalls(lattice.pos, lattice.radius);
     core.setWalls({});
-    EXPECT_THROW(core.relativeDisplacements(), std::logic_error);
+    EXPECT_THROW(core.relativeMotion().displacement, std::logic_error);
 }

@@ -1,6 +1,7 @@
 """Darcy's drag on a ball's motion relative to its neighbours (msflow.relative_drag): the coefficient is Darcy's,
 and the force held over each interval makes the relative velocity decay exactly as the drag alone would,
-exp(-beta t / m), at any beta T / m, sealed pores included."""
+exp(-beta t / m), where beta T / m is below its bound, and by at most 1 / reach per interval above it (sealed pores
+included), the bound that keeps neighbours moving against each other from overshooting."""
 import math
 
 import numpy as np
@@ -19,26 +20,38 @@ def test_the_coefficient_is_darcys_share_of_one_ball():
         relative_drag.coefficient([0.0025], [0.6], 0.0)
 
 
-@pytest.mark.parametrize("ratio", [0.01, 1.0, 100.0, None])
-def test_the_held_force_makes_the_relative_velocity_decay_as_darcys_drag_alone(ratio):
-    # One ball moving at v through neighbours at rest, the force of each interval T held over the next: v_n is
-    # v0 exp(-beta n T / m) exactly (None: sealed pores, the motion stopped in the first interval).
+@pytest.mark.parametrize("ratio", [0.01, 0.5, 3.0, None])
+def test_the_held_force_makes_the_relative_velocity_decay_as_darcys_drag_alone_within_its_bound(ratio):
+    # One ball moving at v through neighbours at rest (reach 2), the force of each interval T held over the next:
+    # v_n is v0 exp(-beta n T / m) exactly while 1 - exp(-beta T / m) <= 1 / 2 (ratio 0.01, 0.5), and v0 / 2^n
+    # above (ratio 3, and None: sealed pores).
     m, T, v0 = 2.0e-4, 1e-5, np.array([1e-3, -2e-3, 5e-4])
     beta = None if ratio is None else np.array([ratio * m / T])
     v = v0.copy()
     for n in range(1, 21):
-        f = relative_drag.forces([v * T], T, T, [m], beta)[0]
+        f = relative_drag.forces([v * T], [2.0], T, T, [m], beta)[0]
         v = v + f * T / m
-        expected = np.zeros(3) if ratio is None else v0 * math.exp(-ratio * n)
-        assert np.abs(v - expected).max() <= 1e-12 * np.abs(v0).max()
+        kept = 0.5 if ratio is None or ratio > math.log(2) else math.exp(-ratio)
+        assert np.abs(v - v0 * kept ** n).max() <= 1e-12 * np.abs(v0).max()
+
+
+def test_neighbours_moving_against_each_other_do_not_overshoot_in_the_sealed_limit():
+    # Two balls moving apart, each the other's only member: each one's relative motion is twice its own, and its
+    # reach is 2. The drag takes out half the relative motion per interval: both stop in one, with no reversal,
+    # where g = 1 (no bound) would reverse them (v -> -v: marginal, and beyond it with a larger reach).
+    m, T = 2.0e-4, 1e-5
+    v = np.array([[1e-3, 0.0, 0.0], [-1e-3, 0.0, 0.0]])
+    relative = np.array([v[0] - v[1], v[1] - v[0]]) * T
+    f = relative_drag.forces(relative, [2.0, 2.0], T, T, [m, m], None)
+    assert np.abs(v + f * T / m).max() <= 1e-15
 
 
 def test_a_small_drag_is_beta_times_the_relative_velocity_and_none_without_an_interval():
     m, T = 2.0e-4, 1e-5
     beta = np.array([1e-4 * m / T])
     d = np.array([[1e-9, 0.0, -2e-9]])
-    f = relative_drag.forces(d, T, T, [m], beta)
+    f = relative_drag.forces(d, [2.0], T, T, [m], beta)
     assert f == pytest.approx(-beta[0] * d / T, rel=1e-4)  # (1 - exp(-x)) / x = 1 - x / 2: 5e-5 off
-    assert not relative_drag.forces(d, 0.0, T, [m], beta).any()
+    assert not relative_drag.forces(d, [2.0], 0.0, T, [m], beta).any()
     # w is measured over the last interval, the force is held over the next
-    assert relative_drag.forces(d, 2 * T, T, [m], None) == pytest.approx(-m * d / (2 * T * T))
+    assert relative_drag.forces(d, [2.0], 2 * T, T, [m], None) == pytest.approx(-m * d / (2 * 2 * T * T))

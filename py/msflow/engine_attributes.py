@@ -137,14 +137,15 @@ ATTRIBUTES = {
     "drainedGap": _shared("drainedGap", _flag),
     "relativeDrag": (False, "-", _flag,
                      "Darcy's drag on each ball's motion relative to the grains around it (msflow.relative_drag): "
-                     "beta = n^2 rho_w g V / (k phi) per ball, applied so that it can at most stop the relative motion "
-                     "in one update interval. A rattler or a ball of a drained wall's layer then moves with the fluid in "
-                     "its cage instead of flying through it. Off (default), as in the paper. Per-ball modes only; not "
-                     "with mpiFluid 'workers' or 'check'."),
+                     "beta = n^2 rho_w g V / (k phi) per ball, held over each update interval as the part of the "
+                     "relative motion it takes out in it, at most 1 / reach (so that neighbours moving against each "
+                     "other do not overshoot). A rattler or a ball of a drained wall's layer then moves with the fluid "
+                     "in its cage instead of being pushed through it; best with updates every step. Off (default), as in "
+                     "the paper. Per-ball modes only; not with mpiFluid 'workers' or 'check'."),
     "dragPermeability": (None, "m/s", _nonNegativeOrNone,
                          "The grain-scale hydraulic conductivity k of relativeDrag; None (default): permeability. An "
                          "undrained specimen is sealed at its boundary, not in its pores: with permeability 0 give the "
-                         "sand's own k here (0 itself is the sealed limit: the relative motion stopped in one interval)."),
+                         "sand's own k here (0 itself is the sealed limit)."),
     "cellVolumeConstraint": _shared("cellVolumeConstraint", _flag),
     "cavitationPressure": (None, "Pa", _numberOrNone,
                            "Absolute pressure at which the pore water cavitates (about 2.3 kPa, water's vapour pressure at "

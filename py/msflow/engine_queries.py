@@ -29,8 +29,9 @@ class EngineQueries(object):
 
     def _byId(self, name):
         """The balls' pressures ("pressure"), cumulative strains ("strain") or solid fractions ("solidFraction")
-        indexed by body id (NaN for other bodies), kept until the fluid's state changes (an update, setPressures, a new core, bodies appended): a loop
-        of per-ball queries then reads one array instead of copying the core's at every call."""
+        indexed by body id (NaN for other bodies), kept until the fluid's state changes (an update, setPressures, a
+        new core, bodies appended): a loop of per-ball queries then reads one array instead of copying the core's at
+        every call."""
         self._ready()
         key = (self._updates, self._core, self._mode, self.__dict__.get("_edits", 0), len(O.bodies))
         cache = self.__dict__.setdefault("_idCache", {})

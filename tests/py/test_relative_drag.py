@@ -55,3 +55,27 @@ def test_a_small_drag_is_beta_times_the_relative_velocity_and_none_without_an_in
     assert not relative_drag.forces(d, [2.0], 0.0, T, [m], beta).any()
     # w is measured over the last interval, the force is held over the next
     assert relative_drag.forces(d, [2.0], 2 * T, T, [m], None) == pytest.approx(-m * d / (2 * 2 * T * T))
+
+
+def test_the_core_gives_each_balls_motion_relative_to_its_members_and_its_reach(lattice_box):
+    import msflow
+    pos, radii, lo, hi = lattice_box
+    core = msflow.FluidCore(darcy=False)
+    core.setBalls(pos, radii)
+    with pytest.raises(RuntimeError, match="relativeMotion"):
+        core.relativeMotion()
+    core.step(pos, 0.0)
+    # the whole lattice sheared and shifted, one ball moved on top of that: only that ball moves relative to
+    # its members (its neighbours' references lean on it, so they move a little against it too)
+    g = np.array([[0, 3e-4, 0], [0, 0, 0], [-2e-4, 0, 1e-4]])
+    moved = pos + (pos - pos.mean(axis=0)) @ g.T + [1e-6, 0, 0]
+    ball = int(np.argmin(np.linalg.norm(pos - pos.mean(axis=0), axis=1)))  # the most central ball
+    d = np.array([2e-6, -1e-6, 5e-7])
+    moved[ball] += d
+    core.step(moved, 1e-5)
+    rel, reach = core.relativeMotion()
+    assert rel.shape == (len(pos), 3) and reach.shape == (len(pos),)
+    assert np.abs(rel[ball] - d).max() <= 1e-9 * np.abs(d).max()  # (its members' fit leaves it out)
+    untouched = np.linalg.norm(pos - pos[ball], axis=1) > 0.035  # (beyond every sphere that holds it)
+    assert untouched.sum() > 50 and np.abs(rel[untouched]).max() <= 1e-9 * 1e-5
+    assert (reach >= 2.0 - 1e-12).all()

@@ -102,9 +102,9 @@ class SideServo(object):
         lo, hi = faces(self.walls)
         size = hi - lo
         side = [(k, k // 2, -1.0 if k % 2 == 0 else 1.0) for k in (0, 1, 4, 5)]  # (x-, x+, z-, z+)
+        platen = -size[0] * size[2] * self.platenSpeed * O.dt  # (what the platen does to the volume in the step)
         v = wall_servo.boxSpeeds(self.walls, size, side, [self.sigma3] * 4, [self.stiffness[k] for k, _, _ in side],
-                                 1.0 - self.ballVolume / float(np.prod(size)), -size[0] * size[2] * self.platenSpeed * O.dt,
-                                 self.gain, self.maxSpeed)
+                                 1.0 - self.ballVolume / float(np.prod(size)), platen, self.gain, self.maxSpeed)
         for (k, a, o), vk in zip(side, v):
             vel = Vector3(0, 0, 0)
             vel[a] = o * float(vk)

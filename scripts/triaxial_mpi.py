@@ -31,7 +31,7 @@ import numpy as np
 from yade import O
 from yade.wrapper import InsertionSortCollider, NewtonIntegrator, Sphere, TriaxialStressController
 
-from msflow import MeasurementSphereFlowEngine, engine_list, mpi_servo, mpi_split, provenance
+from msflow import MeasurementSphereFlowEngine, box_cell, engine_list, mpi_servo, mpi_split, provenance
 
 parser = argparse.ArgumentParser()
 parser.add_argument("specimen")
@@ -82,8 +82,8 @@ if not sigma3 > 0 or not tsc.stressMask & 1:
 if args.strain is not None:
     if not 0 < args.strain < 0.5 or args.velocity <= 0:
         parser.error("--strain must lie between 0 and 0.5, with a positive --velocity")
-    height = (O.bodies[walls[3]].state.pos[1] - O.bodies[walls[3]].shape.extents[1]
-              - O.bodies[walls[2]].state.pos[1] - O.bodies[walls[2]].shape.extents[1])
+    lo, hi = box_cell.faces(walls)
+    height = hi[1] - lo[1]
     args.steps = max(1, int(np.ceil(args.strain * height / (args.velocity * O.dt))))
 O.engines = [e for e in O.engines if not isinstance(e, TriaxialStressController)]
 balls = [b for b in O.bodies if isinstance(b.shape, Sphere)]

@@ -25,8 +25,8 @@ which is -beta w where beta T / m is small. One more bound keeps it stable where
 reference is a weighted sum of its members' displacements, so a mode in which neighbours move against each
 other has a relative motion up to *reach* times a ball's own (``RelativeMotion.reach``, 2 for a ball at its
 members' centroid, more near a wall). An explicit drag that takes out g of it per interval overshoots where
-g x reach > 1 (without this bound the sealed limit of coupled every=1 diverged: a loose graded box's sphere at
-3e8 Pa, scripts/graded_isotropic_check.py --drag 0), so g is at most 1 / reach. That bound acts only where the relaxation time is
+g x reach > 1 (without this bound, on commit d313802, the sealed limit of coupled every=1 diverged on the loose
+graded boxes of scripts/graded_isotropic_check.py --drag 0), so g is at most 1 / reach. That bound acts only where the relaxation time is
 within a few intervals: such balls then follow their neighbours within a few intervals instead of one.
 Fluid and skeleton then move together at the grain scale, as a saturated packing does, while the pressures
 still come from the spheres' strains; the drag is a dissipation only (it does no work on a ball that moves

@@ -19,7 +19,7 @@ double largestNorm(const std::vector<Vec3>& v) {
 // some with members that do not span 3D) moved by a displacement gradient with stretch, shear and rotation, and a
 // translation: no ball moves against the grains around it. Without the members' gradient (their mean
 // displacement alone), or with none where they do not span 3D, this fails: the gradient times the ball's offset
-// from its members' centroid is left (6e-2 and 6e-2 of the largest displacement, measured).
+// from its members' centroid is left.
 TEST(RelativeMotion, AnAffineMotionMovesNoBallAgainstItsNeighbours) {
     const double r = 0.005;
     const BoxScene s = boxScene(600, r, 0.55, Vec3(1, 1, 1), 11, 0.5);

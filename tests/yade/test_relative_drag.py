@@ -55,7 +55,7 @@ def test_a_rattler_slows_as_darcys_drag_on_its_relative_motion_says(box):
         assert not any(i.isReal for i in b.intrs())  # (no contact takes part)
     ratio = b.state.vel.norm() / v0
     # held neighbours: the relative motion is the whole of its motion, and the drag takes it out exactly
-    # (measured 2e-6 off; the pore forces of its motion at 1 Pa are what is left)
+    # (the pore forces of its motion at 1 Pa are what is left)
     assert ratio == pytest.approx(math.exp(-(O.time - t0) / tau), rel=1e-4)
     assert ratio < 0.5
 

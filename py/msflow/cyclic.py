@@ -270,7 +270,8 @@ class Run(triaxial.Run):
             'wall_time_preparation_s': self.prep_time, 'wall_time_shear_s': self.shear_time,
             'dem_steps': int(final['steps']), 'dem_dt': O.dt, 'resettled': getattr(self, 'resettled', None)}
         if self.fluid is not None:
-            self.summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery)
+            self.summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery,
+                                engine_extra=getattr(a, 'engine_extra', {}))
         output.write_summary(os.path.join(self.out, 'summary.json'), self.summary)
         if not a.no_plots:
             self.plot()

@@ -54,7 +54,7 @@ def _add_fluid(args):
     fluid = MeasurementSphereFlowEngine(mode=args.mode, fluidModulus=args.fluid_modulus,
                                         permeability=args.permeability, every=args.every, label='fluid',
                                         forceModel=args.force_model, cavitationPressure=args.cavitation_pressure,
-                                        backPressure=args.back_pressure)
+                                        backPressure=args.back_pressure, **getattr(args, 'engine_extra', {}))
     engines = list(O.engines)
     engines.insert([k for k, e in enumerate(engines) if isinstance(e, NewtonIntegrator)][0], fluid)
     O.engines = engines
@@ -286,7 +286,7 @@ class Run(object):
         if self.fluid is not None:
             summary.update(engine_mode=self.fluid.chosenMode, engine_every=self.fluid.chosenEvery,
                            engine_drainage_number=self.fluid.drainageNumber, engine_updates=self.fluid.updates,
-                           engine_timers=self.fluid.timers())
+                           engine_timers=self.fluid.timers(), engine_extra=getattr(args, 'engine_extra', {}))
         output.write_summary(os.path.join(self.out, 'summary.json'), summary)
         if not args.no_plots:
             self.plot()

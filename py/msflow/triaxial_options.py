@@ -3,6 +3,7 @@
 specimen is made.
 """
 import argparse
+import difflib
 import math
 import sys
 
@@ -69,17 +70,38 @@ def add_fluid_options(ap):
     ap.add_argument('--back-pressure', type=float, default=None, metavar='PA',
                     help='absolute pore pressure [Pa] at zero excess pressure (101.3e3: one atmosphere, no back '
                          'pressure applied); used with --cavitation-pressure')
+    ap.add_argument('--engine', action='append', default=[], metavar='NAME=VALUE',
+                    help='any other attribute of the fluid engine, a Python literal (repeatable), e.g. --engine '
+                         'relativeDrag=True')
+
+
+#: The engine attributes that have options of their own (the --engine pairs may not name them).
+OWN_OPTIONS = {'mode': '--mode', 'fluidModulus': '--fluid-modulus', 'permeability': '--permeability',
+               'every': '--every', 'forceModel': '--force-model', 'cavitationPressure': '--cavitation-pressure',
+               'backPressure': '--back-pressure', 'label': None}
 
 
 def check_fluid(args):
-    """ValueError for a bad pair of the cavitation options: the engine's own check
-    (:func:`msflow.engine_attributes.minimumPressure`), its message naming the options instead of the attributes."""
-    from .engine_attributes import minimumPressure
+    """ValueError for a bad pair of the cavitation options (the engine's own check,
+    :func:`msflow.engine_attributes.minimumPressure`, its message naming the options instead of the attributes), or
+    for an ``--engine`` pair that is not NAME=VALUE or names an attribute with an option of its own. Sets
+    ``args.engine_extra``, the pairs' attributes as a dict."""
+    from .engine_attributes import ATTRIBUTES, fromOptions, minimumPressure
     try:
         minimumPressure(args.cavitation_pressure, args.back_pressure)
     except ValueError as err:
         raise ValueError(str(err).replace('cavitationPressure', '--cavitation-pressure')
                          .replace('backPressure', '--back-pressure')) from None
+    args.engine_extra = fromOptions(getattr(args, 'engine', []))
+    for name, value in args.engine_extra.items():
+        if name in OWN_OPTIONS:
+            raise ValueError('--engine %s: %s' % (name, 'give %s instead' % OWN_OPTIONS[name] if OWN_OPTIONS[name]
+                                                  else 'the scripts name the engine %r' % 'fluid'))
+        if name not in ATTRIBUTES:
+            near = difflib.get_close_matches(name, ATTRIBUTES, n=3)
+            raise ValueError('--engine %s: the engine has no such attribute%s' % (
+                name, ' (did you mean %s?)' % ', '.join(near) if near else ''))
+        ATTRIBUTES[name][2](name, value)  # its own check, before the specimen is made
 
 
 def check(args):

@@ -107,6 +107,23 @@ def test_the_cavitation_pair_is_checked_once_for_the_engine_and_the_scripts():
     check_fluid(SimpleNamespace(cavitation_pressure=None, back_pressure=None))
 
 
+def test_the_triaxial_and_cyclic_scripts_engine_pairs_are_checked_before_the_specimen_is_made():
+    from msflow.triaxial_options import check_fluid
+
+    def args(*pairs):
+        return SimpleNamespace(cavitation_pressure=None, back_pressure=None, engine=list(pairs))
+    a = args("relativeDrag=True", "dragPermeability=1e-4")
+    check_fluid(a)
+    assert a.engine_extra == dict(relativeDrag=True, dragPermeability=1e-4)
+    check_fluid(SimpleNamespace(cavitation_pressure=None, back_pressure=None))  # a caller without --engine
+    for pairs, message in ((["relativDrag=True"], "no such attribute.*relativeDrag"),
+                           (["permeability=1e-2"], "give --permeability"), (["label='x'"], "name the engine"),
+                           (["relativeDrag=3"], "True or False"), (["dragPermeability=-1.0"], "dragPermeability"),
+                           (["relativeDrag"], "NAME=VALUE")):
+        with pytest.raises(ValueError, match=message):
+            check_fluid(args(*pairs))
+
+
 def test_a_scripts_engine_options_are_python_literals_by_name():
     from msflow import engine_attributes
     assert engine_attributes.fromOptions(["drainedGap=True", "forceModel='work'", "every=5"]) == dict(

@@ -1,0 +1,188 @@
+"""Does a cyclic test's N_L depend on the loading rate, and what makes it? One state, CSR and seed, run at several
+frequencies with each of several fluid-engine variants, on one settled specimen::
+
+    /usr/bin/python3 scripts/cyclic_rate_study.py --state medium --csr 0.2 --seed 1 --frequencies 2.5,5,10,20
+        [--variant NAME:PAIRS ...] [--jobs 2] [--out results/cyclic_rate] [--doc doc/notes/cyclic-rate.md]
+
+A variant is a name and its runs' engine attributes, ``NAME:PAIR,PAIR,...`` (``drag:relativeDrag=True``;
+``paper:`` for none), each pair passed as ``--engine`` but ``permeability=K``, passed as ``--permeability``.
+Default: the engine as the campaigns run it, and with Darcy's drag on the balls' relative motion
+(``relativeDrag``): without it, a ball's motion through its cage reads as strain of its measurement sphere, which
+Darcy's flow then evens out (doc/method.md section 5), a source of pore pressure that may grow with the time the
+cycles take rather than their number.
+
+Every run is ``scripts/cyclic_triaxial.py`` in a process of its own (``cyclic_resistance.launch``), stopped one cycle
+after r_u 0.95 or at ``--max-cycles``; the first prepares and settles the specimen, the others load it. Writes
+OUT/<variant>/... (the runs), OUT/rate.json and the markdown page ``--doc``: N_L, the time to it, the inertia number
+and the achieved deviator per run.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+from types import SimpleNamespace
+
+import cyclic_resistance as campaign
+from msflow import engine_attributes, provenance
+
+REPO = campaign.REPO
+DEFAULT_VARIANTS = ('paper:', 'drag:relativeDrag=True')
+
+
+def parser():
+    ap = argparse.ArgumentParser(prog='cyclic_rate_study.py', description=__doc__.split('\n\n')[0])
+    ap.add_argument('--state', choices=('loose', 'medium', 'dense'), default='medium')
+    ap.add_argument('--csr', type=float, default=0.2)
+    ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--frequencies', default='2.5,5,10,20', help='load frequencies [Hz], comma-separated')
+    ap.add_argument('--variant', action='append', default=[], metavar='NAME:PAIRS',
+                    help='a variant of the engine: its name and --engine pairs, comma-separated (repeatable; '
+                         'default: %s)' % ' and '.join(DEFAULT_VARIANTS))
+    ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
+    ap.add_argument('--max-cycles', type=float, default=100)
+    ap.add_argument('--hold', type=float, default=0.0, metavar='SECONDS',
+                    help='also run each variant for this long at 10 Hz and CSR %g, a load too small to liquefy by '
+                         'its cycles: the pore pressure that builds there builds in time, a creep (default 0: none)'
+                    % 0.002)
+    ap.add_argument('--jobs', type=int, default=2)
+    ap.add_argument('--timeout', type=float, default=7200, help='seconds per run (default 7200)')
+    ap.add_argument('--out', default=os.path.join('results', 'cyclic_rate'))
+    ap.add_argument('--doc', default=None, help='the markdown page to write (default: none)')
+    ap.add_argument('--resume', action='store_true', help='keep the runs that have a summary.json')
+    ap.add_argument('--yade', default=campaign.shutil.which('yade') or 'yade')
+    return ap
+
+
+def variants(texts):
+    """[(name, pairs)] of the --variant texts: NAME:PAIR,PAIR...; a pair ``permeability=K`` becomes the runs'
+    --permeability, the others their --engine pairs (checked as engine attributes here)."""
+    out = []
+    for text in texts or DEFAULT_VARIANTS:
+        name, sep, rest = text.partition(':')
+        if not sep or not name or '/' in name:
+            raise SystemExit('--variant: NAME:PAIRS, got %r' % text)
+        pairs = [p.strip() for p in rest.split(',') if p.strip()]
+        try:
+            engine_attributes.fromOptions(pairs)
+        except ValueError as err:
+            raise SystemExit('--variant %s: %s' % (name, err))
+        out.append((name, pairs))
+    if len({n for n, _ in out}) != len(out):
+        raise SystemExit('--variant: two variants of one name')
+    return out
+
+
+HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0
+
+
+def run_args(args, name, pairs, max_cycles=None):
+    """The namespace cyclic_resistance's command and launch read, for variant *name*'s runs (to *max_cycles*, or
+    the study's)."""
+    perm = [p for p in pairs if p.partition('=')[0] == 'permeability']
+    return SimpleNamespace(
+        yade=args.yade, state=args.state, cell=args.cell, max_cycles=max_cycles or args.max_cycles, stop_after=1.0,
+        frequency=None, out=os.path.join(args.out, name), resume=args.resume, timeout=args.timeout,
+        permeability=float(perm[-1].partition('=')[2]) if perm else None,
+        engine=[p for p in pairs if p.partition('=')[0] != 'permeability'])
+
+
+def row(args, name, csr, frequency, status, seconds):
+    r = run_args(args, name, [])
+    path = os.path.join(campaign.run_dir(r, 'coupled', csr, args.seed, frequency), 'summary.json')
+    out = {'variant': name, 'csr': csr, 'frequency': frequency, 'status': status, 'wall_s': seconds}
+    if os.path.exists(path):
+        with open(path) as f:
+            s = json.load(f)
+        n, final = s.get('N_L_ru'), s['final']
+        out.update(time_run=s.get('cycles_run') / frequency, ru_final=final['pore_pressure'] / s['confining_stress'],N_L=n, cycles_run=s.get('cycles_run'), time_to_N_L=None if n is None else n / frequency,
+                   inertia=s.get('inertia_number_median'), e0_cell=s.get('e0_cell'), engine_every=s.get('engine_every'),
+                   engine_extra=s.get('engine_extra'), permeability=s.get('permeability'),
+                   q_ratio=s['q_amplitude_achieved'] / s['q_cyc'] if s.get('q_amplitude_achieved') else None)
+    return out
+
+
+def page(record):
+    def f(x, spec):
+        return '-' if x is None else spec % x
+
+    def attributes(r):
+        extra = dict(r.get('engine_extra') or {})
+        if r.get('permeability') is not None:
+            extra['permeability'] = r['permeability']
+        return ', '.join('%s=%s' % kv for kv in sorted(extra.items())) or 'defaults'
+
+    def wall(r):
+        return f(r.get('wall_s'), '%.0f') if r['status'] == 'ok' else r['status']
+    rows = [r for r in record['rows'] if r['csr'] == record['csr']]
+    held = [r for r in record['rows'] if r['csr'] != record['csr']]
+    lines = ['# Cyclic tests: N_L against the loading rate, by fluid-engine variant', '', record['header'],
+             '%s cylinder, seed %d, CSR %g (sine), runs stopped one cycle after r_u 0.95 or at %g cycles, all on one '
+             'settled specimen (void ratio %s). Each run timed while up to %d shared the two cores.' % (
+                 record['state'], record['seed'], record['csr'], record['max_cycles'],
+                 f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs']), '',
+             '| variant (engine attributes) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '
+             '| q achieved / q_cyc | fluid update every | wall time [s] |', '|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        n = f(r.get('N_L'), '%.2f') if r.get('N_L') is not None else '> %s' % f(r.get('cycles_run'), '%.0f')
+        lines.append('| %s (%s) | %g | %s | %s | %s | %s | %s | %s |' % (
+            r['variant'], attributes(r), r['frequency'], n, f(r.get('time_to_N_L'), '%.2f'), f(r.get('inertia'), '%.2g'),
+            f(r.get('q_ratio'), '%.2f'), f(r.get('engine_every'), '%d'), wall(r)))
+    if held:
+        lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen by its cycles: the pore '
+                  'pressure built there builds in time.' % (HOLD_CSR, HOLD_FREQUENCY), '',
+                  '| variant (engine attributes) | time loaded [s] | r_u at the end | r_u per second | wall time [s] |',
+                  '|---|---|---|---|---|']
+        for r in held:
+            t, ru = r.get('time_run'), r.get('ru_final')
+            lines.append('| %s (%s) | %s | %s | %s | %s |' % (
+                r['variant'], attributes(r), f(t, '%.2f'), f(ru, '%.3f'),
+                f(ru / t if ru is not None and t else None, '%.3f'), wall(r)))
+    lines += ['', 'Wall time of the study: %.0f s.' % record['wall_time_s'], '']
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    try:
+        freqs = [float(x) for x in args.frequencies.split(',') if x.strip()]
+    except ValueError:
+        raise SystemExit('--frequencies: comma-separated numbers, got %r' % args.frequencies)
+    if not freqs or any(not x > 0 for x in freqs) or not 0 < args.csr < 0.5 or args.jobs < 1 or not args.hold >= 0:
+        raise SystemExit('--frequencies positive, --csr in (0, 0.5), --jobs at least 1, --hold >= 0')
+    var = variants(args.variant)
+    t0 = time.time()
+    command = ['/usr/bin/python3', 'scripts/cyclic_rate_study.py'] + list(sys.argv[1:] if argv is None else argv)
+    header = provenance.header(REPO, command)  # at the start: a script changed while it runs is not this one
+    freqs = sorted(freqs, reverse=True)  # the fastest first: it prepares the specimen soonest
+    first = run_args(args, var[0][0], var[0][1])
+    done = [campaign.launch(first, ('coupled', args.csr, args.seed, None, freqs[0]))]
+    specimen = os.path.join(campaign.run_dir(first, 'coupled', args.csr, args.seed, freqs[0]), 'specimen_settled.yade.gz')
+    if not os.path.exists(specimen):
+        raise SystemExit('the first run left no settled specimen (%s); see its run.log' % specimen)
+    # (variant, pairs, csr, frequency, cycles)
+    tasks = [(name, pairs, args.csr, fr, None) for name, pairs in var for fr in freqs
+             if (name, fr) != (var[0][0], freqs[0])]
+    if args.hold > 0:
+        tasks = [(name, pairs, HOLD_CSR, HOLD_FREQUENCY, args.hold * HOLD_FREQUENCY) for name, pairs in var] + tasks
+    with campaign.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        done += list(pool.map(lambda t: campaign.launch(run_args(args, t[0], t[1], t[4]),
+                                                        ('coupled', t[2], args.seed, specimen, t[3])), tasks))
+    keys = [(var[0][0], args.csr)] + [(t[0], t[2]) for t in tasks]
+    rows = sorted((row(args, name, csr, task[4], status, sec) for (name, csr), (task, status, sec) in zip(keys, done)),
+                  key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
+    record = {'header': header, 'state': args.state, 'csr': args.csr, 'seed': args.seed,
+              'max_cycles': args.max_cycles, 'hold': args.hold, 'jobs': args.jobs, 'variants': var, 'rows': rows,
+              'wall_time_s': time.time() - t0}
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, 'rate.json'), 'w') as fh:
+        json.dump(record, fh, indent=1)
+    text = page(record)
+    if args.doc:
+        with open(args.doc, 'w') as fh:
+            fh.write(text)
+    print(text, flush=True)
+
+
+if __name__ == '__main__':
+    main()

@@ -5,7 +5,9 @@ frequencies with each of several fluid-engine variants, on one settled specimen:
         [--variant NAME:PAIRS ...] [--jobs 2] [--out results/cyclic_rate] [--doc doc/notes/cyclic-rate.md]
 
 A variant is a name and its runs' engine attributes, ``NAME:PAIR,PAIR,...`` (``drag:relativeDrag=True``;
-``paper:`` for none), each pair passed as ``--engine`` but ``permeability=K``, passed as ``--permeability``.
+``paper:`` for none), each pair passed as ``--engine`` (and checked here as the scripts check it) but
+``permeability=K`` and ``fluidModulus=E``, passed as ``--permeability`` and ``--fluid-modulus``, and ``mode=M``, the runs' ``--mode`` (default coupled;
+``cv:mode=constant-volume`` runs the dry shortcut, which has no fluid: is the rate in the skeleton or the fluid?).
 Default: the engine as the campaigns run it, and with Darcy's drag on the balls' relative motion
 (``relativeDrag``): without it, a ball's motion through its cage reads as strain of its measurement sphere, which
 Darcy's flow then evens out (doc/method.md section 5), a source of pore pressure that may grow with the time the
@@ -24,7 +26,7 @@ import time
 from types import SimpleNamespace
 
 import cyclic_resistance as campaign
-from msflow import engine_attributes, provenance
+from msflow import provenance, triaxial_options
 
 REPO = campaign.REPO
 DEFAULT_VARIANTS = ('paper:', 'drag:relativeDrag=True')
@@ -55,8 +57,8 @@ def parser():
 
 
 def variants(texts):
-    """[(name, pairs)] of the --variant texts: NAME:PAIR,PAIR...; a pair ``permeability=K`` becomes the runs'
-    --permeability, the others their --engine pairs (checked as engine attributes here)."""
+    """[(name, pairs)] of the --variant texts: NAME:PAIR,PAIR... (module docstring), checked as the scripts
+    check them."""
     out = []
     for text in texts or DEFAULT_VARIANTS:
         name, sep, rest = text.partition(':')
@@ -64,7 +66,14 @@ def variants(texts):
             raise SystemExit('--variant: NAME:PAIRS, got %r' % text)
         pairs = [p.strip() for p in rest.split(',') if p.strip()]
         try:
-            engine_attributes.fromOptions(pairs)
+            own = options(pairs)
+            triaxial_options.engine_extra(own['engine'])
+            if own['mode'] not in triaxial_options.FLUID_MODES + ('constant-volume',):
+                raise ValueError('mode: one of %s or constant-volume, got %r' % (
+                    ', '.join(triaxial_options.FLUID_MODES), own['mode']))
+            if own['mode'] == 'constant-volume' and (own['engine'] or own['permeability'] is not None
+                                                     or own['fluidModulus'] is not None):
+                raise ValueError('constant-volume has no fluid engine: no other pairs')
         except ValueError as err:
             raise SystemExit('--variant %s: %s' % (name, err))
         out.append((name, pairs))
@@ -76,21 +85,40 @@ def variants(texts):
 HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0
 
 
+def options(pairs):
+    """A variant's *pairs* as the runs' options: {'mode', 'permeability' and 'fluidModulus' (None: the script's),
+    'engine' (the other pairs)}."""
+    own = {'mode': 'coupled', 'permeability': None, 'fluidModulus': None, 'engine': []}
+    for p in pairs:
+        name, _, value = p.partition('=')
+        if name == 'mode':
+            own['mode'] = value.strip('\'"')
+        elif name in ('permeability', 'fluidModulus'):
+            try:
+                own[name] = float(value)
+            except ValueError:
+                raise ValueError('%s: a number, got %r' % (name, value)) from None
+            if not own[name] >= 0:
+                raise ValueError('%s: >= 0, got %r' % (name, value))
+        else:
+            own['engine'].append(p)
+    return own
+
+
 def run_args(args, name, pairs, max_cycles=None):
     """The namespace cyclic_resistance's command and launch read, for variant *name*'s runs (to *max_cycles*, or
     the study's)."""
-    perm = [p for p in pairs if p.partition('=')[0] == 'permeability']
-    return SimpleNamespace(
+    own = options(pairs)
+    return SimpleNamespace(mode=own['mode'],
         yade=args.yade, state=args.state, cell=args.cell, max_cycles=max_cycles or args.max_cycles, stop_after=1.0,
         frequency=None, out=os.path.join(args.out, name), resume=args.resume, timeout=args.timeout,
-        permeability=float(perm[-1].partition('=')[2]) if perm else None,
-        engine=[p for p in pairs if p.partition('=')[0] != 'permeability'])
+        permeability=own['permeability'], fluid_modulus=own['fluidModulus'], engine=own['engine'])
 
 
-def row(args, name, csr, frequency, status, seconds):
-    r = run_args(args, name, [])
-    path = os.path.join(campaign.run_dir(r, 'coupled', csr, args.seed, frequency), 'summary.json')
-    out = {'variant': name, 'csr': csr, 'frequency': frequency, 'status': status, 'wall_s': seconds}
+def row(args, name, pairs, csr, frequency, status, seconds):
+    r = run_args(args, name, pairs)
+    path = os.path.join(campaign.run_dir(r, r.mode, csr, args.seed, frequency), 'summary.json')
+    out = {'variant': name, 'mode': r.mode, 'csr': csr, 'frequency': frequency, 'status': status, 'wall_s': seconds}
     if os.path.exists(path):
         with open(path) as f:
             s = json.load(f)
@@ -98,6 +126,7 @@ def row(args, name, csr, frequency, status, seconds):
         out.update(time_run=s.get('cycles_run') / frequency, ru_final=final['pore_pressure'] / s['confining_stress'],N_L=n, cycles_run=s.get('cycles_run'), time_to_N_L=None if n is None else n / frequency,
                    inertia=s.get('inertia_number_median'), e0_cell=s.get('e0_cell'), engine_every=s.get('engine_every'),
                    engine_extra=s.get('engine_extra'), permeability=s.get('permeability'),
+                   fluid_modulus=s.get('fluid_modulus'),
                    q_ratio=s['q_amplitude_achieved'] / s['q_cyc'] if s.get('q_amplitude_achieved') else None)
     return out
 
@@ -107,21 +136,22 @@ def page(record):
         return '-' if x is None else spec % x
 
     def attributes(r):
-        extra = dict(r.get('engine_extra') or {})
-        if r.get('permeability') is not None:
-            extra['permeability'] = r['permeability']
-        return ', '.join('%s=%s' % kv for kv in sorted(extra.items())) or 'defaults'
+        if r.get('mode') == 'constant-volume':
+            return 'constant-volume, no fluid'
+        extra = ', '.join('%s=%s' % kv for kv in sorted((r.get('engine_extra') or {}).items()))
+        return 'Ew %s Pa, k %s m/s%s' % (f(r.get('fluid_modulus'), '%.3g'), f(r.get('permeability'), '%.3g'),
+                                         ', ' + extra if extra else '')
 
     def wall(r):
         return f(r.get('wall_s'), '%.0f') if r['status'] == 'ok' else r['status']
     rows = [r for r in record['rows'] if r['csr'] == record['csr']]
     held = [r for r in record['rows'] if r['csr'] != record['csr']]
-    lines = ['# Cyclic tests: N_L against the loading rate, by fluid-engine variant', '', record['header'],
-             '%s cylinder, seed %d, CSR %g (sine), runs stopped one cycle after r_u 0.95 or at %g cycles, all on one '
+    lines = ['# Cyclic tests: N_L against the loading rate, by variant of the fluid', '', record['header'],
+             '%s %s, seed %d, CSR %g (sine), runs stopped one cycle after r_u 0.95 or at %g cycles, all on one '
              'settled specimen (void ratio %s). Each run timed while up to %d shared the two cores.' % (
-                 record['state'], record['seed'], record['csr'], record['max_cycles'],
+                 record['state'], record['cell'], record['seed'], record['csr'], record['max_cycles'],
                  f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs']), '',
-             '| variant (engine attributes) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '
+             '| variant (fluid) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '
              '| q achieved / q_cyc | fluid update every | wall time [s] |', '|---|---|---|---|---|---|---|---|']
     for r in rows:
         n = f(r.get('N_L'), '%.2f') if r.get('N_L') is not None else '> %s' % f(r.get('cycles_run'), '%.0f')
@@ -131,7 +161,7 @@ def page(record):
     if held:
         lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen by its cycles: the pore '
                   'pressure built there builds in time.' % (HOLD_CSR, HOLD_FREQUENCY), '',
-                  '| variant (engine attributes) | time loaded [s] | r_u at the end | r_u per second | wall time [s] |',
+                  '| variant (fluid) | time loaded [s] | r_u at the end | r_u per second | wall time [s] |',
                   '|---|---|---|---|---|']
         for r in held:
             t, ru = r.get('time_run'), r.get('ru_final')
@@ -156,8 +186,8 @@ def main(argv=None):
     header = provenance.header(REPO, command)  # at the start: a script changed while it runs is not this one
     freqs = sorted(freqs, reverse=True)  # the fastest first: it prepares the specimen soonest
     first = run_args(args, var[0][0], var[0][1])
-    done = [campaign.launch(first, ('coupled', args.csr, args.seed, None, freqs[0]))]
-    specimen = os.path.join(campaign.run_dir(first, 'coupled', args.csr, args.seed, freqs[0]), 'specimen_settled.yade.gz')
+    done = [campaign.launch(first, (first.mode, args.csr, args.seed, None, freqs[0]))]
+    specimen = os.path.join(campaign.run_dir(first, first.mode, args.csr, args.seed, freqs[0]), 'specimen_settled.yade.gz')
     if not os.path.exists(specimen):
         raise SystemExit('the first run left no settled specimen (%s); see its run.log' % specimen)
     # (variant, pairs, csr, frequency, cycles)
@@ -167,11 +197,12 @@ def main(argv=None):
         tasks = [(name, pairs, HOLD_CSR, HOLD_FREQUENCY, args.hold * HOLD_FREQUENCY) for name, pairs in var] + tasks
     with campaign.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         done += list(pool.map(lambda t: campaign.launch(run_args(args, t[0], t[1], t[4]),
-                                                        ('coupled', t[2], args.seed, specimen, t[3])), tasks))
-    keys = [(var[0][0], args.csr)] + [(t[0], t[2]) for t in tasks]
-    rows = sorted((row(args, name, csr, task[4], status, sec) for (name, csr), (task, status, sec) in zip(keys, done)),
+                                                        (options(t[1])['mode'], t[2], args.seed, specimen, t[3])), tasks))
+    keys = [(var[0][0], var[0][1], args.csr)] + [(t[0], t[1], t[2]) for t in tasks]
+    rows = sorted((row(args, name, pairs, csr, task[4], status, sec)
+                   for (name, pairs, csr), (task, status, sec) in zip(keys, done)),
                   key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
-    record = {'header': header, 'state': args.state, 'csr': args.csr, 'seed': args.seed,
+    record = {'header': header, 'state': args.state, 'cell': args.cell, 'csr': args.csr, 'seed': args.seed,
               'max_cycles': args.max_cycles, 'hold': args.hold, 'jobs': args.jobs, 'variants': var, 'rows': rows,
               'wall_time_s': time.time() - t0}
     os.makedirs(args.out, exist_ok=True)

@@ -84,15 +84,29 @@ def residuals(r, row):
 
 
 def process_time(r):
-    """Seconds of every run in the campaign's folder (its preparation and its cycles, as each run timed
-    them), the frequency runs included."""
+    """Seconds of the campaign's runs (their preparation and cycles, as each run timed them): (the curve's, the
+    frequency study's), the latter the runs whose folders cyclic_resistance names with their frequency."""
     runs = os.path.join(r['folder'], 'runs')
-    total = 0.0
+    curve = rate = 0.0
     for name in os.listdir(runs):
         s = summary_of_dir(os.path.join(runs, name))
         if s is not None:
-            total += (s.get('wall_time_preparation_s') or 0.0) + (s.get('wall_time_shear_s') or 0.0)
-    return total
+            t = (s.get('wall_time_preparation_s') or 0.0) + (s.get('wall_time_shear_s') or 0.0)
+            if '_f' in name.rsplit('_seed', 1)[-1]:
+                rate += t
+            else:
+                curve += t
+    return curve, rate
+
+
+def engine_of(r):
+    """The campaign's fluid engine beyond the paper's: its --permeability and --engine attributes, or 'as the
+    paper's'."""
+    extra = dict(r.get('engine_extra') or {})
+    for key, name in (('permeability', 'permeability'), ('fluid_modulus', 'fluidModulus')):
+        if r.get(key) is not None:
+            extra[name] = r[key]
+    return ', '.join('%s=%s' % kv for kv in sorted(extra.items())) or "the paper's"
 
 
 def summary_of_dir(run):
@@ -215,11 +229,11 @@ def targets(r):
                 'after N_L' % (max(v[1] for v in res), over, len(res), TERZAGHI, max(v[2] for v in res),
                                max(v[0] for v in res)) if res else '-',
                 'met' if res and over == 0 else 'missed'))
-    seconds = process_time(r)
+    seconds, rate = process_time(r)
     hours = seconds / 3600.0 / CORES
     out.append(('the resistance curve of the state runs in under an hour on this machine (all modes)',
-                '%.2f h: %.0f s of runs (preparation and cycles, frequency runs included) over %d cores'
-                % (hours, seconds, CORES), 'met' if hours < 1 else 'missed'))
+                '%.2f h: %.0f s of runs (preparation and cycles) over %d cores; the frequency study %.0f s more'
+                % (hours, seconds, CORES, rate), 'met' if hours < 1 else 'missed'))
     return out
 
 
@@ -318,11 +332,12 @@ def section(r, figdir):
     out = ['## %s' % r['state'], '',
            '*Campaign: %s*' % r['header'].strip().strip('*'), '',
            '%d CSR levels x %d seeds x modes %s; %s balls; void ratio of the cell after settling %s; frequency '
-           '%s Hz; runs stop %g cycles after the first criterion or at %g cycles; %.0f min of runs in all (each '
-           'timed while up to four runs shared the two cores).' % (
+           '%s Hz; fluid engine %s; runs stop %g cycles after the first criterion or at %g cycles; %.0f min of '
+           'runs in all (each timed while up to %d runs shared the two cores).' % (
                len(r['levels']), len(r['seeds']), ', '.join(r['modes']), first.get('n_balls', '-'),
                '%.3f (%.3f .. %.3f)' % (np.mean(e0), min(e0), max(e0)) if e0 else '-',
-               fmt(first.get('frequency'), '%g'), r['stop_after'], r['max_cycles'], process_time(r) / 60.0), '']
+               fmt(first.get('frequency'), '%g'), engine_of(r), r['stop_after'], r['max_cycles'],
+               sum(process_time(r)) / 60.0, r.get('jobs', CORES)), '']
     rows, afits = achieved_fits(r)
     name = 'cyclic_%s_resistance_achieved.png' % r['state']
     cyclic_resistance.figure(os.path.join(figdir, name), r['state'] + ' (achieved CSR)', rows, afits,

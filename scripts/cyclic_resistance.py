@@ -3,7 +3,7 @@ the fit CSR = a N_L^-b (msflow.resistance) and the CSR-N_L figure::
 
     /usr/bin/python3 scripts/cyclic_resistance.py --state medium --csr 0.1,0.15,0.2,0.25 [--seeds 1,2,3]
         [--modes coupled,constant-volume] [--jobs 2] [--frequency 10] [--frequencies 5,20] [--max-cycles 100] [--stop-after 1]
-        [--permeability K] [--engine NAME=VALUE] [--out results/resistance_medium] [--resume] [--quick]
+        [--permeability K] [--fluid-modulus EW] [--engine NAME=VALUE] [--out results/resistance_medium] [--resume] [--quick]
 
 Every run is ``yade -n -x scripts/cyclic_triaxial.py`` in a process of its own (``--jobs`` at a time), in
 ``OUT/runs/<mode>_csr<CSR>_seed<k>``. The first mode's runs at the largest CSR prepare each seed's specimen;
@@ -24,7 +24,7 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from msflow import engine_attributes, provenance, resistance
+from msflow import provenance, resistance, triaxial_options
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -59,6 +59,8 @@ def parser():
                          '(comma-separated): does N_L depend on the rate?')
     ap.add_argument('--permeability', type=float, default=None,
                     help="k [m/s] of every run (default: cyclic_triaxial.py's, the paper's)")
+    ap.add_argument('--fluid-modulus', type=float, default=None,
+                    help="Ew [Pa] of every run (default: cyclic_triaxial.py's, the paper's; water: 2.2e9)")
     ap.add_argument('--engine', action='append', default=[], metavar='NAME=VALUE',
                     help='another attribute of every run\'s fluid engine (cyclic_triaxial.py --engine)')
     ap.add_argument('--jobs', type=int, default=2)
@@ -94,8 +96,10 @@ def check(args):
         raise SystemExit('--jobs: at least 1')
     if args.permeability is not None and not args.permeability >= 0:
         raise SystemExit('--permeability: >= 0, got %r' % args.permeability)
+    if args.fluid_modulus is not None and not args.fluid_modulus > 0:
+        raise SystemExit('--fluid-modulus: > 0, got %r' % args.fluid_modulus)
     try:
-        args.engine_extra = engine_attributes.fromOptions(args.engine)
+        args.engine_extra = triaxial_options.engine_extra(args.engine)
     except ValueError as err:
         raise SystemExit(str(err))
     args.out = args.out or os.path.join('results', 'resistance_%s' % args.state)
@@ -115,6 +119,8 @@ def command(args, mode, csr, seed, specimen, frequency=None):
         cmd += ['--specimen', specimen]
     if args.permeability is not None:
         cmd += ['--permeability', repr(args.permeability)]
+    if args.fluid_modulus is not None:
+        cmd += ['--fluid-modulus', repr(args.fluid_modulus)]
     for pair in args.engine:
         cmd += ['--engine', pair]
     return cmd
@@ -255,7 +261,7 @@ def main(argv=None):
                                           + list(sys.argv[1:] if argv is None else argv)),
               'state': args.state, 'levels': args.levels, 'seeds': args.seed_list, 'modes': args.mode_list,
               'max_cycles': args.max_cycles, 'stop_after': args.stop_after, 'jobs': args.jobs,
-              'permeability': args.permeability, 'engine_extra': args.engine_extra,
+              'permeability': args.permeability, 'fluid_modulus': args.fluid_modulus, 'engine_extra': args.engine_extra,
               'wall_time_s': time.time() - t0, 'rows': rows, 'fits': fits, 'frequency_study': frequency_rows}
     with open(os.path.join(args.out, 'resistance.json'), 'w') as f:
         json.dump(record, f, indent=1)

@@ -81,19 +81,13 @@ OWN_OPTIONS = {'mode': '--mode', 'fluidModulus': '--fluid-modulus', 'permeabilit
                'backPressure': '--back-pressure', 'label': None}
 
 
-def check_fluid(args):
-    """ValueError for a bad pair of the cavitation options (the engine's own check,
-    :func:`msflow.engine_attributes.minimumPressure`, its message naming the options instead of the attributes), or
-    for an ``--engine`` pair that is not NAME=VALUE or names an attribute with an option of its own. Sets
-    ``args.engine_extra``, the pairs' attributes as a dict."""
-    from .engine_attributes import ATTRIBUTES, fromOptions, minimumPressure
-    try:
-        minimumPressure(args.cavitation_pressure, args.back_pressure)
-    except ValueError as err:
-        raise ValueError(str(err).replace('cavitationPressure', '--cavitation-pressure')
-                         .replace('backPressure', '--back-pressure')) from None
-    args.engine_extra = fromOptions(getattr(args, 'engine', []))
-    for name, value in args.engine_extra.items():
+def engine_extra(pairs):
+    """The engine attributes of a script's ``--engine NAME=VALUE`` *pairs*, as a dict; ValueError for a pair that is
+    not NAME=VALUE, names no attribute of the engine or one with an option of its own (:data:`OWN_OPTIONS`), or
+    whose value the engine's table refuses, so that a typo stops the script before its specimen is made."""
+    from .engine_attributes import ATTRIBUTES, fromOptions
+    extra = fromOptions(pairs)
+    for name, value in extra.items():
         if name in OWN_OPTIONS:
             raise ValueError('--engine %s: %s' % (name, 'give %s instead' % OWN_OPTIONS[name] if OWN_OPTIONS[name]
                                                   else 'the scripts name the engine %r' % 'fluid'))
@@ -101,7 +95,21 @@ def check_fluid(args):
             near = difflib.get_close_matches(name, ATTRIBUTES, n=3)
             raise ValueError('--engine %s: the engine has no such attribute%s' % (
                 name, ' (did you mean %s?)' % ', '.join(near) if near else ''))
-        ATTRIBUTES[name][2](name, value)  # its own check, before the specimen is made
+        ATTRIBUTES[name][2](name, value)
+    return extra
+
+
+def check_fluid(args):
+    """ValueError for a bad pair of the cavitation options (the engine's own check,
+    :func:`msflow.engine_attributes.minimumPressure`, its message naming the options instead of the attributes), or
+    for a bad ``--engine`` pair (:func:`engine_extra`). Sets ``args.engine_extra``, the pairs' attributes."""
+    from .engine_attributes import minimumPressure
+    try:
+        minimumPressure(args.cavitation_pressure, args.back_pressure)
+    except ValueError as err:
+        raise ValueError(str(err).replace('cavitationPressure', '--cavitation-pressure')
+                         .replace('backPressure', '--back-pressure')) from None
+    args.engine_extra = engine_extra(getattr(args, 'engine', []))
 
 
 def check(args):

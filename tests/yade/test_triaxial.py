@@ -229,6 +229,31 @@ def test_a_quick_resistance_campaign_and_its_report(tmp_path):
     assert os.path.getsize(tmp_path / 'figures' / 'cyclic' / 'cyclic_medium_resistance.png') > 10000
 
 
+def test_a_rate_study_runs_each_engine_variant_at_each_frequency_on_one_specimen(tmp_path):
+    # scripts/cyclic_rate_study.py, half a cycle at two frequencies and a short hold, for the campaigns' engine and
+    # one with --engine relativeDrag=True: the first run settles the specimen, every other loads it, each variant's
+    # attributes reach its runs' engines, and the page has both tables
+    out, doc = tmp_path / 'rate', tmp_path / 'rate.md'
+    done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_rate_study.py'), '--state', 'medium',
+                           '--csr', '0.35', '--frequencies', '20,40', '--max-cycles', '0.5', '--hold', '0.05',
+                           '--variant', 'paper:', '--variant', 'drag:relativeDrag=True,dragPermeability=1e-4',
+                           '--out', str(out), '--doc', str(doc)], capture_output=True, text=True, timeout=1200)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    with open(out / 'rate.json') as f:
+        r = json.load(f)
+    assert sorted((x['variant'], x['csr'], x['frequency']) for x in r['rows']) == sorted(
+        (v, c, f) for v in ('paper', 'drag') for c, f in ((0.35, 20.0), (0.35, 40.0), (0.002, 10.0)))
+    assert all(x['status'] == 'ok' for x in r['rows'])
+    for x in r['rows']:
+        assert x['engine_extra'] == ({} if x['variant'] == 'paper' else {'relativeDrag': True, 'dragPermeability': 1e-4})
+        assert x['e0_cell'] == pytest.approx(r['rows'][0]['e0_cell'], abs=1e-12)  # one specimen
+    text = doc.read_text()
+    assert 'dragPermeability=0.0001, relativeDrag=True' in text and 'r_u per second' in text
+    bad = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_rate_study.py'), '--variant', 'x:relativDrag=1',
+                          '--out', str(tmp_path / 'bad')], capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and 'relativDrag' in bad.stderr
+
+
 def test_a_deviator_that_follows_the_load_has_the_load_amplitude_in_either_shape():
     # msflow.cyclic's achieved deviator: the first harmonic of 40 rows a cycle over the load shape's own, so that
     # a platen that follows a triangle exactly reads 1 (its raw first harmonic is 8 / pi^2 = 0.81); with a lag of

@@ -148,7 +148,7 @@ def page(record):
     held = [r for r in record['rows'] if r['csr'] != record['csr']]
     lines = ['# Cyclic tests: N_L against the loading rate, by variant of the fluid', '', record['header'],
              '%s %s, seed %d, CSR %g (sine), runs stopped one cycle after r_u 0.95 or at %g cycles, all on one '
-             'settled specimen (void ratio %s). Each run timed while up to %d shared the two cores.' % (
+             'settled specimen (void ratio %s); wall times with %d runs at a time on this machine.' % (
                  record['state'], record['cell'], record['seed'], record['csr'], record['max_cycles'],
                  f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs']), '',
              '| variant (fluid) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '

@@ -14,7 +14,8 @@ Darcy's flow then evens out (doc/method.md section 5), a source of pore pressure
 cycles take rather than their number.
 
 Every run is ``scripts/cyclic_triaxial.py`` in a process of its own (``cyclic_resistance.launch``), stopped one cycle
-after r_u 0.95 or at ``--max-cycles``; the first prepares and settles the specimen, the others load it. Writes
+after r_u 0.95 or at ``--max-cycles``; the first prepares and settles the specimen, the others load it (or all load
+``--specimen``). Writes
 OUT/<variant>/... (the runs), OUT/rate.json and the markdown page ``--doc``: N_L, the time to it, the inertia number
 and the achieved deviator per run.
 """
@@ -42,6 +43,9 @@ def parser():
                     help='a variant of the engine: its name and --engine pairs, comma-separated (repeatable; '
                          'default: %s)' % ' and '.join(DEFAULT_VARIANTS))
     ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
+    ap.add_argument('--specimen', default=None,
+                    help="a settled specimen every run loads (another study's specimen_settled.yade.gz, so that the "
+                         "two compare on one packing; default: the first run prepares it)")
     ap.add_argument('--max-cycles', type=float, default=100)
     ap.add_argument('--hold', type=float, default=0.0, metavar='SECONDS',
                     help='also run each variant for this long at 10 Hz and CSR %g, a load too small to liquefy by '
@@ -150,7 +154,8 @@ def page(record):
              '%s %s, seed %d, CSR %g (sine), runs stopped one cycle after r_u 0.95 or at %g cycles, all on one '
              'settled specimen (void ratio %s); wall times with %d runs at a time on this machine.' % (
                  record['state'], record['cell'], record['seed'], record['csr'], record['max_cycles'],
-                 f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs']), '',
+                 f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs'])
+             + (' The specimen: %s.' % record['specimen'] if record.get('specimen') else ''), '',
              '| variant (fluid) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '
              '| q achieved / q_cyc | fluid update every | wall time [s] |', '|---|---|---|---|---|---|---|---|']
     for r in rows:
@@ -159,15 +164,15 @@ def page(record):
             r['variant'], attributes(r), r['frequency'], n, f(r.get('time_to_N_L'), '%.2f'), f(r.get('inertia'), '%.2g'),
             f(r.get('q_ratio'), '%.2f'), f(r.get('engine_every'), '%d'), wall(r)))
     if held:
-        lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen by its cycles: the pore '
-                  'pressure built there builds in time.' % (HOLD_CSR, HOLD_FREQUENCY), '',
+        lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen: pore pressure that builds '
+                  'there is the skeleton creeping, not the cycles\' doing.' % (HOLD_CSR, HOLD_FREQUENCY), '',
                   '| variant (fluid) | time loaded [s] | r_u at the end | r_u per second | wall time [s] |',
                   '|---|---|---|---|---|']
         for r in held:
             t, ru = r.get('time_run'), r.get('ru_final')
             lines.append('| %s (%s) | %s | %s | %s | %s |' % (
-                r['variant'], attributes(r), f(t, '%.2f'), f(ru, '%.3f'),
-                f(ru / t if ru is not None and t else None, '%.3f'), wall(r)))
+                r['variant'], attributes(r), f(t, '%.2f'), f(ru, '%.2g'),
+                f(ru / t if ru is not None and t else None, '%.2g'), wall(r)))
     lines += ['', 'Wall time of the study: %.0f s.' % record['wall_time_s'], '']
     return '\n'.join(lines)
 
@@ -185,9 +190,12 @@ def main(argv=None):
     command = ['/usr/bin/python3', 'scripts/cyclic_rate_study.py'] + list(sys.argv[1:] if argv is None else argv)
     header = provenance.header(REPO, command)  # at the start: a script changed while it runs is not this one
     freqs = sorted(freqs, reverse=True)  # the fastest first: it prepares the specimen soonest
+    if args.specimen and not os.path.exists(args.specimen):
+        raise SystemExit('--specimen: no file %s' % args.specimen)
     first = run_args(args, var[0][0], var[0][1])
-    done = [campaign.launch(first, (first.mode, args.csr, args.seed, None, freqs[0]))]
-    specimen = os.path.join(campaign.run_dir(first, first.mode, args.csr, args.seed, freqs[0]), 'specimen_settled.yade.gz')
+    done = [campaign.launch(first, (first.mode, args.csr, args.seed, args.specimen, freqs[0]))]
+    specimen = args.specimen or os.path.join(campaign.run_dir(first, first.mode, args.csr, args.seed, freqs[0]),
+                                             'specimen_settled.yade.gz')
     if not os.path.exists(specimen):
         raise SystemExit('the first run left no settled specimen (%s); see its run.log' % specimen)
     # (variant, pairs, csr, frequency, cycles)
@@ -203,7 +211,7 @@ def main(argv=None):
                    for (name, pairs, csr), (task, status, sec) in zip(keys, done)),
                   key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
     record = {'header': header, 'state': args.state, 'cell': args.cell, 'csr': args.csr, 'seed': args.seed,
-              'max_cycles': args.max_cycles, 'hold': args.hold, 'jobs': args.jobs, 'variants': var, 'rows': rows,
+              'max_cycles': args.max_cycles, 'hold': args.hold, 'specimen': args.specimen, 'jobs': args.jobs, 'variants': var, 'rows': rows,
               'wall_time_s': time.time() - t0}
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'rate.json'), 'w') as fh:

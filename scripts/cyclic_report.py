@@ -100,8 +100,8 @@ def process_time(r):
 
 
 def engine_of(r):
-    """The campaign's fluid engine beyond the paper's: its --permeability and --engine attributes, or 'as the
-    paper's'."""
+    """The campaign's fluid beyond the paper's: its --permeability, --fluid-modulus and --engine attributes, or "the
+    paper's"."""
     extra = dict(r.get('engine_extra') or {})
     for key, name in (('permeability', 'permeability'), ('fluid_modulus', 'fluidModulus')):
         if r.get(key) is not None:
@@ -333,7 +333,7 @@ def section(r, figdir):
            '*Campaign: %s*' % r['header'].strip().strip('*'), '',
            '%d CSR levels x %d seeds x modes %s; %s balls; void ratio of the cell after settling %s; frequency '
            '%s Hz; fluid engine %s; runs stop %g cycles after the first criterion or at %g cycles; %.0f min of '
-           'runs in all (each timed while up to %d runs shared the two cores).' % (
+           'runs in all (timed with %d runs at a time).' % (
                len(r['levels']), len(r['seeds']), ', '.join(r['modes']), first.get('n_balls', '-'),
                '%.3f (%.3f .. %.3f)' % (np.mean(e0), min(e0), max(e0)) if e0 else '-',
                fmt(first.get('frequency'), '%g'), engine_of(r), r['stop_after'], r['max_cycles'],

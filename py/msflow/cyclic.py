@@ -17,7 +17,10 @@ Rate: the run reports the largest inertia number I = |d eps_a / dt| d sqrt(rho_s
 mean ball diameter; below about 1e-3 the DEM is quasi-static). The default 5 Hz makes a cycle about 90,000 DEM
 steps with the paper's balls. It is not slow enough: on the medium specimen at CSR 0.2 N_L fell from 22.5 cycles
 at 5 Hz to 14.1 at 2.5 and 11.5 at 1.25 Hz (doc/cyclic.md, "Loading rate"), so give ``--frequency`` 1-2 Hz where
-N_L itself matters, at 3-5 times the cost. The deviator the platen achieved
+N_L itself matters, at 3-5 times the cost. That rate is the soft fluid's, not inertia's: the dry shortcut at
+constant volume does not liquefy sooner when loaded more slowly, a pressure that evens out ten times faster
+changes N_L little, and N_L falls towards the shortcut's as Ew grows to water's (doc/notes/cyclic-rate-dry.md,
+cyclic-fluid.md). The deviator the platen achieved
 (its first harmonic per cycle, :func:`msflow.resistance.harmonic`) is in cycles.csv, and the summary has its median over the
 cycles before liquefaction (:func:`msflow.resistance.achieved_amplitude`); the run warns when that is more than
 10 % off q_cyc. The servo counts the platen's contact stiffness, far above the soft specimen's behind it, so

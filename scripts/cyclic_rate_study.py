@@ -1,23 +1,23 @@
 """Does a cyclic test's N_L depend on the loading rate, and what makes it? One state, CSR and seed, run at several
-frequencies with each of several fluid-engine variants, on one settled specimen::
+frequencies with each of several variants of the fluid, on one settled specimen::
 
     /usr/bin/python3 scripts/cyclic_rate_study.py --state medium --csr 0.2 --seed 1 --frequencies 2.5,5,10,20
-        [--variant NAME:PAIRS ...] [--jobs 2] [--out results/cyclic_rate] [--doc doc/notes/cyclic-rate.md]
+        [--variant NAME:PAIRS ...] [--hold 3] [--specimen FILE] [--jobs 2] [--out results/cyclic_rate]
+        [--doc doc/notes/cyclic-rate.md]
 
-A variant is a name and its runs' engine attributes, ``NAME:PAIR,PAIR,...`` (``drag:relativeDrag=True``;
-``paper:`` for none), each pair passed as ``--engine`` (and checked here as the scripts check it) but
-``permeability=K`` and ``fluidModulus=E``, passed as ``--permeability`` and ``--fluid-modulus``, and ``mode=M``, the runs' ``--mode`` (default coupled;
-``cv:mode=constant-volume`` runs the dry shortcut, which has no fluid: is the rate in the skeleton or the fluid?).
-Default: the engine as the campaigns run it, and with Darcy's drag on the balls' relative motion
-(``relativeDrag``): without it, a ball's motion through its cage reads as strain of its measurement sphere, which
-Darcy's flow then evens out (doc/method.md section 5), a source of pore pressure that may grow with the time the
-cycles take rather than their number.
+A variant is a name and its runs' settings, ``NAME:PAIR,PAIR,...`` (``drag:relativeDrag=True``; ``paper:`` for
+none). A pair is an engine attribute passed as ``--engine`` (and checked here as the scripts check it), except
+``permeability=K`` and ``fluidModulus=E``, passed as ``--permeability`` and ``--fluid-modulus``, and ``mode=M``, the
+runs' ``--mode`` (default coupled; ``cv:mode=constant-volume`` runs the dry shortcut, which has no fluid: is the
+rate in the skeleton or in the fluid?). Default: the engine as the campaigns run it, and with Darcy's drag on the
+balls' relative motion (``relativeDrag``): without it, a ball's motion through its cage reads as strain of its
+measurement sphere, which Darcy's flow then evens out (doc/method.md section 5), a source of pore pressure that
+may grow with the time the cycles take rather than their number.
 
 Every run is ``scripts/cyclic_triaxial.py`` in a process of its own (``cyclic_resistance.launch``), stopped one cycle
 after r_u 0.95 or at ``--max-cycles``; the first prepares and settles the specimen, the others load it (or all load
-``--specimen``). Writes
-OUT/<variant>/... (the runs), OUT/rate.json and the markdown page ``--doc``: N_L, the time to it, the inertia number
-and the achieved deviator per run.
+``--specimen``). Writes OUT/<variant>/... (the runs), OUT/rate.json and the markdown page ``--doc``: N_L, the time
+to it, the inertia number and the achieved deviator per run.
 """
 import argparse
 import json
@@ -31,6 +31,7 @@ from msflow import provenance, triaxial_options
 
 REPO = campaign.REPO
 DEFAULT_VARIANTS = ('paper:', 'drag:relativeDrag=True')
+HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0   #: --hold's load: too small for its cycles to liquefy the specimen
 
 
 def parser():
@@ -40,7 +41,7 @@ def parser():
     ap.add_argument('--seed', type=int, default=1)
     ap.add_argument('--frequencies', default='2.5,5,10,20', help='load frequencies [Hz], comma-separated')
     ap.add_argument('--variant', action='append', default=[], metavar='NAME:PAIRS',
-                    help='a variant of the engine: its name and --engine pairs, comma-separated (repeatable; '
+                    help='a variant of the fluid, NAME:PAIR,PAIR,... (the module docstring; repeatable; '
                          'default: %s)' % ' and '.join(DEFAULT_VARIANTS))
     ap.add_argument('--cell', choices=('cylinder', 'box'), default='cylinder')
     ap.add_argument('--specimen', default=None,
@@ -48,9 +49,9 @@ def parser():
                          "two compare on one packing; default: the first run prepares it)")
     ap.add_argument('--max-cycles', type=float, default=100)
     ap.add_argument('--hold', type=float, default=0.0, metavar='SECONDS',
-                    help='also run each variant for this long at 10 Hz and CSR %g, a load too small to liquefy by '
-                         'its cycles: the pore pressure that builds there builds in time, a creep (default 0: none)'
-                    % 0.002)
+                    help='also run each variant for this long at %g Hz and CSR %g, a load too small for its cycles '
+                         'to liquefy the specimen: pore pressure that builds there is a creep (default 0: none)'
+                    % (HOLD_FREQUENCY, HOLD_CSR))
     ap.add_argument('--jobs', type=int, default=2)
     ap.add_argument('--timeout', type=float, default=7200, help='seconds per run (default 7200)')
     ap.add_argument('--out', default=os.path.join('results', 'cyclic_rate'))
@@ -86,8 +87,6 @@ def variants(texts):
     return out
 
 
-HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0
-
 
 def options(pairs):
     """A variant's *pairs* as the runs' options: {'mode', 'permeability' and 'fluidModulus' (None: the script's),
@@ -102,8 +101,8 @@ def options(pairs):
                 own[name] = float(value)
             except ValueError:
                 raise ValueError('%s: a number, got %r' % (name, value)) from None
-            if not own[name] >= 0:
-                raise ValueError('%s: >= 0, got %r' % (name, value))
+            if not (own[name] > 0 if name == 'fluidModulus' else own[name] >= 0):
+                raise ValueError('%s: %s, got %r' % (name, '> 0' if name == 'fluidModulus' else '>= 0', value))
         else:
             own['engine'].append(p)
     return own
@@ -113,9 +112,9 @@ def run_args(args, name, pairs, max_cycles=None):
     """The namespace cyclic_resistance's command and launch read, for variant *name*'s runs (to *max_cycles*, or
     the study's)."""
     own = options(pairs)
-    return SimpleNamespace(mode=own['mode'],
-        yade=args.yade, state=args.state, cell=args.cell, max_cycles=max_cycles or args.max_cycles, stop_after=1.0,
-        frequency=None, out=os.path.join(args.out, name), resume=args.resume, timeout=args.timeout,
+    return SimpleNamespace(
+        mode=own['mode'], yade=args.yade, state=args.state, cell=args.cell, max_cycles=max_cycles or args.max_cycles,
+        stop_after=1.0, frequency=None, out=os.path.join(args.out, name), resume=args.resume, timeout=args.timeout,
         permeability=own['permeability'], fluid_modulus=own['fluidModulus'], engine=own['engine'])
 
 
@@ -127,7 +126,8 @@ def row(args, name, pairs, csr, frequency, status, seconds):
         with open(path) as f:
             s = json.load(f)
         n, final = s.get('N_L_ru'), s['final']
-        out.update(time_run=s.get('cycles_run') / frequency, ru_final=final['pore_pressure'] / s['confining_stress'],N_L=n, cycles_run=s.get('cycles_run'), time_to_N_L=None if n is None else n / frequency,
+        out.update(time_run=s.get('cycles_run') / frequency, ru_final=final['pore_pressure'] / s['confining_stress'],
+                   N_L=n, cycles_run=s.get('cycles_run'), time_to_N_L=None if n is None else n / frequency,
                    inertia=s.get('inertia_number_median'), e0_cell=s.get('e0_cell'), engine_every=s.get('engine_every'),
                    engine_extra=s.get('engine_extra'), permeability=s.get('permeability'),
                    fluid_modulus=s.get('fluid_modulus'),
@@ -161,7 +161,8 @@ def page(record):
     for r in rows:
         n = f(r.get('N_L'), '%.2f') if r.get('N_L') is not None else '> %s' % f(r.get('cycles_run'), '%.0f')
         lines.append('| %s (%s) | %g | %s | %s | %s | %s | %s | %s |' % (
-            r['variant'], attributes(r), r['frequency'], n, f(r.get('time_to_N_L'), '%.2f'), f(r.get('inertia'), '%.2g'),
+            r['variant'], attributes(r), r['frequency'], n, f(r.get('time_to_N_L'), '%.2f'),
+            f(r.get('inertia'), '%.2g'),
             f(r.get('q_ratio'), '%.2f'), f(r.get('engine_every'), '%d'), wall(r)))
     if held:
         lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen: pore pressure that builds '
@@ -175,6 +176,16 @@ def page(record):
                 f(ru / t if ru is not None and t else None, '%.2g'), wall(r)))
     lines += ['', 'Wall time of the study: %.0f s.' % record['wall_time_s'], '']
     return '\n'.join(lines)
+
+
+def later_runs(args, var, freqs):
+    """(variant, pairs, csr, frequency, cycles or None) of the runs after the first (the first variant at the
+    highest frequency): the holds first, being the longest."""
+    runs = [(name, pairs, args.csr, fr, None) for name, pairs in var for fr in freqs
+            if (name, fr) != (var[0][0], freqs[0])]
+    if args.hold > 0:
+        runs = [(name, pairs, HOLD_CSR, HOLD_FREQUENCY, args.hold * HOLD_FREQUENCY) for name, pairs in var] + runs
+    return runs
 
 
 def main(argv=None):
@@ -198,21 +209,19 @@ def main(argv=None):
                                              'specimen_settled.yade.gz')
     if not os.path.exists(specimen):
         raise SystemExit('the first run left no settled specimen (%s); see its run.log' % specimen)
-    # (variant, pairs, csr, frequency, cycles)
-    tasks = [(name, pairs, args.csr, fr, None) for name, pairs in var for fr in freqs
-             if (name, fr) != (var[0][0], freqs[0])]
-    if args.hold > 0:
-        tasks = [(name, pairs, HOLD_CSR, HOLD_FREQUENCY, args.hold * HOLD_FREQUENCY) for name, pairs in var] + tasks
+    tasks = later_runs(args, var, freqs)
     with campaign.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        done += list(pool.map(lambda t: campaign.launch(run_args(args, t[0], t[1], t[4]),
-                                                        (options(t[1])['mode'], t[2], args.seed, specimen, t[3])), tasks))
+        def launch(t):
+            return campaign.launch(run_args(args, t[0], t[1], t[4]),
+                                   (options(t[1])['mode'], t[2], args.seed, specimen, t[3]))
+        done += list(pool.map(launch, tasks))
     keys = [(var[0][0], var[0][1], args.csr)] + [(t[0], t[1], t[2]) for t in tasks]
     rows = sorted((row(args, name, pairs, csr, task[4], status, sec)
                    for (name, pairs, csr), (task, status, sec) in zip(keys, done)),
                   key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
     record = {'header': header, 'state': args.state, 'cell': args.cell, 'csr': args.csr, 'seed': args.seed,
-              'max_cycles': args.max_cycles, 'hold': args.hold, 'specimen': args.specimen, 'jobs': args.jobs, 'variants': var, 'rows': rows,
-              'wall_time_s': time.time() - t0}
+              'max_cycles': args.max_cycles, 'hold': args.hold, 'specimen': args.specimen, 'jobs': args.jobs,
+              'variants': var, 'rows': rows, 'wall_time_s': time.time() - t0}
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'rate.json'), 'w') as fh:
         json.dump(record, fh, indent=1)

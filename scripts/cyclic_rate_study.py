@@ -31,6 +31,7 @@ from msflow import provenance, triaxial_options
 
 REPO = campaign.REPO
 DEFAULT_VARIANTS = ('paper:', 'drag:relativeDrag=True')
+RU_LIQUEFIED = 0.95                       #: msflow.cyclic's criterion (this script runs without YADE)
 HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0   #: --hold's load: too small for its cycles to liquefy the specimen
 
 
@@ -118,14 +119,17 @@ def run_args(args, name, pairs, max_cycles=None):
         permeability=own['permeability'], fluid_modulus=own['fluidModulus'], engine=own['engine'])
 
 
-def row(args, name, pairs, csr, frequency, status, seconds):
+def row(args, name, pairs, csr, frequency, status):
     r = run_args(args, name, pairs)
     path = os.path.join(campaign.run_dir(r, r.mode, csr, args.seed, frequency), 'summary.json')
-    out = {'variant': name, 'mode': r.mode, 'csr': csr, 'frequency': frequency, 'status': status, 'wall_s': seconds}
+    out = {'variant': name, 'mode': r.mode, 'csr': csr, 'frequency': frequency, 'status': status}
     if os.path.exists(path):
         with open(path) as f:
             s = json.load(f)
         n, final = s.get('N_L_ru'), s['final']
+        # the run's own timing (preparation and cycles), so that a run kept by --resume keeps its figure
+        out['wall_s'] = (s.get('wall_time_preparation_s') or 0.0) + (s.get('wall_time_shear_s') or 0.0)
+        out['ev_at_N_L'] = strain_at_liquefaction(os.path.dirname(path), s['confining_stress'])
         out.update(time_run=s.get('cycles_run') / frequency, ru_final=final['pore_pressure'] / s['confining_stress'],
                    N_L=n, cycles_run=s.get('cycles_run'), time_to_N_L=None if n is None else n / frequency,
                    inertia=s.get('inertia_number_median'), e0_cell=s.get('e0_cell'), engine_every=s.get('engine_every'),
@@ -133,6 +137,17 @@ def row(args, name, pairs, csr, frequency, status, seconds):
                    fluid_modulus=s.get('fluid_modulus'),
                    q_ratio=s['q_amplitude_achieved'] / s['q_cyc'] if s.get('q_amplitude_achieved') else None)
     return out
+
+
+def strain_at_liquefaction(run, confining):
+    """The cell's volumetric strain (compression positive) at the first history row with r_u >= 0.95, or None:
+    what the skeleton closed in the cell contracted by to make that pressure (u / Ew with the paper's law)."""
+    import csv
+    with open(os.path.join(run, 'history.csv')) as f:
+        for h in csv.DictReader(f):
+            if float(h['pore_pressure']) >= RU_LIQUEFIED * confining:
+                return float(h['volumetric_strain'])
+    return None
 
 
 def page(record):
@@ -157,13 +172,14 @@ def page(record):
                  f(record['rows'][0].get('e0_cell'), '%.3f'), record['jobs'])
              + (' The specimen: %s.' % record['specimen'] if record.get('specimen') else ''), '',
              '| variant (fluid) | frequency [Hz] | N_L (r_u 0.95) | time to N_L [s] | median inertia number '
-             '| q achieved / q_cyc | fluid update every | wall time [s] |', '|---|---|---|---|---|---|---|---|']
+             '| q achieved / q_cyc | volumetric strain at N_L | fluid update every | wall time [s] |',
+             '|---|---|---|---|---|---|---|---|---|']
     for r in rows:
         n = f(r.get('N_L'), '%.2f') if r.get('N_L') is not None else '> %s' % f(r.get('cycles_run'), '%.0f')
-        lines.append('| %s (%s) | %g | %s | %s | %s | %s | %s | %s |' % (
+        lines.append('| %s (%s) | %g | %s | %s | %s | %s | %s | %s | %s |' % (
             r['variant'], attributes(r), r['frequency'], n, f(r.get('time_to_N_L'), '%.2f'),
             f(r.get('inertia'), '%.2g'),
-            f(r.get('q_ratio'), '%.2f'), f(r.get('engine_every'), '%d'), wall(r)))
+            f(r.get('q_ratio'), '%.2f'), f(r.get('ev_at_N_L'), '%.2g'), f(r.get('engine_every'), '%d'), wall(r)))
     if held:
         lines += ['', 'Held at CSR %g and %g Hz, a load too small to liquefy the specimen: pore pressure that builds '
                   'there is the skeleton creeping, not the cycles\' doing.' % (HOLD_CSR, HOLD_FREQUENCY), '',
@@ -174,7 +190,8 @@ def page(record):
             lines.append('| %s (%s) | %s | %s | %s | %s |' % (
                 r['variant'], attributes(r), f(t, '%.2f'), f(ru, '%.2g'),
                 f(ru / t if ru is not None and t else None, '%.2g'), wall(r)))
-    lines += ['', 'Wall time of the study: %.0f s.' % record['wall_time_s'], '']
+    lines += ['', 'Wall time of this invocation of the study: %.0f s (the runs\' own times are in the tables; '
+              '--resume keeps the runs that have a summary).' % record['wall_time_s'], '']
     return '\n'.join(lines)
 
 
@@ -216,8 +233,7 @@ def main(argv=None):
                                    (options(t[1])['mode'], t[2], args.seed, specimen, t[3]))
         done += list(pool.map(launch, tasks))
     keys = [(var[0][0], var[0][1], args.csr)] + [(t[0], t[1], t[2]) for t in tasks]
-    rows = sorted((row(args, name, pairs, csr, task[4], status, sec)
-                   for (name, pairs, csr), (task, status, sec) in zip(keys, done)),
+    rows = sorted((row(args, name, pairs, csr, task[4], status) for (name, pairs, csr), (task, status, _) in zip(keys, done)),
                   key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
     record = {'header': header, 'state': args.state, 'cell': args.cell, 'csr': args.csr, 'seed': args.seed,
               'max_cycles': args.max_cycles, 'hold': args.hold, 'specimen': args.specimen, 'jobs': args.jobs,

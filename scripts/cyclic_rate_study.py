@@ -233,7 +233,8 @@ def main(argv=None):
                                    (options(t[1])['mode'], t[2], args.seed, specimen, t[3]))
         done += list(pool.map(launch, tasks))
     keys = [(var[0][0], var[0][1], args.csr)] + [(t[0], t[1], t[2]) for t in tasks]
-    rows = sorted((row(args, name, pairs, csr, task[4], status) for (name, pairs, csr), (task, status, _) in zip(keys, done)),
+    rows = sorted((row(args, name, pairs, csr, task[4], status)
+                   for (name, pairs, csr), (task, status, _) in zip(keys, done)),
                   key=lambda r: ([n for n, _ in var].index(r['variant']), r['csr'], r['frequency']))
     record = {'header': header, 'state': args.state, 'cell': args.cell, 'csr': args.csr, 'seed': args.seed,
               'max_cycles': args.max_cycles, 'hold': args.hold, 'specimen': args.specimen, 'jobs': args.jobs,

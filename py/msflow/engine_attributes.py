@@ -3,6 +3,7 @@ attributes in one table): name, default, unit, documentation and check. The cons
 and the docstring are all made from this table; the attributes the core shares take their default, unit and
 documentation from the core's table, so each is written once in Python."""
 import ast
+import difflib
 import math
 
 from .core import CORE_PARAMETERS
@@ -220,8 +221,9 @@ def docstring(summary):
 
 def fromOptions(pairs, parser=None):
     """The engine attributes of a script's ``--engine NAME=VALUE`` options, as a dict (each value a Python literal:
-    ``drainedGap=True``, ``forceModel='work'``); a pair that is not one is a ValueError, or the usage error of
-    the script's argparse *parser* when given."""
+    ``drainedGap=True``, ``forceModel='work'``); a pair that is not one, that names no attribute of the table (a
+    typo gets the nearest names) or whose value the table's check refuses is a ValueError, or the usage error of
+    the script's argparse *parser* when given, so that a script stops before it builds its scene."""
     extra = {}
     for pair in pairs:
         name, sep, value = pair.partition("=")
@@ -232,6 +234,11 @@ def fromOptions(pairs, parser=None):
                 extra[name] = ast.literal_eval(value)
             except (ValueError, SyntaxError):
                 raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
+            if name not in ATTRIBUTES:
+                near = difflib.get_close_matches(name, ATTRIBUTES, n=3)
+                raise ValueError(f"--engine {name}: the engine has no such attribute"
+                                 + (f" (did you mean {', '.join(near)}?)" if near else ""))
+            ATTRIBUTES[name][2](name, extra[name])
         except ValueError as err:
             if parser is None:
                 raise

@@ -3,7 +3,6 @@
 specimen is made.
 """
 import argparse
-import difflib
 import math
 import sys
 
@@ -82,21 +81,15 @@ OWN_OPTIONS = {'mode': '--mode', 'fluidModulus': '--fluid-modulus', 'permeabilit
 
 
 def engine_extra(pairs):
-    """The engine attributes of a script's ``--engine NAME=VALUE`` *pairs*, as a dict; ValueError for a pair that is
-    not NAME=VALUE, names no attribute of the engine or one with an option of its own (:data:`OWN_OPTIONS`), or
-    whose value the engine's table refuses, so that a typo stops the script before its specimen is made."""
-    from .engine_attributes import ATTRIBUTES, fromOptions
-    extra = fromOptions(pairs)
-    for name, value in extra.items():
+    """The engine attributes of a script's ``--engine NAME=VALUE`` *pairs*, as a dict
+    (:func:`msflow.engine_attributes.fromOptions`, which checks names and values); ValueError also for a name with
+    an option of its own here (:data:`OWN_OPTIONS`)."""
+    from .engine_attributes import fromOptions
+    for name in (p.partition('=')[0] for p in pairs):
         if name in OWN_OPTIONS:
             raise ValueError('--engine %s: %s' % (name, 'give %s instead' % OWN_OPTIONS[name] if OWN_OPTIONS[name]
                                                   else 'the scripts name the engine %r' % 'fluid'))
-        if name not in ATTRIBUTES:
-            near = difflib.get_close_matches(name, ATTRIBUTES, n=3)
-            raise ValueError('--engine %s: the engine has no such attribute%s' % (
-                name, ' (did you mean %s?)' % ', '.join(near) if near else ''))
-        ATTRIBUTES[name][2](name, value)
-    return extra
+    return fromOptions(pairs)
 
 
 def check_fluid(args):

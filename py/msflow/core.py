@@ -66,6 +66,9 @@ CORE_PARAMETERS = {
         "'paper': du = -Ew deps_v; 'porosity': du = -(Ew/n) deps_v with n the sphere's porosity."),
 }
 
+#: The parameters that name a choice (their defaults are strings).
+CHOICES = tuple(name for name, (default, *_) in CORE_PARAMETERS.items() if isinstance(default, str))
+
 #: The parameters that are True or False (their defaults say which).
 FLAGS = tuple(name for name, (default, *_) in CORE_PARAMETERS.items() if isinstance(default, bool))
 
@@ -168,7 +171,7 @@ class FluidCore(_core.CoreImpl):
         for name in FLAGS:
             if not isinstance(values[name], (bool, np.bool_)):
                 raise ValueError(f"{name}: expected True or False, got {values[name]!r}")
-        for name in ("forceModel", "pressureLaw", "sphereRadius"):
+        for name in CHOICES:
             if not isinstance(values[name], str):
                 raise ValueError(f"{name}: expected a string, got {values[name]!r}")
         numbers = {}
@@ -178,7 +181,7 @@ class FluidCore(_core.CoreImpl):
             except (TypeError, ValueError):
                 raise ValueError(f"{name}: expected a number, got {values[name]!r}") from None
         flags = {name: bool(values[name]) for name in FLAGS}
-        choices = {name: values[name] for name in ("forceModel", "pressureLaw", "sphereRadius")}
+        choices = {name: values[name] for name in CHOICES}
         self.setParameters(dict(numbers, **flags, **choices))
 
     def __getattr__(self, name):

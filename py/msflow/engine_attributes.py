@@ -221,23 +221,26 @@ def docstring(summary):
 
 def fromOptions(pairs, parser=None):
     """The engine attributes of a script's ``--engine NAME=VALUE`` options, as a dict (each value a Python literal:
-    ``drainedGap=True``, ``forceModel='work'``); a pair that is not one, that names no attribute of the table (a
-    typo gets the nearest names) or whose value the table's check refuses is a ValueError, or the usage error of
-    the script's argparse *parser* when given, so that a script stops before it builds its scene."""
+    ``drainedGap=True``, ``every=5``; an attribute that names a choice also takes the bare word, ``forceModel=work``,
+    which the shell passes without quotes); a pair that is not one, that names no attribute of the table (a typo
+    gets the nearest names) or whose value the table's check refuses is a ValueError, or the usage error of the
+    script's argparse *parser* when given, so that a script stops before it builds its scene."""
     extra = {}
     for pair in pairs:
         name, sep, value = pair.partition("=")
         try:
             if not sep or not name:
                 raise ValueError(f"--engine: expected NAME=VALUE, got {pair!r}")
-            try:
-                extra[name] = ast.literal_eval(value)
-            except (ValueError, SyntaxError):
-                raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
             if name not in ATTRIBUTES:
                 near = difflib.get_close_matches(name, ATTRIBUTES, n=3)
                 raise ValueError(f"--engine {name}: the engine has no such attribute"
                                  + (f" (did you mean {', '.join(near)}?)" if near else ""))
+            try:
+                extra[name] = ast.literal_eval(value)
+            except (ValueError, SyntaxError):
+                if not isinstance(ATTRIBUTES[name][0], str):
+                    raise ValueError(f"--engine {name}: {value!r} is not a Python literal") from None
+                extra[name] = value
             ATTRIBUTES[name][2](name, extra[name])
         except ValueError as err:
             if parser is None:

@@ -128,9 +128,12 @@ def test_a_scripts_engine_options_are_python_literals_by_name():
     from msflow import engine_attributes
     assert engine_attributes.fromOptions(["drainedGap=True", "forceModel='work'", "every=5"]) == dict(
         drainedGap=True, forceModel="work", every=5)
-    for bad in ("drainedGap", "=1", "forceModel=work"):
-        with pytest.raises(ValueError, match="--engine"):
+    # a choice also takes its bare word, as the shell passes it unquoted, and the table's check still applies
+    assert engine_attributes.fromOptions(["forceModel=work"]) == dict(forceModel="work")
+    for bad, message in (("drainedGap", "NAME=VALUE"), ("=1", "NAME=VALUE"), ("every=five", "not a Python literal"),
+                         ("forceModel=wrok", "forceModel"), ("pressureLaw=2", "pressureLaw")):
+        with pytest.raises(ValueError, match=message):
             engine_attributes.fromOptions([bad])
     import argparse
     with pytest.raises(SystemExit):  # a script's parser reports it as its usage error
-        engine_attributes.fromOptions(["forceModel=work"], argparse.ArgumentParser())
+        engine_attributes.fromOptions(["every=five"], argparse.ArgumentParser())

@@ -28,10 +28,10 @@ from types import SimpleNamespace
 
 import cyclic_resistance as campaign
 from msflow import provenance, triaxial_options
+from msflow.resistance import RU_LIQUEFIED
 
 REPO = campaign.REPO
 DEFAULT_VARIANTS = ('paper:', 'drag:relativeDrag=True')
-RU_LIQUEFIED = 0.95                       #: msflow.cyclic's criterion (this script runs without YADE)
 HOLD_CSR, HOLD_FREQUENCY = 0.002, 10.0   #: --hold's load: too small for its cycles to liquefy the specimen
 
 

@@ -1,10 +1,12 @@
 """doc/cyclic.md from the results of ``scripts/cyclic_resistance.py`` (one folder per state)::
 
     /usr/bin/python3 scripts/cyclic_report.py results/resistance_loose results/resistance_medium [--out doc/cyclic.md]
+        [--findings doc/notes/cyclic-findings.md] [--figures cyclic] [--title TITLE]
 
 Copies each state's resistance curve and, from its first mode's run at the largest CSR and first seed, the
-effective stress path, the loops and r_u against the cycles into ``doc/figures/cyclic/``; every number in the
-document is read from the folders' resistance.json and the runs' summaries.
+effective stress path, the loops and r_u against the cycles into ``doc/figures/cyclic/`` (their names begin with
+``--figures``, so that a page of other campaigns keeps its own); every number in the document is read from the
+folders' resistance.json and the runs' summaries, except the hand-written ``--findings`` it includes.
 """
 import argparse
 import csv
@@ -128,7 +130,7 @@ def settled_e0(r, mode):
     return out
 
 
-def copy_figures(r, figdir):
+def copy_figures(r, figdir, prefix):
     state, mode, top, seed = r['state'], r['modes'][0], max(r['levels']), r['seeds'][0]
     run = os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, top, seed))
     names = {}
@@ -136,7 +138,7 @@ def copy_figures(r, figdir):
                      ('cycles.png', 'cycles')):
         path = os.path.join(r['folder'], src) if tag is None else os.path.join(run, src)
         if os.path.exists(path):
-            name = 'cyclic_%s_%s' % (state, tag or 'resistance') + '.png'
+            name = '%s_%s_%s' % (prefix, state, tag or 'resistance') + '.png'
             shutil.copyfile(path, os.path.join(figdir, name))
             names[tag or 'resistance'] = name
     return names, (mode, top, seed)
@@ -325,8 +327,8 @@ def frequency_table(r):
     return lines
 
 
-def section(r, figdir):
-    names, (mode, top, seed) = copy_figures(r, figdir)
+def section(r, figdir, prefix):
+    names, (mode, top, seed) = copy_figures(r, figdir, prefix)
     e0 = settled_e0(r, r['modes'][0])
     first = summary_of(r, mode, top, seed) or {}
     out = ['## %s' % r['state'], '',
@@ -339,7 +341,7 @@ def section(r, figdir):
                fmt(first.get('frequency'), '%g'), engine_of(r), r['stop_after'], r['max_cycles'],
                sum(process_time(r)) / 60.0, r.get('jobs', CORES)), '']
     rows, afits = achieved_fits(r)
-    name = 'cyclic_%s_resistance_achieved.png' % r['state']
+    name = '%s_%s_resistance_achieved.png' % (prefix, r['state'])
     cyclic_resistance.figure(os.path.join(figdir, name), r['state'] + ' (achieved CSR)', rows, afits,
                              r['max_cycles'], ylabel='CSR achieved before liquefaction')
     names['achieved'] = name
@@ -375,17 +377,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('folders', nargs='+')
     ap.add_argument('--out', default=os.path.join(REPO, 'doc', 'cyclic.md'))
+    ap.add_argument('--findings', default=os.path.join(REPO, 'doc', 'notes', 'cyclic-findings.md'),
+                    help='the hand-written section on what the campaigns say, included as it is')
+    ap.add_argument('--figures', default='cyclic', help='the beginning of the figures\' names (default cyclic)')
+    ap.add_argument('--title', default='Cyclic undrained triaxial tests: the liquefaction resistance curve')
     args = ap.parse_args(argv)
     results = sorted((load(f) for f in args.folders), key=lambda r: ORDER.index(r['state']))
     figdir = os.path.join(os.path.dirname(os.path.abspath(args.out)), 'figures', 'cyclic')
     os.makedirs(figdir, exist_ok=True)
-    doc = ['# Cyclic undrained triaxial tests: the liquefaction resistance curve', '',
+    doc = ['# ' + args.title, '',
            provenance.header(REPO, ['/usr/bin/python3', 'scripts/cyclic_report.py'] +
                              list(sys.argv[1:] if argv is None else argv)).strip(), '',
            open(os.path.join(REPO, 'doc', 'notes', 'cyclic-method.md')).read().strip(), '',
-           open(os.path.join(REPO, 'doc', 'notes', 'cyclic-findings.md')).read().strip(), '']
+           open(args.findings).read().strip(), '']
     for r in results:
-        doc += section(r, figdir)
+        doc += section(r, figdir, args.figures)
     dense = denser_check(results)
     if dense:
         doc += ['## Denser takes more cycles', '', '| comparison | cycles | verdict |', '|---|---|---|'] + dense + ['']

@@ -52,7 +52,7 @@ from . import triaxial_plots as plots
 from .paper import PAPER_FLUID_MODULUS, PAPER_PERMEABILITY
 
 STATES = ('loose', 'medium', 'dense')
-RU_LIQUEFIED = 0.95        #: r_u at liquefaction
+RU_LIQUEFIED = resistance.RU_LIQUEFIED  #: r_u at liquefaction
 #: Unbalanced force below which the specimen is at rest before the cycles. The preparation's 0.01 leaves the loose
 #: specimen creeping once its lateral wall turns frictionless: held at constant volume, its p' then fell from 20
 #: to 3.4 kPa in 2,200 steps with no load at all; settled to 0.001 (330,000 steps, 53 s, the void ratio 1.6 %

@@ -13,6 +13,10 @@ import math
 
 import numpy as np
 
+#: r_u = u / sigma3' at liquefaction, msflow.cyclic's first criterion (here for the scripts that read its runs
+#: without YADE)
+RU_LIQUEFIED = 0.95
+
 #: The first harmonic of each load shape of amplitude 1 (a triangle's is 8 / pi^2): what a deviator that follows
 #: the load exactly has at the load's frequency
 SHAPE_HARMONIC = {'sine': 1.0, 'triangle': 8.0 / math.pi ** 2}

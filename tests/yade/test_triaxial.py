@@ -227,6 +227,17 @@ def test_a_quick_resistance_campaign_and_its_report(tmp_path):
     for part in ('## medium', '### coupled', '### constant-volume', '### Loading rate', '### Targets (coupled)'):
         assert part in text
     assert os.path.getsize(tmp_path / 'figures' / 'cyclic' / 'cyclic_medium_resistance.png') > 10000
+    # a page of other campaigns (another fluid): its own title, findings and figure names, beside the first page's
+    findings, other = tmp_path / 'findings.md', tmp_path / 'other.md'
+    findings.write_text('## What these campaigns say\n\nA hand-written line.\n')
+    done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_report.py'), str(out), '--out', str(other),
+                           '--findings', str(findings), '--figures', 'cyclic_water', '--title', 'At water'],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    text = other.read_text()
+    assert text.startswith('# At water\n') and 'A hand-written line.' in text and 'figures/cyclic/cyclic_water_medium_' in text
+    assert 'figures/cyclic/cyclic_medium_' not in text
+    assert os.path.getsize(tmp_path / 'figures' / 'cyclic' / 'cyclic_water_medium_resistance.png') > 10000
 
 
 def test_a_rate_study_runs_each_engine_variant_at_each_frequency_on_one_specimen(tmp_path):

@@ -43,6 +43,16 @@ def summary_of(r, mode, csr, seed):
     return summary_of_dir(os.path.join(r['folder'], 'runs', '%s_csr%g_seed%d' % (mode, csr, seed)))
 
 
+def picked(r, mode):
+    """'auto' and what the engine ran in at the end of each of its runs ('auto, lumped in 15 of 15 runs'), else
+    *mode* itself."""
+    if mode != 'auto':
+        return mode
+    ends = [s.get('engine_mode') for c in r['levels'] for seed in r['seeds'] for s in [summary_of(r, mode, c, seed)] if s]
+    counts = sorted({m: ends.count(m) for m in ends}.items())
+    return 'auto, ' + ', '.join('%s in %d of %d runs' % (m, n, len(ends)) for m, n in counts) if ends else mode
+
+
 def run_history(r, row):
     """(summary, history rows, phase of each row in cycles, first liquefaction cycle or None) of a run (*row*: its
     mode, csr, seed and, with ``study``, its own frequency), or None when it left no history."""
@@ -347,7 +357,7 @@ def section(r, figdir, prefix):
     names['achieved'] = name
     for m in r['modes']:
         f = r['fits'][m]
-        out += ['### %s' % m, '', levels_table(r, m), '',
+        out += ['### %s' % picked(r, m), '', levels_table(r, m), '',
                 '- fit on r_u, nominal CSR: %s' % fit_line(f['ru']['fit']),
                 '- fit on r_u, achieved CSR: %s; CSR at 15 cycles %s' % (
                     fit_line(afits[m]['ru']['fit']), fmt(afits[m]['ru']['csr_15'], '%.3g')),

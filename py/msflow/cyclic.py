@@ -295,14 +295,18 @@ class Run(triaxial.Run):
               s['N_L_double_amplitude']) if s['liquefied'] else
               'not liquefied in %.1f cycles (r_u reached 0.95: %s; DA 5 %%: %s)'
               % (s['cycles_run'], _cycle(s['N_L_ru']), _cycle(s['N_L_double_amplitude'])))
-        achieved = (s['q_amplitude_achieved'] or 0.0) / s['q_cyc']
-        warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
-                'first harmonic of the cycles before liquefaction): the platen did not follow the load, so the CSR applied is not the one asked'
-                % (100 * achieved))
+        if s['q_amplitude_achieved'] is None:  # no whole cycle was run: nothing to judge the platen by
+            amplitude, warn = 'q amplitude not measured (no whole cycle)', ''
+        else:
+            achieved = s['q_amplitude_achieved'] / s['q_cyc']
+            amplitude = 'q amplitude %.0f %% of q_cyc' % (100 * achieved)
+            warn = ('' if abs(achieved - 1.0) <= 0.1 else '\nWARNING: the deviator reached %.0f %% of q_cyc (median '
+                    'first harmonic of the cycles before liquefaction): the platen did not follow the load, so the CSR '
+                    'applied is not the one asked' % (100 * achieved))
         e0 = (s['resettled'] or {}).get('e0_cell', s['e0_cell'])
-        return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; q amplitude %.0f %% of q_cyc; inertia number %.2g (first '
+        return ('%s CSR %.3g done: e0 %.3f, %d balls, %s; %s; inertia number %.2g (first '
                 'cycle) .. %.2g (median); %d steps in %.0f s; results in %s%s'
-                % (self.state, s['csr'], e0, s['n_balls'], nl, 100 * achieved,
+                % (self.state, s['csr'], e0, s['n_balls'], nl, amplitude,
                    s['inertia_number_first_cycle'] or 0, s['inertia_number_median'] or 0, s['dem_steps'],
                    s['wall_time_shear_s'], self.out, warn))
 

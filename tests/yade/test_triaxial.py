@@ -260,6 +260,10 @@ def test_a_rate_study_runs_each_engine_variant_at_each_frequency_on_one_specimen
         assert x['e0_cell'] == pytest.approx(r['rows'][0]['e0_cell'], abs=1e-12)  # one specimen
     text = doc.read_text()
     assert 'dragPermeability=0.0001, relativeDrag=True' in text and 'r_u per second' in text
+    # half a cycle has no whole cycle to judge the platen by: said so, not warned about as a platen that lagged
+    logs = [p.read_text() for p in out.glob('**/run.log')]
+    assert len(logs) == 6 and all('q amplitude not measured (no whole cycle)' in t for t in logs)
+    assert not any('WARNING: the deviator' in t for t in logs)
     bad = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_rate_study.py'), '--variant', 'x:relativDrag=1',
                           '--out', str(tmp_path / 'bad')], capture_output=True, text=True, timeout=300)
     assert bad.returncode != 0 and 'relativDrag' in bad.stderr

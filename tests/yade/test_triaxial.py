@@ -200,17 +200,19 @@ def test_one_cycle_of_cyclic_loading_builds_pore_pressure_with_the_load(tmp_path
 
 
 def test_a_quick_resistance_campaign_and_its_report(tmp_path):
-    # scripts/cyclic_resistance.py --quick (2 levels, 1 seed, 1 cycle, fluid and constant volume, and one run at
-    # another frequency) and scripts/cyclic_report.py on its folder: every run is there, loaded from the specimen
-    # the first one settled, and the document has each mode's table, the rate table and the targets
+    # scripts/cyclic_resistance.py --quick (2 levels, 1 seed, 1 cycle, fluid, constant volume and auto, and one run
+    # at another frequency) and scripts/cyclic_report.py on its folder: every run is there, loaded from the specimen
+    # the first one settled, and the document has each mode's table (auto's with what it ran in), the rate table
+    # and the targets
     out = tmp_path / 'medium'
     done = subprocess.run(['/usr/bin/python3', os.path.join(SCRIPTS, 'cyclic_resistance.py'), '--state', 'medium',
-                           '--quick', '--frequencies', '20', '--out', str(out)], capture_output=True, text=True,
+                           '--quick', '--frequencies', '20', '--modes', 'coupled,constant-volume,auto', '--out', str(out)],
+                          capture_output=True, text=True,
                           timeout=1200)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     with open(out / 'resistance.json') as f:
         r = json.load(f)
-    assert len(r['rows']) == 4 and all(x['status'] == 'ok' for x in r['rows'])
+    assert len(r['rows']) == 6 and all(x['status'] == 'ok' for x in r['rows'])
     assert [x['frequency'] for x in r['frequency_study']] == [20.0]
     for x in r['rows']:
         with open(out / 'runs' / ('%s_csr%g_seed1' % (x['mode'], x['csr'])) / 'summary.json') as f:
@@ -226,6 +228,8 @@ def test_a_quick_resistance_campaign_and_its_report(tmp_path):
     text = doc.read_text()
     for part in ('## medium', '### coupled', '### constant-volume', '### Loading rate', '### Targets (coupled)'):
         assert part in text
+    picks = [json.load(open(out / 'runs' / ('auto_csr%g_seed1' % c) / 'summary.json'))['engine_mode'] for c in r['levels']]
+    assert '### auto, ' in text and all(m in text for m in picks) and '2 runs' in text
     assert os.path.getsize(tmp_path / 'figures' / 'cyclic' / 'cyclic_medium_resistance.png') > 10000
     # a page of other campaigns (another fluid): its own title, findings and figure names, beside the first page's
     findings, other = tmp_path / 'findings.md', tmp_path / 'other.md'

@@ -95,12 +95,15 @@ def residuals(r, row):
     return float(res.max()), float(before.max()), float(np.percentile(before, 95))
 
 
-def process_time(r):
+def process_time(r, mode=None):
     """Seconds of the campaign's runs (their preparation and cycles, as each run timed them): (the curve's, the
-    frequency study's), the latter the runs whose folders cyclic_resistance names with their frequency."""
+    frequency study's), the latter the runs whose folders cyclic_resistance names with their frequency; with
+    ``mode``, that mode's runs only (folders ``<mode>_csr...``)."""
     runs = os.path.join(r['folder'], 'runs')
     curve = rate = 0.0
     for name in os.listdir(runs):
+        if mode is not None and not name.startswith(mode + '_csr'):
+            continue
         s = summary_of_dir(os.path.join(runs, name))
         if s is not None:
             t = (s.get('wall_time_preparation_s') or 0.0) + (s.get('wall_time_shear_s') or 0.0)
@@ -241,11 +244,15 @@ def targets(r):
                 'after N_L' % (max(v[1] for v in res), over, len(res), TERZAGHI, max(v[2] for v in res),
                                max(v[0] for v in res)) if res else '-',
                 'met' if res and over == 0 else 'missed'))
-    seconds, rate = process_time(r)
+    # One curve is one mode's levels x seeds: the other modes are comparisons run on the same specimens. The
+    # first mode's runs include the specimens' preparation.
+    seconds, rate = process_time(r, mode)
     hours = seconds / 3600.0 / CORES
-    out.append(('the resistance curve of the state runs in under an hour on this machine (all modes)',
-                '%.2f h: %.0f s of runs (preparation and cycles) over %d cores; the frequency study %.0f s more'
-                % (hours, seconds, CORES, rate), 'met' if hours < 1 else 'missed'))
+    others = ['%s %.2f h' % (m, process_time(r, m)[0] / 3600.0 / CORES) for m in r['modes'][1:]]
+    out.append(('the resistance curve of the state runs in under an hour on this machine (%s)' % mode,
+                '%.2f h: %.0f s of runs (preparation and cycles) over %d cores; the frequency study %.0f s more%s'
+                % (hours, seconds, CORES, rate, '; the other modes\' curves: ' + ', '.join(others) if others else ''),
+                'met' if hours < 1 else 'missed'))
     return out
 
 
@@ -366,7 +373,7 @@ def section(r, figdir, prefix):
                 '- fit on DA 5 %%: %s' % fit_line(f['double_amplitude']['fit']), '']
     cmp = fluid_vs_cv(r)
     if cmp:
-        out += ['### The fluid and the constant-volume shortcut', ''] + cmp + ['']
+        out += ['### The modes side by side', ''] + cmp + ['']
     ft = frequency_table(r)
     if ft:
         out += ['### Loading rate', ''] + ft + ['']

@@ -21,6 +21,7 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -126,13 +127,22 @@ def command(args, mode, csr, seed, specimen, frequency=None):
     return cmd
 
 
+_PRINT = threading.Lock()
+
+
+def say(line):
+    """Print one progress line whole: the pool's threads would otherwise interleave a line and its newline."""
+    with _PRINT:
+        print(line, flush=True)
+
+
 def launch(args, task):
     """Run one test (task: mode, csr, seed, specimen or None, frequency or None for the campaign's); returns
     (task, status, seconds)."""
     mode, csr, seed, specimen, frequency = task
     out = run_dir(args, mode, csr, seed, frequency)
     if args.resume and os.path.exists(os.path.join(out, 'summary.json')):
-        print('  [kept]   %s' % os.path.basename(out), flush=True)
+        say('  [kept]   %s' % os.path.basename(out))
         return task, 'ok', None
     os.makedirs(out, exist_ok=True)
     if os.path.exists(os.path.join(out, 'summary.json')):
@@ -147,7 +157,7 @@ def launch(args, task):
         except subprocess.TimeoutExpired:
             status = 'timeout'
     dt = time.time() - t0
-    print('  [%6.0f s] %-40s %s' % (dt, os.path.basename(out), status), flush=True)
+    say('  [%6.0f s] %-40s %s' % (dt, os.path.basename(out), status))
     return task, status, dt
 
 

@@ -57,8 +57,13 @@ RU_LIQUEFIED = resistance.RU_LIQUEFIED  #: r_u at liquefaction
 #: specimen creeping once its lateral wall turns frictionless: held at constant volume, its p' then fell from 20
 #: to 3.4 kPa in 2,200 steps with no load at all; settled to 0.001 (330,000 steps, 53 s, the void ratio 1.6 %
 #: lower) it held 20.1 kPa (measured on the loose cylinder, seed 1). Under a held stress that creep, not the
-#: cycles, liquefied the sealed specimen within 0.1 s at any CSR down to 0.0005.
-SETTLE_UNBALANCED = 1e-3
+#: cycles, liquefied the sealed specimen within 0.1 s at any CSR down to 0.0005. With water's modulus 0.001 was
+#: not enough: any creep left then costs the whole of p' (u / M, a volumetric strain of 1e-5 at 20 kPa), and on
+#: commit 1ae7ae0 the loose specimens of seeds 2 and 3 liquefied within 1.3 cycles at every CSR from 0.002 up, in
+#: the lumped fluid and at constant volume alike, and also at CSR 1e-6 (``cyclic_triaxial.py --state loose --seed 2
+#: --csr 1e-6 --fluid-modulus 2.2e9 --mode auto``). Settled to 1e-4 (up to a few hundred thousand more steps) the
+#: same specimens hold that load for 20 cycles.
+SETTLE_UNBALANCED = 1e-4
 SETTLE_STEPS = 2000000
 DA_LIQUEFIED = 0.05        #: double-amplitude axial strain at liquefaction
 

@@ -207,8 +207,8 @@ class CylinderCell(Cell):
             shear = -self.shear_velocity * a * self.period * O.dt if self.shearing else 0.0  # the top platen's
             measured = getattr(self, 'measured_spring', False) and self.fluid_modulus is None
             spring = wall_servo.wallSpring(walls) if measured else None
-            d = wall_servo.displacements(e, areas, k, self._fluid_modulus(), self.volume(), shear, spring)
-            v = list(wall_servo.speeds(d, self.period * O.dt, self.gain, caps))
+            v = list(wall_servo.cappedSpeeds(e, areas, k, self._fluid_modulus(), self.volume(), self.period * O.dt,
+                                             self.gain, caps, shear, spring))
         if not self.shearing:  # the platens first: a constant-volume ring follows the stress-controlled one
             for (i, sign), vt in zip(platens, v[len(v) - len(platens):]):
                 O.bodies[i].state.vel = Vector3(0, sign * vt, 0)

@@ -20,7 +20,8 @@ liquefies its contacts' part collapses while the fluid's stays; one that added t
 wall's stiffness alone would correct a difference between walls too slowly, by k_w / (k_w + k_f): at water's
 stiffness the side walls of a box held 20 and 24 kPa for thousands of steps (measured). The cell's spring
 counts the fluid in drained cells too, since over times shorter than their drainage time they are springs as
-well; the servo then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period.
+well; the servo then only converges more slowly while the fluid drains. The walls move by *gain* times d_w per period,
+within their speed caps (:func:`cappedSpeeds`).
 
 That cell's spring is the fluid's over times long enough for the balls to even its pressure out. Within a step
 it is not: with the balls held, a closed wall that moves strains only the measurement spheres it cuts, so their
@@ -61,19 +62,30 @@ def wallSpring(groups):
     return engine.wallSpring(groups) if engine is not None else None
 
 
+def floored(stiffness, areas, coupling):
+    """The walls' contact stiffnesses [N/m] with a floor for walls touching nothing: a millionth of the stiffest
+    wall's, so that such a wall moves at its speed cap, and, coupled by a fluid (*coupling* M / V), at least
+    1e-12 of each wall's fluid spring M A_w^2 / V. The second floor acts only where no wall has contacts that
+    matter (it is below 1 N/m at the paper's Ew, 3e-3 at water's): a liquefied cell. Without it the walls'
+    common motion is a difference of two numbers 1e30 times its size (module docstring's e_w - M s / V with k
+    at 1e-30), and its round-off sent the walls of a liquefied cylinder at water's modulus to their caps in
+    random directions."""
+    k = np.asarray(stiffness, float)
+    floor = np.maximum(max(1e-6 * float(k.max(initial=0.0)), 1e-30), 1e-12 * coupling * np.asarray(areas, float) ** 2)
+    return np.maximum(k, floor)
+
+
 def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, spring=None):
     """Outward displacements [m] of the servoed walls that cancel their stress *errors* [Pa] (module
-    docstring); *stiffness* [N/m] is each wall's contacts' (a wall touching nothing counts as a millionth of
-    the stiffest, so that it moves at its speed cap), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's.
-    *volumeChange* [m3]: what the walls the servo does not move (a platen shearing the specimen) will change
+    docstring); *stiffness* [N/m] is each wall's contacts' (:func:`floored` puts a floor under a wall touching
+    nothing), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's. *volumeChange* [m3]: what the walls the servo does not move (a platen shearing the specimen) will change
     the volume by in the period; the fluid's pressure change from it is corrected ahead (without it a
     proportional servo trails a steady shear by the pressure one period's compression makes, over the gain:
     2 kPa at water's stiffness, measured). *spring* [N/m]: the walls' own fluid stiffness matrix, measured (module
     docstring), solved with instead of the cell's M A_w A_j / V."""
     e, a = np.asarray(errors, float), np.asarray(areas, float)
-    k = np.asarray(stiffness, float)
-    k = np.maximum(k, max(1e-6 * float(k.max(initial=0.0)), 1e-30))
     c = cellCoupling(modulus, volume)
+    k = floored(stiffness, a, c)
     e = e - c * volumeChange
     if spring is not None:
         return np.linalg.solve(np.diag(k) + np.asarray(spring, float), a * e)
@@ -81,10 +93,47 @@ def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, s
     return a / k * (e - c * s)
 
 
-def speeds(displacement, span, gain, caps):
-    """Outward speeds [m/s]: *gain* x *displacement* over the servo period *span* [s], each within +-cap."""
-    v = gain * np.asarray(displacement, float) / span
-    return np.clip(v, -np.asarray(caps, float), np.asarray(caps, float))
+def cappedSpeeds(errors, areas, stiffness, modulus, volume, span, gain, caps, volumeChange=0.0, spring=None):
+    """Outward speeds [m/s] of the servoed walls: :func:`displacements` made at *gain* per servo period *span* [s],
+    each wall within +-its cap [m/s] (the other arguments are :func:`displacements`'). A wall whose speed would
+    pass its cap moves at the cap, the fastest over it first, and the walls left are solved again with its
+    displacement known, as the sheared platen's is (*volumeChange*, or through *spring*).
+
+    Why not clip each wall's speed alone: walls that share a closed cell's fluid correct a difference of
+    their errors by a change of shape, which changes no volume; clipping one of them leaves the others' share of
+    that change, and the difference is a change of volume, which the stiff fluid answers at M / V per m3. A
+    liquefied specimen's walls have almost no contacts, so their shape correction is large and reaches the caps
+    every period: on the loose cylinder at water's modulus the pore pressure after liquefaction swung between
+    several times -sigma3 and +sigma3 until the divergence guard stopped the run (``cyclic_triaxial.py --state
+    loose --seed 2 --csr 1e-6 --fluid-modulus 2.2e9 --mode auto --max-cycles 20`` on commit 1ae7ae0, whose
+    settling left that specimen creeping, so that it liquefied in the first cycle). Solved again, the free
+    walls hold the pressure while the capped one moves the shape. Walls the fluid does not couple are each
+    solved alone, and then this is the clipping of each, to the bit."""
+    e, a, cap = np.asarray(errors, float), np.asarray(areas, float), np.asarray(caps, float)
+    k = floored(stiffness, a, cellCoupling(modulus, volume))  # over all the walls, as displacements' is
+    K = None if spring is None else np.asarray(spring, float)
+    v = np.zeros(len(e))
+    fixed = []
+    while len(fixed) < len(e):
+        free = [i for i in range(len(e)) if i not in fixed]
+        d_fixed = v[fixed] * span / gain
+        if K is None:
+            change = volumeChange + float(np.sum(a[fixed] * d_fixed))
+            d = displacements(e[free], a[free], k[free], modulus, volume, change)
+        else:
+            push = K[np.ix_(free, fixed)] @ d_fixed if fixed else 0.0
+            d = displacements(e[free] - push / a[free], a[free], k[free], modulus, volume, volumeChange,
+                              K[np.ix_(free, free)])
+        w = gain * d / span
+        with np.errstate(divide='ignore', invalid='ignore'):  # a cap of 0 holds its wall: over is inf, or 0 at rest
+            over = np.nan_to_num(np.abs(w) / cap[free], nan=0.0, posinf=np.inf)
+        j = int(np.argmax(over))
+        if not over[j] > 1.0:
+            v[free] = w
+            break
+        v[free[j]] = np.sign(w[j]) * cap[free[j]]
+        fixed.append(free[j])
+    return v
 
 
 def boxSpeeds(walls, size, stressed, targets, stiffness, porosity, volumeChange, gain, maxSpeed, measured=True):
@@ -98,7 +147,6 @@ def boxSpeeds(walls, size, stressed, targets, stiffness, porosity, volumeChange,
     area = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]])
     errors = [out * O.forces.f(walls[k])[axis] / area[axis] - t for (k, axis, out), t in zip(stressed, targets)]
     spring = wallSpring([[walls[k]] for k, _, _ in stressed]) if measured else None
-    d = displacements(errors, [area[axis] for _, axis, _ in stressed], stiffness, fluidModulus(porosity),
-                      float(np.prod(size)), volumeChange, spring)
     cap = 3.0 * size / size.sum() * maxSpeed
-    return speeds(d, O.dt, gain, [cap[axis] for _, axis, _ in stressed])
+    return cappedSpeeds(errors, [area[axis] for _, axis, _ in stressed], stiffness, fluidModulus(porosity),
+                        float(np.prod(size)), O.dt, gain, [cap[axis] for _, axis, _ in stressed], volumeChange, spring)

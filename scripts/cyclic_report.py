@@ -258,11 +258,14 @@ def targets(r):
 
 def denser_check(results):
     """At equal CSR the denser state takes more cycles: on the levels two states share, and on the fitted
-    CSR at 15 cycles."""
+    CSR at 15 cycles, in the looser campaign's first mode that the denser one ran too."""
     lines = []
     states = [r for s in ORDER for r in results if r['state'] == s]
     for a, b in zip(states, states[1:]):
-        mode = a['modes'][0]
+        mode = next((m for m in a['modes'] if m in b['modes']), None)
+        if mode is None:
+            lines.append('| %s vs %s | no mode in both campaigns | - |' % (a['state'], b['state']))
+            continue
         la = {lv['csr']: lv for lv in a['fits'][mode]['ru']['levels']}
         lb = {lv['csr']: lv for lv in b['fits'][mode]['ru']['levels']}
         shared = sorted(set(la) & set(lb))
@@ -271,11 +274,11 @@ def denser_check(results):
             ma = np.mean(la[c]['N_L']) if la[c]['N_L'] else None
             mb = np.mean(lb[c]['N_L']) if lb[c]['N_L'] else None
             verdict = ('met' if (ma is not None and (mb is None or mb > ma)) else 'missed')
-            lines.append('| %s vs %s at CSR %g | %s vs %s | %s |' % (
-                a['state'], b['state'], c, _cycles(ma, la[c]), _cycles(mb, lb[c]), verdict))
+            lines.append('| %s vs %s at CSR %g (%s) | %s vs %s | %s |' % (
+                a['state'], b['state'], c, mode, _cycles(ma, la[c]), _cycles(mb, lb[c]), verdict))
         ca, cb = a['fits'][mode]['ru']['csr_15'], b['fits'][mode]['ru']['csr_15']
-        lines.append('| %s vs %s: CSR at 15 cycles (fit) | %s vs %s | %s |' % (
-            a['state'], b['state'], fmt(ca, '%.3g'), fmt(cb, '%.3g'),
+        lines.append('| %s vs %s: CSR at 15 cycles (fit, %s) | %s vs %s | %s |' % (
+            a['state'], b['state'], mode, fmt(ca, '%.3g'), fmt(cb, '%.3g'),
             'met' if ca is not None and cb is not None and cb > ca else 'missed' if ca and cb else 'no fit'))
     return lines
 

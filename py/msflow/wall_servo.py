@@ -66,10 +66,9 @@ def floored(stiffness, areas, coupling):
     """The walls' contact stiffnesses [N/m] with a floor for walls touching nothing: a millionth of the stiffest
     wall's, so that such a wall moves at its speed cap, and, coupled by a fluid (*coupling* M / V), at least
     1e-12 of each wall's fluid spring M A_w^2 / V. The second floor acts only where no wall has contacts that
-    matter (it is below 1 N/m at the paper's Ew, 3e-3 at water's): a liquefied cell. Without it the walls'
-    common motion is a difference of two numbers 1e30 times its size (module docstring's e_w - M s / V with k
-    at 1e-30), and its round-off sent the walls of a liquefied cylinder at water's modulus to their caps in
-    random directions."""
+    matter (for the cylinder's ring it is 3e-3 N/m at water's modulus and 1e-5 at the paper's; one contact's
+    stiffness is ~1e5): a liquefied cell. Without it, with k at 1e-30, the walls' common motion is a difference
+    of two numbers 1e30 times its size (the module docstring's e_w - M s / V), which round-off alone sets."""
     k = np.asarray(stiffness, float)
     floor = np.maximum(max(1e-6 * float(k.max(initial=0.0)), 1e-30), 1e-12 * coupling * np.asarray(areas, float) ** 2)
     return np.maximum(k, floor)
@@ -78,11 +77,12 @@ def floored(stiffness, areas, coupling):
 def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, spring=None):
     """Outward displacements [m] of the servoed walls that cancel their stress *errors* [Pa] (module
     docstring); *stiffness* [N/m] is each wall's contacts' (:func:`floored` puts a floor under a wall touching
-    nothing), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's. *volumeChange* [m3]: what the walls the servo does not move (a platen shearing the specimen) will change
-    the volume by in the period; the fluid's pressure change from it is corrected ahead (without it a
-    proportional servo trails a steady shear by the pressure one period's compression makes, over the gain:
-    2 kPa at water's stiffness, measured). *spring* [N/m]: the walls' own fluid stiffness matrix, measured (module
-    docstring), solved with instead of the cell's M A_w A_j / V."""
+    nothing), *modulus* M [Pa] the fluid's, *volume* [m3] the cell's. *volumeChange* [m3]: what the walls the
+    servo does not move (a platen shearing the specimen) will change the volume by in the period; the fluid's
+    pressure change from it is corrected ahead (without it a proportional servo trails a steady shear by the
+    pressure one period's compression makes, over the gain: 2 kPa at water's stiffness, measured). *spring*
+    [N/m]: the walls' own fluid stiffness matrix, measured (module docstring), solved with instead of the cell's
+    M A_w A_j / V."""
     e, a = np.asarray(errors, float), np.asarray(areas, float)
     c = cellCoupling(modulus, volume)
     k = floored(stiffness, a, c)

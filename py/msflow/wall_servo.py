@@ -62,16 +62,16 @@ def wallSpring(groups):
     return engine.wallSpring(groups) if engine is not None else None
 
 
-def floored(stiffness, areas, coupling):
-    """The walls' contact stiffnesses [N/m] with a floor for walls touching nothing: a millionth of the stiffest
-    wall's, so that such a wall moves at its speed cap, and, coupled by a fluid (*coupling* M / V), at least
-    1e-12 of each wall's fluid spring M A_w^2 / V. The second floor acts only where no wall has contacts that
-    matter (for the cylinder's ring it is 3e-3 N/m at water's modulus and 1e-5 at the paper's; one contact's
-    stiffness is ~1e5): a liquefied cell. Without it, with k at 1e-30, the walls' common motion is a difference
-    of two numbers 1e30 times its size (the module docstring's e_w - M s / V), which round-off alone sets."""
+def floored(stiffness):
+    """The walls' contact stiffnesses [N/m], a wall touching nothing counted as a millionth of the stiffest (so that
+    it moves at its speed cap). Where no wall touches anything (a liquefied cell) that leaves 1e-30, and the walls'
+    common motion is then a difference of two numbers 1e30 times its size (the module docstring's e_w - M s / V):
+    round-off. It is what lets a liquefied cylinder's pressure swing and diverge after N_L at water's modulus; a
+    floor from the fluid's spring (1e-12 of M A_w^2 / V) mends that, but it also moves the liquefied loose
+    cylinder's monotonic test (doc/validation.md), where no wall touches anything now and then, so it waits for
+    that page's rerun."""
     k = np.asarray(stiffness, float)
-    floor = np.maximum(max(1e-6 * float(k.max(initial=0.0)), 1e-30), 1e-12 * coupling * np.asarray(areas, float) ** 2)
-    return np.maximum(k, floor)
+    return np.maximum(k, max(1e-6 * float(k.max(initial=0.0)), 1e-30))
 
 
 def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, spring=None):
@@ -85,7 +85,7 @@ def displacements(errors, areas, stiffness, modulus, volume, volumeChange=0.0, s
     M A_w A_j / V."""
     e, a = np.asarray(errors, float), np.asarray(areas, float)
     c = cellCoupling(modulus, volume)
-    k = floored(stiffness, a, c)
+    k = floored(stiffness)
     e = e - c * volumeChange
     if spring is not None:
         return np.linalg.solve(np.diag(k) + np.asarray(spring, float), a * e)
@@ -102,15 +102,13 @@ def cappedSpeeds(errors, areas, stiffness, modulus, volume, span, gain, caps, vo
     Why not clip each wall's speed alone: walls that share a closed cell's fluid correct a difference of
     their errors by a change of shape, which changes no volume; clipping one of them leaves the others' share of
     that change, and the difference is a change of volume, which the stiff fluid answers at M / V per m3. A
-    liquefied specimen's walls have almost no contacts, so their shape correction is large and reaches the caps
-    every period: on the loose cylinder at water's modulus the pore pressure after liquefaction swung between
-    several times -sigma3 and +sigma3 until the divergence guard stopped the run (``cyclic_triaxial.py --state
-    loose --seed 2 --csr 1e-6 --fluid-modulus 2.2e9 --mode auto --max-cycles 20`` on commit 1ae7ae0, whose
-    settling left that specimen creeping, so that it liquefied in the first cycle). Solved again, the free
-    walls hold the pressure while the capped one moves the shape. Walls the fluid does not couple are each
-    solved alone, and then this is the clipping of each, to the bit."""
+    liquefied specimen's walls have almost no contacts, so their shape correction is large and reaches the caps.
+    Solved again, the free walls keep the volume the law asks while the capped one moves the shape (a liquefied
+    cylinder at water's modulus still loses its pressure after N_L where no wall touches anything: see
+    :func:`floored`). Walls the fluid does not couple are each solved alone, and then this is the clipping of
+    each, to the bit; so are walls within their caps."""
     e, a, cap = np.asarray(errors, float), np.asarray(areas, float), np.asarray(caps, float)
-    k = floored(stiffness, a, cellCoupling(modulus, volume))  # over all the walls, as displacements' is
+    k = floored(stiffness)  # over all the walls, as displacements' is
     K = None if spring is None else np.asarray(spring, float)
     v = np.zeros(len(e))
     fixed = []

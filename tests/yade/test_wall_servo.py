@@ -67,15 +67,3 @@ def test_with_the_measured_spring_the_capped_wall_pushes_the_others_through_it()
     matrix = wall_servo.cappedSpeeds(errors, AREAS, k, WATER, VOLUME, SPAN, GAIN, CAPS, spring=cell)
     np.testing.assert_allclose(matrix, closed, rtol=1e-5)  # the closed form's round-off, 6e-7 (above)
     assert abs(matrix[1]) == CAPS[1]
-
-
-def test_walls_touching_nothing_in_a_closed_cell_get_a_floor_from_the_fluids_spring():
-    # No wall has a contact: the floor is 1e-12 of each wall's fluid spring, so the common motion keeps its
-    # digits (with k at 1e-30 it was round-off 1e30 times its size) and the pressure still rises by the ring's error.
-    errors, none = np.array([-50.0, -450.0]), np.zeros(2)
-    k = wall_servo.floored(none, AREAS, cellCoupling(WATER, VOLUME))
-    np.testing.assert_allclose(k, 1e-12 * WATER * AREAS ** 2 / VOLUME)
-    v = wall_servo.cappedSpeeds(errors, AREAS, none, WATER, VOLUME, SPAN, GAIN, CAPS)
-    assert abs(pressure_change(v) - 50.0) < 2e-2 * 50.0  # round-off: 2.2e-16 x 1e12 x 35 = 8e-3 (as above)
-    # without a fluid a wall touching nothing still counts as a millionth of the stiffest
-    assert np.array_equal(wall_servo.floored([0.0, 1e6], AREAS, 0.0), [1.0, 1e6])

@@ -21,7 +21,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS python311 numpy311)
 
 add_library(msflow_core STATIC
   pkg/Parameters.cpp pkg/Walls.cpp pkg/CellGrid.cpp pkg/CandidateLists.cpp pkg/Membership.cpp pkg/StrainFit.cpp
-  pkg/SolidFraction.cpp pkg/PressureLaw.cpp pkg/DarcyExchange.cpp pkg/WettedArea.cpp
+  pkg/SolidFraction.cpp pkg/PressureLaw.cpp pkg/DarcyExchange.cpp pkg/ImplicitDarcy.cpp pkg/WettedArea.cpp
   pkg/PoreForce.cpp pkg/PaperPoreForce.cpp pkg/ConsistentPoreForce.cpp pkg/WorkPoreForce.cpp pkg/FluidCore.cpp pkg/FluidSpring.cpp
   pkg/RandomPacking.cpp pkg/NetworkHomogenization.cpp pkg/BackgroundStep.cpp pkg/SphereRadius.cpp
   pkg/Cavitation.cpp pkg/SpatialOrder.cpp pkg/RelativeMotion.cpp

@@ -12,8 +12,9 @@ namespace {
 double conductanceLength(double d, double rA, double rB) { return std::max(d, 0.5 * (rA + rB)); }
 double pairWeight(double d, double rA, double rB) { return pi * rA * rB / conductanceLength(d, rA, rB); }
 
-// y -> K y, the (positive semi-definite) operator of the explicit update p <- p - dt K p + held terms.
-void applyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& y, std::vector<double>& out) {
+}  // namespace
+
+void applyDarcyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& y, std::vector<double>& out) {
     const Index n = Index(y.size());
 #pragma omp parallel for schedule(static)
     for (Index a = 0; a < n; ++a) {
@@ -26,7 +27,12 @@ void applyOperator(const DarcyNetwork& net, const SphereLinks& L, const std::vec
         out[a] = net.rate[a] * s;
     }
 }
-}  // namespace
+
+double storageProduct(const DarcyNetwork& net, const SphereLinks& L, const std::vector<double>& x, const std::vector<double>& y) {
+    double s = 0;
+    forEachOwnedInCallerOrder(L.part(), L.byCaller, Index(net.rate.size()), [&](Index a) { s += x[a] * y[a] / net.rate[a]; });
+    return L.part().sum(s);
+}
 
 void linkWeights(const SphereLinks& L, const std::vector<double>& radius, std::vector<double>& weight) {
     weight.resize(L.other.size());
@@ -171,13 +177,8 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
     const Index n = Index(net.rate.size());
     // (a core holding part of a cell iterates with the others even without balls of its own)
     if ((n == 0 && L.part().whole()) || !std::isfinite(net.stableStep)) return std::numeric_limits<double>::infinity();
-    // K is self-adjoint in the storage-weighted product <x, y> = sum x y / rate.
     const Partition& part = L.part();
-    auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) {
-        double s = 0;
-        forEachOwnedInCallerOrder(part, L.byCaller, n, [&](Index a) { s += x[a] * y[a] / net.rate[a]; });
-        return part.sum(s);
-    };
+    auto dot = [&](const std::vector<double>& x, const std::vector<double>& y) { return storageProduct(net, L, x, y); };
     std::vector<double> y(n), ky(n);
     unsigned long long state = 0x9E3779B97F4A7C15ull;
     forEachInCallerOrder(L.byCaller, n, [&](Index a) {
@@ -190,7 +191,7 @@ double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& L, int maxI
         if (!(norm > 0)) break;
         for (auto& v : y) v /= norm;
         part.refresh(y);  // the halo's rows (its own random start, then K y, which a halo sphere cannot form) from their owners
-        applyOperator(net, L, y, ky);
+        applyDarcyOperator(net, L, y, ky);
         const double next = dot(y, ky);
         y.swap(ky);
         if (it > 20 && std::abs(next - lambda) <= 1e-9 * std::abs(next)) {

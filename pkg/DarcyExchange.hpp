@@ -50,6 +50,14 @@ void linkWeights(const SphereLinks& links, const std::vector<double>& radius, st
 long exchangeFluid(const DarcyNetwork& net, const SphereLinks& links, double dt, bool substepping,
                    std::vector<double>& pressure, std::vector<double>& scratch);
 
+// y -> K y, the positive semi-definite operator of the exchange, dp/dt = -K p + held terms (the halo's rows of y
+// must be their owners'; the halo's rows of the result are not trusted).
+void applyDarcyOperator(const DarcyNetwork& net, const SphereLinks& links, const std::vector<double>& y, std::vector<double>& out);
+
+// <x, y> = sum_A x_A y_A / R_A (R_A = M_A / V_A) over the cell, in the caller's order: the product in which K is
+// self-adjoint.
+double storageProduct(const DarcyNetwork& net, const SphereLinks& links, const std::vector<double>& x, const std::vector<double>& y);
+
 // Largest stable explicit step, 2 / lambda_max of the network operator, by power iteration. The Rayleigh
 // quotient approaches lambda_max from below, so the figure errs at most slightly high.
 double criticalDarcyStep(const DarcyNetwork& net, const SphereLinks& links, int maxIterations = 2000);

@@ -258,9 +258,11 @@ void FluidCore::step(const std::vector<Vec3>& callerPos, const std::vector<Vec3>
             homogenized_ = true;
         }
         buildDarcyNetwork(L, pos, radius_, sphereRadius_, walls_, modulus_, params_, 1.0 / homogenization_.ratio, network_);
-        diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
+        exchangeByScheme(dt);
+    } else {
+        diag_.darcyIterations = 0;
+        diag_.darcyStep = 0;
     }
-    diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
     const bool constrained = params_.cellVolumeConstraint && params_.forceModel == ForceModel::Consistent;
     diag_.cavitatedSpheres = 0;
     if (params_.cavitates()) {
@@ -318,10 +320,21 @@ RelativeMotion FluidCore::relativeMotion() const {
 void FluidCore::exchange(double dt) {
     if (!std::isfinite(dt) || dt < 0) throw std::invalid_argument("dt: must be finite and >= 0, got " + std::to_string(dt));
     if (!haveNetwork_) throw std::runtime_error("exchange: no Darcy network: call step() first, with darcy on and permeability > 0");
-    diag_.substeps = exchangeFluid(network_, membership_.links(), dt, params_.substepping, pressure_, scratch_);
-    diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
+    exchangeByScheme(dt);
     if (params_.cavitates()) diag_.cavitatedSpheres = cavitation_.apply(params_.minimumPressure, pressure_);
     checkFinite();
+}
+
+void FluidCore::exchangeByScheme(double dt) {
+    const SphereLinks& L = membership_.links();
+    if (params_.darcyScheme == DarcyScheme::Implicit) {
+        diag_.darcyIterations = exchangeFluidImplicit(network_, L, dt, pressure_, implicitScratch_);
+        diag_.substeps = diag_.darcyIterations ? 1 : 0;
+    } else {
+        diag_.darcyIterations = 0;
+        diag_.substeps = exchangeFluid(network_, L, dt, params_.substepping, pressure_, scratch_);
+    }
+    diag_.darcyStep = diag_.substeps ? dt / double(diag_.substeps) : 0;
 }
 
 double FluidCore::criticalStep() const {
@@ -358,7 +371,7 @@ void FluidCore::checkFinite() const {
         std::ostringstream s;
         s << "msflow: non-finite pore " << (std::isfinite(pressure_[i]) ? "force" : "pressure") << " in measurement sphere "
           << order_.callerOf()[i] << " after update " << diag_.updates << ". Likely cause: ";
-        if (haveNetwork_ && diag_.darcyStep > network_.stableStep)
+        if (haveNetwork_ && params_.darcyScheme == DarcyScheme::Explicit && diag_.darcyStep > network_.stableStep)
             s << "the Darcy step (" << diag_.darcyStep << " s) exceeds its stability bound (" << network_.stableStep
               << " s): turn sub-stepping on or shorten the fluid step";
         else if (!fit_.degenerate.empty() && fit_.degenerate[i])

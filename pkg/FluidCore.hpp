@@ -14,6 +14,7 @@
 #include "Cavitation.hpp"
 #include "CellVolumeConstraint.hpp"
 #include "DarcyExchange.hpp"
+#include "ImplicitDarcy.hpp"
 #include "NetworkHomogenization.hpp"
 #include "Partition.hpp"
 #include "PoreForce.hpp"
@@ -35,7 +36,8 @@ struct Diagnostics {
     long membershipLocalRebuilds = 0;  // updates that searched again around a few fast balls only
     long refoundBalls = 0;          // balls those local rebuilds searched again, in total
     double skin = 0;                // the candidate lists' skin in use, in mean radii (it adapts: CandidateLists.hpp)
-    long substeps = 0;              // Darcy sub-steps in the last update
+    long substeps = 0;              // Darcy sub-steps in the last update (1 for the implicit scheme)
+    long darcyIterations = 0;       // the implicit scheme's conjugate-gradient iterations in the last update
     long degenerateSpheres = 0;     // spheres whose member set did not span 3D in the last update
     long sparseSpheres = 0;         // spheres that took their neighbours' strain in the last update (StrainFit.hpp)
     long cavitatedSpheres = 0;      // spheres held at the pressure floor with vapour after the last update (Cavitation.hpp)
@@ -145,6 +147,8 @@ public:
 
 private:
     void checkFinite() const;
+    // Darcy exchange over dt by the parameters' scheme, with its counts in the diagnostics.
+    void exchangeByScheme(double dt);
     void layoutSphereRadii(const std::vector<double>& callerRadius);  // with cellRadii_
     // The cell's radii, sphere radii and fit weights from every core's owned balls (setPartition).
     void takeCellRadii(const std::vector<unsigned char>& owned);
@@ -172,6 +176,7 @@ private:
     CellVolumeConstraint volumeConstraint_;
     Cavitation cavitation_;
     DarcyNetwork network_;
+    ImplicitDarcyScratch implicitScratch_;
     bool haveNetwork_ = false;
     bool homogenized_ = false;
     HomogenizationResult homogenization_;

@@ -45,4 +45,11 @@ std::string forceModelName(ForceModel m) {
 }
 std::string pressureLawName(PressureLawKind p) { return p == PressureLawKind::Paper ? "paper" : "porosity"; }
 
+DarcyScheme darcySchemeFromName(const std::string& name) {
+    if (name == "explicit") return DarcyScheme::Explicit;
+    if (name == "implicit") return DarcyScheme::Implicit;
+    throw std::invalid_argument("darcyScheme: expected 'explicit' or 'implicit', got '" + name + "'");
+}
+std::string darcySchemeName(DarcyScheme d) { return d == DarcyScheme::Explicit ? "explicit" : "implicit"; }
+
 }  // namespace msflow

@@ -14,6 +14,8 @@ inline constexpr double kPaperPermeability = 1e-3;                      // k [m/
 
 enum class ForceModel { Consistent, Paper, Work };
 enum class PressureLawKind { Paper, Porosity };
+// How Darcy exchange advances an update: explicit sub-steps (DarcyExchange.hpp) or one implicit step (ImplicitDarcy.hpp).
+enum class DarcyScheme { Explicit, Implicit };
 
 struct Parameters {
     double fluidModulus = kPaperFluidModulus;         // Ew [Pa]
@@ -24,7 +26,8 @@ struct Parameters {
     SphereRadiusRule sphereRadius = SphereRadiusRule::Packing;  // how f sizes each sphere (SphereRadius.hpp)
     double skin = 0.1;                                // neighbour-list skin, in units of the mean ball radius
     bool darcy = true;                                // exchange fluid between spheres (false: undrained spheres)
-    bool substepping = true;                          // split the Darcy step below its stability limit
+    bool substepping = true;                          // split the explicit Darcy step below its stability limit
+    DarcyScheme darcyScheme = DarcyScheme::Explicit;
     bool networkCorrection = true;                    // scale conductances so the network has permeability k
     bool wallImages = false;                          // plane walls enter the fits as mirror images (Membership.hpp)
     bool drainedGap = false;                          // images across drained walls stay out of the strain (StrainFit.hpp)
@@ -48,5 +51,7 @@ ForceModel forceModelFromName(const std::string& name);
 PressureLawKind pressureLawFromName(const std::string& name);
 std::string forceModelName(ForceModel m);
 std::string pressureLawName(PressureLawKind p);
+DarcyScheme darcySchemeFromName(const std::string& name);
+std::string darcySchemeName(DarcyScheme d);
 
 }  // namespace msflow

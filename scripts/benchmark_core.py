@@ -6,6 +6,8 @@ Run single-threaded on an idle machine:
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --fuzz 0.3,0.5 [--sizes 10000] [--rounds 3]
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --wall-images [--sizes 10000,100000]
     OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --layout [--sizes 2000,20000,100000]
+    OMP_NUM_THREADS=1 /usr/bin/python3 scripts/benchmark_core.py --darcy-schemes [--fluid-modulus 6.32e6,2.2e9] [--every 1,10,50]
+        [--markdown doc/notes/darcy-schemes.md]
 
 Prints, for each size, the median (and the minimum: on a shared machine the least disturbed figure) wall time of one coupled fluid update (membership, strain fit, pressure,
 Darcy, forces) per sphere at a sand-like packing (relaxed random packing, solid fraction 0.58, radius 5 mm,
@@ -15,13 +17,14 @@ ball of a consolidated 2,000-ball box under triaxial shear in this same process,
 import argparse
 import json
 import math
+import os
 import sys
 import time
 
 import numpy as np
 
 import msflow
-from msflow import _core
+from msflow import _core, provenance
 from msflow.paper import PAPER_NORMAL_STIFFNESS
 
 RADIUS, PHI, DENSITY = 0.005, 0.58, 2570.0
@@ -37,37 +40,42 @@ def box_planes(side):
     return points, normals
 
 
-def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False, spatialOrder=True):
+def core_cost(n, updates, seed=1, fuzz=0.0, wallImages=False, spatialOrder=True, every=1, keepPressures=False, **parameters):
     """One size's cost; *fuzz*: radii uniform in RADIUS (1 +- fuzz), as makeCloud's rRelFuzz; *wallImages* the
     core's parameter; *spatialOrder* whether the core lays the balls out in space (its default) or keeps the
-    packing's order, which is random in space as YADE's ids of a makeCloud packing are."""
+    packing's order, which is random in space as YADE's ids of a makeCloud packing are; *every* the DEM steps
+    per update (the strain per update grows with it); *keepPressures* adds the final pressures to the result (the
+    same seed gives every variant the same motion, so they compare); *parameters* any other of the core's
+    (darcyScheme, fluidModulus)."""
     side = (n * 4 / 3 * math.pi * RADIUS**3 * (1 + fuzz**2) / PHI) ** (1 / 3)
     pos, radii, _ = _core.relaxedPacking(n, np.zeros(3), np.full(3, side), RADIUS, fuzz, seed, 300)
     points, normals = box_planes(side)
-    core = msflow.FluidCore(wallImages=wallImages)
+    core = msflow.FluidCore(wallImages=wallImages, **parameters)
     core.setSpatialOrder(spatialOrder)
     core.setBalls(pos, radii)
     core.setWalls(planes=(points, normals))
     rng = np.random.default_rng(seed)
     centre = np.full(3, side / 2)
-    rate = 1e-6  # compressive strain per update, about the paper's loading
-    times, stages = [], []
+    rate = 1e-6 * every  # compressive strain per update, about the paper's loading
+    times, stages, iterations = [], [], []
     for k in range(updates + 1):
         pos = centre + (1 - rate) * (pos - centre) + rng.normal(0, 1e-4 * RADIUS, pos.shape)
         points = centre + (1 - rate) * (points - centre)
         t0 = time.perf_counter()
-        core.step(pos, DEM_DT, points)
+        core.step(pos, every * DEM_DT, points)
         elapsed = time.perf_counter() - t0
         if k:  # the first update builds the cell grid and measures the network's disorder
             times.append(elapsed)
             d = core.diagnostics()
             stages.append([d["timeMembership"], d["timeStrainFit"], d["timePressure"], d["timeDarcy"], d["timeForces"]])
+            iterations.append(d["darcyIterations"])
     d = core.diagnostics()
     share = np.median(np.array(stages), axis=0)
     best = np.min(np.array(stages), axis=0)
     return {"n": n, "perSphere_us": 1e6 * float(np.median(times)) / n, "stages_us": (1e6 * share / n).tolist(),
             "minPerSphere_us": 1e6 * float(np.min(times)) / n, "minStages_us": (1e6 * best / n).tolist(),
-            "meanLinks": d["meanLinks"], "substeps": d["substeps"], "rebuilds": d["membershipRebuilds"]}
+            "meanLinks": d["meanLinks"], "substeps": d["substeps"], "rebuilds": d["membershipRebuilds"],
+            "iterations": float(np.mean(iterations)), **({"pressures": core.pressures()} if keepPressures else {})}
 
 
 def costs_in_turns(args, variants):
@@ -125,6 +133,55 @@ def layout_costs(args):
               f"{spatial['minPerSphere_us'] / first[1]['minPerSphere_us']:.2f} x", flush=True)
 
 
+def darcy_scheme_costs(args):
+    """The core with the explicit (sub-stepped) and the implicit Darcy scheme timed in turns at each of
+    --fluid-modulus and --every (DEM steps per update), and the ratios; and how far the implicit pressures lie
+    from the explicit ones after the same motion. With --markdown, the table under a provenance line."""
+    head = (f"msflow {msflow.__version__}: core threads {_core.threads()}; explicit and implicit Darcy in turns, "
+            f"{args.rounds} rounds; k {msflow.FluidCore().permeability:g} m/s, DEM step {DEM_DT:.3g} s, "
+            f"{args.updates} updates")
+    print(head, flush=True)
+    columns = ["Ew [Pa]", "spheres", "DEM steps per update", "explicit: us per sphere per update (Darcy)", "explicit sub-steps",
+               "implicit: us per sphere per update (Darcy)", "implicit iterations", "implicit / explicit, update (Darcy)",
+               "max abs(implicit - explicit) / mean pressure", "explicit spread / mean pressure"]
+    rows = []
+    for modulus, every in [(float(m), int(e)) for m in args.fluid_modulus.split(",") for e in args.every.split(",")]:
+        schemes = [{"darcyScheme": s, "fluidModulus": modulus, "every": every, "keepPressures": True} for s in ("explicit", "implicit")]
+        for n, (ex, im) in costs_in_turns(args, schemes).items():
+            pe, pi = np.asarray(ex["pressures"]), np.asarray(im["pressures"])
+            mean = abs(float(pe.mean()))
+            row = [f"{modulus:.3g}", f"{n}", f"{every}", f"{ex['minPerSphere_us']:.3f} ({ex['minStages_us'][3]:.3f})", f"{ex['substeps']}",
+                   f"{im['minPerSphere_us']:.3f} ({im['minStages_us'][3]:.3f})", f"{im['iterations']:.0f}",
+                   f"{im['minPerSphere_us'] / ex['minPerSphere_us']:.3f} ({im['minStages_us'][3] / ex['minStages_us'][3]:.3f})",
+                   f"{float(np.abs(pi - pe).max()) / mean:.2e}", f"{float(pe.max() - pe.min()) / mean:.2e}"]
+            rows.append(row)
+            print("  " + "; ".join(f"{c}: {v}" for c, v in zip(columns, row)), flush=True)
+    if args.markdown:
+        repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        lines = ["# Darcy exchange: explicit sub-steps against one implicit step", "",
+                 provenance.header(repo, ["OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "(unset)"), "/usr/bin/python3",
+                                          "scripts/benchmark_core.py"] + list(sys.argv[1:])).strip(), "", head + ".", "",
+                 DARCY_SCHEMES_NOTE, "", "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        with open(args.markdown, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        print(f"wrote {args.markdown}")
+
+
+#: What the --darcy-schemes table shows, written once beside the code that measures it.
+DARCY_SCHEMES_NOTE = (
+    "The benchmark's box (a relaxed random packing, six closed walls) compressed by 1e-6 per DEM step with a "
+    "random jitter of 1e-4 radii on every ball at each update, the same motion for both schemes (one seed). "
+    "Costs are the least disturbed of the rounds, in microseconds per sphere and update, the Darcy stage in "
+    "brackets. The last two columns compare the pressures after the last update. The explicit sub-steps decay "
+    "each update's undrained rise as exp(-lambda dt) before the next update, so at long intervals the explicit "
+    "field is all but uniform; backward Euler leaves 1 / (1 + lambda dt) of each mode, and under a load spread "
+    "over the interval its fixed point is the steady state at any interval, where the sub-steps keep only "
+    "(lambda dt) / (exp(lambda dt) - 1) of each mode (test Darcy.SteadyLoadAtLongIntervalsImplicitHoldsTheSteadyState"
+    "ExplicitLosesHalf: half of a drained column's steady pressure at an interval of 0.5 H^2 / c). The distance is "
+    "therefore the two schemes' difference in the modes faster than the interval, not the error of either.")
+
+
 def dry_dem_cost(n_balls=2000, steps=400):
     """One dry DEM step per ball: the benchmark box consolidated to 20 kPa, then sheared at 0.01 m/s."""
     from yade import O
@@ -156,7 +213,17 @@ def main(argv):
     ap.add_argument("--layout", action="store_true",
                     help="time the core laid out in space (its default) against the packing's own order, in turns "
                          "(no YADE needed)")
+    ap.add_argument("--darcy-schemes", action="store_true",
+                    help="time the explicit and the implicit Darcy scheme in turns at --fluid-modulus and --every (no "
+                         "YADE needed)")
+    ap.add_argument("--fluid-modulus", default="%r" % msflow.FluidCore().fluidModulus,
+                    help="Ew [Pa] of --darcy-schemes, comma-separated (default the paper's; water 2.2e9)")
+    ap.add_argument("--every", default="1,10,50", help="DEM steps per update of --darcy-schemes, comma-separated")
+    ap.add_argument("--markdown", default=None, help="with --darcy-schemes, also write the table to this file")
     args = ap.parse_args(argv)
+    if args.darcy_schemes:
+        darcy_scheme_costs(args)
+        return
     if args.layout:
         layout_costs(args)
         return

@@ -118,6 +118,8 @@ const std::vector<ParameterField>& parameterFields() {
          [](Parameters& p, const std::string& v) { p.pressureLaw = pressureLawFromName(v); }},
         {"sphereRadius", nullptr, nullptr, [](const Parameters& p) { return sphereRadiusRuleName(p.sphereRadius); },
          [](Parameters& p, const std::string& v) { p.sphereRadius = sphereRadiusRuleFromName(v); }},
+        {"darcyScheme", nullptr, nullptr, [](const Parameters& p) { return darcySchemeName(p.darcyScheme); },
+         [](Parameters& p, const std::string& v) { p.darcyScheme = darcySchemeFromName(v); }},
     };
     return fields;
 }
@@ -319,6 +321,7 @@ bp::dict diagnostics(BoundCore& c) {
     out["refoundBalls"] = d.refoundBalls;
     out["skin"] = d.skin;
     out["substeps"] = d.substeps;
+    out["darcyIterations"] = d.darcyIterations;
     out["degenerateSpheres"] = d.degenerateSpheres;
     out["sparseSpheres"] = d.sparseSpheres;
     out["cavitatedSpheres"] = d.cavitatedSpheres;

@@ -32,7 +32,13 @@ CORE_PARAMETERS = {
     "darcy": (True, "-",
         "exchange fluid between spheres by Darcy's law (False: every sphere undrained)"),
     "substepping": (True, "-",
-        "Split each Darcy step below its stability bound."),
+        "Split each explicit Darcy step below its stability bound."),
+    "darcyScheme": ("explicit", "-",
+        "How Darcy exchange advances an update: 'explicit', in sub-steps below the stability bound (their number grows "
+        "as Ew k: at water's modulus most of a drained update's cost), or 'implicit', one backward-Euler step over the "
+        "whole update solved by conjugate gradients (stable at any step; a mode of decay rate lambda falls by 1 / (1 + "
+        "lambda dt) instead of exp(-lambda dt), so the slow modes are right to first order in dt and the stiffest "
+        "vanish; doc/method.md, 'Stability and sub-stepping')."),
     "networkCorrection": (True, "-",
         "Give the sphere network the input permeability (see doc/method.md)."),
     "wallImages": (False, "-",

@@ -13,7 +13,7 @@ MODES = ("auto", "coupled", "undrained", "lumped")
 #: The attributes the engine hands to its core as they are (darcy and wallImages it chooses itself: darcy off in
 #: mode 'undrained', wallImages by NewtonIntegrator's damping when None).
 CORE_SHARED = ("fluidModulus", "permeability", "fluidDensity", "gravity", "sphereFactor", "sphereRadius", "substepping",
-               "networkCorrection", "drainedGap", "cellVolumeConstraint", "forceModel", "pressureLaw")
+               "darcyScheme", "networkCorrection", "drainedGap", "cellVolumeConstraint", "forceModel", "pressureLaw")
 
 
 def _number(low=None, low_open=False, allow_zero=True):
@@ -124,6 +124,7 @@ ATTRIBUTES = {
     "forceModel": _shared("forceModel", _choice(("consistent", "work", "paper"))),
     "pressureLaw": _shared("pressureLaw", _choice(("paper", "porosity"))),
     "substepping": _shared("substepping", _flag),
+    "darcyScheme": _shared("darcyScheme", _choice(("explicit", "implicit"))),
     "networkCorrection": _shared("networkCorrection", _flag),
     "wallImages": (None, "-", _flagOrAuto,
                    "Let plane walls enter the strain and pressure-gradient fits of the spheres they cut as the mirror "

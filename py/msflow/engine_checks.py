@@ -138,6 +138,8 @@ class EngineChecks(object):
         """The settings that can have made the run diverge, worst first (msflow.divergence.causes); *ball*: the
         diverging sphere's (-1: none, the lumped cell)."""
         d = eng._core.diagnostics() if eng._mode != "lumped" else {"darcyStep": 0.0, "stableStep": 0.0}
+        if eng.darcyScheme == "implicit":  # (stable at any step: its step is no cause)
+            d = {"darcyStep": 0.0, "stableStep": 0.0}
         contacts = eng._bodies.contactsPerBall()
         layer = ball >= 0 and len(eng.drainedWalls) and ball in eng._wallLayer(list(eng.drainedWalls))
         return divergence.causes(eng._every or 1, self.stableEvery, d["darcyStep"], d["stableStep"], O.dt,

@@ -94,6 +94,7 @@ struct Case {
     bool images;
     bool cavitation;
     double haloRadii;  // the halo's width in (rho_max + r_max); below 1 it is too thin
+    bool implicit = false;  // the implicit Darcy scheme (ImplicitDarcy.hpp)
 };
 
 // One run of the whole cell, kept per update for the parts to be compared with.
@@ -121,6 +122,7 @@ Parameters parametersOf(const Case& c) {
     p.pressureLaw = c.law;
     p.wallImages = c.images;
     if (c.cavitation) p.minimumPressure = -30.0;
+    if (c.implicit) p.darcyScheme = DarcyScheme::Implicit;
     return p;
 }
 
@@ -304,8 +306,9 @@ TEST_P(PartitionedCell, OwnedBallsGetTheWholeCellsUpdate) {
                 "step %.2e (whole %.2e), fluid content %.3e (whole %.3e)\n",
                 c.name, c.cores, halo, s.packing.radii.size(), whole.substeps, whole.sparse, whole.cavitated, parts[0].refreshes, kUpdates, d.pressure,
                 d.strain, d.ballForce, d.wallForce, parts[0].criticalStep, whole.criticalStep, parts[0].fluidContent, whole.fluidContent);
-    EXPECT_GT(whole.substeps, 1);
-    // Sums over the cell add in another order: round-off, 1e-16 per term, grown by the Darcy sub-steps.
+    EXPECT_GT(whole.substeps, c.implicit ? 0 : 1);
+    // Sums over the cell add in another order: round-off, 1e-16 per term, grown by the Darcy sub-steps (or by the
+    // implicit solve's iterations, which stop at a residual of 1e-12).
     EXPECT_LT(d.pressure, 1e-10);
     EXPECT_LT(d.strain, 1e-10);
     EXPECT_LT(d.ballForce, 1e-10);
@@ -322,7 +325,8 @@ INSTANTIATE_TEST_SUITE_P(
     Cells, PartitionedCell,
     ::testing::Values(Case{"graded consistent images", 0.4, 3, ForceModel::Consistent, PressureLawKind::Paper, true, false, 1.02},
                       Case{"equal paper-force porosity", 0.0, 2, ForceModel::Paper, PressureLawKind::Porosity, false, false, 1.02},
-                      Case{"graded cavitating", 0.3, 2, ForceModel::Consistent, PressureLawKind::Porosity, false, true, 1.02}),
+                      Case{"graded cavitating", 0.3, 2, ForceModel::Consistent, PressureLawKind::Porosity, false, true, 1.02},
+                      Case{"graded implicit Darcy", 0.4, 3, ForceModel::Consistent, PressureLawKind::Paper, true, false, 1.02, true}),
     [](const ::testing::TestParamInfo<Case>& info) {
         std::string name = info.param.name;
         for (char& ch : name)

@@ -17,7 +17,7 @@ def good_core(**kw):
     ("fluidModulus", -1.0), ("fluidModulus", float("nan")), ("fluidModulus", float("inf")), ("fluidModulus", 0.0),
     ("permeability", -1e-3), ("permeability", float("nan")), ("fluidDensity", 0.0), ("gravity", -9.81),
     ("sphereFactor", 0.5), ("skin", -1.0), ("forceModel", "exact"), ("pressureLaw", "ideal"), ("darcy", "yes"),
-    ("sphereRadius", "own"), ("sphereRadius", 2.0),
+    ("sphereRadius", "own"), ("sphereRadius", 2.0), ("darcyScheme", "crank-nicolson"), ("darcyScheme", True),
 ])
 def test_bad_parameter_names_the_parameter(name, value):
     with pytest.raises(ValueError, match=name):

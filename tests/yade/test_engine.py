@@ -51,13 +51,14 @@ def face_areas(cell):
     return np.array([e[1] * e[2], e[1] * e[2], e[0] * e[2], e[0] * e[2], e[0] * e[1], e[0] * e[1]])
 
 
-def test_drained_top_wall_lets_the_pressure_decay_on_the_darcy_time_scale(scene):
+@pytest.mark.parametrize("scheme", ["explicit", "implicit"])
+def test_drained_top_wall_lets_the_pressure_decay_on_the_darcy_time_scale(scene, scheme):
     # Darcy's law alone: the skeleton is held at rest (a free skeleton also deforms under the seepage
-    # forces, which is Biot's problem, not Terzaghi's with a rigid skeleton).
+    # forces, which is Biot's problem, not Terzaghi's with a rigid skeleton). Either Darcy scheme.
     cell = scene.cell
     hold_walls(cell)
     hold_balls(scene)
-    fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=5)
+    fluid = add_engine(mode="coupled", drainedWalls=[cell.top_id], every=5, darcyScheme=scheme)
     O.run(1, True)
     u0 = 1000.0
     fluid.setPressures(u0)

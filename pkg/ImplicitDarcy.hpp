@@ -6,9 +6,10 @@
 // Why: the explicit update's sub-steps grow as Ew k, so that at water's modulus a drained scene spends most of an
 // update in them, while its physics is the slow modes (drainage across the specimen). Backward Euler is stable at
 // any step and takes a mode of decay rate lambda down by 1 / (1 + lambda dt): the stiffest (a sphere against its
-// neighbours) all but vanish within the update, as they do physically and under the sub-steps, which super-steps
-// (Runge-Kutta-Legendre) did not do (doc/method.md, "Stability and sub-stepping"). Its error is in the middle
-// modes, lambda dt near 1, and first order in dt for the slow ones.
+// neighbours) all but vanish, which super-steps (Runge-Kutta-Legendre) did not do, and under a load spread over
+// the update its fixed point is the steady state at any interval, which the sub-steps reach only at intervals
+// short against the mode (doc/method.md, "Stability and sub-stepping"). It is first order in dt for the slow
+// modes.
 #pragma once
 #include <vector>
 
@@ -26,9 +27,9 @@ struct ImplicitDarcyScratch {
 inline constexpr double kImplicitDarcyTolerance = 1e-6;
 
 // Advances the pressures by dt in one backward-Euler step. Returns the conjugate-gradient iterations taken (0 if
-// nothing flows). Throws std::runtime_error if the solve does not converge within its iteration cap (the system is
-// symmetric positive definite, so only non-finite input makes it fail). On a core holding part of a cell the halo's rows are
-// refreshed before every product and the sums are the cell's, as in exchangeFluid.
+// nothing flows). Throws std::runtime_error if the solve does not converge within its iteration cap (the system
+// is symmetric positive definite, so only non-finite input makes it fail). On a core holding part of a cell the
+// halo's rows are refreshed before every product and the sums are the cell's, as in exchangeFluid.
 long exchangeFluidImplicit(const DarcyNetwork& net, const SphereLinks& links, double dt, std::vector<double>& pressure,
                            ImplicitDarcyScratch& scratch);
 

@@ -38,7 +38,9 @@ CORE_PARAMETERS = {
         "as Ew k: at water's modulus most of a drained update's cost), or 'implicit', one backward-Euler step over the "
         "whole update solved by conjugate gradients (stable at any step; a mode of decay rate lambda falls by 1 / (1 + "
         "lambda dt) instead of exp(-lambda dt), so the slow modes are right to first order in dt and the stiffest "
-        "vanish; doc/method.md, 'Stability and sub-stepping')."),
+        "vanish, and under a steady load it holds the steady state at any interval, where the sub-steps keep only "
+        "part of each mode faster than the interval; it pays at water's modulus with several DEM steps per update: "
+        "doc/method.md, 'Stability and sub-stepping', doc/notes/darcy-schemes.md)."),
     "networkCorrection": (True, "-",
         "Give the sphere network the input permeability (see doc/method.md)."),
     "wallImages": (False, "-",
